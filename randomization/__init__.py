@@ -1,0 +1,1 @@
+"""Domain randomisation: typed parameter ranges, samplers and YAML presets."""

@@ -1,0 +1,1 @@
+"""Safety layer: validated limits, force filter, setpoint smoother, clamps and supervisor."""

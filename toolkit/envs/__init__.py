@@ -1,0 +1,1 @@
+"""Gymnasium and rsl-rl environments."""
