@@ -1,0 +1,350 @@
+"""The one simulation core behind both the Gymnasium env and the batched rsl-rl env, over N MuJoCo worlds.
+
+Every control step runs the pipeline of ARCHITECTURE.md on all worlds at once:
+Δz → clamps → Ruckig smoother → differential IK → servoj delay line → MuJoCo (mujoco.rollout, threaded, one model
+per world) → zeroed wrench → sensor model → Kalman filter → observation, reward, termination.
+Both envs are thin adapters over this class, so they cannot drift apart.
+
+Each world draws its randomisation, patient phase and noise from its own generator seeded by (seed, world index), so
+a world's trajectory does not depend on how many other worlds run beside it.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from mujoco import rollout
+
+from auscult.breathing import BatchBreathing, BreathingParams
+from auscult.env_config import EnvConfig
+from auscult.kinematics import DHTable, dh_forward, ik_newton_step, solve_ik
+from auscult.observations import ObservationBuilder
+from auscult.randomization import RandomizationConfig
+from auscult.rewards import compute_rewards
+from auscult.robots import RobotDescription
+from auscult.safety.clamps import clamp_step, clamp_to_workspace
+from auscult.safety.force_filter import BatchForceKalmanFilter, KalmanNoise
+from auscult.safety.smoother import AxisLimits, BatchSetpointSmoother
+from auscult.scene import SceneLayout, build_scene
+from auscult.sensor_model import BatchSensorModel, SensorParams
+from auscult.servo_stream import ServoStream
+from auscult.world_params import apply_world_params
+from auscult.wrench import external_wrench_tool, normal_force_n
+
+STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
+CONTROL_SPEC = mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_MOCAP_POS
+NOISE_BLOCK_STEPS = 512
+"""Per-world noise is drawn in blocks of this many steps: one generator call per world per block, not per step."""
+
+
+@dataclass
+class StepResult:
+    """Everything one control step produces, as (N,)-leading numpy arrays."""
+
+    reward: np.ndarray
+    terminated: np.ndarray
+    truncated: np.ndarray
+    info: dict[str, np.ndarray]
+
+
+class AuscultationCore:
+    """N auscultation worlds stepped together; see the module docstring for the pipeline."""
+
+    def __init__(self, robot: RobotDescription, randomization: RandomizationConfig, config: EnvConfig,
+                 num_worlds: int, seed: int = 0, num_threads: int | None = None):
+        self.robot = robot
+        self.randomization = randomization
+        self.config = config
+        self.num_worlds = n = num_worlds
+        self.nominal_model, self.layout = build_scene(robot, config.spring_mount)
+        self.physics_dt_s = float(self.nominal_model.opt.timestep)
+        self.substeps = int(round(config.control_dt_s / self.physics_dt_s))
+        if abs(self.substeps * self.physics_dt_s - config.control_dt_s) > 1e-9:
+            raise ValueError(f"control_dt_s={config.control_dt_s} is not a multiple of the physics step "
+                             f"{self.physics_dt_s}")
+        self.models = [copy.copy(self.nominal_model) for _ in range(n)]
+        threads = num_threads if num_threads is not None else min(n, max(1, len(_available_cores())))
+        self._runner = rollout.Rollout(nthread=threads if threads > 1 else 0)
+        self._datas = [mujoco.MjData(self.nominal_model) for _ in range(max(threads, 1))]
+        self._scratch = mujoco.MjData(self.nominal_model)
+        nstate = mujoco.mj_stateSize(self.nominal_model, STATE_SPEC)
+        self._state = np.zeros((n, nstate))
+        self._out_state = np.zeros((n, self.substeps, nstate))
+        self._out_sensor = np.zeros((n, self.substeps, self.nominal_model.nsensordata))
+        nu = self.nominal_model.nu
+        self._control = np.zeros((n, self.substeps, nu + 3 * self.nominal_model.nmocap))
+        self._mocap_cols = slice(nu + 3 * self.layout.chest_mocap_id, nu + 3 * self.layout.chest_mocap_id + 3)
+
+        self.dh = DHTable.from_description(robot)
+        home = np.asarray(robot.home_joint_positions_rad, dtype=float)
+        self._home_q = home
+        self._tool_rot = dh_forward(home, self.dh)[:3, :3].copy()
+        self._head_com_m = np.array([0.0, 0.0, self.layout.tool_length_m])
+
+        p = config.pipeline
+        self._seed = seed
+        self._rngs = [np.random.default_rng([seed, i]) for i in range(n)]
+        self._noise = np.zeros((n, NOISE_BLOCK_STEPS, 7))
+        self._noise_index = NOISE_BLOCK_STEPS
+        self.breathing = BatchBreathing(n)
+        self.servo = ServoStream(n, 6, self.substeps, self.physics_dt_s, config.max_latency_s)
+        self.sensor = BatchSensorModel(n, config.control_dt_s)
+        self.filter = BatchForceKalmanFilter(
+            n, config.control_dt_s, KalmanNoise(p.filter_measurement_noise_n, p.filter_force_rate_noise_n_per_s2,
+                                                initial_rate_std_n_per_s=50.0))
+        self.smoother = BatchSetpointSmoother(
+            n, config.control_dt_s, AxisLimits(p.max_speed_m_per_s, p.max_accel_m_per_s2, p.max_jerk_m_per_s3),
+            np.zeros(n), np.ones(n))
+        self.observations = ObservationBuilder(n, config.history_len, config.history_stride)
+
+        self.params: dict[str, np.ndarray] = {name: np.zeros(n) for name in RandomizationConfig.model_fields}
+        self._tilt_azimuth = np.zeros(n)
+        self._offset_xy = np.zeros((n, 2))
+        self._tangential_dir = np.zeros((n, 2))
+        self.q_cmd = np.tile(home, (n, 1))
+        self.z_target = np.zeros(n)
+        self.z_onset = np.zeros(n)
+        self.xy_set = np.zeros((n, 2))
+        self.episode_step = np.zeros(n, dtype=np.int64)
+        self.max_episode_steps = int(round(config.episode_length_s / config.control_dt_s))
+        self._lost_contact_steps = np.zeros(n, dtype=np.int64)
+        self._last_force_n = np.zeros(n)
+        self.measured_wrench = np.zeros((n, 6))
+        self.filtered_force_n = np.zeros(n)
+        self.filtered_rate_n_per_s = np.zeros(n)
+        self.contact_force_n = np.zeros(n)
+        self.deformation_m = np.zeros(n)
+        self.flange_z_m = np.zeros(n)
+        self.flange_vz_m_per_s = np.zeros(n)
+        self.last_dz_m = np.zeros(n)
+        self.reset(np.ones(n, dtype=bool))
+
+    # -- reset -------------------------------------------------------------------------------------------------------
+    def reset(self, mask: np.ndarray, seed: int | None = None) -> None:
+        """Start new episodes in the masked worlds at the approach's hand-over to tracking.
+
+        The approach (owned by the supervisor) ends when the contact-detect force is reached; we start from that
+        state directly: tool at rest on the skin, skin pressed to the onset force at a random breathing phase.
+        """
+        mask = np.asarray(mask, dtype=bool)
+        rows = np.flatnonzero(mask)
+        if rows.size == 0:
+            return
+        if seed is not None:
+            for i in rows:
+                self._rngs[i] = np.random.default_rng([seed, i])
+        names = list(RandomizationConfig.model_fields)
+        for i in rows:
+            rng = self._rngs[i]
+            sample = self.randomization.sample(rng, 1)
+            for name in names:
+                self.params[name][i] = sample[name][0]
+            self._tilt_azimuth[i] = rng.uniform(0, 2 * np.pi)
+            angle = rng.uniform(0, 2 * np.pi)
+            self._offset_xy[i] = self.params["surface_offset_m"][i] * np.sqrt(rng.random()) * np.array(
+                [np.cos(angle), np.sin(angle)])
+            angle = rng.uniform(0, 2 * np.pi)
+            self._tangential_dir[i] = [np.cos(angle), np.sin(angle)]
+            apply_world_params(self.models[i], self.nominal_model, self.layout,
+                               {k: v[i] for k, v in self.params.items()}, self._tilt_azimuth[i])
+        self._refill_noise(rows)
+        prm = self.params
+        self.breathing.reset(mask, BreathingParams(
+            amplitude_m=prm["amplitude_m"], period_s=prm["period_s"], inhale_fraction=prm["inhale_fraction"],
+            period_variability=prm["period_variability"], amplitude_variability=prm["amplitude_variability"],
+            heartbeat_amplitude_m=prm["heartbeat_amplitude_m"], heartbeat_rate_hz=prm["heartbeat_rate_hz"]),
+            self._rngs, phase=np.array([self._rngs[i].random() if mask[i] else 0.0 for i in range(self.num_worlds)]))
+        base_z = self.breathing.displacement_m
+
+        layout = self.layout
+        k = prm["stiffness_n_per_m"][rows]
+        onset_n = self.config.contact_onset_force_n
+        skin_q = -onset_n / k
+        site = layout.chest_base_pos_m
+        chest_xy = site[:2] + self._offset_xy[rows]
+        normal = self._surface_normal(rows)
+        plane_point = np.column_stack([chest_xy, site[2] + base_z[rows]]) + normal * skin_q[:, None]
+        head_xy = np.broadcast_to(site[:2], (rows.size, 2))
+        # Head centre one radius off the (tilted) skin plane, straight above the nominal site.
+        head_z = plane_point[:, 2] + (layout.head_radius_m - np.sum(normal[:, :2] * (head_xy - plane_point[:, :2]),
+                                                                    axis=1)) / normal[:, 2]
+        mount_q = np.zeros(rows.size)
+        if layout.mount_qpos_adr is not None:
+            mount_q = -onset_n / prm["mount_stiffness_n_per_m"][rows]
+        flange_pos = np.column_stack([head_xy, head_z + layout.tool_length_m + mount_q])
+        q = solve_ik(np.tile(self._home_q, (rows.size, 1)), flange_pos, self._tool_rot, self.dh, iters=30)
+
+        d = self._scratch
+        true_wrench = np.zeros((rows.size, 6))
+        for r, i in enumerate(rows):
+            mujoco.mj_resetData(self.models[i], d)
+            d.qpos[layout.arm_qpos_adr] = q[r]
+            d.qpos[layout.skin_qpos_adr] = skin_q[r]
+            if layout.mount_qpos_adr is not None:
+                d.qpos[layout.mount_qpos_adr] = mount_q[r]
+            d.mocap_pos[layout.chest_mocap_id] = [*chest_xy[r], site[2] + base_z[i]]
+            d.ctrl[layout.pos_actuator_ids] = q[r]
+            mujoco.mj_forward(self.models[i], d)
+            mujoco.mj_getState(self.models[i], d, self._state[i], STATE_SPEC)
+            true_wrench[r] = self._zeroed_wrench(d.sensordata[None], np.array([i]))[0]
+
+        self.q_cmd[rows] = q
+        self.servo.configure(mask, prm["command_latency_s"], prm["command_latency_jitter_s"],
+                             self.config.pipeline.servo_smoothing_s)
+        self.servo.reset(mask, self.q_cmd)
+        self.z_target[rows] = flange_pos[:, 2]
+        self.z_onset[rows] = flange_pos[:, 2]
+        self.xy_set[rows] = flange_pos[:, :2]
+        ws_lo = self.z_onset - self.config.termination.max_indent_m
+        ws_hi = self.z_onset + self.config.termination.max_lift_m
+        self.smoother.set_bounds(mask, ws_lo, ws_hi)
+        self.smoother.reset(mask, self.z_target)
+
+        full_wrench = np.zeros((self.num_worlds, 6))
+        full_wrench[rows] = true_wrench
+        self.sensor.reset(mask, self._sensor_params(), full_wrench)
+        self.measured_wrench[rows] = true_wrench
+        self.filter.reset(mask, normal_force_n(full_wrench))
+        self.filtered_force_n[rows] = normal_force_n(true_wrench)
+        self.filtered_rate_n_per_s[rows] = 0.0
+        self.contact_force_n[rows] = onset_n
+        self._last_force_n[rows] = onset_n
+        self.deformation_m[rows] = -skin_q
+        self.flange_z_m[rows] = flange_pos[:, 2]
+        self.flange_vz_m_per_s[rows] = 0.0
+        self.last_dz_m[rows] = 0.0
+        self.episode_step[rows] = 0
+        self._lost_contact_steps[rows] = 0
+        self.observations.reset(mask, self.filtered_force_n - prm["desired_force_n"])
+
+    def _surface_normal(self, rows: np.ndarray) -> np.ndarray:
+        tilt = np.deg2rad(self.params["surface_tilt_deg"][rows])
+        az = self._tilt_azimuth[rows]
+        # Rotating +z by `tilt` about the horizontal axis (cos az, sin az, 0).
+        return np.column_stack([np.sin(tilt) * np.sin(az), -np.sin(tilt) * np.cos(az), np.cos(tilt)])
+
+    def _sensor_params(self) -> SensorParams:
+        p = self.params
+        return SensorParams(force_noise_n=p["ft_force_noise_n"], torque_noise_nm=p["ft_torque_noise_nm"],
+                            bias_n=p["ft_bias_n"], drift_n_per_s=p["ft_drift_n_per_s"],
+                            bandwidth_hz=p["ft_bandwidth_hz"], latency_s=p["obs_latency_s"])
+
+    def _refill_noise(self, rows: np.ndarray) -> None:
+        for i in rows:
+            self._noise[i, :, :6] = self._rngs[i].standard_normal((NOISE_BLOCK_STEPS, 6))
+            self._noise[i, :, 6] = self._rngs[i].random(NOISE_BLOCK_STEPS)
+
+    def _next_noise(self) -> np.ndarray:
+        if self._noise_index >= NOISE_BLOCK_STEPS:
+            self._refill_noise(range(self.num_worlds))
+            self._noise_index = 0
+        row = self._noise[:, self._noise_index]
+        self._noise_index += 1
+        return row
+
+    def _zeroed_wrench(self, sensordata: np.ndarray, rows: np.ndarray) -> np.ndarray:
+        lay = self.layout
+        return external_wrench_tool(sensordata[:, lay.sensor_ft_force], sensordata[:, lay.sensor_ft_torque],
+                                    sensordata[:, lay.sensor_flange_quat], self.params["tool_mass_kg"][rows],
+                                    self._head_com_m)
+
+    # -- step --------------------------------------------------------------------------------------------------------
+    def step(self, dz_m: np.ndarray) -> StepResult:
+        """Advance every world by one control step with the commanded Δz (N,) in metres."""
+        cfg = self.config
+        dz_m = np.asarray(dz_m, dtype=float).reshape(self.num_worlds)
+        finite = np.isfinite(dz_m)
+        target_raw = self.z_target + np.where(finite, dz_m, 0.0)
+        rel = target_raw - self.z_onset
+        left_range = ~finite | (rel < -cfg.termination.max_indent_m) | (rel > cfg.termination.max_lift_m)
+
+        dz, _ = clamp_step(dz_m, cfg.action_bound_m)
+        self.z_target, _ = clamp_to_workspace(self.z_target + dz, self.smoother.z_min_m, self.smoother.z_max_m)
+        smoothed = self.smoother.step(self.z_target, dz / cfg.control_dt_s)
+        target_pos = np.column_stack([self.xy_set, smoothed.z_m])
+        self.q_cmd = ik_newton_step(self.q_cmd, target_pos, self._tool_rot, self.dh)
+
+        noise = self._next_noise()
+        q_des, qdot_des = self.servo.push(self.q_cmd, noise[:, 6])
+        lay = self.layout
+        self._control[:, :, lay.pos_actuator_ids] = q_des
+        self._control[:, :, lay.vel_actuator_ids] = qdot_des
+        base_z = self.breathing.advance(cfg.control_dt_s, self.substeps)
+        phase = self.breathing.phase
+        tangential = self.params["surface_tangential_amplitude_m"] * np.sin(2 * np.pi * phase)
+        site = lay.chest_base_pos_m
+        mocap = self._control[:, :, self._mocap_cols]
+        mocap[:, :, :2] = (site[:2] + self._offset_xy + self._tangential_dir * tangential[:, None])[:, None, :]
+        mocap[:, :, 2] = site[2] + base_z
+        self._control[:, :, self._mocap_cols] = mocap
+
+        self._runner.rollout(self.models, self._datas, self._state, self._control, control_spec=CONTROL_SPEC,
+                             skip_checks=True, nstep=self.substeps, state=self._out_state,
+                             sensordata=self._out_sensor)
+        self._state[:] = self._out_state[:, -1]
+        sens = self._out_sensor[:, -1]
+        physics_ok = np.all(np.isfinite(sens), axis=1)
+
+        true_wrench = self._zeroed_wrench(sens, slice(None))
+        self.measured_wrench = self.sensor.step(true_wrench, noise[:, :6])
+        estimate = self.filter.update(normal_force_n(self.measured_wrench))
+        self.filtered_force_n, self.filtered_rate_n_per_s = estimate.force_n, estimate.rate_n_per_s
+        self.contact_force_n = sens[:, lay.sensor_contact_force][:, 0]
+        self.deformation_m = np.maximum(-self._state[:, 1 + lay.skin_qpos_adr], 0.0)
+        self.flange_z_m = sens[:, lay.sensor_flange_pos][:, 2]
+        self.flange_vz_m_per_s = sens[:, lay.sensor_flange_linvel][:, 2]
+        self.last_dz_m = dz
+        desired = self.params["desired_force_n"]
+        self.observations.push(self.filtered_force_n - desired, dz)
+
+        rewards = compute_rewards(cfg.reward, self.contact_force_n, self._last_force_n, desired)
+        self._last_force_n = self.contact_force_n.copy()
+        lost = self.filtered_force_n < cfg.termination.lost_contact_force_n
+        self._lost_contact_steps = np.where(lost, self._lost_contact_steps + 1, 0)
+        lost_contact = self._lost_contact_steps * cfg.control_dt_s >= cfg.termination.lost_contact_s
+        over_force = self.contact_force_n > cfg.termination.hard_force_n
+        terminated = left_range | lost_contact | over_force | ~physics_ok
+        reward = rewards.pop("total") - np.where(terminated, rewards["termination_penalty"], 0.0)
+        self.episode_step += 1
+        truncated = (self.episode_step >= self.max_episode_steps) & ~terminated
+        info = {
+            "contact_force_n": self.contact_force_n.copy(),
+            "deformation_m": self.deformation_m.copy(),
+            "desired_force_n": desired.copy(),
+            "force_error_n": self.contact_force_n - desired,
+            "filtered_force_n": self.filtered_force_n.copy(),
+            "left_range": left_range,
+            "lost_contact": lost_contact,
+            "over_force": over_force,
+            "physics_error": ~physics_ok,
+            **{f"reward_{k}": v for k, v in rewards.items() if k != "termination_penalty"},
+        }
+        return StepResult(reward=reward, terminated=terminated, truncated=truncated, info=info)
+
+    # -- observations ------------------------------------------------------------------------------------------------
+    def actor_observation(self) -> np.ndarray:
+        """(N, D) actor observation; the layout is `ObservationBuilder.actor_layout`."""
+        return self.observations.actor(
+            pz_m=self.flange_z_m - self.z_onset, vz_m_per_s=self.flange_vz_m_per_s, wrench=self.measured_wrench,
+            filtered_force_n=self.filtered_force_n, filtered_rate_n_per_s=self.filtered_rate_n_per_s,
+            desired_force_n=self.params["desired_force_n"])
+
+    def critic_observation(self) -> np.ndarray:
+        """(N, D + 6) privileged critic observation: actor observation plus simulation ground truth."""
+        phase = self.breathing.phase
+        return np.column_stack([
+            self.actor_observation(), self.contact_force_n, self.params["stiffness_n_per_m"] / 1000.0,
+            np.sin(2 * np.pi * phase), np.cos(2 * np.pi * phase), self.deformation_m * 1000.0,
+            self.params["command_latency_s"] * 1000.0])
+
+
+def _available_cores() -> set[int]:
+    import os
+
+    try:
+        return os.sched_getaffinity(0)
+    except AttributeError:
+        return set(range(os.cpu_count() or 1))

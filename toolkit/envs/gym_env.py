@@ -1,0 +1,99 @@
+"""`auscult/UR5eAuscultation-v0`: one UR5e holding a stethoscope on a breathing chest, Gymnasium API.
+
+## Task
+Keep the true normal contact force at the desired force (5 N by default) while the chest rises and falls. The
+episode starts at the approach's hand-over (tool at rest on the skin at the contact-detect force, random breathing
+phase); the controller is in charge from then on.
+
+## Action space
+`Box(-action_bound_m, action_bound_m, (1,))`: Δz of the flange setpoint along base z, metres per 2 ms control step
+(default bound 0.2 mm = 0.1 m/s). It passes the safety pipeline before reaching the arm: step clamp, workspace clamp,
+Ruckig jerk-limited smoother, differential IK, the UR's ~35 ms servoj delay line, a stiff joint servo.
+
+## Observation space
+`Box(-inf, inf, (D,))`, float64, layout `auscult.observations.actor_terms` (printed by `auscult env-info`):
+the paper's S = [Pz, V, Fx, Fy, Fz, Tx, Ty, Tz] first (SI units; Pz relative to the contact-onset height; wrench =
+external force/torque on the tool in the tool frame, tool weight removed, Fz Kalman-filtered, pressing negative),
+then desired force, filtered force rate, and histories of force error and commanded Δz (defaults 25 samples every
+4 steps = 200 ms) so a policy can anticipate the breathing through the servo delay.
+
+## Rewards
+`reward.kind = auscult` (default): 0.5·[|e| ≤ 0.5 N] + exp(−(e/0.5)²) + 0.3·exp(−(e/3)²) − 0.02·|ΔF|, clipped at 0
+per step so ending never pays, −10 when the episode terminates. `paper`: the paper's 20·[|e| ≤ 0.5] + 1 − |e| −
+0.1·|ΔF| and −100. e is the true contact force error. Each term is in `info` as `reward_<term>`.
+
+## Termination and truncation
+Terminated when the Δz would move the setpoint beyond the allowed range around the contact-onset height (judged
+before any clamp) or is not finite, when contact is lost (filtered force < 0.2 N for 0.5 s), when the true force
+exceeds the hard limit, or on a physics error. Truncated after `episode_length_s` (default 12 s = 3 nominal breaths).
+
+## Info
+`contact_force_n` (true normal force at the skin), `deformation_m` (skin indentation), `desired_force_n`,
+`force_error_n`, `filtered_force_n`, termination flags and `reward_<term>`.
+
+## Arguments
+`gym.make("auscult/UR5eAuscultation-v0", randomize="none", robot="ur5e", config=None, **overrides)`:
+`randomize` a preset (`ideal`, `none`, `paper`, `narrow`, `wide`) or a YAML path; `config` an EnvConfig or YAML
+path; overrides pin randomised parameters by field name or alias (`stiffness=5000`, `period=3`, `noise=0`).
+
+## Version history
+v0: first release.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from auscult.config_io import load_yaml_model
+from auscult.core import AuscultationCore
+from auscult.env_config import EnvConfig
+from auscult.envs.overrides import resolve_randomization
+from auscult.randomization import RandomizationConfig
+from auscult.robots import load_robot
+
+
+def load_env_config(config: EnvConfig | str | Path | None) -> EnvConfig:
+    """An EnvConfig from an instance, a YAML path, or None for the defaults."""
+    if config is None:
+        return EnvConfig()
+    if isinstance(config, EnvConfig):
+        return config
+    return load_yaml_model(config, EnvConfig)
+
+
+class UR5eAuscultationEnv(gym.Env):
+    """Single-world Gymnasium adapter over `AuscultationCore` (see the module docstring for the contract)."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, randomize: str | Path | RandomizationConfig = "none", robot: str = "ur5e",
+                 config: EnvConfig | str | Path | None = None, **overrides: float):
+        self.env_config = load_env_config(config)
+        self.randomization = resolve_randomization(randomize, **overrides)
+        self.core = AuscultationCore(load_robot(robot), self.randomization, self.env_config, num_worlds=1,
+                                     num_threads=1)
+        bound = self.env_config.action_bound_m
+        self.action_space = gym.spaces.Box(-bound, bound, shape=(1,), dtype=np.float64)
+        size = self.core.observations.size
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(size,), dtype=np.float64)
+        self._all = np.ones(1, dtype=bool)
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        self.core.reset(self._all, seed=seed)
+        return self.core.actor_observation()[0], self._info_at_reset()
+
+    def step(self, action):
+        result = self.core.step(np.asarray(action, dtype=float).reshape(1))
+        info = {k: v[0].item() for k, v in result.info.items()}
+        return (self.core.actor_observation()[0], float(result.reward[0]), bool(result.terminated[0]),
+                bool(result.truncated[0]), info)
+
+    def _info_at_reset(self) -> dict[str, float]:
+        return {"contact_force_n": float(self.core.contact_force_n[0]),
+                "deformation_m": float(self.core.deformation_m[0]),
+                "desired_force_n": float(self.core.params["desired_force_n"][0])}

@@ -1,0 +1,72 @@
+"""The batched auscultation env behind rsl-rl's `VecEnv` interface: N MuJoCo worlds stepped on all cores.
+
+rsl-rl contract (REFERENCE.md §5): the env resets itself at construction and after every done; observations are a
+TensorDict of groups (`policy` for the actor, `critic` with privileged simulation truth); rewards and dones are (N,);
+`extras["time_outs"]` marks truncations so PPO bootstraps them. Actions arrive unclipped, in units of the Δz bound
+(1.0 = `action_bound_m`); the safety pipeline clamps them.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import torch
+from rsl_rl.env import VecEnv
+from tensordict import TensorDict
+
+from auscult.core import AuscultationCore
+from auscult.env_config import EnvConfig
+from auscult.envs.gym_env import load_env_config
+from auscult.envs.overrides import resolve_randomization
+from auscult.randomization import RandomizationConfig
+from auscult.robots import load_robot
+
+
+class AuscultationVecEnv(VecEnv):
+    """rsl-rl VecEnv over `AuscultationCore`."""
+
+    def __init__(self, num_envs: int, randomize: str | Path | RandomizationConfig = "wide",
+                 config: EnvConfig | str | Path | None = None, seed: int = 0, device: str = "cpu",
+                 robot: str = "ur5e", num_threads: int | None = None, **overrides: float):
+        self.env_config = load_env_config(config)
+        self.randomization = resolve_randomization(randomize, **overrides)
+        self.core = AuscultationCore(load_robot(robot), self.randomization, self.env_config, num_worlds=num_envs,
+                                     seed=seed, num_threads=num_threads)
+        self.num_envs = num_envs
+        self.num_actions = 1
+        self.max_episode_length = self.core.max_episode_steps
+        self.device = torch.device(device)
+        self.cfg = {"env": self.env_config.model_dump(), "randomization": self.randomization.model_dump()}
+        self.action_scale_m = self.env_config.action_bound_m
+
+    @property
+    def episode_length_buf(self) -> torch.Tensor:
+        return torch.as_tensor(self.core.episode_step, device=self.device)
+
+    @episode_length_buf.setter
+    def episode_length_buf(self, value: torch.Tensor) -> None:
+        steps = value.detach().cpu().numpy().astype(np.int64)
+        self.core.episode_step[:] = np.minimum(steps, self.max_episode_length - 1)
+
+    def get_observations(self) -> TensorDict:
+        return TensorDict({
+            "policy": torch.as_tensor(self.core.actor_observation(), dtype=torch.float32, device=self.device),
+            "critic": torch.as_tensor(self.core.critic_observation(), dtype=torch.float32, device=self.device),
+        }, batch_size=[self.num_envs], device=self.device)
+
+    def step(self, actions: torch.Tensor):
+        dz = actions.detach().to("cpu", torch.float64).numpy().reshape(self.num_envs) * self.action_scale_m
+        result = self.core.step(dz)
+        done = result.terminated | result.truncated
+        error = np.abs(result.info["force_error_n"])
+        log = {
+            "force/abs_error_n": float(error.mean()),
+            "force/within_band": float((error <= self.env_config.reward.success_band_n).mean()),
+            "episode/terminated": float(result.terminated.mean()),
+        }
+        if done.any():
+            self.core.reset(done)
+        extras = {"time_outs": torch.as_tensor(result.truncated, device=self.device), "log": log}
+        return (self.get_observations(), torch.as_tensor(result.reward, dtype=torch.float32, device=self.device),
+                torch.as_tensor(done, device=self.device), extras)

@@ -1,0 +1,78 @@
+"""The actor observation: the paper's state S first, then what a policy needs to anticipate the breathing.
+
+The layout is data (`ACTOR_TERMS`) so the env docstring, the policy manifest and the deploy runtime all read the
+same description. Nothing in it is an absolute position: Pz is measured from the contact-onset height.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class ObservationTerm:
+    """A contiguous block of the observation vector."""
+
+    name: str
+    size: int
+    unit: str
+    description: str
+
+
+def actor_terms(history_len: int, history_stride: int, control_dt_s: float = 0.002) -> tuple[ObservationTerm, ...]:
+    """The actor observation layout for a given history length (index order)."""
+    span_ms = history_len * history_stride * control_dt_s * 1000.0
+    return (
+        ObservationTerm("pz_m", 1, "m", "flange z relative to the height where contact began (paper's Pz)"),
+        ObservationTerm("vz_m_per_s", 1, "m/s", "flange z speed (paper's V)"),
+        ObservationTerm("force_xy_n", 2, "N", "external force on the tool, tool frame x, y (paper's Fx, Fy)"),
+        ObservationTerm("force_z_n", 1, "N", "Kalman-filtered external force along tool z; pressing is negative "
+                                               "(paper's Fz)"),
+        ObservationTerm("torque_n_m", 3, "N·m", "external torque on the tool, tool frame (paper's Tx, Ty, Tz)"),
+        ObservationTerm("desired_force_n", 1, "N", "desired normal contact force"),
+        ObservationTerm("force_rate_n_per_s", 1, "N/s", "Kalman-filtered rate of the normal force"),
+        ObservationTerm("force_error_history_n", history_len, "N",
+                        f"filtered normal force minus desired, newest first, every {history_stride} steps "
+                        f"({span_ms:.0f} ms)"),
+        ObservationTerm("dz_history_m", history_len, "m",
+                        f"commanded Δz summed over each {history_stride}-step window, newest first (what is still "
+                        f"in flight through the servo delay)"),
+    )
+
+
+class ObservationBuilder:
+    """Keeps the force-error and Δz histories of N worlds and assembles the actor observation."""
+
+    def __init__(self, num_worlds: int, history_len: int, history_stride: int):
+        self.history_len = history_len
+        self.history_stride = history_stride
+        span = max(history_len * history_stride, 1)
+        self._span = span
+        self._error = np.zeros((num_worlds, span))
+        self._dz = np.zeros((num_worlds, span))
+        self._head = 0
+        self.size = sum(t.size for t in actor_terms(history_len, history_stride))
+
+    def reset(self, mask: np.ndarray, force_error_n: np.ndarray) -> None:
+        """Fill the masked worlds' history with the current error and no motion."""
+        self._error[mask] = force_error_n[mask, None]
+        self._dz[mask] = 0.0
+
+    def push(self, force_error_n: np.ndarray, dz_m: np.ndarray) -> None:
+        """Record this step's filtered force error and commanded Δz."""
+        self._head = (self._head + 1) % self._span
+        self._error[:, self._head] = force_error_n
+        self._dz[:, self._head] = dz_m
+
+    def actor(self, pz_m, vz_m_per_s, wrench, filtered_force_n, filtered_rate_n_per_s, desired_force_n) -> np.ndarray:
+        """(N, size) actor observation in the order of `actor_terms`."""
+        h, s = self.history_len, self.history_stride
+        newest_first = (self._head - np.arange(h * s)) % self._span
+        error_hist = self._error[:, newest_first[::s]]
+        dz_hist = self._dz[:, newest_first].reshape(-1, h, s).sum(axis=2) if h else self._dz[:, :0]
+        return np.column_stack([
+            pz_m, vz_m_per_s, wrench[:, :2], -filtered_force_n, wrench[:, 3:6], desired_force_n,
+            filtered_rate_n_per_s, error_hist, dz_hist,
+        ])

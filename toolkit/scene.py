@@ -1,0 +1,155 @@
+"""The auscultation scene: the robot's MJCF plus the stethoscope on its flange, the breathing patient and the sensors.
+
+The arm comes from robots/ (written from UR's DH and mass data); everything task-specific is added here with MjSpec
+so the robot file stays a plain robot description. Contact compliance comes from the patient's skin (a spring-damper
+slide joint under a stiff contact) and the optional spring mount, never from the arm.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from auscult.robots import RobotDescription
+
+SKIN_MASS_KG = 0.2
+"""Moving mass of the skin patch (assumption). Small against the arm, heavy enough that the contact stays ~50x
+stiffer than the skin with a 1 ms contact time constant (MuJoCo's contact stiffness scales with the effective mass)."""
+SKIN_HALF_SIZE_M = (0.12, 0.12, 0.01)
+CONTACT_TIMECONST_S = 0.001
+"""MuJoCo contact time constant: 2x the 0.5 ms physics step, the stiffest value MuJoCo recommends."""
+SKIN_TRAVEL_M = 0.05
+"""Skin deformation range before the slide joint hits its limit (far beyond any safe indentation)."""
+
+
+@dataclass(frozen=True)
+class SceneLayout:
+    """Addresses into the compiled scene, resolved once by name so no other module depends on MJCF ordering."""
+
+    arm_qpos_adr: np.ndarray
+    arm_dof_adr: np.ndarray
+    pos_actuator_ids: np.ndarray
+    vel_actuator_ids: np.ndarray
+    skin_qpos_adr: int
+    skin_dof_adr: int
+    skin_joint_id: int
+    mount_qpos_adr: int | None
+    mount_joint_id: int | None
+    tool_body_ids: np.ndarray
+    tilt_body_id: int
+    chest_mocap_id: int
+    contact_pair_id: int
+    sensor_ft_force: slice
+    sensor_ft_torque: slice
+    sensor_contact_force: slice
+    sensor_flange_pos: slice
+    sensor_flange_linvel: slice
+    sensor_flange_quat: slice
+    chest_base_pos_m: np.ndarray
+    tool_length_m: float
+    head_radius_m: float
+    nominal_tool_mass_kg: float
+
+
+def _sensor_slice(model: mujoco.MjModel, name: str) -> slice:
+    sid = model.sensor(name).id
+    adr = int(model.sensor_adr[sid])
+    return slice(adr, adr + int(model.sensor_dim[sid]))
+
+
+def build_scene(robot: RobotDescription, spring_mount: bool | None = None) -> tuple[mujoco.MjModel, SceneLayout]:
+    """Compile the scene; `spring_mount` overrides the description's `tool.spring_mount.fitted`."""
+    spec = mujoco.MjSpec.from_file(str(robot.mjcf_path))
+    tool = robot.tool
+    mount = tool.spring_mount
+    fitted = mount.fitted if spring_mount is None else spring_mount
+
+    for geom in spec.geoms:
+        geom.contype = 0
+        geom.conaffinity = 0
+
+    flange = spec.body("flange")
+    parent = flange
+    if fitted:
+        # Passive series spring between flange and head (ARCHITECTURE.md): compresses toward the flange (−z_tool).
+        parent = flange.add_body(name="mount_slider", pos=[0, 0, 0])
+        parent.add_joint(
+            name="mount_joint", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 0, 1], range=[-mount.travel_m, 0.0],
+            stiffness=mount.stiffness_n_per_m, damping=2.0, armature=0.0,
+        )
+        parent.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.005, 0, 0], mass=0.01, contype=0, conaffinity=0)
+    head_z = tool.length_m
+    stethoscope = parent.add_body(name="stethoscope", pos=[0, 0, 0])
+    stethoscope.add_geom(
+        name="stethoscope_shaft", type=mujoco.mjtGeom.mjGEOM_CAPSULE, fromto=[0, 0, 0, 0, 0, head_z - tool.head_radius_m],
+        size=[0.008, 0, 0], mass=0.0, density=0.0, contype=0, conaffinity=0, rgba=[0.7, 0.7, 0.75, 1],
+    )
+    stethoscope.add_geom(
+        name="stethoscope_head", type=mujoco.mjtGeom.mjGEOM_SPHERE, pos=[0, 0, head_z], size=[tool.head_radius_m, 0, 0],
+        mass=tool.mass_kg, contype=0, conaffinity=0, rgba=[0.8, 0.8, 0.85, 1],
+    )
+
+    site = np.asarray(robot.auscultation_site_m, dtype=float)
+    chest = spec.worldbody.add_body(name="chest_base", mocap=True, pos=site.tolist())
+    tilt = chest.add_body(name="chest_tilt", pos=[0, 0, 0])
+    skin = tilt.add_body(name="skin", pos=[0, 0, 0], gravcomp=1.0)
+    skin.add_joint(
+        name="skin_joint", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 0, 1], range=[-SKIN_TRAVEL_M, SKIN_TRAVEL_M],
+        stiffness=3800.0, damping=20.0,
+    )
+    hx, hy, hz = SKIN_HALF_SIZE_M
+    skin.add_geom(
+        name="skin_geom", type=mujoco.mjtGeom.mjGEOM_BOX, pos=[0, 0, -hz], size=[hx, hy, hz], mass=SKIN_MASS_KG,
+        contype=0, conaffinity=0, rgba=[0.85, 0.6, 0.5, 1],
+    )
+    skin.add_site(name="skin_touch", type=mujoco.mjtGeom.mjGEOM_BOX, pos=[0, 0, 0], size=[hx, hy, 0.02])
+
+    pair = spec.add_pair(name="head_skin", geomname1="stethoscope_head", geomname2="skin_geom", condim=3)
+    pair.solref = [CONTACT_TIMECONST_S, 1.0]
+    pair.friction = [0.5, 0.5, 0.005, 0.0001, 0.0001]
+
+    spec.add_sensor(name="ft_force", type=mujoco.mjtSensor.mjSENS_FORCE, objtype=mujoco.mjtObj.mjOBJ_SITE,
+                    objname="flange_site")
+    spec.add_sensor(name="ft_torque", type=mujoco.mjtSensor.mjSENS_TORQUE, objtype=mujoco.mjtObj.mjOBJ_SITE,
+                    objname="flange_site")
+    spec.add_sensor(name="contact_force", type=mujoco.mjtSensor.mjSENS_TOUCH, objtype=mujoco.mjtObj.mjOBJ_SITE,
+                    objname="skin_touch")
+    spec.add_sensor(name="flange_pos", type=mujoco.mjtSensor.mjSENS_FRAMEPOS, objtype=mujoco.mjtObj.mjOBJ_SITE,
+                    objname="flange_site")
+    spec.add_sensor(name="flange_linvel", type=mujoco.mjtSensor.mjSENS_FRAMELINVEL, objtype=mujoco.mjtObj.mjOBJ_SITE,
+                    objname="flange_site")
+
+    spec.add_sensor(name="flange_quat", type=mujoco.mjtSensor.mjSENS_FRAMEQUAT, objtype=mujoco.mjtObj.mjOBJ_SITE,
+                    objname="flange_site")
+
+    model = spec.compile()
+    joints = robot.joint_names
+    tool_bodies = ["stethoscope"] + (["mount_slider"] if fitted else [])
+    layout = SceneLayout(
+        arm_qpos_adr=np.array([model.joint(j).qposadr[0] for j in joints]),
+        arm_dof_adr=np.array([model.joint(j).dofadr[0] for j in joints]),
+        pos_actuator_ids=np.array([model.actuator(f"{j}_pos").id for j in joints]),
+        vel_actuator_ids=np.array([model.actuator(f"{j}_vel").id for j in joints]),
+        skin_qpos_adr=int(model.joint("skin_joint").qposadr[0]),
+        skin_dof_adr=int(model.joint("skin_joint").dofadr[0]),
+        skin_joint_id=int(model.joint("skin_joint").id),
+        mount_qpos_adr=int(model.joint("mount_joint").qposadr[0]) if fitted else None,
+        mount_joint_id=int(model.joint("mount_joint").id) if fitted else None,
+        tool_body_ids=np.array([model.body(b).id for b in tool_bodies]),
+        tilt_body_id=int(model.body("chest_tilt").id),
+        chest_mocap_id=int(model.body("chest_base").mocapid[0]),
+        contact_pair_id=int(model.pair("head_skin").id),
+        sensor_ft_force=_sensor_slice(model, "ft_force"),
+        sensor_ft_torque=_sensor_slice(model, "ft_torque"),
+        sensor_contact_force=_sensor_slice(model, "contact_force"),
+        sensor_flange_pos=_sensor_slice(model, "flange_pos"),
+        sensor_flange_linvel=_sensor_slice(model, "flange_linvel"),
+        sensor_flange_quat=_sensor_slice(model, "flange_quat"),
+        chest_base_pos_m=site.copy(),
+        tool_length_m=float(tool.length_m),
+        head_radius_m=float(tool.head_radius_m),
+        nominal_tool_mass_kg=float(tool.mass_kg),
+    )
+    return model, layout

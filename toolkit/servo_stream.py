@@ -1,0 +1,79 @@
+"""The UR controller's joint streaming (servoj) as seen from the command side: a delay line and a lookahead smoothing.
+
+Measured command-to-motion delay through servoj is ~34-35 ms (REFERENCE.md §7), far longer than the 2 ms control
+period, so it dominates force control on a moving chest. We model it as a pure delay followed by a first-order
+smoothing stage whose time constant stands in for servoj's lookahead filter; the two together make up the configured
+latency (a first-order stage of time constant tau delays a slow signal by tau). The stiff joint servo that follows
+(robots/ur5e/ur5e.xml) is fed both the smoothed angle and its rate, so it adds almost no lag of its own.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+DEFAULT_SMOOTHING_S = 0.004
+"""Lookahead smoothing time constant (assumption: servoj's minimum lookahead is 0.03 s, most of which shows up in
+the measured delay; we attribute a few ms to smoothing and the rest to a pure delay)."""
+
+
+class ServoStream:
+    """Delay line + smoothing for N arms, producing per-physics-substep joint targets and rates.
+
+    Commands are pushed once per control step; each physics substep uses the newest command that is at least the
+    (possibly jittered) pure delay old. Jitter can make a packet late, in which case the previous one is held, as a
+    real streaming interface does.
+    """
+
+    def __init__(self, num_worlds: int, num_joints: int, substeps: int, substep_dt_s: float, max_latency_s: float):
+        self.num_worlds = num_worlds
+        self.substeps = substeps
+        self.substep_dt_s = substep_dt_s
+        self._capacity = int(np.ceil(max_latency_s / (substeps * substep_dt_s))) + 3
+        self._history = np.zeros((self._capacity, num_worlds, num_joints))
+        self._step = 0
+        self._delay_sub = np.zeros(num_worlds, dtype=np.int64)
+        self._jitter_sub = np.zeros(num_worlds, dtype=np.int64)
+        self._alpha = np.ones(num_worlds)
+        self._inv_tau = np.zeros(num_worlds)
+        self._y = np.zeros((num_worlds, num_joints))
+        self._max_latency_s = max_latency_s
+        self._rows = np.arange(num_worlds)
+
+    def configure(self, mask: np.ndarray, latency_s: np.ndarray, jitter_s: np.ndarray,
+                  smoothing_s: float = DEFAULT_SMOOTHING_S) -> None:
+        """Set each masked world's total latency (pure delay + smoothing) and its peak per-packet jitter."""
+        latency = np.asarray(latency_s, dtype=float)[mask]
+        jitter = np.asarray(jitter_s, dtype=float)[mask]
+        if np.any(latency + jitter > self._max_latency_s):
+            raise ValueError(f"latency + jitter up to {np.max(latency + jitter):.3f} s exceeds the servo stream's "
+                             f"max_latency_s={self._max_latency_s:.3f} s")
+        tau = np.minimum(smoothing_s, 0.5 * latency)
+        self._delay_sub[mask] = np.round((latency - tau) / self.substep_dt_s).astype(np.int64)
+        self._jitter_sub[mask] = np.round(jitter / self.substep_dt_s).astype(np.int64)
+        with np.errstate(divide="ignore"):
+            self._inv_tau[mask] = np.where(tau > 0, 1.0 / np.maximum(tau, 1e-12), 0.0)
+        self._alpha[mask] = np.where(tau > 0, -np.expm1(-self.substep_dt_s / np.maximum(tau, 1e-12)), 1.0)
+
+    def reset(self, mask: np.ndarray, q: np.ndarray) -> None:
+        """Fill the masked worlds' whole history with `q` (the measured pose), so nothing old is ever replayed."""
+        self._history[:, mask] = q[mask]
+        self._y[mask] = q[mask]
+
+    def push(self, q_cmd: np.ndarray, jitter_uniform: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Queue this control step's command; return targets and rates for each substep, shape (N, substeps, J)."""
+        self._history[self._step % self._capacity] = q_cmd
+        delay = self._delay_sub
+        if jitter_uniform is not None:
+            delay = delay + np.floor(jitter_uniform * (self._jitter_sub + 1)).astype(np.int64)
+        q_des = np.empty((self.num_worlds, self.substeps, self._history.shape[2]))
+        qdot_des = np.empty_like(q_des)
+        base = self._step * self.substeps
+        for j in range(self.substeps):
+            source = np.floor_divide(base + j - delay, self.substeps)
+            source = np.maximum(source, self._step - self._capacity + 1)
+            x = self._history[source % self._capacity, self._rows]
+            self._y += self._alpha[:, None] * (x - self._y)
+            q_des[:, j] = self._y
+            qdot_des[:, j] = np.where(self._alpha[:, None] < 1.0, (x - self._y) * self._inv_tau[:, None], 0.0)
+        self._step += 1
+        return q_des, qdot_des
