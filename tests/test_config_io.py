@@ -1,0 +1,87 @@
+"""The generic YAML loader reports every problem as one `file: field: message` line, never a traceback."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from auscult.config_io import load_yaml_model, validate_yaml_model
+from auscult.errors import ConfigError
+
+
+class Window(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    low_n: float = Field(allow_inf_nan=False)
+    high_n: float = Field(allow_inf_nan=False)
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Window:
+        if self.low_n > self.high_n:
+            raise ValueError("low_n must not exceed high_n")
+        return self
+
+
+class Limits(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    name: str
+    force: Window
+
+
+def write(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "limits.yaml"
+    path.write_text(text)
+    return path
+
+
+def test_valid_file_loads(tmp_path: Path) -> None:
+    path = write(tmp_path, "name: chest\nforce: {low_n: 1, high_n: 8}\n")
+    assert load_yaml_model(path, Limits) == Limits(name="chest", force=Window(low_n=1, high_n=8))
+    assert validate_yaml_model(path, Limits) == []
+
+
+@pytest.mark.parametrize(
+    ("text", "field", "fragment"),
+    [
+        ("name: a\nforce: {low_n: 1, high_n: 2, width: 3}\n", "force.width", "unknown key"),
+        ("name: a\nforce: {low_n: 1}\n", "force.high_n", "missing required field"),
+        ("name: a\nforce: {low_n: stiff, high_n: 2}\n", "force.low_n", "'stiff'"),
+        ("name: a\nforce: {low_n: .nan, high_n: 2}\n", "force.low_n", "finite"),
+        ("name: a\nforce: {low_n: 1, high_n: -.inf}\n", "force.high_n", "finite"),
+        ("name: a\nforce: {low_n: 3, high_n: 2}\n", "force", "low_n must not exceed high_n"),
+        ("name: a\nname: b\nforce: {low_n: 1, high_n: 2}\n", "name", "duplicate key at line 2"),
+        ("- name: a\n", "(top level)", "expected a mapping"),
+        ("", "(top level)", "empty document"),
+        ("name: a\nforce: {low_n: 1, high_n: 2\n", "(file)", "invalid YAML at line 3, column 1"),
+    ],
+)
+def test_each_problem_is_one_line_naming_file_and_field(tmp_path: Path, text: str, field: str, fragment: str) -> None:
+    path = write(tmp_path, text)
+    with pytest.raises(ConfigError) as caught:
+        load_yaml_model(path, Limits)
+    [line] = caught.value.problems
+    assert line.startswith(f"{path}: {field}: ")
+    assert fragment in line
+    assert validate_yaml_model(path, Limits) == [line]
+
+
+def test_misspelt_key_suggests_the_field(tmp_path: Path) -> None:
+    path = write(tmp_path, "name: a\nforce: {low_n: 1, hihg_n: 2}\n")
+    assert validate_yaml_model(path, Limits) == [
+        f"{path}: force.high_n: missing required field",
+        f"{path}: force.hihg_n: unknown key; did you mean 'high_n'?",
+    ]
+
+
+def test_missing_file(tmp_path: Path) -> None:
+    path = tmp_path / "absent.yaml"
+    assert validate_yaml_model(path, Limits) == [f"{path}: (file): file not found"]
+
+
+def test_all_problems_reported_at_once(tmp_path: Path) -> None:
+    path = write(tmp_path, "force: {low_n: .nan, high_n: x, extra: 1}\ncolour: red\n")
+    problems = validate_yaml_model(str(path), Limits)
+    fields = sorted(line.split(": ")[1] for line in problems)
+    assert fields == ["colour", "force.extra", "force.high_n", "force.low_n", "name"]
+    assert all(line.startswith(f"{path}: ") and "\n" not in line for line in problems)
