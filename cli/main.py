@@ -1,10 +1,104 @@
-"""Entry point of the `auscult` command: thin wrappers that parse, validate, call the library and print."""
+"""Entry point of the `auscult` command: thin wrappers that parse, validate, call the library and print.
+
+Every user-fixable problem arrives as a ConfigError and leaves as one line per problem on stderr with exit code 1,
+never a traceback.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from functools import wraps
+from pathlib import Path
+from typing import Annotated
 
 import typer
 
-app = typer.Typer(help="auscult: constant-force robotic auscultation toolkit.", no_args_is_help=True)
+from auscult.errors import ConfigError
+
+app = typer.Typer(help="auscult: constant-force robotic auscultation on a breathing chest (UR5e, MuJoCo, "
+                       "rsl-rl, ROS 2).", no_args_is_help=True, pretty_exceptions_enable=False)
+bench_app = typer.Typer(help="Benchmarks that print measured figures.", no_args_is_help=True)
+app.add_typer(bench_app, name="bench")
+
+
+def _fail(problems: list[str]) -> None:
+    for line in problems:
+        typer.echo(f"error: {line}", err=True)
+    raise typer.Exit(1)
+
+
+def user_errors(fn: Callable) -> Callable:
+    """Turn ConfigError into one line per problem and exit 1."""
+
+    @wraps(fn)
+    def wrapper(*args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except ConfigError as exc:
+            _fail(exc.problems)
+
+    return wrapper
 
 
 @app.callback()
 def main() -> None:
     """Sim-to-real toolkit for robotic auscultation with a UR5e."""
+
+
+@app.command("check-config")
+@user_errors
+def check_config(
+    files: Annotated[list[Path], typer.Argument(help="YAML files: randomisation presets or env configs.")],
+    kind: Annotated[str, typer.Option(help="auto | randomization | env")] = "auto",
+) -> None:
+    """Validate configuration files without running anything; report every problem at once."""
+    from auscult.config_files import check_file
+
+    problems: list[str] = []
+    for path in files:
+        found, detected = check_file(path, kind)
+        problems += found
+        if not found:
+            typer.echo(f"{path}: ok ({detected})")
+    if problems:
+        _fail(problems)
+
+
+@app.command("env-info")
+@user_errors
+def env_info(
+    randomize: Annotated[str, typer.Option(help="Preset name or YAML file.")] = "none",
+) -> None:
+    """Print the environment's observation layout, action bound and randomised parameters."""
+    from auscult.env_config import EnvConfig
+    from auscult.envs.overrides import resolve_randomization
+    from auscult.observations import actor_terms
+
+    cfg = EnvConfig()
+    rnd = resolve_randomization(randomize)
+    typer.echo(f"action: Δz per {cfg.control_dt_s * 1000:.0f} ms step, |Δz| ≤ {cfg.action_bound_m * 1000:.2f} mm")
+    index = 0
+    for term in actor_terms(cfg.history_len, cfg.history_stride, cfg.control_dt_s):
+        span = f"{index}" if term.size == 1 else f"{index}-{index + term.size - 1}"
+        typer.echo(f"  obs[{span:>7}] {term.name:<24} [{term.unit}] {term.description}")
+        index += term.size
+    typer.echo(f"randomised in '{randomize}': {', '.join(rnd.randomized_fields()) or 'nothing'}")
+
+
+@bench_app.command("sim")
+@user_errors
+def bench_sim(
+    json_out: Annotated[bool, typer.Option("--json", help="Print JSON instead of a table.")] = False,
+    envs: Annotated[str, typer.Option(help="Comma-separated env counts.")] = "16,64,256,1024",
+    seconds: Annotated[float, typer.Option(help="Seconds measured per env count.")] = 2.0,
+) -> None:
+    """Raw MuJoCo step rate, batched env throughput for several N, and the ratio to the raw ceiling."""
+    from auscult.bench_sim import format_sim_benchmark, run_sim_benchmark
+
+    try:
+        counts = tuple(int(v) for v in envs.split(","))
+    except ValueError:
+        raise ConfigError(f"--envs: expected comma-separated integers, got {envs!r}") from None
+    bench = run_sim_benchmark(counts, seconds)
+    typer.echo(json.dumps(bench.as_dict(), indent=2) if json_out else format_sim_benchmark(bench))
