@@ -1,0 +1,223 @@
+"""Typed robot descriptions loaded from YAML, so names, limits and frames live in files a user can edit.
+
+The ROS 2 runtime, the simulation and the kinematics read joint names, limits, frames and topic names from a
+`RobotDescription`, never from constants in code; a typo fails at load time with the file and the field named.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Final, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, PositiveFloat, PrivateAttr, model_validator
+
+from auscult.config_io import load_yaml_model
+from auscult.errors import ConfigError
+
+_ROBOTS_DIR = Path(__file__).resolve().parent
+
+KNOWN_ROBOTS: Final[dict[str, Path]] = {"ur5e": _ROBOTS_DIR / "ur5e" / "ur5e.yaml"}
+"""Robot names `load_robot` accepts, and the description file each stands for."""
+
+_N_JOINTS: Final = 6  # the kinematics (auscult.kinematics.DHTable) is written for 6-joint arms
+
+Vector3 = Annotated[list[float], Field(min_length=3, max_length=3)]
+JointVector = Annotated[list[float], Field(min_length=_N_JOINTS, max_length=_N_JOINTS)]
+RosName = Annotated[str, Field(pattern=r"^/[A-Za-z0-9_/]+$")]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+class DHParameters(_Strict):
+    """Standard DH table: joint i maps frame i−1 to i by Rz(θᵢ)·Tz(dᵢ)·Tx(aᵢ)·Rx(αᵢ)."""
+
+    source: str = Field(description="Where the numbers come from (data sheet, paper).")
+    d_m: JointVector = Field(description="Offsets dᵢ along the previous z axis, m.")
+    a_m: JointVector = Field(description="Link lengths aᵢ along the new x axis, m.")
+    alpha_rad: JointVector = Field(description="Link twists αᵢ about the new x axis, rad.")
+
+
+class JointDescription(_Strict):
+    """One joint's name (as the driver names it) and its limits."""
+
+    name: str = Field(min_length=1, description="Joint name used by the MJCF and the ROS 2 driver.")
+    position_limits_rad: tuple[float, float] = Field(description="Lower and upper joint angle, rad.")
+    velocity_limit_rad_per_s: PositiveFloat = Field(description="Largest joint speed, rad/s.")
+    effort_limit_n_m: PositiveFloat = Field(description="Largest joint torque, N·m.")
+
+    @model_validator(mode="after")
+    def _limits_ordered(self) -> JointDescription:
+        lower, upper = self.position_limits_rad
+        if not lower < upper:
+            raise ValueError(f"position_limits_rad must be [lower, upper] with lower < upper, got {[lower, upper]}")
+        return self
+
+
+class FramesDescription(_Strict):
+    """TF frame names the driver publishes (REFERENCE.md §7)."""
+
+    base_frame: str = Field(description="Robot base frame, in which poses and the workspace are expressed.")
+    tool_frame: str = Field(description="Flange frame (DH frame 6, z out of the flange).")
+    ft_frame: str = Field(description="Frame of the wrench topic.")
+
+
+class SpringMountDescription(_Strict):
+    """Optional passive spring between the flange and the stethoscope head, in series with the skin."""
+
+    fitted: bool = Field(description="Whether the mount is on the robot.")
+    stiffness_n_per_m: PositiveFloat = Field(description="Spring stiffness along the tool axis, N/m.")
+    travel_m: PositiveFloat = Field(description="Spring travel before the end stop, m.")
+    end_of_travel_switch: bool = Field(description="Whether a switch signals the end stop.")
+
+
+class ToolDescription(_Strict):
+    """The stethoscope tool on the flange; it points along tool0 z."""
+
+    head_radius_m: PositiveFloat = Field(description="Radius of the stethoscope chest piece, m.")
+    length_m: PositiveFloat = Field(description="Distance from the flange to the head centre along tool0 z, m.")
+    mass_kg: PositiveFloat = Field(description="Tool mass carried by the flange, kg.")
+    spring_mount: SpringMountDescription = Field(description="The optional spring mount.")
+
+
+class RosTopic(_Strict):
+    """A topic: its absolute name, its message type and the durability its publisher uses."""
+
+    name: RosName = Field(description="Absolute topic name.")
+    type: str = Field(pattern=r"^\w+/msg/\w+$", description="Message type, e.g. sensor_msgs/msg/JointState.")
+    durability: Literal["volatile", "transient_local"] = Field(
+        default="volatile", description="QoS durability a subscriber must match."
+    )
+
+
+class RosService(_Strict):
+    """A service: its absolute name and its type."""
+
+    name: RosName = Field(description="Absolute service name.")
+    type: str = Field(pattern=r"^\w+/srv/\w+$", description="Service type, e.g. std_srvs/srv/Trigger.")
+
+
+class RosControllers(_Strict):
+    """Controller names to activate with switch_controller for each command mode."""
+
+    position: str = Field(description="Controller taking joint position commands.")
+    velocity: str = Field(description="Controller taking joint velocity commands.")
+
+
+class RosTopics(_Strict):
+    """The driver's topics the runtime uses."""
+
+    joint_states: RosTopic = Field(description="Joint positions/velocities/efforts, in the topic's own joint order.")
+    wrench: RosTopic = Field(description="Wrist force/torque in the ft frame.")
+    tcp_pose: RosTopic = Field(description="Flange pose in the base frame.")
+    position_commands: RosTopic = Field(description="Joint position commands (rad), controller joint order.")
+    velocity_commands: RosTopic = Field(description="Joint velocity commands (rad/s), controller joint order.")
+    speed_scaling: RosTopic = Field(description="Speed scaling set on the pendant, fraction 0–1.")
+    robot_program_running: RosTopic = Field(description="Whether the external-control program runs.")
+
+
+class RosServices(_Strict):
+    """The driver's services the runtime uses."""
+
+    zero_ftsensor: RosService = Field(description="Zeroes the wrist F/T sensor.")
+    switch_controller: RosService = Field(description="Activates / deactivates controllers.")
+    power_on: RosService = Field(description="Dashboard: power the arm on.")
+    brake_release: RosService = Field(description="Dashboard: release the brakes.")
+    play: RosService = Field(description="Dashboard: start the loaded program.")
+    stop: RosService = Field(description="Dashboard: stop the program.")
+
+
+class RosInterface(_Strict):
+    """Everything the ROS 2 runtime needs to name on the driver's side."""
+
+    controllers: RosControllers = Field(description="Controller names per command mode.")
+    topics: RosTopics = Field(description="Topic names and types.")
+    services: RosServices = Field(description="Service names and types.")
+
+
+class ServojSettings(_Strict):
+    """URScript servoj parameters the driver uses for joint streaming."""
+
+    gain: float = Field(ge=100.0, le=3000.0, description="Proportional gain, dimensionless (UR allows 100–3000).")
+    lookahead_time_s: float = Field(ge=0.03, le=0.2, description="Lookahead smoothing time, s (UR allows 0.03–0.2).")
+    receive_timeout_s: PositiveFloat = Field(description="Robot-side timeout for a missing command, s.")
+
+
+class ControlDescription(_Strict):
+    """Timing of the real robot's command path."""
+
+    rate_hz: PositiveFloat = Field(description="Controller cycle rate, Hz.")
+    servoj: ServojSettings = Field(description="servoj settings.")
+    command_latency_s: float = Field(ge=0.0, description="Nominal delay from a joint command to the motion, s.")
+    command_latency_source: str = Field(description="Where the latency figure comes from.")
+
+
+class RobotDescription(_Strict):
+    """A robot: kinematics, joints in the driver's controller order, home pose, tool, frames and ROS 2 names."""
+
+    name: str = Field(min_length=1, description="Robot name, as given to load_robot.")
+    mjcf_file: str = Field(description="MJCF of the arm, relative to the description file's folder.")
+    dh: DHParameters = Field(description="Standard DH table.")
+    joints: list[JointDescription] = Field(
+        min_length=_N_JOINTS, max_length=_N_JOINTS, description="Joints in the ROS driver's controller order."
+    )
+    home_joint_positions_rad: JointVector = Field(description="Home pose, rad, in the joints' order.")
+    auscultation_site_m: Vector3 = Field(
+        description="Nominal chest-surface point straight below the home flange, base frame, m."
+    )
+    frames: FramesDescription = Field(description="TF frame names.")
+    tool: ToolDescription = Field(description="The stethoscope tool.")
+    ros2: RosInterface = Field(description="ROS 2 driver interface names.")
+    control: ControlDescription = Field(description="Command-path timing.")
+
+    _directory: Path = PrivateAttr(default_factory=Path.cwd)
+
+    @model_validator(mode="after")
+    def _consistent(self) -> RobotDescription:
+        names = self.joint_names
+        if len(set(names)) != len(names):
+            raise ValueError(f"joints: names must be unique, got {names}")
+        outside = [
+            f"{j.name}={q!r} not in {list(j.position_limits_rad)}"
+            for j, q in zip(self.joints, self.home_joint_positions_rad, strict=True)
+            if not j.position_limits_rad[0] <= q <= j.position_limits_rad[1]
+        ]
+        if outside:
+            raise ValueError(f"home_joint_positions_rad outside the joint limits: {'; '.join(outside)}")
+        return self
+
+    @property
+    def joint_names(self) -> list[str]:
+        """Joint names in the driver's controller order."""
+        return [j.name for j in self.joints]
+
+    @property
+    def mjcf_path(self) -> Path:
+        """Absolute path of the MJCF (relative paths resolve against the description file's folder)."""
+        return (self._directory / self.mjcf_file).resolve()
+
+
+def _load_description_file(path: Path) -> RobotDescription:
+    robot = load_yaml_model(path, RobotDescription)
+    robot._directory = path.resolve().parent
+    if not robot.mjcf_path.is_file():
+        raise ConfigError(f"{path}: mjcf_file: {robot.mjcf_path} does not exist")
+    return robot
+
+
+def load_robot(name_or_path: str) -> RobotDescription:
+    """The description of a known robot (see `KNOWN_ROBOTS`) or of a description YAML file at a path.
+
+    Raises ConfigError with one line per problem: an unknown name lists the known robots; a malformed file names the
+    file and the field.
+    """
+    if name_or_path in KNOWN_ROBOTS:
+        return _load_description_file(KNOWN_ROBOTS[name_or_path])
+    path = Path(name_or_path).expanduser()
+    if path.is_file() or path.suffix in {".yaml", ".yml"} or len(path.parts) > 1:
+        return _load_description_file(path)
+    raise ConfigError(
+        f"unknown robot {name_or_path!r}: known robots are {', '.join(sorted(KNOWN_ROBOTS))}"
+        " (or give the path of a robot description YAML file)"
+    )

@@ -1,0 +1,87 @@
+# UR5e robot description for auscult. Edit this file, not code: the simulation, the IK and the ROS 2 runtime read
+# every name, limit and frame from here (auscult.robots.load_robot("ur5e") validates it).
+# Facts and their sources: /work/shared/REFERENCE.md §7.
+name: ur5e
+mjcf_file: ur5e.xml  # relative to this file; arm only (tool, patient and sensors are added in code)
+
+dh:
+  source: "Universal Robots, 'DH parameters for calculations of kinematics and dynamics' (UR5e); standard DH"
+  d_m: [0.1625, 0.0, 0.0, 0.1333, 0.0997, 0.0996]
+  a_m: [0.0, -0.425, -0.3922, 0.0, 0.0, 0.0]
+  alpha_rad: [1.5707963267948966, 0.0, 0.0, 1.5707963267948966, -1.5707963267948966, 0.0]
+
+# In the ROS driver's controller order: the order of /forward_{position,velocity}_controller/commands.
+# /joint_states uses its own order (alphabetical in practice): always map by name.
+# Limits: UR5e data sheet ±360°, 180°/s; the ROS description limits the elbow to ±180°. Effort 150 / 28 N·m.
+joints:
+  - {name: shoulder_pan_joint, position_limits_rad: [-6.283185307179586, 6.283185307179586],
+     velocity_limit_rad_per_s: 3.141592653589793, effort_limit_n_m: 150.0}
+  - {name: shoulder_lift_joint, position_limits_rad: [-6.283185307179586, 6.283185307179586],
+     velocity_limit_rad_per_s: 3.141592653589793, effort_limit_n_m: 150.0}
+  - {name: elbow_joint, position_limits_rad: [-3.141592653589793, 3.141592653589793],
+     velocity_limit_rad_per_s: 3.141592653589793, effort_limit_n_m: 150.0}
+  - {name: wrist_1_joint, position_limits_rad: [-6.283185307179586, 6.283185307179586],
+     velocity_limit_rad_per_s: 3.141592653589793, effort_limit_n_m: 28.0}
+  - {name: wrist_2_joint, position_limits_rad: [-6.283185307179586, 6.283185307179586],
+     velocity_limit_rad_per_s: 3.141592653589793, effort_limit_n_m: 28.0}
+  - {name: wrist_3_joint, position_limits_rad: [-6.283185307179586, 6.283185307179586],
+     velocity_limit_rad_per_s: 3.141592653589793, effort_limit_n_m: 28.0}
+
+# Elbow up (elbow 0.58 m above the base), wrist_2 at -90° (far from the wrist singularity), elbow bent 122° (far from
+# the elbow singularity), wrist centre 0.40 m off the base axis (far from the shoulder singularity); smallest singular
+# value of the geometric Jacobian 0.23. Flange (tool0) at (-0.40, 0.00, 0.35) m in base, its z axis straight down,
+# its x axis along base +y. Solved with auscult.kinematics.solve_ik; 9 decimals keep the z axis within 1e-9 rad of
+# vertical.
+home_joint_positions_rad: [-0.339748522, -1.792521697, 2.123616397, -1.901891027, -1.570796327, -0.339748522]
+
+# Nominal chest-surface point straight below the home flange: home flange z (0.35) − tool length (0.10)
+# − head radius (0.02) − approach clearance (0.02) = 0.21 m.
+auscultation_site_m: [-0.40, 0.0, 0.21]
+
+frames:
+  base_frame: base  # = DH base frame = the MuJoCo world frame
+  tool_frame: tool0  # = DH flange frame = MuJoCo body `flange`
+  ft_frame: tool0_controller  # frame of the driver's wrench topic
+
+tool:
+  head_radius_m: 0.02  # stethoscope chest piece
+  length_m: 0.10  # flange → head centre, along tool0 z
+  mass_kg: 0.2  # assumption: a chest piece on a light printed holder; not measured
+  spring_mount:  # optional passive series spring between flange and head (ARCHITECTURE.md, simulation model)
+    fitted: false
+    stiffness_n_per_m: 400.0
+    travel_m: 0.028
+    end_of_travel_switch: true
+
+ros2:  # Universal_Robots_ROS2_Driver, jazzy branch
+  controllers:
+    position: forward_position_controller
+    velocity: forward_velocity_controller
+  topics:
+    joint_states: {name: /joint_states, type: sensor_msgs/msg/JointState}
+    wrench: {name: /force_torque_sensor_broadcaster/wrench, type: geometry_msgs/msg/WrenchStamped}
+    tcp_pose: {name: /tcp_pose_broadcaster/pose, type: geometry_msgs/msg/PoseStamped}
+    position_commands: {name: /forward_position_controller/commands, type: std_msgs/msg/Float64MultiArray}
+    velocity_commands: {name: /forward_velocity_controller/commands, type: std_msgs/msg/Float64MultiArray}
+    speed_scaling: {name: /speed_scaling_state_broadcaster/speed_scaling, type: std_msgs/msg/Float64}
+    robot_program_running: {name: /io_and_status_controller/robot_program_running, type: std_msgs/msg/Bool,
+                            durability: transient_local}
+  services:
+    zero_ftsensor: {name: /io_and_status_controller/zero_ftsensor, type: std_srvs/srv/Trigger}
+    switch_controller: {name: /controller_manager/switch_controller, type: controller_manager_msgs/srv/SwitchController}
+    power_on: {name: /dashboard_client/power_on, type: std_srvs/srv/Trigger}
+    brake_release: {name: /dashboard_client/brake_release, type: std_srvs/srv/Trigger}
+    play: {name: /dashboard_client/play, type: std_srvs/srv/Trigger}
+    stop: {name: /dashboard_client/stop, type: std_srvs/srv/Trigger}
+
+control:
+  rate_hz: 500.0  # e-Series controller cycle
+  servoj:  # the driver's URScript servoj settings for joint streaming (driver defaults)
+    gain: 2000.0  # allowed 100–3000
+    lookahead_time_s: 0.03  # allowed 0.03–0.2
+    receive_timeout_s: 0.04  # robot_receive_timeout
+  command_latency_s: 0.035
+  command_latency_source: >-
+    ≈35 ms from forward_position_controller command to /joint_states on a UR5 CB3 (Universal_Robots_ROS2_Driver
+    issue #1311); ≈34 ms command-to-motion with servoj lookahead 0.03 s on a UR10e (Universal_Robots_Client_Library
+    issue #86)

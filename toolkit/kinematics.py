@@ -1,0 +1,170 @@
+"""Standard-DH forward kinematics, geometric Jacobian and damped-least-squares IK in plain numpy.
+
+Independent of MuJoCo on purpose: the deploy runtime turns Cartesian setpoints into joint commands with it (no physics
+engine in that process), and the tests check it against the MJCF, so each catches the other's mistakes. Every function
+is vectorised over any leading batch dimensions (`...`) so the batched training env can call it once per step.
+
+Convention (UR's published DH table): joint i moves frame i−1 to frame i by Rz(θᵢ)·Tz(dᵢ)·Tx(aᵢ)·Rx(αᵢ); frame 0 is
+the UR `base` frame, frame 6 the flange (`tool0`, z out of the flange).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from auscult.robots.description import RobotDescription
+
+# Below this rotation angle (rad) θ/sin θ is replaced by its series 1 + θ²/6 to avoid 0/0.
+_SMALL_ANGLE_RAD = 1e-6
+# Above π − this (rad) the antisymmetric part of R no longer fixes the axis; the symmetric part is used instead.
+_NEAR_PI_RAD = 1e-3
+
+
+@dataclass(frozen=True)
+class DHTable:
+    """Standard DH parameters of a 6-joint serial arm, one entry per joint (m, m, rad)."""
+
+    d_m: np.ndarray
+    a_m: np.ndarray
+    alpha_rad: np.ndarray
+
+    def __post_init__(self) -> None:
+        for name in ("d_m", "a_m", "alpha_rad"):
+            value = np.asarray(getattr(self, name), dtype=float)
+            if value.shape != (6,):
+                raise ValueError(f"DHTable.{name} must have 6 entries, got shape {value.shape}")
+            object.__setattr__(self, name, value)
+
+    @classmethod
+    def from_description(cls, robot: RobotDescription) -> DHTable:
+        """The DH table a robot description file states."""
+        return cls(d_m=np.array(robot.dh.d_m), a_m=np.array(robot.dh.a_m), alpha_rad=np.array(robot.dh.alpha_rad))
+
+
+def _joint_transforms(q: np.ndarray, dh: DHTable) -> np.ndarray:
+    """(..., 6, 4, 4): the transform of each joint, frame i−1 → frame i."""
+    ct, st = np.cos(q), np.sin(q)
+    ca, sa = np.cos(dh.alpha_rad), np.sin(dh.alpha_rad)
+    t = np.zeros(q.shape + (4, 4))
+    t[..., 0, 0], t[..., 0, 1], t[..., 0, 2], t[..., 0, 3] = ct, -st * ca, st * sa, dh.a_m * ct
+    t[..., 1, 0], t[..., 1, 1], t[..., 1, 2], t[..., 1, 3] = st, ct * ca, -ct * sa, dh.a_m * st
+    t[..., 2, 1], t[..., 2, 2], t[..., 2, 3] = sa, ca, dh.d_m
+    t[..., 3, 3] = 1.0
+    return t
+
+
+def _frames(q: np.ndarray, dh: DHTable) -> np.ndarray:
+    """(..., 7, 4, 4): frames 0 … 6 in the base frame."""
+    q = np.asarray(q, dtype=float)
+    if q.shape[-1:] != (6,):
+        raise ValueError(f"q must have shape (..., 6), got {q.shape}")
+    local = _joint_transforms(q, dh)
+    frames = np.empty(q.shape[:-1] + (7, 4, 4))
+    frames[..., 0, :, :] = np.eye(4)
+    for i in range(6):  # over the six joints, never over the batch
+        frames[..., i + 1, :, :] = frames[..., i, :, :] @ local[..., i, :, :]
+    return frames
+
+
+def dh_forward(q: np.ndarray, dh: DHTable) -> np.ndarray:
+    """Flange (tool0) pose in the base frame, (..., 4, 4), for joint angles q (..., 6) in rad."""
+    return _frames(q, dh)[..., 6, :, :]
+
+
+def _jacobian_from_frames(frames: np.ndarray) -> np.ndarray:
+    z = frames[..., :6, :3, 2]  # joint axes z_{i-1}
+    origins = frames[..., :6, :3, 3]  # points on the axes o_{i-1}
+    lever = frames[..., 6:7, :3, 3] - origins
+    jac = np.empty(frames.shape[:-3] + (6, 6))
+    jac[..., :3, :] = np.swapaxes(np.cross(z, lever), -1, -2)
+    jac[..., 3:, :] = np.swapaxes(z, -1, -2)
+    return jac
+
+
+def geometric_jacobian(q: np.ndarray, dh: DHTable) -> np.ndarray:
+    """(..., 6, 6) geometric Jacobian of the flange origin: rows 0–2 linear (m/rad), rows 3–5 angular, base frame."""
+    return _jacobian_from_frames(_frames(q, dh))
+
+
+def rotation_log(rot: np.ndarray) -> np.ndarray:
+    """Rotation vector (..., 3), angle·axis in rad, of rotation matrices (..., 3, 3); exact at all angles up to π."""
+    rot = np.asarray(rot, dtype=float)
+    vee = 0.5 * np.stack(
+        [rot[..., 2, 1] - rot[..., 1, 2], rot[..., 0, 2] - rot[..., 2, 0], rot[..., 1, 0] - rot[..., 0, 1]], axis=-1
+    )  # sin θ · axis
+    sin_angle = np.linalg.norm(vee, axis=-1)
+    cos_angle = 0.5 * (np.trace(rot, axis1=-2, axis2=-1) - 1.0)
+    angle = np.arctan2(sin_angle, cos_angle)
+    small = angle < _SMALL_ANGLE_RAD
+    scale = np.where(small, 1.0 + angle**2 / 6.0, angle / np.where(small, 1.0, sin_angle))
+    result = vee * scale[..., None]
+
+    near_pi = angle > np.pi - _NEAR_PI_RAD
+    if np.any(near_pi):
+        # (R + Rᵀ)/4 + I/2 = cos²(θ/2)·I + sin²(θ/2)·axis·axisᵀ → axis·axisᵀ at π: its largest column gives the
+        # axis, the vee part its sign.
+        r = rot[near_pi]
+        sym = 0.25 * (r + np.swapaxes(r, -1, -2)) + 0.5 * np.eye(3)
+        col = np.argmax(np.diagonal(sym, axis1=-2, axis2=-1), axis=-1)
+        axis = np.take_along_axis(sym, col[:, None, None], axis=-1)[..., 0]
+        axis /= np.linalg.norm(axis, axis=-1, keepdims=True)
+        sign = np.where(np.sum(axis * vee[near_pi], axis=-1) < 0.0, -1.0, 1.0)
+        result[near_pi] = axis * (sign * angle[near_pi])[:, None]
+    return result
+
+
+def _error_to_target(pose: np.ndarray, target_pos: np.ndarray, target_rot: np.ndarray) -> np.ndarray:
+    err = np.empty(pose.shape[:-2] + (6,))
+    err[..., :3] = np.asarray(target_pos) - pose[..., :3, 3]
+    err[..., 3:] = rotation_log(np.asarray(target_rot) @ np.swapaxes(pose[..., :3, :3], -1, -2))
+    return err
+
+
+def pose_error(q: np.ndarray, target_pos: np.ndarray, target_rot: np.ndarray, dh: DHTable) -> np.ndarray:
+    """(..., 6) error of the flange toward a target pose, base frame: position (m) then rotation vector (rad)."""
+    return _error_to_target(dh_forward(q, dh), target_pos, target_rot)
+
+
+def ik_newton_step(
+    q: np.ndarray, target_pos: np.ndarray, target_rot: np.ndarray, dh: DHTable, damping: float = 1e-6
+) -> np.ndarray:
+    """One damped-least-squares (Levenberg–Marquardt) step of q (..., 6) toward the full 6-D flange pose.
+
+    Δq = Jᵀ (J Jᵀ + damping·I)⁻¹ e, with e the `pose_error` (m, rad) and `damping` in the squared units of J. Near a
+    well-conditioned pose this is a Newton step: its error after one step is quadratic in the setpoint change (about
+    1e-12 m for a micrometre move) plus the damping bias ≈ damping/σ_min² of it, which is why the 2 ms control cycle
+    can call it once from the previous command. The damping keeps the step bounded close to singularities.
+    """
+    q = np.asarray(q, dtype=float)
+    frames = _frames(q, dh)
+    jac = _jacobian_from_frames(frames)
+    err = _error_to_target(frames[..., 6, :, :], target_pos, target_rot)
+    jjt = jac @ np.swapaxes(jac, -1, -2) + damping * np.eye(6)
+    return q + np.einsum("...ji,...j->...i", jac, np.linalg.solve(jjt, err[..., None])[..., 0])
+
+
+def solve_ik(
+    q0: np.ndarray,
+    target_pos: np.ndarray,
+    target_rot: np.ndarray,
+    dh: DHTable,
+    iters: int = 50,
+    max_step_rad: float = 0.2,
+    damping: float = 1e-6,
+) -> np.ndarray:
+    """Joint angles (..., 6) reaching a flange pose from the seed q0, by repeated `ik_newton_step`.
+
+    Each step is shortened to at most `max_step_rad` (joint-space norm) so that a distant seed approaches the target
+    instead of jumping across branches; the solution is the one nearest the seed's branch. Check `pose_error` on the
+    result: an unreachable target returns the closest pose found, not an exception.
+    """
+    q = np.asarray(q0, dtype=float)
+    for _ in range(iters):
+        step = ik_newton_step(q, target_pos, target_rot, dh, damping) - q
+        norm = np.linalg.norm(step, axis=-1, keepdims=True)
+        q = q + step * np.minimum(1.0, max_step_rad / np.maximum(norm, 1e-300))
+    return q
