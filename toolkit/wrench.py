@@ -5,10 +5,10 @@ to the tool, expressed in the tool frame (tool0: z out of the flange, toward the
 removed — what a sensor zeroed with the tool hanging in free air reads. Pressing on the skin therefore gives a
 negative Fz; the positive normal contact force is `normal_force_n = -Fz`.
 
-MuJoCo's force/torque sensors report the interaction between the site's body (the flange, carrying the tool) and
-its parent, in the site frame: that is the force the tool subtree exerts on the wrist, i.e. the opposite of what
-holds the tool (verified in tests/test_scene.py against the skin's contact force). The sensor includes the tool's
-weight, which zeroing removes; tool inertia stays in, as on a real sensor.
+MuJoCo's force/torque sensors report, in the site frame, what the parent body (the wrist) exerts on the site's body
+subtree (flange + tool): the force that holds the tool. In equilibrium hold + weight + external = 0, so the external
+wrench is −(hold) − weight (verified in tests/test_scene.py against the skin's contact force). Zeroing removes the
+weight; the tool's inertia stays in, as on a real sensor.
 """
 
 from __future__ import annotations
@@ -32,14 +32,13 @@ def external_wrench_tool(sensor_force: np.ndarray, sensor_torque: np.ndarray, si
                          tool_mass_kg: np.ndarray, tool_com_site_m: np.ndarray) -> np.ndarray:
     """Convert MuJoCo's flange sensor readings (…, 3) into the zeroed external tool wrench (…, 6) [N, N·m].
 
-    The tool's weight as seen in the site frame is subtracted (zeroing), and the sign flipped so the result is the
-    force the environment applies to the tool.
+    The holding wrench is negated and the tool's weight (site frame) removed, as zeroing in free air does.
     """
     rot = quat_to_matrix(site_quat_wxyz)
     weight_site = np.einsum("...ji,j->...i", rot, GRAVITY_W) * np.asarray(tool_mass_kg, dtype=float)[..., None]
     weight_torque_site = np.cross(tool_com_site_m, weight_site)
-    force = sensor_force - weight_site
-    torque = sensor_torque - weight_torque_site
+    force = -sensor_force - weight_site
+    torque = -sensor_torque - weight_torque_site
     return np.concatenate([force, torque], axis=-1)
 
 
