@@ -175,7 +175,7 @@ class AuscultationCore:
         if layout.mount_qpos_adr is not None:
             mount_q = -onset_n / prm["mount_stiffness_n_per_m"][rows]
         flange_pos = np.column_stack([head_xy, head_z + layout.tool_length_m + mount_q])
-        q = solve_ik(np.tile(self._home_q, (rows.size, 1)), flange_pos, self._tool_rot, self.dh, iters=30)
+        q = solve_ik(np.tile(self._home_q, (rows.size, 1)), flange_pos, self._tool_rot, self.dh, iters=6)
 
         d = self._scratch
         true_wrench = np.zeros((rows.size, 6))

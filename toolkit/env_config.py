@@ -49,10 +49,10 @@ class PipelineConfig(_Strict):
     """First versions of the safety pipeline stages the env runs every step (the safety layer owns their limits)."""
 
     max_speed_m_per_s: float = Field(0.1, gt=0, description="setpoint smoother speed limit along z [m/s]")
-    max_accel_m_per_s2: float = Field(2.0, gt=0, description="setpoint smoother acceleration limit [m/s²]")
-    max_jerk_m_per_s3: float = Field(200.0, gt=0, description="setpoint smoother jerk limit [m/s³]")
+    max_accel_m_per_s2: float = Field(5.0, gt=0, description="setpoint smoother acceleration limit [m/s²]")
+    max_jerk_m_per_s3: float = Field(1000.0, gt=0, description="setpoint smoother jerk limit [m/s³]")
     filter_measurement_noise_n: float = Field(0.3, gt=0, description="Kalman measurement noise std [N]")
-    filter_force_rate_noise_n_per_s2: float = Field(200.0, gt=0, description="Kalman process noise [N/s²]")
+    filter_force_rate_noise_n_per_s2: float = Field(3000.0, gt=0, description="Kalman process noise [N/s²]")
     servo_smoothing_s: float = Field(0.004, ge=0, description="servoj lookahead smoothing time constant [s]")
 
 

@@ -14,9 +14,10 @@ import numpy as np
 
 from auscult.robots import RobotDescription
 
-SKIN_MASS_KG = 0.2
-"""Moving mass of the skin patch (assumption). Small against the arm, heavy enough that the contact stays ~50x
-stiffer than the skin with a 1 ms contact time constant (MuJoCo's contact stiffness scales with the effective mass)."""
+SKIN_MASS_KG = 0.02
+"""Moving mass of the skin patch (assumption). Tissue under a probe is nearly massless: a heavier patch rings and
+bounces off a stiff arm. At 20 g MuJoCo's 1 ms contact is still ~3 MN/m, ~1000x stiffer than the skin, so the skin
+spring sets the contact force (measured in tests/test_scene.py)."""
 SKIN_HALF_SIZE_M = (0.12, 0.12, 0.01)
 CONTACT_TIMECONST_S = 0.001
 """MuJoCo contact time constant: 2x the 0.5 ms physics step, the stiffest value MuJoCo recommends."""

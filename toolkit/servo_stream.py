@@ -3,7 +3,8 @@
 Measured command-to-motion delay through servoj is ~34-35 ms (REFERENCE.md §7), far longer than the 2 ms control
 period, so it dominates force control on a moving chest. We model it as a pure delay followed by a first-order
 smoothing stage whose time constant stands in for servoj's lookahead filter; the two together make up the configured
-latency (a first-order stage of time constant tau delays a slow signal by tau). The stiff joint servo that follows
+latency (a first-order stage of time constant tau delays a slow signal by tau). The delay is at least one control
+period, because the stream is interpolated toward the newest command; latencies below 2 ms therefore become 2 ms. The stiff joint servo that follows
 (robots/ur5e/ur5e.xml) is fed both the smoothed angle and its rate, so it adds almost no lag of its own.
 """
 
@@ -35,6 +36,7 @@ class ServoStream:
         self._jitter_sub = np.zeros(num_worlds, dtype=np.int64)
         self._alpha = np.ones(num_worlds)
         self._inv_tau = np.zeros(num_worlds)
+        self._smoothed = np.zeros(num_worlds, dtype=bool)
         self._y = np.zeros((num_worlds, num_joints))
         self._max_latency_s = max_latency_s
         self._rows = np.arange(num_worlds)
@@ -47,12 +49,15 @@ class ServoStream:
         if np.any(latency + jitter > self._max_latency_s):
             raise ValueError(f"latency + jitter up to {np.max(latency + jitter):.3f} s exceeds the servo stream's "
                              f"max_latency_s={self._max_latency_s:.3f} s")
-        tau = np.minimum(smoothing_s, 0.5 * latency)
-        self._delay_sub[mask] = np.round((latency - tau) / self.substep_dt_s).astype(np.int64)
+        period_s = self.substeps * self.substep_dt_s
+        # Interpolating toward the newest command needs it to be one control period old: that is the floor.
+        tau = np.minimum(smoothing_s, np.maximum(latency - period_s, 0.0))
+        self._delay_sub[mask] = np.round(np.maximum(latency - tau, period_s) / self.substep_dt_s).astype(np.int64)
         self._jitter_sub[mask] = np.round(jitter / self.substep_dt_s).astype(np.int64)
         with np.errstate(divide="ignore"):
             self._inv_tau[mask] = np.where(tau > 0, 1.0 / np.maximum(tau, 1e-12), 0.0)
         self._alpha[mask] = np.where(tau > 0, -np.expm1(-self.substep_dt_s / np.maximum(tau, 1e-12)), 1.0)
+        self._smoothed[mask] = tau > 0
 
     def reset(self, mask: np.ndarray, q: np.ndarray) -> None:
         """Fill the masked worlds' whole history with `q` (the measured pose), so nothing old is ever replayed."""
@@ -60,20 +65,32 @@ class ServoStream:
         self._y[mask] = q[mask]
 
     def push(self, q_cmd: np.ndarray, jitter_uniform: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """Queue this control step's command; return targets and rates for each substep, shape (N, substeps, J)."""
+        """Queue this control step's command; return targets and rates for each substep, shape (N, substeps, J).
+
+        Like the UR controller, which interpolates between received setpoints, the delayed command stream is
+        interpolated linearly (a command issued at step m is reached m·dt + delay later), so the smoothed target and
+        its rate are continuous: a staircase would hand the stiff servo a sawtooth velocity and make it ring.
+        """
         self._history[self._step % self._capacity] = q_cmd
         delay = self._delay_sub
         if jitter_uniform is not None:
             delay = delay + np.floor(jitter_uniform * (self._jitter_sub + 1)).astype(np.int64)
         q_des = np.empty((self.num_worlds, self.substeps, self._history.shape[2]))
         qdot_des = np.empty_like(q_des)
-        base = self._step * self.substeps
+        oldest = self._step - self._capacity + 2
+        period_s = self.substeps * self.substep_dt_s
         for j in range(self.substeps):
-            source = np.floor_divide(base + j - delay, self.substeps)
-            source = np.maximum(source, self._step - self._capacity + 1)
-            x = self._history[source % self._capacity, self._rows]
+            reached = (self._step * self.substeps + j + 1 - delay) / self.substeps
+            # The segment (older, newer] that contains `reached`, so a command is reached at the END of its segment.
+            older = np.clip(np.ceil(reached).astype(np.int64) - 1, oldest, self._step)
+            newer = np.minimum(older + 1, self._step)
+            frac = np.clip(reached - older, 0.0, 1.0)[:, None]
+            q_old = self._history[older % self._capacity, self._rows]
+            q_new = self._history[newer % self._capacity, self._rows]
+            x = q_old + frac * (q_new - q_old)
             self._y += self._alpha[:, None] * (x - self._y)
             q_des[:, j] = self._y
-            qdot_des[:, j] = np.where(self._alpha[:, None] < 1.0, (x - self._y) * self._inv_tau[:, None], 0.0)
+            slope = (q_new - q_old) / period_s
+            qdot_des[:, j] = np.where(self._smoothed[:, None], (x - self._y) * self._inv_tau[:, None], slope)
         self._step += 1
         return q_des, qdot_des
