@@ -85,10 +85,10 @@ class AuscultationCore:
         self._head_com_m = np.array([0.0, 0.0, self.layout.tool_length_m])
 
         p = config.pipeline
-        self._seed = seed
+        self._rows = np.arange(n)
         self._rngs = [np.random.default_rng([seed, i]) for i in range(n)]
         self._noise = np.zeros((n, NOISE_BLOCK_STEPS, 7))
-        self._noise_index = NOISE_BLOCK_STEPS
+        self._noise_index = np.full(n, NOISE_BLOCK_STEPS)
         self.breathing = BatchBreathing(n)
         self.servo = ServoStream(n, 6, self.substeps, self.physics_dt_s, config.max_latency_s)
         self.sensor = BatchSensorModel(n, config.control_dt_s)
@@ -150,7 +150,7 @@ class AuscultationCore:
             self._tangential_dir[i] = [np.cos(angle), np.sin(angle)]
             apply_world_params(self.models[i], self.nominal_model, self.layout,
                                {k: v[i] for k, v in self.params.items()}, self._tilt_azimuth[i])
-        self._refill_noise(rows)
+        self._noise_index[rows] = NOISE_BLOCK_STEPS  # the new episode's noise starts from the (re)seeded stream
         prm = self.params
         self.breathing.reset(mask, BreathingParams(
             amplitude_m=prm["amplitude_m"], period_s=prm["period_s"], inhale_fraction=prm["inhale_fraction"],
@@ -232,16 +232,13 @@ class AuscultationCore:
                             bias_n=p["ft_bias_n"], drift_n_per_s=p["ft_drift_n_per_s"],
                             bandwidth_hz=p["ft_bandwidth_hz"], latency_s=p["obs_latency_s"])
 
-    def _refill_noise(self, rows: np.ndarray) -> None:
-        for i in rows:
+    def _next_noise(self) -> np.ndarray:
+        """This step's (N, 7) draws: 6 standard normals for the sensor, 1 uniform for command jitter."""
+        for i in np.flatnonzero(self._noise_index >= NOISE_BLOCK_STEPS):
             self._noise[i, :, :6] = self._rngs[i].standard_normal((NOISE_BLOCK_STEPS, 6))
             self._noise[i, :, 6] = self._rngs[i].random(NOISE_BLOCK_STEPS)
-
-    def _next_noise(self) -> np.ndarray:
-        if self._noise_index >= NOISE_BLOCK_STEPS:
-            self._refill_noise(range(self.num_worlds))
-            self._noise_index = 0
-        row = self._noise[:, self._noise_index]
+            self._noise_index[i] = 0
+        row = self._noise[self._rows, self._noise_index]
         self._noise_index += 1
         return row
 

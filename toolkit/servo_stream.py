@@ -4,7 +4,7 @@ Measured command-to-motion delay through servoj is ~34-35 ms (REFERENCE.md §7),
 period, so it dominates force control on a moving chest. We model it as a pure delay followed by a first-order
 smoothing stage whose time constant stands in for servoj's lookahead filter; the two together make up the configured
 latency (a first-order stage of time constant tau delays a slow signal by tau). The delay is at least one control
-period, because the stream is interpolated toward the newest command; latencies below 2 ms therefore become 2 ms. The stiff joint servo that follows
+period, because the stream is interpolated toward the newest command; latencies below ~2 ms therefore become ~2 ms. The stiff joint servo that follows
 (robots/ur5e/ur5e.xml) is fed both the smoothed angle and its rate, so it adds almost no lag of its own.
 """
 
@@ -52,7 +52,11 @@ class ServoStream:
         period_s = self.substeps * self.substep_dt_s
         # Interpolating toward the newest command needs it to be one control period old: that is the floor.
         tau = np.minimum(smoothing_s, np.maximum(latency - period_s, 0.0))
-        self._delay_sub[mask] = np.round(np.maximum(latency - tau, period_s) / self.substep_dt_s).astype(np.int64)
+        # A step reaches half-way (period/2 + tau·(1 − ln 2)) sooner than a slow signal lags; centre the two on the
+        # configured latency so it holds by either measure (UR measured it by cross-correlation) within half a cycle.
+        spread = 0.5 * period_s + tau * (1.0 - np.log(2.0))
+        delay = latency - tau + 0.5 * spread
+        self._delay_sub[mask] = np.round(np.maximum(delay, period_s) / self.substep_dt_s).astype(np.int64)
         self._jitter_sub[mask] = np.round(jitter / self.substep_dt_s).astype(np.int64)
         with np.errstate(divide="ignore"):
             self._inv_tau[mask] = np.where(tau > 0, 1.0 / np.maximum(tau, 1e-12), 0.0)

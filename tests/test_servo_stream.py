@@ -1,0 +1,94 @@
+"""The servoj model: a commanded joint step reaches the joints after the configured latency."""
+
+import mujoco
+import numpy as np
+import pytest
+
+from auscult.robots import load_robot
+from auscult.scene import build_scene
+from auscult.servo_stream import ServoStream
+
+DT_CONTROL_S = 0.002
+SUBSTEPS = 4
+
+
+def step_response(latency_s: float, smoothing_s: float, steps: int = 60) -> np.ndarray:
+    stream = ServoStream(1, 6, SUBSTEPS, DT_CONTROL_S / SUBSTEPS, max_latency_s=0.1)
+    all_worlds = np.ones(1, dtype=bool)
+    stream.configure(all_worlds, np.array([latency_s]), np.array([0.0]), smoothing_s)
+    stream.reset(all_worlds, np.zeros((1, 6)))
+    out = [stream.push(np.ones((1, 6)))[0][0, :, 0] for _ in range(steps)]
+    return np.concatenate(out)
+
+
+@pytest.mark.parametrize("latency_s", [0.002, 0.020, 0.035, 0.060])
+def test_stream_reaches_half_of_a_step_at_the_latency(latency_s):
+    target = step_response(latency_s, smoothing_s=0.004)
+    t_s = (np.arange(target.size) + 1) * DT_CONTROL_S / SUBSTEPS
+    t_half = t_s[np.argmax(target >= 0.5)]
+    assert abs(t_half - latency_s) <= DT_CONTROL_S  # ±1 control cycle
+    assert np.all(np.diff(target) >= -1e-15)  # no overshoot or ringing in the command path
+
+
+def test_jitter_only_ever_delays():
+    stream = ServoStream(2, 6, SUBSTEPS, DT_CONTROL_S / SUBSTEPS, max_latency_s=0.1)
+    both = np.ones(2, dtype=bool)
+    stream.configure(both, np.array([0.035, 0.035]), np.array([0.0, 0.004]))
+    stream.reset(both, np.zeros((2, 6)))
+    rng = np.random.default_rng(0)
+    out = np.concatenate([stream.push(np.full((2, 6), k * 1e-3), rng.random(2))[0][:, :, 0] for k in range(80)], 1)
+    assert np.all(out[1] <= out[0] + 1e-15)  # the jittered stream is never ahead of the punctual one
+    assert np.any(out[1] < out[0] - 1e-6)
+
+
+def test_latency_beyond_capacity_is_refused():
+    stream = ServoStream(1, 6, SUBSTEPS, DT_CONTROL_S / SUBSTEPS, max_latency_s=0.05)
+    with pytest.raises(ValueError, match="max_latency_s"):
+        stream.configure(np.ones(1, dtype=bool), np.array([0.06]), np.array([0.0]))
+
+
+def test_joint_follows_commanded_step_after_latency_in_mujoco():
+    """A 1 mrad step on the elbow, through the stream and the stiff MuJoCo servo, shows at the joint at ~35 ms."""
+    robot = load_robot("ur5e")
+    model, layout = build_scene(robot)
+    data = mujoco.MjData(model)
+    home = np.asarray(robot.home_joint_positions_rad, dtype=float)
+    data.qpos[layout.arm_qpos_adr] = home
+    data.ctrl[layout.pos_actuator_ids] = home
+    mujoco.mj_forward(model, data)
+    latency_s = 0.035
+    stream = ServoStream(1, 6, SUBSTEPS, model.opt.timestep, max_latency_s=0.1)
+    one = np.ones(1, dtype=bool)
+    stream.configure(one, np.array([latency_s]), np.array([0.0]))
+    stream.reset(one, home[None])
+    command = home.copy()
+    command[2] += 1e-3
+    elbow = []
+    for _ in range(50):
+        q_des, qdot_des = stream.push(command[None])
+        for j in range(SUBSTEPS):
+            data.ctrl[layout.pos_actuator_ids] = q_des[0, j]
+            data.ctrl[layout.vel_actuator_ids] = qdot_des[0, j]
+            mujoco.mj_step(model, data)
+            elbow.append(data.qpos[layout.arm_qpos_adr[2]] - home[2])
+    elbow = np.array(elbow) / 1e-3
+    t_s = (np.arange(elbow.size) + 1) * model.opt.timestep
+    assert abs(t_s[np.argmax(elbow >= 0.5)] - latency_s) <= DT_CONTROL_S
+    assert np.max(np.abs(elbow[t_s < latency_s - 0.006])) < 0.02  # nothing moves before the delay has passed
+    assert elbow[-1] == pytest.approx(1.0, abs=0.01)
+
+
+@pytest.mark.parametrize("latency_s", [0.020, 0.035, 0.060])
+def test_slow_signal_lags_by_the_latency(latency_s):
+    """How the UR's ~35 ms was measured: the lag that best aligns command and motion (cross-correlation)."""
+    stream = ServoStream(1, 6, SUBSTEPS, DT_CONTROL_S / SUBSTEPS, max_latency_s=0.1)
+    one = np.ones(1, dtype=bool)
+    stream.configure(one, np.array([latency_s]), np.array([0.0]))
+    stream.reset(one, np.zeros((1, 6)))
+    t_cmd = np.arange(2000) * DT_CONTROL_S
+    command = np.sin(2 * np.pi * t_cmd / 1.0)
+    out = np.concatenate([stream.push(np.full((1, 6), c))[0][0, :, 0] for c in command])
+    t_out = (np.arange(out.size) + 1) * DT_CONTROL_S / SUBSTEPS
+    lags = np.arange(0.0, 0.1, 0.0005)
+    errors = [np.mean((np.interp(t_out[800:] - lag, t_cmd, command) - out[800:]) ** 2) for lag in lags]
+    assert abs(lags[int(np.argmin(errors))] - latency_s) <= DT_CONTROL_S
