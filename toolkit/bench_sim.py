@@ -43,11 +43,12 @@ class SimBenchmark:
 
 
 def _raw_rate(core: AuscultationCore, num_worlds: int, nstep: int, nthread: int) -> float:
-    """Physics steps/s of open-loop rollouts from in-contact states, holding the current servo targets."""
+    """Physics steps/s of open-loop rollouts from in-contact states, the servo holding its current targets."""
     idx = np.arange(num_worlds) % core.num_worlds
     models = [core.models[i] for i in idx]
     state = core._state[idx].copy()
-    control = core._control[idx, -1:].copy()
+    control = np.repeat(core._control[idx, -1:], nstep, axis=1)
+    control[:, :, core.layout.vel_actuator_ids] = 0.0  # hold still: a constant rate would drive into the skin
     datas = [mujoco.MjData(core.nominal_model) for _ in range(max(nthread, 1))]
     runner = rollout.Rollout(nthread=nthread if nthread > 1 else 0)
     out_state = np.zeros((num_worlds, nstep, state.shape[1]))
@@ -67,8 +68,8 @@ def run_sim_benchmark(env_counts: tuple[int, ...] = (16, 64, 256, 1024), seconds
     config = EnvConfig()
     threads = len(_available_cores())
     probe = AuscultationCore(robot, randomization, config, num_worlds=8, seed=0, num_threads=1)
-    for _ in range(50):  # get into steady contact so the raw runs pay for contact too
-        probe.step(np.zeros(8))
+    for _ in range(500):  # a gentle force loop brings every world into steady contact: raw runs pay for it too
+        probe.step(np.clip(2e-5 * (probe.filtered_force_n - probe.params["desired_force_n"]), -2e-4, 2e-4))
     raw_single = _raw_rate(probe, 1, 20000, 0)
     raw_ceiling = _raw_rate(probe, 64 * threads, 500, threads)
     figures = []

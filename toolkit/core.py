@@ -20,7 +20,8 @@ from mujoco import rollout
 
 from auscult.breathing import BatchBreathing, BreathingParams
 from auscult.env_config import EnvConfig
-from auscult.kinematics import DHTable, dh_forward, ik_newton_step, solve_ik
+from auscult.kinematics import DHTable, dh_forward
+from auscult.line_ik import VerticalLineIK
 from auscult.observations import ObservationBuilder
 from auscult.randomization import RandomizationConfig
 from auscult.rewards import compute_rewards
@@ -80,8 +81,16 @@ class AuscultationCore:
 
         self.dh = DHTable.from_description(robot)
         home = np.asarray(robot.home_joint_positions_rad, dtype=float)
-        self._home_q = home
-        self._tool_rot = dh_forward(home, self.dh)[:3, :3].copy()
+        home_pose = dh_forward(home, self.dh)
+        self._tool_rot = home_pose[:3, :3].copy()
+        site = self.layout.chest_base_pos_m
+        z_nominal = site[2] + self.layout.head_radius_m + self.layout.tool_length_m
+        term = config.termination
+        mount_travel = robot.tool.spring_mount.travel_m if self.layout.mount_qpos_adr is not None else 0.0
+        # Every setpoint the workspace allows, for any breathing amplitude the randomisation accepts (≤ 5 cm).
+        self.ik = VerticalLineIK(self.dh, home, site[:2], self._tool_rot,
+                                 z_nominal - 0.05 - term.max_indent_m - mount_travel - 0.01,
+                                 z_nominal + 0.05 + term.max_lift_m + 0.01)
         self._head_com_m = np.array([0.0, 0.0, self.layout.tool_length_m])
 
         p = config.pipeline
@@ -107,7 +116,6 @@ class AuscultationCore:
         self.q_cmd = np.tile(home, (n, 1))
         self.z_target = np.zeros(n)
         self.z_onset = np.zeros(n)
-        self.xy_set = np.zeros((n, 2))
         self.episode_step = np.zeros(n, dtype=np.int64)
         self.max_episode_steps = int(round(config.episode_length_s / config.control_dt_s))
         self._lost_contact_steps = np.zeros(n, dtype=np.int64)
@@ -175,7 +183,7 @@ class AuscultationCore:
         if layout.mount_qpos_adr is not None:
             mount_q = -onset_n / prm["mount_stiffness_n_per_m"][rows]
         flange_pos = np.column_stack([head_xy, head_z + layout.tool_length_m + mount_q])
-        q = solve_ik(np.tile(self._home_q, (rows.size, 1)), flange_pos, self._tool_rot, self.dh, iters=6)
+        q = self.ik(flange_pos[:, 2])
 
         d = self._scratch
         true_wrench = np.zeros((rows.size, 6))
@@ -197,7 +205,6 @@ class AuscultationCore:
         self.servo.reset(mask, self.q_cmd)
         self.z_target[rows] = flange_pos[:, 2]
         self.z_onset[rows] = flange_pos[:, 2]
-        self.xy_set[rows] = flange_pos[:, :2]
         ws_lo = self.z_onset - self.config.termination.max_indent_m
         ws_hi = self.z_onset + self.config.termination.max_lift_m
         self.smoother.set_bounds(mask, ws_lo, ws_hi)
@@ -261,8 +268,7 @@ class AuscultationCore:
         dz, _ = clamp_step(dz_m, cfg.action_bound_m)
         self.z_target, _ = clamp_to_workspace(self.z_target + dz, self.smoother.z_min_m, self.smoother.z_max_m)
         smoothed = self.smoother.step(self.z_target, dz / cfg.control_dt_s)
-        target_pos = np.column_stack([self.xy_set, smoothed.z_m])
-        self.q_cmd = ik_newton_step(self.q_cmd, target_pos, self._tool_rot, self.dh)
+        self.q_cmd = self.ik(smoothed.z_m)
 
         noise = self._next_noise()
         q_des, qdot_des = self.servo.push(self.q_cmd, noise[:, 6])

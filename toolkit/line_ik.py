@@ -1,0 +1,51 @@
+"""Inverse kinematics along the one line the task uses: the flange moving vertically at fixed orientation.
+
+Auscultation moves the tool only along base z, at a fixed xy and orientation, so the joint solution is a smooth
+curve q(z). Solving it once with the Newton IK (auscult.kinematics) on a fine grid and interpolating with cubic
+Hermite splines (values and exact slopes dq/dz = J⁻¹·e_z) makes the 2 ms step a table lookup for any number of
+worlds, accurate to ~1e-12 rad (tests/test_line_ik.py checks it against the Newton solution).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from auscult.kinematics import DHTable, geometric_jacobian, pose_error, solve_ik
+
+GRID_SPACING_M = 5e-4
+
+
+class VerticalLineIK:
+    """q(z) for the flange at (x, y, z) with rotation `rot`, z within [z_min_m, z_max_m]."""
+
+    def __init__(self, dh: DHTable, q_seed: np.ndarray, xy_m: np.ndarray, rot: np.ndarray,
+                 z_min_m: float, z_max_m: float, spacing_m: float = GRID_SPACING_M):
+        self.z_min_m, self.z_max_m = float(z_min_m), float(z_max_m)
+        count = int(np.ceil((self.z_max_m - self.z_min_m) / spacing_m)) + 1
+        self._z = np.linspace(self.z_min_m, self.z_max_m, count)
+        self._h = self._z[1] - self._z[0]
+        targets = np.column_stack([np.broadcast_to(xy_m, (count, 2)), self._z])
+        q = solve_ik(np.tile(np.asarray(q_seed, dtype=float), (count, 1)), targets, rot, dh, iters=30)
+        residual = np.abs(pose_error(q, targets, rot, dh))
+        # Every grid point must sit on the seed's branch: neighbours a grid step apart, not a branch apart.
+        if residual.max() > 1e-9 or np.abs(np.diff(q, axis=0)).max() > 50 * spacing_m:
+            raise ValueError(f"vertical line z ∈ [{z_min_m}, {z_max_m}] m is not reachable at this pose "
+                             f"(IK residual {residual.max():.2e})")
+        e_z = np.zeros(6)
+        e_z[2] = 1.0
+        self._q = q
+        self._dqdz = np.linalg.solve(geometric_jacobian(q, dh), np.broadcast_to(e_z, (count, 6))[..., None])[..., 0]
+
+    def __call__(self, z_m: np.ndarray) -> np.ndarray:
+        """Joint angles (..., 6) for flange heights z_m (...); heights outside the table are an error."""
+        z = np.asarray(z_m, dtype=float)
+        if np.any(z < self.z_min_m) or np.any(z > self.z_max_m) or not np.all(np.isfinite(z)):
+            raise ValueError(f"flange height outside the IK table [{self.z_min_m}, {self.z_max_m}] m")
+        s = (z - self.z_min_m) / self._h
+        i = np.minimum(s.astype(np.int64), self._z.size - 2)
+        t = (s - i)[..., None]
+        t2, t3 = t * t, t * t * t
+        h00, h10, h01, h11 = 2 * t3 - 3 * t2 + 1, t3 - 2 * t2 + t, -2 * t3 + 3 * t2, t3 - t2
+        return (h00 * self._q[i] + h10 * self._h * self._dqdz[i] + h01 * self._q[i + 1]
+                + h11 * self._h * self._dqdz[i + 1])
+
