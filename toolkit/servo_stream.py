@@ -40,6 +40,7 @@ class ServoStream:
         self._y = np.zeros((num_worlds, num_joints))
         self._max_latency_s = max_latency_s
         self._rows = np.arange(num_worlds)
+        self._substep_index = np.arange(substeps)
 
     def configure(self, mask: np.ndarray, latency_s: np.ndarray, jitter_s: np.ndarray,
                   smoothing_s: float = DEFAULT_SMOOTHING_S) -> None:
@@ -79,22 +80,22 @@ class ServoStream:
         delay = self._delay_sub
         if jitter_uniform is not None:
             delay = delay + np.floor(jitter_uniform * (self._jitter_sub + 1)).astype(np.int64)
-        q_des = np.empty((self.num_worlds, self.substeps, self._history.shape[2]))
-        qdot_des = np.empty_like(q_des)
-        oldest = self._step - self._capacity + 2
         period_s = self.substeps * self.substep_dt_s
-        for j in range(self.substeps):
-            reached = (self._step * self.substeps + j + 1 - delay) / self.substeps
-            # The segment (older, newer] that contains `reached`, so a command is reached at the END of its segment.
-            older = np.clip(np.ceil(reached).astype(np.int64) - 1, oldest, self._step)
-            newer = np.minimum(older + 1, self._step)
-            frac = np.clip(reached - older, 0.0, 1.0)[:, None]
-            q_old = self._history[older % self._capacity, self._rows]
-            q_new = self._history[newer % self._capacity, self._rows]
-            x = q_old + frac * (q_new - q_old)
-            self._y += self._alpha[:, None] * (x - self._y)
+        reached = (self._step * self.substeps + self._substep_index[None, :] + 1 - delay[:, None]) / self.substeps
+        # The segment (older, newer] that contains `reached`, so a command is reached at the END of its segment.
+        older = np.clip(np.ceil(reached).astype(np.int64) - 1, self._step - self._capacity + 2, self._step)
+        newer = np.minimum(older + 1, self._step)
+        frac = np.clip(reached - older, 0.0, 1.0)[..., None]
+        rows = self._rows[:, None]
+        q_old = self._history[older % self._capacity, rows]
+        q_new = self._history[newer % self._capacity, rows]
+        x = q_old + frac * (q_new - q_old)
+        q_des = np.empty_like(x)
+        alpha = self._alpha[:, None]
+        for j in range(self.substeps):  # the first-order smoothing is a recursion over substeps
+            self._y += alpha * (x[:, j] - self._y)
             q_des[:, j] = self._y
-            slope = (q_new - q_old) / period_s
-            qdot_des[:, j] = np.where(self._smoothed[:, None], (x - self._y) * self._inv_tau[:, None], slope)
+        slope = (q_new - q_old) / period_s
+        qdot_des = np.where(self._smoothed[:, None, None], (x - q_des) * self._inv_tau[:, None, None], slope)
         self._step += 1
         return q_des, qdot_des

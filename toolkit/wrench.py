@@ -18,14 +18,14 @@ import numpy as np
 GRAVITY_W = np.array([0.0, 0.0, -9.81])
 
 
-def quat_to_matrix(quat_wxyz: np.ndarray) -> np.ndarray:
-    """Batched unit quaternion (…, 4) in MuJoCo's (w, x, y, z) order to rotation matrices (…, 3, 3)."""
+def gravity_in_frame(quat_wxyz: np.ndarray) -> np.ndarray:
+    """Gravity (…, 3) expressed in frames with orientation quat (…, 4), MuJoCo's (w, x, y, z): Rᵀ·g.
+
+    Only the world-z row of R matters since g is vertical, which keeps this cheap in the batched step.
+    """
     w, x, y, z = np.moveaxis(np.asarray(quat_wxyz, dtype=float), -1, 0)
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
-    ], -2)
+    world_z_row = np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], axis=-1)
+    return GRAVITY_W[2] * world_z_row
 
 
 def external_wrench_tool(sensor_force: np.ndarray, sensor_torque: np.ndarray, site_quat_wxyz: np.ndarray,
@@ -34,8 +34,7 @@ def external_wrench_tool(sensor_force: np.ndarray, sensor_torque: np.ndarray, si
 
     The holding wrench is negated and the tool's weight (site frame) removed, as zeroing in free air does.
     """
-    rot = quat_to_matrix(site_quat_wxyz)
-    weight_site = np.einsum("...ji,j->...i", rot, GRAVITY_W) * np.asarray(tool_mass_kg, dtype=float)[..., None]
+    weight_site = gravity_in_frame(site_quat_wxyz) * np.asarray(tool_mass_kg, dtype=float)[..., None]
     weight_torque_site = np.cross(tool_com_site_m, weight_site)
     force = -sensor_force - weight_site
     torque = -sensor_torque - weight_torque_site
