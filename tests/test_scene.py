@@ -84,3 +84,24 @@ def test_arm_is_far_stiffer_than_the_skin(pressed_scene):
     model, layout, data, _ = pressed_scene
     commanded = data.ctrl[layout.pos_actuator_ids]
     assert np.max(np.abs(data.qpos[layout.arm_qpos_adr] - commanded)) < 1e-4
+
+
+def test_spring_mount_compresses_by_force_over_its_stiffness():
+    """With the passive mount fitted, the head rides a 400 N/m series spring that also carries its weight."""
+    robot = load_robot("ur5e")
+    model, layout = build_scene(robot, spring_mount=True)
+    assert layout.mount_joint_id is not None
+    data = mujoco.MjData(model)
+    mount_k = model.jnt_stiffness[layout.mount_joint_id]
+    assert mount_k == robot.tool.spring_mount.stiffness_n_per_m
+    home = np.asarray(robot.home_joint_positions_rad, dtype=float)
+    data.qpos[layout.arm_qpos_adr] = home
+    data.ctrl[layout.pos_actuator_ids] = home
+    data.mocap_pos[layout.chest_mocap_id] = layout.chest_base_pos_m + np.array([0.0, 0.0, 0.02 + 5.0 / mount_k])
+    for _ in range(8000):  # 4 s: the soft mount settles slowly
+        mujoco.mj_step(model, data)
+    force_n = data.sensordata[layout.sensor_contact_force][0]
+    compression_m = -data.qpos[layout.mount_qpos_adr]
+    moving_mass_kg = sum(model.body_subtreemass[b] for b in layout.tool_body_ids[1:])  # the slider carries the head
+    assert compression_m == pytest.approx((force_n - moving_mass_kg * 9.81) / mount_k, rel=0.02)
+    assert 2.0 < force_n < 8.0

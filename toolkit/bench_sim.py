@@ -1,8 +1,9 @@
 """`auscult bench sim`: how close the batched env gets to the raw physics ceiling of this machine.
 
 All figures come from one run, side by side, on the same scene in contact:
-- raw single-world rate: one world stepped by mujoco.rollout on the calling thread (no Python per step);
-- raw ceiling: many worlds, long horizon, mujoco.rollout on all cores — physics with no env logic at all;
+- raw single-world rate: one world's recorded env controls replayed by mujoco.rollout on the calling thread;
+- raw ceiling: N worlds' recorded env controls replayed in one long mujoco.rollout on all cores — the same
+  physics (motion, contacts, solver work) with no env logic and no per-control-step calls;
 - the batched env (full pipeline, 2 ms control steps) for several N, its physics steps/s and the ratio to the ceiling.
 Machines are noisy: every figure is the best of `REPEATS` timed windows, taken the same way for the raw runs and the
 env, and the ratios are what to read, not the absolute numbers.
@@ -45,25 +46,27 @@ class SimBenchmark:
         return asdict(self)
 
 
-def _raw_rate(core: AuscultationCore, num_worlds: int, nstep: int, nthread: int) -> float:
-    """Physics steps/s of open-loop rollouts from in-contact states, the servo holding its current targets."""
-    idx = np.arange(num_worlds) % core.num_worlds
-    models = [core.models[i] for i in idx]
-    state = core._state[idx].copy()
-    control = np.repeat(core._control[idx, -1:], nstep, axis=1)
-    control[:, :, core.layout.vel_actuator_ids] = 0.0  # hold still: a constant rate would drive into the skin
+def _runner_for(nthread: int) -> rollout.Rollout:
+    return rollout.Rollout(nthread=nthread if nthread > 1 else 0)
+
+
+def _replay_rate(core: AuscultationCore, initial_state: np.ndarray, warmstart: np.ndarray, controls: np.ndarray,
+                 nthread: int) -> float:
+    """Physics steps/s of replaying recorded per-substep controls open-loop in one long rollout: the same motion,
+    contacts and solver work as the env's, with no env logic and no per-control-step calls."""
+    n, nstep = controls.shape[:2]
     datas = [mujoco.MjData(core.nominal_model) for _ in range(max(nthread, 1))]
-    runner = rollout.Rollout(nthread=nthread if nthread > 1 else 0)
-    out_state = np.zeros((num_worlds, nstep, state.shape[1]))
-    out_sensor = np.zeros((num_worlds, nstep, core.nominal_model.nsensordata))
-    kwargs = dict(control_spec=CONTROL_SPEC, skip_checks=True, nstep=nstep, state=out_state, sensordata=out_sensor)
-    runner.rollout(models, datas, state, control, **kwargs)  # warm-up
+    out_state = np.zeros((n, nstep, initial_state.shape[1]))
+    out_sensor = np.zeros((n, nstep, core.nominal_model.nsensordata))
+    runner = _runner_for(nthread)
     best = np.inf
     for _ in range(REPEATS):
         start = time.perf_counter()
-        runner.rollout(models, datas, state, control, **kwargs)
+        runner.rollout(core.models, datas, initial_state, controls, control_spec=CONTROL_SPEC, skip_checks=True,
+                       nstep=nstep, state=out_state, sensordata=out_sensor, initial_warmstart=warmstart,
+                       chunk_size=max(1, -(-n // max(nthread, 1))))
         best = min(best, time.perf_counter() - start)
-    return num_worlds * nstep / best
+    return n * nstep / best
 
 
 def probe_error(core: AuscultationCore) -> np.ndarray:
@@ -71,49 +74,65 @@ def probe_error(core: AuscultationCore) -> np.ndarray:
     return core.filtered_force_n - core.params["desired_force_n"]
 
 
-def _env_window(core: AuscultationCore, seconds: float, rng: np.random.Generator) -> float:
-    """Control steps/s of the full env over `seconds`, driven like training: a force loop plus exploration noise."""
+def _drive(core: AuscultationCore, rng: np.random.Generator) -> None:
+    """One control step driven like training: a gentle integral force loop plus exploration noise."""
     bound = core.config.action_bound_m
+    action = np.clip(2e-5 * probe_error(core) + rng.normal(0.0, 0.2, core.num_worlds) * bound, -bound, bound)
+    result = core.step(action)
+    done = result.terminated | result.truncated
+    if done.any():
+        core.reset(done)
+
+
+def _env_window(core: AuscultationCore, seconds: float, rng: np.random.Generator) -> float:
+    """Control steps/s of the full env (pipeline, physics, resets) over `seconds`."""
     steps = 0
     start = time.perf_counter()
     while (elapsed := time.perf_counter() - start) < seconds:
-        action = np.clip(2e-5 * probe_error(core) + rng.normal(0.0, 0.2, core.num_worlds) * bound, -bound, bound)
-        result = core.step(action)
-        done = result.terminated | result.truncated
-        if done.any():
-            core.reset(done)
+        _drive(core, rng)
         steps += 1
     return steps / elapsed
+
+
+def _record(core: AuscultationCore, steps: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Run `steps` env steps from the current state (no resets, so the replay is one trajectory per world) and
+    return the start state, its warm start and every substep's control."""
+    initial_state, warmstart = core._state.copy(), core._warmstart.copy()
+    controls = np.empty((core.num_worlds, steps * core.substeps, core._control.shape[2]))
+    bound = core.config.action_bound_m
+    for k in range(steps):
+        core.step(np.clip(2e-5 * probe_error(core) + rng.normal(0.0, 0.2, core.num_worlds) * bound, -bound, bound))
+        controls[:, k * core.substeps:(k + 1) * core.substeps] = core._control
+    return initial_state, warmstart, controls
 
 
 def run_sim_benchmark(env_counts: tuple[int, ...] = (16, 64, 256, 1024), seconds_per_n: float = 2.0,
                       randomize: str = "wide") -> SimBenchmark:
     """Measure raw and batched physics throughput; see the module docstring.
 
-    For each N the ceiling is measured on the same N worlds, from their current in-contact states, alternating
-    with the env windows (REPEATS rounds), and the ratio is the median of the per-round ratios, so a slow patch of
-    a noisy machine hits both sides of a ratio alike.
+    The ceiling for N worlds replays, in one long open-loop rollout on all cores, the very controls the env produced
+    for those worlds, so it does the same physics with none of the env's work. Ceiling and env windows alternate
+    (REPEATS rounds) and the ratio is the median of the per-round ratios, so a slow patch of a noisy machine hits
+    both sides of a ratio alike.
     """
     robot = load_robot("ur5e")
     randomization = load_randomization(randomize)
     config = EnvConfig()
     threads = len(_available_cores())
-    single = AuscultationCore(robot, randomization, config, num_worlds=1, seed=0, num_threads=1)
-    for _ in range(500):  # bring the world into steady contact so the raw run pays for contact too
-        single.step(np.clip(2e-5 * probe_error(single), -config.action_bound_m, config.action_bound_m))
-    raw_single = max(_raw_rate(single, 1, 20000, 0) for _ in range(REPEATS))
-    figures, ceilings = [], []
     rng = np.random.default_rng(0)
+    single = AuscultationCore(robot, randomization, config, num_worlds=1, seed=0, num_threads=1)
+    _env_window(single, 1.0, rng)  # into steady contact
+    raw_single = _replay_rate(single, *_record(single, 2000, rng), nthread=0)
+    figures, ceilings = [], []
     for n in env_counts:
         core = AuscultationCore(robot, randomization, config, num_worlds=n, seed=1)
         _env_window(core, 0.5, rng)  # into contact, past start-up transients
-        nstep = max(40, 40_000 // n)
+        record_steps = max(25, 25_600 // n)
         ratios, rates, ceiling_rates = [], [], []
         for _ in range(REPEATS):
-            ceiling = _raw_rate(core, n, nstep, threads)
+            ceiling = _replay_rate(core, *_record(core, record_steps, rng), nthread=threads)
             control_rate = _env_window(core, seconds_per_n / REPEATS, rng)
-            physics_rate = control_rate * n * core.substeps
-            ratios.append(physics_rate / ceiling)
+            ratios.append(control_rate * n * core.substeps / ceiling)
             rates.append(control_rate)
             ceiling_rates.append(ceiling)
         control_rate = float(np.median(rates))
@@ -134,6 +153,6 @@ def format_sim_benchmark(bench: SimBenchmark) -> str:
     for f in bench.batched:
         lines.append(f"{f.num_envs:>6} {f.control_steps_per_s:>16,.1f} {f.control_steps_per_s * f.num_envs:>12,.0f} "
                      f"{f.physics_steps_per_s:>16,.0f} {f.ratio_to_ceiling:>10.0%}")
-    lines.append("ceiling: the same worlds rolled out long-horizon with no env logic; 'of ceiling' is the median of "
-                 "per-round ratios, measured alternately")
+    lines.append("ceiling: the env's own per-substep controls replayed open-loop in one long rollout (same physics, "
+                 "no env logic); 'of ceiling': median of per-round ratios, measured alternately")
     return "\n".join(lines)
