@@ -14,22 +14,6 @@ from auscult.kinematics import (
     rotation_log,
     solve_ik,
 )
-from auscult.robots import load_robot
-
-
-@pytest.fixture(scope="module")
-def robot():
-    return load_robot("ur5e")
-
-
-@pytest.fixture(scope="module")
-def dh(robot):
-    return DHTable.from_description(robot)
-
-
-@pytest.fixture(scope="module")
-def home(robot):
-    return np.array(robot.home_joint_positions_rad)
 
 
 def _axis_angle(axis, angle):

@@ -28,23 +28,8 @@ MAX_DEFLECTION_AT_10N_M = 5e-5  # the arm must be far stiffer than the patient (
 
 
 @pytest.fixture(scope="module")
-def robot():
-    return load_robot("ur5e")
-
-
-@pytest.fixture(scope="module")
-def dh(robot):
-    return DHTable.from_description(robot)
-
-
-@pytest.fixture(scope="module")
 def model(robot):
     return mujoco.MjModel.from_xml_path(str(robot.mjcf_path))
-
-
-@pytest.fixture(scope="module")
-def home(robot):
-    return np.array(robot.home_joint_positions_rad)
 
 
 def _configs(home):

@@ -18,7 +18,7 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from auscult.core import CONTROL_SPEC, STATE_SPEC, AuscultationCore, _available_cores
+from auscult.core import CONTROL_SPEC, AuscultationCore, _available_cores
 from auscult.env_config import EnvConfig
 from auscult.randomization import load_randomization
 from auscult.robots import load_robot

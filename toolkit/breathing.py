@@ -23,11 +23,11 @@ extreme its level is ±α·max(1 + amplitude_variability·n, 0) with n ~ N(0,1) 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 
-from auscult.errors import ConfigError
+from auscult.batch_params import finite_and, freeze_validated_arrays
 
 MIN_PERIOD_FRACTION = 0.4
 """Shortest breath allowed, as a fraction of the nominal period: keeps a large variability draw from a 0 s breath."""
@@ -49,30 +49,16 @@ class BreathingParams:
     heartbeat_rate_hz: np.ndarray
 
     def __post_init__(self) -> None:
-        arrays = {f.name: np.array(getattr(self, f.name), dtype=float) for f in fields(self)}
-        problems = []
-        shapes = {name: a.shape for name, a in arrays.items()}
-        if len(set(shapes.values())) != 1 or arrays["amplitude_m"].ndim != 1:
-            problems.append(f"BreathingParams: every field must be a 1-D array of one length, got shapes {shapes}")
-        checks = {
-            "amplitude_m": (lambda a: a >= 0, ">= 0"),
-            "period_s": (lambda a: a > 0, "> 0"),
-            "inhale_fraction": (lambda a: (a > 0) & (a < 1), "in (0, 1)"),
-            "period_variability": (lambda a: a >= 0, ">= 0"),
-            "amplitude_variability": (lambda a: a >= 0, ">= 0"),
-            "heartbeat_amplitude_m": (lambda a: a >= 0, ">= 0"),
-            "heartbeat_rate_hz": (lambda a: a >= 0, ">= 0"),
-        }
-        for name, (ok, expectation) in checks.items():
-            bad = ~(np.isfinite(arrays[name]) & ok(arrays[name]))
-            if bad.any():
-                problems.append(f"BreathingParams.{name}: must be finite and {expectation}, got "
-                                f"{arrays[name][bad][:3].tolist()} at index {np.flatnonzero(bad)[:3].tolist()}")
-        if problems:
-            raise ConfigError(problems)
-        for name, a in arrays.items():
-            a.setflags(write=False)
-            object.__setattr__(self, name, a)
+        non_negative = finite_and(lambda a: a >= 0)
+        freeze_validated_arrays(self, {
+            "amplitude_m": (non_negative, "finite and >= 0"),
+            "period_s": (finite_and(lambda a: a > 0), "finite and > 0"),
+            "inhale_fraction": (finite_and(lambda a: (a > 0) & (a < 1)), "finite and in (0, 1)"),
+            "period_variability": (non_negative, "finite and >= 0"),
+            "amplitude_variability": (non_negative, "finite and >= 0"),
+            "heartbeat_amplitude_m": (non_negative, "finite and >= 0"),
+            "heartbeat_rate_hz": (non_negative, "finite and >= 0"),
+        })
 
     @classmethod
     def sinusoid(cls, n: int, amplitude_m: float | np.ndarray, period_s: float | np.ndarray) -> BreathingParams:

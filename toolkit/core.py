@@ -29,7 +29,7 @@ from auscult.robots import RobotDescription
 from auscult.safety.clamps import clamp_step, clamp_to_workspace
 from auscult.safety.force_filter import BatchForceKalmanFilter, KalmanNoise
 from auscult.safety.smoother import AxisLimits, BatchSetpointSmoother
-from auscult.scene import SceneLayout, build_scene
+from auscult.scene import build_scene
 from auscult.sensor_model import BatchSensorModel, SensorParams
 from auscult.servo_stream import ServoStream
 from auscult.world_params import apply_world_params

@@ -111,19 +111,16 @@ def build_scene(robot: RobotDescription, spring_mount: bool | None = None) -> tu
     pair.solref = [CONTACT_TIMECONST_S, 1.0]
     pair.friction = [0.5, 0.5, 0.005, 0.0001, 0.0001]
 
-    spec.add_sensor(name="ft_force", type=mujoco.mjtSensor.mjSENS_FORCE, objtype=mujoco.mjtObj.mjOBJ_SITE,
-                    objname="flange_site")
-    spec.add_sensor(name="ft_torque", type=mujoco.mjtSensor.mjSENS_TORQUE, objtype=mujoco.mjtObj.mjOBJ_SITE,
-                    objname="flange_site")
-    spec.add_sensor(name="contact_force", type=mujoco.mjtSensor.mjSENS_TOUCH, objtype=mujoco.mjtObj.mjOBJ_SITE,
-                    objname="skin_touch")
-    spec.add_sensor(name="flange_pos", type=mujoco.mjtSensor.mjSENS_FRAMEPOS, objtype=mujoco.mjtObj.mjOBJ_SITE,
-                    objname="flange_site")
-    spec.add_sensor(name="flange_linvel", type=mujoco.mjtSensor.mjSENS_FRAMELINVEL, objtype=mujoco.mjtObj.mjOBJ_SITE,
-                    objname="flange_site")
-
-    spec.add_sensor(name="flange_quat", type=mujoco.mjtSensor.mjSENS_FRAMEQUAT, objtype=mujoco.mjtObj.mjOBJ_SITE,
-                    objname="flange_site")
+    sensors = {  # name: (type, site)
+        "ft_force": (mujoco.mjtSensor.mjSENS_FORCE, "flange_site"),
+        "ft_torque": (mujoco.mjtSensor.mjSENS_TORQUE, "flange_site"),
+        "contact_force": (mujoco.mjtSensor.mjSENS_TOUCH, "skin_touch"),
+        "flange_pos": (mujoco.mjtSensor.mjSENS_FRAMEPOS, "flange_site"),
+        "flange_linvel": (mujoco.mjtSensor.mjSENS_FRAMELINVEL, "flange_site"),
+        "flange_quat": (mujoco.mjtSensor.mjSENS_FRAMEQUAT, "flange_site"),
+    }
+    for name, (sensor_type, site_name) in sensors.items():
+        spec.add_sensor(name=name, type=sensor_type, objtype=mujoco.mjtObj.mjOBJ_SITE, objname=site_name)
 
     model = spec.compile()
     joints = robot.joint_names

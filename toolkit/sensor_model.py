@@ -18,10 +18,11 @@ NaN in the true wrench passes through (until the next reset) so the environment'
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 
+from auscult.batch_params import finite_and, freeze_validated_arrays
 from auscult.errors import ConfigError
 
 FORCE_Z = 2
@@ -40,29 +41,15 @@ class SensorParams:
     latency_s: np.ndarray
 
     def __post_init__(self) -> None:
-        arrays = {f.name: np.array(getattr(self, f.name), dtype=float) for f in fields(self)}
-        problems = []
-        shapes = {name: a.shape for name, a in arrays.items()}
-        if len(set(shapes.values())) != 1 or arrays["bias_n"].ndim != 1:
-            problems.append(f"SensorParams: every field must be a 1-D array of one length, got shapes {shapes}")
-        checks = {
-            "force_noise_n": (lambda a: np.isfinite(a) & (a >= 0), "finite and >= 0"),
-            "torque_noise_nm": (lambda a: np.isfinite(a) & (a >= 0), "finite and >= 0"),
+        non_negative = finite_and(lambda a: a >= 0)
+        freeze_validated_arrays(self, {
+            "force_noise_n": (non_negative, "finite and >= 0"),
+            "torque_noise_nm": (non_negative, "finite and >= 0"),
             "bias_n": (np.isfinite, "finite"),
             "drift_n_per_s": (np.isfinite, "finite"),
             "bandwidth_hz": (lambda a: a > 0, "> 0 (inf for no filter)"),
-            "latency_s": (lambda a: np.isfinite(a) & (a >= 0), "finite and >= 0"),
-        }
-        for name, (ok, expectation) in checks.items():
-            bad = ~ok(arrays[name])
-            if bad.any():
-                problems.append(f"SensorParams.{name}: must be {expectation}, got {arrays[name][bad][:3].tolist()} "
-                                f"at index {np.flatnonzero(bad)[:3].tolist()}")
-        if problems:
-            raise ConfigError(problems)
-        for name, a in arrays.items():
-            a.setflags(write=False)
-            object.__setattr__(self, name, a)
+            "latency_s": (non_negative, "finite and >= 0"),
+        })
 
     @classmethod
     def ideal(cls, n: int) -> SensorParams:
