@@ -7,6 +7,8 @@ never a traceback.
 from __future__ import annotations
 
 import json
+import shlex
+import sys
 from collections.abc import Callable
 from functools import wraps
 from pathlib import Path
@@ -102,3 +104,60 @@ def bench_sim(
         raise ConfigError(f"--envs: expected comma-separated integers, got {envs!r}") from None
     bench = run_sim_benchmark(counts, seconds)
     typer.echo(json.dumps(bench.as_dict(), indent=2) if json_out else format_sim_benchmark(bench))
+
+
+@app.command("train")
+@user_errors
+def train(
+    randomize: Annotated[str | None, typer.Option(
+        help="Randomisation: none | paper | narrow | wide | ideal | a YAML file (default: the config's).")] = None,
+    config: Annotated[Path | None, typer.Option(
+        help="Training config YAML (default: the shipped default.yaml).")] = None,
+    num_envs: Annotated[int | None, typer.Option(help="Parallel worlds (default: the config's).")] = None,
+    iterations: Annotated[int | None, typer.Option(
+        help="PPO iterations (default: the config's max_iterations; with --resume: up to it).")] = None,
+    seed: Annotated[int | None, typer.Option(help="Seed (default: the config's).")] = None,
+    run_dir: Annotated[Path | None, typer.Option(
+        help="New run directory (default: runs/<timestamp>-<randomize>).")] = None,
+    resume: Annotated[Path | None, typer.Option(help="Continue this run from its latest checkpoint.")] = None,
+    device: Annotated[str | None, typer.Option(help="cpu | cuda | cuda:N (default: the config's).")] = None,
+) -> None:
+    """Train a PPO policy (rsl-rl) into a run directory: checkpoints, TensorBoard logs and a policy bundle.
+
+    Ctrl-C stops after the current iteration and still checkpoints and exports. Multi-GPU: torchrun
+    --nproc_per_node=K -m auscult.cli.main train --device cuda ...
+    """
+    from auscult.training import train as training
+
+    command = shlex.join(sys.argv)
+    try:
+        if resume is not None:
+            clash = [flag for flag, value in (("--config", config), ("--randomize", randomize), ("--seed", seed),
+                                              ("--run-dir", run_dir)) if value is not None]
+            if clash:
+                raise ConfigError(f"{', '.join(clash)}: cannot be combined with --resume, which continues {resume} "
+                                  "with its own config.yaml and randomization.yaml")
+            result = training.resume(resume, iterations=iterations, num_envs=num_envs, device=device, command=command)
+        else:
+            from auscult.training.config import load_train_config
+
+            cfg = load_train_config(config).with_overrides(randomize=randomize, num_envs=num_envs,
+                                                          max_iterations=iterations, seed=seed, device=device)
+            result = training.train(cfg, run_dir or training.default_run_dir(cfg.randomize), command=command)
+    except KeyboardInterrupt:
+        typer.echo("error: interrupted twice: stopped without saving this session's last iteration; earlier "
+                   "checkpoints are intact", err=True)
+        raise typer.Exit(130) from None
+    if result.bundle_dir is None:
+        return  # a torchrun rank other than 0
+    m = result.metrics
+    state = "stopped early" if result.interrupted else "done"
+    typer.echo(f"{state}: {result.iterations} iterations in {result.run_dir}; checkpoint {result.checkpoint.name}, "
+               f"bundle {result.bundle_dir}")
+    if m:
+        typer.echo(f"last iteration: reward {m['mean_step_reward']:.3f}/step, |force error| "
+                   f"{m['force_abs_error_n']:.2f} N, {100 * m['force_within_band']:.0f}% of steps within the band")
+
+
+if __name__ == "__main__":  # `python -m auscult.cli.main`, which torchrun needs for multi-GPU training
+    app()

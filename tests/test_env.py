@@ -13,6 +13,8 @@ from auscult.envs import ENV_ID
 from auscult.envs.vec_env import AuscultationVecEnv
 from auscult.errors import ConfigError
 from auscult.observations import actor_terms
+from auscult.safety.fault import Fault
+from auscult.safety.supervisor import State
 
 STEPS = 150
 
@@ -101,18 +103,22 @@ def test_per_term_rewards_and_ground_truth_in_info():
     assert info["deformation_m"] == pytest.approx(info["contact_force_n"] / 3800.0, rel=0.05)
 
 
-def test_leaving_the_allowed_range_terminates_before_any_clamp():
+def test_supervisor_override_ends_the_episode_and_is_judged_before_any_clamp():
     env = gym.make(ENV_ID)
     env.reset(seed=0)
     _, _, terminated, _, info = env.step(np.array([np.nan]))
-    assert terminated and info["left_range"]
+    assert terminated and info["overridden"]
+    assert info["faults"] & Fault.CONTROLLER_INVALID
     env.reset(seed=0)
-    terminated = False
-    for _ in range(400):  # keep lifting at the bound: the setpoint passes max_lift_m
-        _, reward, terminated, truncated, info = env.step(np.array([2e-4]))
+    _, _, terminated, _, info = env.step(np.array([3e-4]))  # beyond the 0.2 mm step limit: refused, not clamped
+    assert terminated and info["faults"] & Fault.CONTROLLER_RANGE
+    env.reset(seed=0)
+    for _ in range(600):  # keep lifting at the bound: contact is lost, the supervisor takes over
+        _, _, terminated, truncated, info = env.step(np.array([2e-4]))
         if terminated:
             break
-    assert terminated and (info["left_range"] or info["lost_contact"])
+    assert terminated and info["faults"] & (Fault.LOST_CONTACT | Fault.WORKSPACE)
+    assert info["supervisor_state"] == State.RETRACT
 
 
 def test_vec_env_follows_the_rsl_rl_contract():

@@ -254,5 +254,5 @@ def test_any_target_sequence_stays_within_bounds_and_limits(z0, segments):
     targets = np.concatenate([np.full(hold, z) for z, _, hold in segments])
     speeds = np.concatenate([np.full(hold, v) for _, v, hold in segments])
     z, speed, accel, _, _ = run(make(z0), targets, speeds)
-    assert np.all((Z_MIN_M <= z) & (z <= Z_MAX_M))
+    assert np.all((Z_MIN_M - 1e-12 <= z) & (z <= Z_MAX_M + 1e-12))  # float rounding only (3.5e-18 m seen)
     assert_within_limits(z0, z, speed, accel)

@@ -10,10 +10,12 @@ from pydantic import BaseModel
 from auscult.config_io import validate_yaml_model
 from auscult.env_config import EnvConfig
 from auscult.randomization import RandomizationConfig
+from auscult.safety.limits import SafetyLimits
 
 SCHEMAS: dict[str, type[BaseModel]] = {
     "randomization": RandomizationConfig,
     "env": EnvConfig,
+    "safety": SafetyLimits,
 }
 
 

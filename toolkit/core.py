@@ -1,8 +1,9 @@
 """The one simulation core behind both the Gymnasium env and the batched rsl-rl env, over N MuJoCo worlds.
 
 Every control step runs the pipeline of ARCHITECTURE.md on all worlds at once:
-Δz → clamps → Ruckig smoother → differential IK → servoj delay line → MuJoCo (mujoco.rollout, threaded, one model
-per world) → zeroed wrench → sensor model → Kalman filter → observation, reward, termination.
+Δz → safety supervisor (limits, faults, Ruckig jerk-limited setpoint) → IK along the vertical line → servoj delay
+line → MuJoCo (mujoco.rollout, threaded, one model per world) → zeroed wrench → sensor model → Kalman filter →
+observation, reward, termination (the supervisor overriding the controller ends an episode).
 Both envs are thin adapters over this class, so they cannot drift apart.
 
 Each world draws its randomisation, patient phase and noise from its own generator seeded by (seed, world index), so
@@ -26,9 +27,10 @@ from auscult.observations import ObservationBuilder
 from auscult.randomization import RandomizationConfig
 from auscult.rewards import compute_rewards
 from auscult.robots import RobotDescription
-from auscult.safety.clamps import clamp_step, clamp_to_workspace
+from auscult.errors import ConfigError
 from auscult.safety.force_filter import BatchForceKalmanFilter, KalmanNoise
-from auscult.safety.smoother import AxisLimits, BatchSetpointSmoother
+from auscult.safety.limits import SafetyLimits, load_safety_limits, shipped_limits_path
+from auscult.safety.supervisor import ControllerCommand, SensorSample, Supervisor
 from auscult.scene import build_scene
 from auscult.sensor_model import BatchSensorModel, SensorParams
 from auscult.servo_stream import ServoStream
@@ -39,6 +41,29 @@ STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 CONTROL_SPEC = mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_MOCAP_POS
 NOISE_BLOCK_STEPS = 512
 """Per-world noise is drawn in blocks of this many steps: one generator call per world per block, not per step."""
+
+
+@dataclass
+class FaultHooks:
+    """Realisable faults a harness injects, per world, before a step (all neutral by default).
+
+    drop_sample: the wrench/joint sample of this step is not received. sample_delay_s: the sample arrives this much
+    late (its receive time lags the clock). wrench_offset: (N, 6) added to the measured wrench (spikes, bias jumps,
+    drift), tool frame. wrench_nan: the measured wrench is NaN. base_offset_m: added to the chest base height (a
+    cough, the patient moving away). stiffness_scale: multiplies the sampled skin stiffness.
+    """
+
+    drop_sample: np.ndarray
+    sample_delay_s: np.ndarray
+    wrench_offset: np.ndarray
+    wrench_nan: np.ndarray
+    base_offset_m: np.ndarray
+    stiffness_scale: np.ndarray
+
+    @classmethod
+    def neutral(cls, n: int) -> FaultHooks:
+        return cls(np.zeros(n, dtype=bool), np.zeros(n), np.zeros((n, 6)), np.zeros(n, dtype=bool), np.zeros(n),
+                   np.ones(n))
 
 
 @dataclass
@@ -59,6 +84,10 @@ class AuscultationCore:
         self.robot = robot
         self.randomization = randomization
         self.config = config
+        self.limits = _load_limits(config.safety_limits)
+        if config.action_bound_m > self.limits.tracking.max_step_m:
+            raise ConfigError(f"action_bound_m: {config.action_bound_m} m exceeds the safety limit "
+                              f"tracking.max_step_m = {self.limits.tracking.max_step_m} m")
         self.num_worlds = n = num_worlds
         self.nominal_model, self.layout = build_scene(robot, config.spring_mount)
         self.physics_dt_s = float(self.nominal_model.opt.timestep)
@@ -89,12 +118,13 @@ class AuscultationCore:
         self._tool_rot = home_pose[:3, :3].copy()
         site = self.layout.chest_base_pos_m
         z_nominal = site[2] + self.layout.head_radius_m + self.layout.tool_length_m
-        term = config.termination
-        mount_travel = robot.tool.spring_mount.travel_m if self.layout.mount_qpos_adr is not None else 0.0
-        # Every setpoint the workspace allows, for any breathing amplitude the randomisation accepts (≤ 5 cm).
+        self._z_touch_nominal_m = z_nominal
+        ws = self.limits.workspace
+        # Every setpoint the workspace allows, for any breathing amplitude the randomisation accepts (≤ 5 cm),
+        # with or without the spring mount's travel.
+        mount_travel = robot.tool.spring_mount.travel_m
         self.ik = VerticalLineIK(self.dh, home, site[:2], self._tool_rot,
-                                 z_nominal - 0.05 - term.max_indent_m - mount_travel - 0.01,
-                                 z_nominal + 0.05 + term.max_lift_m + 0.01)
+                                 z_nominal - 0.05 - mount_travel + ws.z_min_m - 0.01, z_nominal + ws.z_max_m + 0.01)
         self._head_com_m = np.array([0.0, 0.0, self.layout.tool_length_m])
 
         p = config.pipeline
@@ -108,9 +138,12 @@ class AuscultationCore:
         self.filter = BatchForceKalmanFilter(
             n, config.control_dt_s, KalmanNoise(p.filter_measurement_noise_n, p.filter_force_rate_noise_n_per_s2,
                                                 initial_rate_std_n_per_s=50.0))
-        self.smoother = BatchSetpointSmoother(
-            n, config.control_dt_s, AxisLimits(p.max_speed_m_per_s, p.max_accel_m_per_s2, p.max_jerk_m_per_s3),
-            np.zeros(n), np.ones(n))
+        self.supervisor = Supervisor(n, self.limits, config.control_dt_s, site_z_m=np.full(n, z_nominal))
+        self.time_s = 0.0
+        self._sample_time_s = np.zeros(n)
+        self.hooks = FaultHooks.neutral(n)
+        self._stiffness_applied = np.ones(n)
+        self.supervisor_output = None
         self.observations = ObservationBuilder(n, config.history_len, config.history_stride)
 
         self.params: dict[str, np.ndarray] = {name: np.zeros(n) for name in RandomizationConfig.model_fields}
@@ -118,11 +151,9 @@ class AuscultationCore:
         self._offset_xy = np.zeros((n, 2))
         self._tangential_dir = np.zeros((n, 2))
         self.q_cmd = np.tile(home, (n, 1))
-        self.z_target = np.zeros(n)
         self.z_onset = np.zeros(n)
         self.episode_step = np.zeros(n, dtype=np.int64)
         self.max_episode_steps = int(round(config.episode_length_s / config.control_dt_s))
-        self._lost_contact_steps = np.zeros(n, dtype=np.int64)
         self._last_force_n = np.zeros(n)
         self.measured_wrench = np.zeros((n, 6))
         self.filtered_force_n = np.zeros(n)
@@ -131,7 +162,6 @@ class AuscultationCore:
         self.deformation_m = np.zeros(n)
         self.flange_z_m = np.zeros(n)
         self.flange_vz_m_per_s = np.zeros(n)
-        self.last_dz_m = np.zeros(n)
         self.reset(np.ones(n, dtype=bool))
 
     # -- reset -------------------------------------------------------------------------------------------------------
@@ -173,7 +203,7 @@ class AuscultationCore:
 
         layout = self.layout
         k = prm["stiffness_n_per_m"][rows]
-        onset_n = self.config.contact_onset_force_n
+        onset_n = self.limits.approach.contact_detect_n
         skin_q = -onset_n / k
         site = layout.chest_base_pos_m
         chest_xy = site[:2] + self._offset_xy[rows]
@@ -208,12 +238,9 @@ class AuscultationCore:
         self.servo.configure(mask, prm["command_latency_s"], prm["command_latency_jitter_s"],
                              self.config.pipeline.servo_smoothing_s)
         self.servo.reset(mask, self.q_cmd)
-        self.z_target[rows] = flange_pos[:, 2]
         self.z_onset[rows] = flange_pos[:, 2]
-        ws_lo = self.z_onset - self.config.termination.max_indent_m
-        ws_hi = self.z_onset + self.config.termination.max_lift_m
-        self.smoother.set_bounds(mask, ws_lo, ws_hi)
-        self.smoother.reset(mask, self.z_target)
+        self._stiffness_applied[rows] = 1.0
+        self.hooks.stiffness_scale[rows] = 1.0
 
         full_wrench = np.zeros((self.num_worlds, 6))
         full_wrench[rows] = true_wrench
@@ -227,10 +254,25 @@ class AuscultationCore:
         self.deformation_m[rows] = -skin_q
         self.flange_z_m[rows] = flange_pos[:, 2]
         self.flange_vz_m_per_s[rows] = 0.0
-        self.last_dz_m[rows] = 0.0
         self.episode_step[rows] = 0
-        self._lost_contact_steps[rows] = 0
         self.observations.reset(mask, self.filtered_force_n - prm["desired_force_n"])
+        self._sample_time_s[rows] = self.time_s
+        touch_z = np.full(self.num_worlds, self._z_touch_nominal_m)
+        touch_z[rows] = self._end_exhale_touch_z(rows)
+        self.supervisor.reset(mask, site_z_m=touch_z)
+        self.supervisor.start_tracking(mask, self.time_s, self.z_onset, normal_force_n(full_wrench))
+
+    def _end_exhale_touch_z(self, rows: np.ndarray) -> np.ndarray:
+        """Flange height at which the head touches each world's chest at its deepest exhale: the height the safety
+        workspace is measured from (a fitted spring mount lowers it by its compression at the hard limit)."""
+        p = self.params
+        # Breath levels are truncated at 3 sigma of their variability (auscult.breathing), so this is a true bound.
+        trough_m = p["amplitude_m"][rows] * (1.0 + 3.0 * p["amplitude_variability"][rows]) + p["heartbeat_amplitude_m"][rows]
+        z = self._z_touch_nominal_m - trough_m
+        if self.layout.mount_qpos_adr is not None:
+            z = z - np.minimum(self.limits.force.hard_limit_n / p["mount_stiffness_n_per_m"][rows],
+                               self.robot.tool.spring_mount.travel_m)
+        return z
 
     def _surface_normal(self, rows: np.ndarray) -> np.ndarray:
         tilt = np.deg2rad(self.params["surface_tilt_deg"][rows])
@@ -261,26 +303,30 @@ class AuscultationCore:
                                     self._head_com_m)
 
     # -- step --------------------------------------------------------------------------------------------------------
-    def step(self, dz_m: np.ndarray) -> StepResult:
-        """Advance every world by one control step with the commanded Δz (N,) in metres."""
-        cfg = self.config
-        dz_m = np.asarray(dz_m, dtype=float).reshape(self.num_worlds)
-        finite = np.isfinite(dz_m)
-        target_raw = self.z_target + np.where(finite, dz_m, 0.0)
-        rel = target_raw - self.z_onset
-        left_range = ~finite | (rel < -cfg.termination.max_indent_m) | (rel > cfg.termination.max_lift_m)
+    def step(self, dz_m: np.ndarray, issued_s: np.ndarray | None = None) -> StepResult:
+        """Advance every world by one control step with the controller's Δz (N,) in metres.
 
-        dz, _ = clamp_step(dz_m, cfg.action_bound_m)
-        self.z_target, _ = clamp_to_workspace(self.z_target + dz, self.smoother.z_min_m, self.smoother.z_max_m)
-        smoothed = self.smoother.step(self.z_target, dz / cfg.control_dt_s)
-        self.q_cmd = self.ik(smoothed.z_m)
+        issued_s: when the controller computed each Δz (default: now); a harness passes older times to model a
+        frozen controller. The supervisor ticks at this step's clock time with the latest sensor sample.
+        """
+        cfg = self.config
+        hooks = self.hooks
+        dz_m = np.asarray(dz_m, dtype=float).reshape(self.num_worlds)
+        now = self.time_s
+        sample = SensorSample(received_s=self._sample_time_s, force_raw_n=normal_force_n(self.measured_wrench),
+                              force_filtered_n=self.filtered_force_n,
+                              torque_n_m=np.linalg.norm(self.measured_wrench[:, 3:], axis=1), z_m=self.flange_z_m)
+        command = ControllerCommand(dz_m=dz_m, issued_s=now if issued_s is None else issued_s)
+        out = self.supervisor.tick(now, sample, command)
+        self.supervisor_output = out
+        self.q_cmd = self.ik(out.z_m)
 
         noise = self._next_noise()
         q_des, qdot_des = self.servo.push(self.q_cmd, noise[:, 6])
         lay = self.layout
         self._control[:, :, lay.pos_actuator_ids] = q_des
         self._control[:, :, lay.vel_actuator_ids] = qdot_des
-        base_z = self.breathing.advance(cfg.control_dt_s, self.substeps)
+        base_z = self.breathing.advance(cfg.control_dt_s, self.substeps) + hooks.base_offset_m[:, None]
         phase = self.breathing.phase
         tangential = self.params["surface_tangential_amplitude_m"] * np.sin(2 * np.pi * phase)
         site = lay.chest_base_pos_m
@@ -288,6 +334,7 @@ class AuscultationCore:
         mocap[:, :, :2] = (site[:2] + self._offset_xy + self._tangential_dir * tangential[:, None])[:, None, :]
         mocap[:, :, 2] = site[2] + base_z
         self._control[:, :, self._mocap_cols] = mocap
+        self._apply_stiffness_scale()
 
         self._runner.rollout(self.models, self._datas, self._state, self._control, control_spec=CONTROL_SPEC,
                              skip_checks=True, nstep=self.substeps, state=self._out_state,
@@ -298,30 +345,30 @@ class AuscultationCore:
         # stand-in, and warm-starting the contact solver this way saves ~15 % of the physics time.
         qvel = self._out_state[:, :, self._qvel_cols]
         np.divide(qvel[:, -1] - qvel[:, -2], self.physics_dt_s, out=self._warmstart)
+        self.time_s = now + cfg.control_dt_s
+        self.episode_step += 1
         sens = self._out_sensor[:, -1]
         physics_ok = np.all(np.isfinite(sens), axis=1)
 
-        true_wrench = self._zeroed_wrench(sens, slice(None))
-        self.measured_wrench = self.sensor.step(true_wrench, noise[:, :6])
-        estimate = self.filter.update(normal_force_n(self.measured_wrench))
+        measured = self.sensor.step(self._zeroed_wrench(sens, slice(None)), noise[:, :6]) + hooks.wrench_offset
+        measured[hooks.wrench_nan] = np.nan
+        received = ~hooks.drop_sample
+        self.measured_wrench = np.where(received[:, None], measured, self.measured_wrench)
+        self._sample_time_s = np.where(received, self.time_s - hooks.sample_delay_s, self._sample_time_s)
+        estimate = self.filter.update(np.where(received, normal_force_n(measured), np.nan))
         self.filtered_force_n, self.filtered_rate_n_per_s = estimate.force_n, estimate.rate_n_per_s
         self.contact_force_n = sens[:, lay.sensor_contact_force][:, 0]
         self.deformation_m = np.maximum(-self._state[:, 1 + lay.skin_qpos_adr], 0.0)  # state[0] is time
-        self.flange_z_m = sens[:, lay.sensor_flange_pos][:, 2]
+        self.flange_z_m = np.where(received, sens[:, lay.sensor_flange_pos][:, 2], self.flange_z_m)
         self.flange_vz_m_per_s = sens[:, lay.sensor_flange_linvel][:, 2]
-        self.last_dz_m = dz
         desired = self.params["desired_force_n"]
-        self.observations.push(self.filtered_force_n - desired, dz)
+        self.observations.push(self.filtered_force_n - desired, np.where(np.isfinite(dz_m), dz_m, 0.0))
 
         rewards = compute_rewards(cfg.reward, self.contact_force_n, self._last_force_n, desired)
         self._last_force_n = self.contact_force_n.copy()
-        lost = self.filtered_force_n < cfg.termination.lost_contact_force_n
-        self._lost_contact_steps = np.where(lost, self._lost_contact_steps + 1, 0)
-        lost_contact = self._lost_contact_steps * cfg.control_dt_s >= cfg.termination.lost_contact_s
-        over_force = self.contact_force_n > cfg.termination.hard_force_n
-        terminated = left_range | lost_contact | over_force | ~physics_ok
+        overridden = ~out.controller_in_charge
+        terminated = overridden | ~physics_ok
         reward = rewards.pop("total") - np.where(terminated, rewards["termination_penalty"], 0.0)
-        self.episode_step += 1
         truncated = (self.episode_step >= self.max_episode_steps) & ~terminated
         info = {
             "contact_force_n": self.contact_force_n.copy(),
@@ -329,13 +376,21 @@ class AuscultationCore:
             "desired_force_n": desired.copy(),
             "force_error_n": self.contact_force_n - desired,
             "filtered_force_n": self.filtered_force_n.copy(),
-            "left_range": left_range,
-            "lost_contact": lost_contact,
-            "over_force": over_force,
+            "supervisor_state": out.state.copy(),
+            "faults": out.faults.copy(),
+            "overridden": overridden,
             "physics_error": ~physics_ok,
             **{f"reward_{k}": v for k, v in rewards.items() if k != "termination_penalty"},
         }
         return StepResult(reward=reward, terminated=terminated, truncated=truncated, info=info)
+
+    def _apply_stiffness_scale(self) -> None:
+        """Write changed stiffness scales (fault injection) into the affected worlds' models."""
+        changed = np.flatnonzero(self.hooks.stiffness_scale != self._stiffness_applied)
+        for i in changed:
+            self.models[i].jnt_stiffness[self.layout.skin_joint_id] = (
+                self.params["stiffness_n_per_m"][i] * self.hooks.stiffness_scale[i])
+            self._stiffness_applied[i] = self.hooks.stiffness_scale[i]
 
     # -- observations ------------------------------------------------------------------------------------------------
     def actor_observation(self) -> np.ndarray:
@@ -352,6 +407,13 @@ class AuscultationCore:
             self.actor_observation(), self.contact_force_n, self.params["stiffness_n_per_m"] / 1000.0,
             np.sin(2 * np.pi * phase), np.cos(2 * np.pi * phase), self.deformation_m * 1000.0,
             self.params["command_latency_s"] * 1000.0])
+
+
+def _load_limits(name_or_path: str) -> SafetyLimits:
+    """A shipped limits file by robot name, or any YAML path."""
+    path = shipped_limits_path(name_or_path) if "/" not in name_or_path and not name_or_path.endswith(
+        (".yaml", ".yml")) else name_or_path
+    return load_safety_limits(path)
 
 
 def _available_cores() -> set[int]:

@@ -1,7 +1,8 @@
-"""Typed configuration of the auscultation environment: timing, action bound, observation history, reward, ends.
+"""Typed configuration of the auscultation environment: timing, action bound, observation history, reward.
 
 Defaults are the values the shipped policy trains with; every field carries its unit. Randomised physics lives in
-auscult.randomization, not here.
+auscult.randomization, and every limit that protects the patient (force limits, workspace, smoother limits, when an
+episode must end) in the safety-limit file the env loads (auscult.safety.limits), not here.
 """
 
 from __future__ import annotations
@@ -35,22 +36,9 @@ class RewardConfig(_Strict):
     termination_penalty: float = Field(10.0, ge=0, description="auscult: penalty when the range is left [-]")
 
 
-class TerminationConfig(_Strict):
-    """When an episode ends early: the controller left the allowed range or the contact became unsafe or was lost."""
-
-    max_indent_m: float = Field(0.02, gt=0, description="allowed setpoint depth below the contact-onset height [m]")
-    max_lift_m: float = Field(0.03, gt=0, description="allowed setpoint height above the contact-onset height [m]")
-    hard_force_n: float = Field(20.0, gt=0, description="true contact force that ends the episode [N]")
-    lost_contact_force_n: float = Field(0.2, ge=0, description="filtered force below which contact counts lost [N]")
-    lost_contact_s: float = Field(0.5, gt=0, description="time below the lost-contact force that ends it [s]")
-
-
 class PipelineConfig(_Strict):
-    """First versions of the safety pipeline stages the env runs every step (the safety layer owns their limits)."""
+    """Pipeline settings that are not safety limits (those come from the safety-limit file)."""
 
-    max_speed_m_per_s: float = Field(0.1, gt=0, description="setpoint smoother speed limit along z [m/s]")
-    max_accel_m_per_s2: float = Field(5.0, gt=0, description="setpoint smoother acceleration limit [m/s²]")
-    max_jerk_m_per_s3: float = Field(1000.0, gt=0, description="setpoint smoother jerk limit [m/s³]")
     filter_measurement_noise_n: float = Field(0.3, gt=0, description="Kalman measurement noise std [N]")
     filter_force_rate_noise_n_per_s2: float = Field(3000.0, gt=0, description="Kalman process noise [N/s²]")
     servo_smoothing_s: float = Field(0.004, ge=0, description="servoj lookahead smoothing time constant [s]")
@@ -62,11 +50,10 @@ class EnvConfig(_Strict):
     control_dt_s: float = Field(0.002, gt=0, description="control period (500 Hz, the UR e-Series rate) [s]")
     episode_length_s: float = Field(12.0, gt=0, description="truncation length (3 nominal breaths) [s]")
     action_bound_m: float = Field(0.0002, gt=0, description="max |Δz| per control step (0.1 m/s) [m]")
-    contact_onset_force_n: float = Field(1.0, gt=0, description="force at which the approach hands over [N]")
+    safety_limits: str = Field("ur5e", description="shipped safety-limit name or a YAML path (auscult.safety)")
     history_len: int = Field(25, ge=0, description="number of past samples of force error and Δz observed [-]")
     history_stride: int = Field(4, ge=1, description="control steps between history samples [-]")
     max_latency_s: float = Field(0.08, gt=0, description="longest command latency + jitter supported [s]")
     spring_mount: bool | None = Field(None, description="fit the spring mount; None uses the robot description")
     reward: RewardConfig = RewardConfig()
-    termination: TerminationConfig = TerminationConfig()
     pipeline: PipelineConfig = PipelineConfig()

@@ -16,11 +16,12 @@ from auscult.robots import RobotDescription
 
 SKIN_MASS_KG = 0.02
 """Moving mass of the skin patch (assumption). Tissue under a probe is nearly massless: a heavier patch rings and
-bounces off a stiff arm. At 20 g MuJoCo's 1 ms contact is still ~3 MN/m, ~1000x stiffer than the skin, so the skin
-spring sets the contact force (measured in tests/test_scene.py)."""
+bounces off a stiff arm. The skin spring sets the contact force (measured in tests/test_scene.py)."""
 SKIN_HALF_SIZE_M = (0.12, 0.12, 0.01)
-CONTACT_TIMECONST_S = 0.001
-"""MuJoCo contact time constant: 2x the 0.5 ms physics step, the stiffest value MuJoCo recommends."""
+CONTACT_TIMECONST_S = 0.004
+"""MuJoCo contact time constant. Stiffer (down to MuJoCo's 2x-timestep floor of 1 ms) makes the light skin patch
+chatter on the stiff arm (the head loses contact for single substeps, 9 % of substeps at 1 ms against 2 % at 4 ms
+under a force loop); at 4 ms the contact is still far stiffer than any skin in the randomisation."""
 SKIN_TRAVEL_M = 0.05
 """Skin deformation range before the slide joint hits its limit (far beyond any safe indentation)."""
 

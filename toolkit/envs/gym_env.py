@@ -23,13 +23,16 @@ per step so ending never pays, −10 when the episode terminates. `paper`: the p
 0.1·|ΔF| and −100. e is the true contact force error. Each term is in `info` as `reward_<term>`.
 
 ## Termination and truncation
-Terminated when the Δz would move the setpoint beyond the allowed range around the contact-onset height (judged
-before any clamp) or is not finite, when contact is lost (filtered force < 0.2 N for 0.5 s), when the true force
-exceeds the hard limit, or on a physics error. Truncated after `episode_length_s` (default 12 s = 3 nominal breaths).
+Terminated when the safety supervisor (auscult.safety.supervisor, limits from `safety/configs/ur5e.yaml`) takes
+over from the controller: a Δz that is not finite or exceeds the step limit, a target outside the workspace or
+deeper than the allowed indentation (all judged before any clamp), the raw force at the hard limit, the filtered
+force above the soft limit for too long, lost contact, a stale or lying sensor; or on a physics error. Truncated
+after `episode_length_s` (default 12 s = 3 nominal breaths).
 
 ## Info
 `contact_force_n` (true normal force at the skin), `deformation_m` (skin indentation), `desired_force_n`,
-`force_error_n`, `filtered_force_n`, termination flags and `reward_<term>`.
+`force_error_n`, `filtered_force_n`, `supervisor_state`, `faults` (auscult.safety.fault.Fault bits),
+`overridden`, `physics_error` and `reward_<term>`.
 
 ## Arguments
 `gym.make("auscult/UR5eAuscultation-v0", randomize="none", robot="ur5e", config=None, **overrides)`:

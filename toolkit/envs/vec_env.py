@@ -3,7 +3,8 @@
 rsl-rl contract (REFERENCE.md §5): the env resets itself at construction and after every done; observations are a
 TensorDict of groups (`policy` for the actor, `critic` with privileged simulation truth); rewards and dones are (N,);
 `extras["time_outs"]` marks truncations so PPO bootstraps them. Actions arrive unclipped, in units of the Δz bound
-(1.0 = `action_bound_m`); the safety pipeline clamps them.
+(1.0 = `action_bound_m`): they are clipped to ±1 here, as the exported policy bundle clips its output, so the
+Gaussian exploration tail is not mistaken by the supervisor for an out-of-range controller.
 """
 
 from __future__ import annotations
@@ -56,7 +57,8 @@ class AuscultationVecEnv(VecEnv):
         }, batch_size=[self.num_envs], device=self.device)
 
     def step(self, actions: torch.Tensor):
-        dz = actions.detach().to("cpu", torch.float64).numpy().reshape(self.num_envs) * self.action_scale_m
+        units = actions.detach().to("cpu", torch.float64).numpy().reshape(self.num_envs)
+        dz = np.clip(units, -1.0, 1.0) * self.action_scale_m
         result = self.core.step(dz)
         done = result.terminated | result.truncated
         error = np.abs(result.info["force_error_n"])

@@ -1,0 +1,443 @@
+"""Typed, validated safety limits with units: what the supervisor enforces and the patient it must cope with.
+
+One file per robot (`configs/<robot>.yaml`); every field is required except the debounce count, so a limit that
+protects a patient is never a silent default. Field descriptions say the unit and exactly when a limit trips:
+force, torque and force-step thresholds trip when *reached*; allowed ranges (ages, steps, workspace, depth, contact
+time, joint checks) are closed, so a value on the bound is allowed and one beyond it trips.
+
+Besides per-field checks the model checks that the limits fit together and fit the `patient` envelope (SAFETY.md §1:
+a retract must outrun the chest and clear its whole excursion). Each problem is reported as its own
+`file: group.field: message` line, and each cross-group check runs whenever the groups it reads are valid, so one
+bad group hides no other problem.
+"""
+
+from __future__ import annotations
+
+import inspect
+import math
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field, ModelWrapValidatorHandler, ValidationError, model_validator
+from pydantic_core import InitErrorDetails, PydanticCustomError
+
+from auscult.config_io import FILE_FIELD, load_yaml_model
+from auscult.errors import ConfigError
+from auscult.safety.smoother import AxisLimits
+
+ISO_TS_15066_CHEST_N = 140.0
+"""ISO/TS 15066 quasi-static contact limit for the chest (REFERENCE.md §7); no hard limit may exceed it."""
+RETRACT_SPEED_FACTOR = 1.5
+"""A retract must be this many times faster than the chest's peak speed: it first has to reverse a descending
+setpoint, behind the arm's ~35 ms command delay, before it gains on the chest."""
+RETRACT_DISTANCE_MARGIN_M = 0.005
+"""Clearance a retract keeps beyond the chest's full excursion 2·α_max [m]."""
+CONFIG_DIR = Path(__file__).resolve().parent / "configs"
+
+
+class _Group(BaseModel):
+    """Strict: a quoted "15" or a `true` where a number is due is a wrong type, not silently a number."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, strict=True)
+
+
+def _positive(description: str) -> Any:
+    return Field(gt=0, description=description)
+
+
+class ForceLimits(_Group):
+    """The task's force target and the two force limits (SAFETY.md §4: hard on raw force, soft on filtered)."""
+
+    desired_n: float = _positive("contact force the controller tracks [N]")
+    success_band_n: float = _positive("half-width of the success band around desired_n [N]")
+    soft_limit_n: float = _positive(
+        "filtered force that, when reached, stops any further descent; the controller may only lift [N]"
+    )
+    soft_limit_persist_s: float = _positive(
+        "time the filtered force may stay at or above soft_limit_n before the supervisor retracts [s]"
+    )
+    hard_limit_n: float = _positive(
+        "raw force that, reached on hard_limit_debounce_samples consecutive samples, retracts [N]"
+    )
+    hard_limit_debounce_samples: int = Field(
+        2, ge=1, description="consecutive raw samples at or above hard_limit_n (or torque_limit_n_m) that trip [-]"
+    )
+    torque_limit_n_m: float = _positive(
+        "raw torque magnitude at the F/T sensor that, reached on as many consecutive samples, retracts [N·m]"
+    )
+
+    @model_validator(mode="after")
+    def _ordered(self) -> ForceLimits:
+        band_low_n, band_top_n = self.desired_n - self.success_band_n, self.desired_n + self.success_band_n
+        _raise_failed(
+            [
+                (
+                    band_low_n <= 0,
+                    ("desired_n",),
+                    self.desired_n,
+                    f"the success band {self.desired_n:g} ± {self.success_band_n:g} N must lie above 0 N",
+                ),
+                (
+                    self.soft_limit_n <= band_top_n,
+                    ("soft_limit_n",),
+                    self.soft_limit_n,
+                    f"{self.soft_limit_n:g} N must be above the success band's top {band_top_n:g} N "
+                    "(desired_n + success_band_n), or tracking itself trips it",
+                ),
+                (
+                    self.hard_limit_n <= self.soft_limit_n,
+                    ("hard_limit_n",),
+                    self.hard_limit_n,
+                    f"{self.hard_limit_n:g} N must be above soft_limit_n {self.soft_limit_n:g} N",
+                ),
+                (
+                    self.hard_limit_n > ISO_TS_15066_CHEST_N,
+                    ("hard_limit_n",),
+                    self.hard_limit_n,
+                    f"{self.hard_limit_n:g} N exceeds ISO/TS 15066's chest limit {ISO_TS_15066_CHEST_N:g} N",
+                ),
+            ]
+        )
+        return self
+
+
+class Workspace(_Group):
+    """Box around the auscultation site, relative to the flange height at which the head touches the resting
+    chest (end-exhale); the site lies inside it."""
+
+    half_width_x_m: float = _positive("allowed |x| of the flange from the site, base frame [m]")
+    half_width_y_m: float = _positive("allowed |y| of the flange from the site, base frame [m]")
+    z_min_m: float = Field(lt=0, description="lowest setpoint, relative to the site (below it: negative) [m]")
+    z_max_m: float = _positive("highest setpoint, relative to the site [m]")
+
+
+class IndentationLimits(_Group):
+    """Depth below the contact-onset height: catches a sensor that reads too little (SAFETY.md §8)."""
+
+    max_depth_m: float = _positive(
+        "allowed depth of the setpoint, the controller's target and the measured flange below the flange height "
+        "at contact onset [m]"
+    )
+
+
+class AxisGroup(_Group):
+    """Jerk-limited motion limits along z."""
+
+    max_speed_m_per_s: float = _positive("speed limit [m/s]")
+    max_accel_m_per_s2: float = _positive("acceleration limit [m/s²]")
+    max_jerk_m_per_s3: float = _positive("jerk limit [m/s³]")
+
+    def axis_limits(self, max_speed_m_per_s: float | None = None) -> AxisLimits:
+        """These limits for the smoother, optionally with a lower speed limit."""
+        speed = self.max_speed_m_per_s if max_speed_m_per_s is None else max_speed_m_per_s
+        return AxisLimits(speed, self.max_accel_m_per_s2, self.max_jerk_m_per_s3)
+
+
+class TrackingLimits(AxisGroup):
+    """Motion while the controller is in charge."""
+
+    max_step_m: float = _positive("allowed |Δz| of one controller command; beyond it the command is a fault [m]")
+
+
+class ApproachLimits(_Group):
+    """The descent to the chest (tracking acceleration and jerk limits apply)."""
+
+    speed_m_per_s: float = _positive("descent speed until contact [m/s]")
+    contact_detect_n: float = _positive("filtered force that, when reached, hands over to the controller [N]")
+
+
+class RetractLimits(AxisGroup):
+    """The retract away from the chest: limits of its own (SAFETY.md §1), at least the tracking limits so a retract
+    can start from any tracking state."""
+
+    distance_m: float = _positive(
+        "rise above the setpoint at the fault (capped at the workspace top, which clears the chest) [m]"
+    )
+
+
+class WatchdogLimits(_Group):
+    """Ages measured from the supervisor's clock (SAFETY.md §3): a few control cycles, at most 10 ms."""
+
+    sensor_timeout_s: float = Field(gt=0, le=0.010, description="allowed age of the latest sensor sample [s]")
+    controller_timeout_s: float = Field(gt=0, le=0.010, description="allowed age of the controller's command [s]")
+
+
+class ContactLimits(_Group):
+    """How long contact may last and when it counts as lost."""
+
+    max_duration_s: float = _positive("allowed time from contact onset; beyond it the supervisor retracts [s]")
+    lost_force_n: float = _positive("filtered force below which contact counts as lost [N]")
+    lost_duration_s: float = _positive("time below lost_force_n that, when reached, retracts [s]")
+
+
+class SensorCheck(_Group):
+    """Innovation test against a lying sensor (SAFETY.md §8)."""
+
+    max_force_step_n: float = _positive(
+        "raw force change between consecutive samples, beyond what the flange's motion and the chest's peak speed "
+        "can explain at max stiffness, that trips when reached [N]"
+    )
+
+
+class JointCommandLimits(_Group):
+    """Checks on the joint command from the IK stage (SAFETY.md §6)."""
+
+    max_tracking_error_rad: float = _positive("allowed max over joints of |q_cmd − q_meas| [rad]")
+    max_step_rad: float = _positive("allowed max over joints of the per-cycle change of q_cmd [rad]")
+    min_manipulability: float = _positive(
+        "lowest allowed Yoshikawa manipulability √det(J Jᵀ) of the 6×6 geometric Jacobian [m³]"
+    )
+    max_xy_drift_m: float = _positive("allowed horizontal distance of the flange from the commanded line [m]")
+    max_orientation_drift_rad: float = _positive("allowed angle between measured and commanded tool orientation [rad]")
+
+
+class PatientEnvelope(_Group):
+    """The breathing chest the limits must cope with (REFERENCE.md §4, the `wide` randomisation preset)."""
+
+    max_amplitude_m: float = _positive("largest breathing amplitude α (half the peak-to-peak excursion) [m]")
+    min_period_s: float = _positive("shortest breathing period T [s]")
+    max_stiffness_n_per_m: float = _positive("stiffest chest under the head [N/m]")
+
+    @property
+    def peak_speed_m_per_s(self) -> float:
+        """The chest's fastest motion, 2π·α_max/T_min."""
+        return 2 * math.pi * self.max_amplitude_m / self.min_period_s
+
+
+Check = tuple[bool, tuple[str, ...], float, str]
+"""(failed, location of the field to change, its value, message)."""
+
+
+def _retract_outruns_chest(retract: RetractLimits, patient: PatientEnvelope) -> list[Check]:
+    chest, need = patient.peak_speed_m_per_s, RETRACT_SPEED_FACTOR * patient.peak_speed_m_per_s
+    speed = retract.max_speed_m_per_s
+    return [
+        (
+            speed < need,
+            ("retract", "max_speed_m_per_s"),
+            speed,
+            f"{speed:g} m/s is below {RETRACT_SPEED_FACTOR:g} × the chest's peak speed 2π·α_max/T_min = "
+            f"{chest:.4g} m/s (patient α_max {patient.max_amplitude_m:g} m, T_min {patient.min_period_s:g} s); "
+            f"raise it to at least {need:.4g} m/s",
+        )
+    ]
+
+
+def _retract_clears_chest(retract: RetractLimits, patient: PatientEnvelope) -> list[Check]:
+    excursion_m = 2 * patient.max_amplitude_m
+    return [
+        (
+            retract.distance_m < excursion_m + RETRACT_DISTANCE_MARGIN_M,
+            ("retract", "distance_m"),
+            retract.distance_m,
+            f"{retract.distance_m:g} m does not clear the chest's excursion 2·α_max = {excursion_m:g} m plus a "
+            f"{RETRACT_DISTANCE_MARGIN_M:g} m margin",
+        )
+    ]
+
+
+def _retract_fits_workspace(workspace: Workspace, retract: RetractLimits) -> list[Check]:
+    return [
+        (
+            workspace.z_max_m < retract.distance_m,
+            ("workspace", "z_max_m"),
+            workspace.z_max_m,
+            f"{workspace.z_max_m:g} m is below retract.distance_m {retract.distance_m:g} m: a retract capped at the "
+            "top would not clear the chest",
+        )
+    ]
+
+
+def _floor_below_iso(workspace: Workspace, patient: PatientEnvelope) -> list[Check]:
+    force_n = patient.max_stiffness_n_per_m * -workspace.z_min_m
+    return [
+        (
+            force_n > ISO_TS_15066_CHEST_N,
+            ("workspace", "z_min_m"),
+            workspace.z_min_m,
+            f"a floor {-workspace.z_min_m:g} m below the site presses {force_n:.4g} N into the stiffest chest "
+            f"({patient.max_stiffness_n_per_m:g} N/m), above ISO/TS 15066's {ISO_TS_15066_CHEST_N:g} N",
+        )
+    ]
+
+
+def _depth_allows_breathing(indentation: IndentationLimits, patient: PatientEnvelope) -> list[Check]:
+    excursion_m = 2 * patient.max_amplitude_m
+    return [
+        (
+            indentation.max_depth_m < excursion_m,
+            ("indentation", "max_depth_m"),
+            indentation.max_depth_m,
+            f"{indentation.max_depth_m:g} m is less than the chest's excursion 2·α_max = {excursion_m:g} m: "
+            "following a deep breath from a contact made at end-inhale would trip it",
+        )
+    ]
+
+
+def _tracking_follows_chest(tracking: TrackingLimits, patient: PatientEnvelope) -> list[Check]:
+    return [
+        (
+            tracking.max_speed_m_per_s < patient.peak_speed_m_per_s,
+            ("tracking", "max_speed_m_per_s"),
+            tracking.max_speed_m_per_s,
+            f"{tracking.max_speed_m_per_s:g} m/s cannot follow the chest's peak speed "
+            f"{patient.peak_speed_m_per_s:.4g} m/s",
+        )
+    ]
+
+
+def _retract_dominates_tracking(retract: RetractLimits, tracking: TrackingLimits) -> list[Check]:
+    return [
+        (
+            getattr(retract, name) < getattr(tracking, name),
+            ("retract", name),
+            getattr(retract, name),
+            f"{getattr(retract, name):g} is below tracking.{name} {getattr(tracking, name):g}: a retract must be able "
+            "to take over any tracking state",
+        )
+        for name in ("max_speed_m_per_s", "max_accel_m_per_s2", "max_jerk_m_per_s3")
+    ]
+
+
+def _approach_within_tracking(approach: ApproachLimits, tracking: TrackingLimits) -> list[Check]:
+    return [
+        (
+            approach.speed_m_per_s > tracking.max_speed_m_per_s,
+            ("approach", "speed_m_per_s"),
+            approach.speed_m_per_s,
+            f"{approach.speed_m_per_s:g} m/s exceeds tracking.max_speed_m_per_s {tracking.max_speed_m_per_s:g} m/s",
+        )
+    ]
+
+
+def _contact_below_band(approach: ApproachLimits, force: ForceLimits) -> list[Check]:
+    band_low_n = force.desired_n - force.success_band_n
+    return [
+        (
+            approach.contact_detect_n >= band_low_n,
+            ("approach", "contact_detect_n"),
+            approach.contact_detect_n,
+            f"{approach.contact_detect_n:g} N must be below the success band's bottom {band_low_n:g} N",
+        )
+    ]
+
+
+def _lost_below_contact(contact: ContactLimits, approach: ApproachLimits) -> list[Check]:
+    return [
+        (
+            contact.lost_force_n >= approach.contact_detect_n,
+            ("contact", "lost_force_n"),
+            contact.lost_force_n,
+            f"{contact.lost_force_n:g} N must be below approach.contact_detect_n {approach.contact_detect_n:g} N",
+        )
+    ]
+
+
+_CROSS_GROUP_CHECKS: tuple[Callable[..., list[Check]], ...] = (
+    _retract_outruns_chest,
+    _retract_clears_chest,
+    _retract_fits_workspace,
+    _floor_below_iso,
+    _depth_allows_breathing,
+    _tracking_follows_chest,
+    _retract_dominates_tracking,
+    _approach_within_tracking,
+    _contact_below_band,
+    _lost_below_contact,
+)
+"""Checks between groups; each one's parameters name the groups it reads."""
+
+
+def _cross_group_checks(groups: dict[str, BaseModel]) -> list[Check]:
+    """Every cross-group check whose groups are all present (valid)."""
+    checks: list[Check] = []
+    for check in _CROSS_GROUP_CHECKS:
+        names = inspect.signature(check).parameters
+        if all(name in groups for name in names):
+            checks += check(**{name: groups[name] for name in names})
+    return checks
+
+
+class SafetyLimits(_Group):
+    """Every limit the supervisor enforces, for one robot."""
+
+    force: ForceLimits
+    workspace: Workspace
+    indentation: IndentationLimits
+    tracking: TrackingLimits
+    approach: ApproachLimits
+    retract: RetractLimits
+    watchdog: WatchdogLimits
+    contact: ContactLimits
+    sensor_check: SensorCheck
+    joint_command: JointCommandLimits
+    patient: PatientEnvelope
+
+    @model_validator(mode="wrap")
+    @classmethod
+    def _consistent(cls, data: Any, handler: ModelWrapValidatorHandler[SafetyLimits]) -> SafetyLimits:
+        """Cross-group checks over every group valid on its own, so a bad group hides no other problem."""
+        try:
+            limits = handler(data)
+        except ValidationError as exc:
+            failed = _failed(_cross_group_checks(_valid_groups(data)))
+            if not failed:
+                raise
+            # Re-carried as custom errors: the original types' message templates are not reusable as such.
+            carried = [
+                InitErrorDetails(type=_custom(err["type"], err["msg"]), loc=err["loc"], input=err["input"])
+                for err in exc.errors(include_url=False)
+            ]
+            raise _error(carried + failed) from None
+        _raise_failed(_cross_group_checks(dict(limits)))
+        return limits
+
+
+def _valid_groups(data: Any) -> dict[str, BaseModel]:
+    """The groups of `data` that validate on their own."""
+    groups: dict[str, BaseModel] = {}
+    if isinstance(data, dict):
+        for name, field in SafetyLimits.model_fields.items():
+            try:
+                groups[name] = field.annotation.model_validate(data[name])
+            except (KeyError, ValidationError):
+                continue
+    return groups
+
+
+def _custom(kind: str, message: str) -> PydanticCustomError:
+    return PydanticCustomError(kind, "{message}", {"message": message})
+
+
+def _failed(checks: list[Check]) -> list[InitErrorDetails]:
+    return [
+        InitErrorDetails(type=_custom("value_error", message), loc=loc, input=value)
+        for failed, loc, value, message in checks
+        if failed
+    ]
+
+
+def _error(details: list[InitErrorDetails]) -> ValidationError:
+    return ValidationError.from_exception_data("SafetyLimits", details)
+
+
+def _raise_failed(checks: list[Check]) -> None:
+    """Raise one validation error carrying each failed check at its own field, so the loader lists them all."""
+    failed = _failed(checks)
+    if failed:
+        raise _error(failed)
+
+
+def load_safety_limits(path: str | Path) -> SafetyLimits:
+    """Load and check a safety-limit file; `ConfigError` lists every problem, one `file: field: message` line each."""
+    return load_yaml_model(path, SafetyLimits)
+
+
+def shipped_limits_path(robot: str = "ur5e") -> Path:
+    """The limits shipped for `robot`."""
+    path = CONFIG_DIR / f"{robot}.yaml"
+    if not path.is_file():
+        known = ", ".join(sorted(p.stem for p in CONFIG_DIR.glob("*.yaml")))
+        raise ConfigError(f"{robot}: {FILE_FIELD}: no shipped safety limits for this robot; shipped: {known}")
+    return path

@@ -1,0 +1,490 @@
+"""The safety supervisor: one state machine per robot, vectorised over N robots, pure and deterministic.
+
+States: IDLE → APPROACH (descend at the approach speed until the filtered force reaches the contact threshold) →
+TRACK (the controller's Δz moves the target) → RETRACT or HOLD on a fault → DONE when the retract is over.
+The same class runs in the batched training env (N = 1024), in evaluation and on the robot (N = 1). It is ticked by
+its caller every control cycle with the clock's time, whether or not a sample arrived (SAFETY.md §3); it reads no
+clock, draws no random numbers and does no I/O.
+
+Faults (`Fault`) latch until `reset`. The response starts in the tick that detects the fault, from the current
+setpoint state (SAFETY.md §5), so its first jerk-limited step is that tick's output:
+- RETRACT: a jerk-limited rise with the retract limits to `retract.distance_m` above the setpoint at the fault
+  (capped at the workspace top, which the limits check clears the chest). It runs on position alone; no sensor is
+  read again until `reset` (SAFETY.md §1).
+- HOLD: a jerk-limited stop with the tracking limits, only while the robot is approaching and the force sensor
+  positively shows no contact (fresh, finite, believed, below the contact threshold). A held robot that loses that
+  proof (contact, or a sensor fault) retracts. In TRACK every fault retracts.
+The soft limit is not a fault at first: while the filtered force is at or above it the target may not descend (the
+controller may only lift); held for `force.soft_limit_persist_s` it becomes FORCE_SOFT and retracts.
+
+Every mode moves the setpoint with a `BatchSetpointSmoother`, so the workspace is never left and speed, acceleration
+and jerk stay within the mode's limits; the limits check makes retract ≥ tracking ≥ approach limits, so a switch of
+mode starts within the new mode's limits.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .braking import brake_step
+from .fault import CONTACT_NOT_RULED_OUT, Fault
+from .limits import SafetyLimits
+from .smoother import BatchSetpointSmoother, SmootherOutput
+
+Array = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+# A smoother that has arrived reports its goal exactly; this only absorbs rounding [m, m/s, m/s²].
+_AT_REST_TOL = 1e-9
+
+
+class State(enum.IntEnum):
+    """Where each robot's state machine is."""
+
+    IDLE = 0
+    """Not started: nothing is planned and the output echoes the last finite measured height."""
+    APPROACH = 1
+    """Descending at approach.speed_m_per_s toward the workspace floor until contact is detected."""
+    TRACK = 2
+    """In contact with the controller in charge."""
+    RETRACT = 3
+    """Rising away from the chest after a fault."""
+    HOLD = 4
+    """Stopping (then stopped) out of contact after a fault."""
+    DONE = 5
+    """The retract is over; at rest until reset."""
+
+
+@dataclass(frozen=True)
+class SensorSample:
+    """The latest sensor reading of each robot; every field broadcasts to (N,).
+
+    received_s: when it was received, on the clock that ticks the supervisor (NaN: nothing received yet). With the
+        wrench and the joint state on separate topics, pass the older of the two receive times.
+    force_raw_n: normal contact force as read, positive when pressing (`auscult.wrench.normal_force_n`).
+    force_filtered_n: the Kalman-filtered normal force (`auscult.safety.force_filter`).
+    torque_n_m: magnitude of the raw torque at the F/T sensor.
+    z_m: measured flange height in the base frame.
+    """
+
+    received_s: ArrayLike
+    force_raw_n: ArrayLike
+    force_filtered_n: ArrayLike
+    torque_n_m: ArrayLike
+    z_m: ArrayLike
+
+
+@dataclass(frozen=True)
+class ControllerCommand:
+    """The controller's latest output; fields broadcast to (N,). Read only for robots tracking at the tick's start.
+
+    dz_m: increment of the z target for this cycle [m]; issued_s: when it was computed, on the supervisor's clock.
+    """
+
+    dz_m: ArrayLike
+    issued_s: ArrayLike
+
+
+@dataclass(frozen=True)
+class KinematicSample:
+    """What the IK stage reports about the joint command it sent last (SAFETY.md §6).
+
+    q_cmd_rad, q_prev_cmd_rad, q_meas_rad: (N, 6) latest joint command, the one before it, measured joints.
+    manipulability: (N,) Yoshikawa √det(J Jᵀ) at q_cmd [m³].
+    xy_offset_m: (N, 2) measured flange x, y minus the commanded line's (the site's) x, y, base frame.
+    orientation_error_rad: (N,) angle between measured and commanded tool orientation.
+    """
+
+    q_cmd_rad: ArrayLike
+    q_prev_cmd_rad: ArrayLike
+    q_meas_rad: ArrayLike
+    manipulability: ArrayLike
+    xy_offset_m: ArrayLike
+    orientation_error_rad: ArrayLike
+
+
+@dataclass(frozen=True)
+class SupervisorOutput:
+    """One tick's result, (N,) arrays.
+
+    z_m, speed_m_per_s, accel_m_per_s2: the jerk-limited setpoint to send (through IK) this cycle.
+    state: `State` values; faults: latched `Fault` bits; controller_in_charge: state == TRACK.
+    interventions: per robot since reset, the cycles in which the supervisor overrode the controller (soft-limit
+        restriction or smoother clamping while tracking) plus the responses to faults it started.
+    """
+
+    z_m: Array
+    speed_m_per_s: Array
+    accel_m_per_s2: Array
+    state: NDArray[np.int8]
+    faults: NDArray[np.int64]
+    controller_in_charge: BoolArray
+    interventions: NDArray[np.int64]
+
+
+class Supervisor:
+    """N independent safety state machines; see the module docstring for the states, faults and responses."""
+
+    def __init__(self, n: int, limits: SafetyLimits, dt_s: float, site_z_m: ArrayLike):
+        """site_z_m: flange height (base frame) at which the head touches the resting chest at the site, (N,) or
+        scalar: the workspace and the approach are relative to it."""
+        if n < 1 or not (math.isfinite(dt_s) and dt_s > 0):
+            raise ValueError(f"need n >= 1 and a positive finite dt_s, got n={n}, dt_s={dt_s}")
+        watchdog = limits.watchdog
+        if min(watchdog.sensor_timeout_s, watchdog.controller_timeout_s) < dt_s:
+            raise ValueError(f"watchdog timeouts {watchdog} must be at least one control cycle ({dt_s} s)")
+        self._n, self._dt_s, self._lim = n, dt_s, limits
+        self._floor_m, self._top_m = np.zeros(n), np.zeros(n)
+        self._site_to_box(np.ones(n, dtype=bool), site_z_m)
+        tracking = limits.tracking
+        self._approach = BatchSetpointSmoother(
+            n, dt_s, tracking.axis_limits(limits.approach.speed_m_per_s), self._floor_m, self._top_m
+        )
+        self._track = BatchSetpointSmoother(n, dt_s, tracking.axis_limits(), self._floor_m, self._top_m)
+        self._retract = BatchSetpointSmoother(n, dt_s, limits.retract.axis_limits(), self._floor_m, self._top_m)
+        self._last_now_s = -math.inf
+        self._z, self._speed, self._accel = np.full(n, np.nan), np.zeros(n), np.zeros(n)
+        self._state = np.zeros(n, dtype=np.int8)
+        self._faults = np.zeros(n, dtype=np.int64)
+        self._stop_pending = np.zeros(n, dtype=bool)
+        self._interventions = np.zeros(n, dtype=np.int64)
+        self._z_measured = np.full(n, np.nan)
+        self._target_m, self._onset_z_m, self._contact_since_s = np.zeros(n), np.zeros(n), np.zeros(n)
+        self._retract_goal_m = np.zeros(n)
+        self._hard_count, self._torque_count = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
+        self._soft_since_s, self._lost_since_s = np.full(n, np.nan), np.full(n, np.nan)
+        self._last_received_s = np.full(n, -np.inf)
+        # The last finite sample, the baseline of the force-step test (SAFETY.md §8).
+        self._prev_force_n, self._prev_z_m, self._prev_s = np.zeros(n), np.zeros(n), np.zeros(n)
+        self._prev_ok = np.zeros(n, dtype=bool)
+
+    # -- commands from the caller ------------------------------------------------------------------------------------
+    def reset(self, mask: ArrayLike, site_z_m: ArrayLike | None = None) -> None:
+        """Clear the masked robots' faults and return them to IDLE, optionally at a new site (a new episode).
+
+        This is the operator's re-arm: it ends any motion the supervisor was planning for them.
+        """
+        mask = self._mask(mask)
+        if site_z_m is not None:
+            self._site_to_box(mask, site_z_m)
+            for smoother in (self._approach, self._retract):
+                smoother.set_bounds(mask, self._floor_m, self._top_m)
+        self._state[mask] = State.IDLE
+        self._faults[mask] = 0
+        self._stop_pending[mask] = False
+        self._interventions[mask] = 0
+        self._speed[mask] = self._accel[mask] = 0.0
+        self._z[mask] = self._z_measured[mask]
+        self._clear_sensor_memory(mask)
+
+    def start(self, mask: ArrayLike, z_m: ArrayLike) -> None:
+        """Begin the approach of the masked IDLE robots from their measured flange height (SAFETY.md §7)."""
+        mask = self._mask(mask)
+        z = self._start_height(mask, z_m)
+        self._seed(mask, z)
+        self._approach.reset(mask, z)
+        self._state[mask] = State.APPROACH
+
+    def start_tracking(self, mask: ArrayLike, now_s: float, z_m: ArrayLike, force_n: ArrayLike) -> None:
+        """Put masked IDLE robots straight into TRACK at rest at their measured height and raw force: the hand-over
+        state of envs whose episodes begin in contact. The height becomes the contact-onset height."""
+        mask = self._mask(mask)
+        z = self._start_height(mask, z_m)
+        force = np.broadcast_to(np.asarray(force_n, dtype=float), (self._n,))
+        if not (math.isfinite(now_s) and np.all(np.isfinite(force[mask]))):
+            raise ValueError(f"start_tracking() needs a finite time and measured force, got {now_s!r}, {force[mask]}")
+        self._seed(mask, z)
+        self._begin_contact(mask, float(now_s), z)
+        self._prev_force_n[mask], self._prev_z_m[mask], self._prev_s[mask] = force[mask], z[mask], now_s
+        self._prev_ok[mask] = True
+
+    def request_stop(self, mask: ArrayLike) -> None:
+        """Ask the masked robots to stop; the next tick latches STOP_REQUESTED and responds (even after a start)."""
+        self._stop_pending[self._mask(mask)] = True
+
+    # -- the control cycle -------------------------------------------------------------------------------------------
+    def tick(
+        self,
+        now_s: float,
+        sample: SensorSample,
+        command: ControllerCommand,
+        kinematics: KinematicSample | None = None,
+    ) -> SupervisorOutput:
+        """One control cycle at clock time now_s (strictly increasing): detect, respond, move the setpoint.
+
+        kinematics: the IK stage's report; the robot runtime must pass it, a 1-D env without joints may not.
+        """
+        now = float(now_s)
+        if not (math.isfinite(now) and now > self._last_now_s):
+            raise ValueError(
+                f"tick() needs a finite, strictly increasing now_s; got {now_s!r} after {self._last_now_s!r}"
+            )
+        self._last_now_s = now
+        lim, n = self._lim, self._n
+        received, raw, filtered, torque, z_meas = (
+            _per_robot(getattr(sample, name), n)
+            for name in ("received_s", "force_raw_n", "force_filtered_n", "torque_n_m", "z_m")
+        )
+        # Written so that NaN compares as failing: a NaN age is stale, a NaN reading invalid.
+        fresh = (received <= now) & (now - received <= lim.watchdog.sensor_timeout_s)
+        finite = np.isfinite(raw) & np.isfinite(filtered) & np.isfinite(torque) & np.isfinite(z_meas)
+        trusted = fresh & finite
+        arrived = received > self._last_received_s
+        new = arrived & finite
+        self._z_measured = np.where(np.isfinite(z_meas), z_meas, self._z_measured)
+
+        controlled = self._state == State.TRACK  # the controller's command counts only for these
+        contact = (self._state == State.APPROACH) & trusted & (filtered >= lim.approach.contact_detect_n)
+        self._begin_contact(contact, now, z_meas)
+
+        state = self._state
+        watched = (state == State.APPROACH) | (state == State.TRACK) | (state == State.HOLD)
+        tracking = state == State.TRACK
+        faults = np.zeros(n, dtype=np.int64)
+
+        def flag(fault: Fault, where: BoolArray) -> None:
+            faults[where] |= int(fault)
+
+        flag(Fault.SENSOR_STALE, watched & ~fresh)
+        flag(Fault.SENSOR_INVALID, watched & ~finite)
+        debounce = lim.force.hard_limit_debounce_samples
+        self._hard_count = np.where(
+            new, np.where(raw >= lim.force.hard_limit_n, self._hard_count + 1, 0), self._hard_count
+        )
+        self._torque_count = np.where(
+            new, np.where(torque >= lim.force.torque_limit_n_m, self._torque_count + 1, 0), self._torque_count
+        )
+        flag(Fault.FORCE_HARD, watched & (self._hard_count >= debounce))
+        flag(Fault.TORQUE, watched & (self._torque_count >= debounce))
+        flag(Fault.SENSOR_LIE, watched & new & self._prev_ok & self._force_step_unexplained(received, raw, z_meas))
+        self._remember_sample(arrived, new, received, raw, z_meas)
+        flag(Fault.STOP_REQUESTED, watched & self._stop_pending)
+        if kinematics is not None:
+            joint_bad, outside_xy = self._kinematic_faults(kinematics)
+            flag(Fault.JOINT_COMMAND, watched & joint_bad)
+            flag(Fault.WORKSPACE, watched & outside_xy)
+
+        flag(Fault.NO_CONTACT_FOUND, (state == State.APPROACH) & self._at_rest(self._floor_m))
+
+        soft = tracking & trusted & (filtered >= lim.force.soft_limit_n)
+        self._soft_since_s = _since(soft, now, self._soft_since_s)
+        flag(Fault.FORCE_SOFT, soft & (now - self._soft_since_s >= lim.force.soft_limit_persist_s))
+        lost = tracking & trusted & (filtered < lim.contact.lost_force_n)
+        self._lost_since_s = _since(lost, now, self._lost_since_s)
+        flag(Fault.LOST_CONTACT, lost & (now - self._lost_since_s >= lim.contact.lost_duration_s))
+        flag(Fault.CONTACT_TIMEOUT, tracking & (now - self._contact_since_s > lim.contact.max_duration_s))
+        too_deep = lim.indentation.max_depth_m
+        flag(
+            Fault.INDENTATION,
+            tracking & ((self._onset_z_m - self._z > too_deep) | (trusted & (self._onset_z_m - z_meas > too_deep))),
+        )
+
+        dz = _per_robot(command.dz_m, n)
+        issued = _per_robot(command.issued_s, n)
+        dz_finite = np.isfinite(dz)
+        flag(
+            Fault.CONTROLLER_STALE,
+            controlled & ~((issued <= now) & (now - issued <= lim.watchdog.controller_timeout_s)),
+        )
+        flag(Fault.CONTROLLER_INVALID, controlled & ~dz_finite)
+        flag(Fault.CONTROLLER_RANGE, controlled & dz_finite & (np.abs(dz) > lim.tracking.max_step_m))
+        # Robots handed over this tick take their first command next tick.
+        dz = np.where(controlled & dz_finite, dz, 0.0)
+        wanted = self._target_m + dz
+        flag(Fault.WORKSPACE, controlled & dz_finite & ((wanted < self._floor_m) | (wanted > self._top_m)))
+        flag(Fault.INDENTATION, controlled & dz_finite & (self._onset_z_m - wanted > too_deep))
+
+        self._faults |= faults
+        self._respond(trusted & (raw < lim.approach.contact_detect_n) & (filtered < lim.approach.contact_detect_n))
+        self._move(soft, dz)
+        return SupervisorOutput(
+            self._z.copy(),
+            self._speed.copy(),
+            self._accel.copy(),
+            self._state.copy(),
+            self._faults.copy(),
+            self._state == State.TRACK,
+            self._interventions.copy(),
+        )
+
+    # -- detection helpers -------------------------------------------------------------------------------------------
+    def _force_step_unexplained(self, received: Array, raw: Array, z: Array) -> BoolArray:
+        """The innovation test: a raw force step beyond what the stiffest chest could produce from the flange's
+        measured motion plus the chest's peak speed over the time between the samples."""
+        patient = self._lim.patient
+        explained_n = patient.max_stiffness_n_per_m * (
+            np.abs(z - self._prev_z_m) + patient.peak_speed_m_per_s * np.maximum(received - self._prev_s, 0.0)
+        )
+        return np.abs(raw - self._prev_force_n) - explained_n >= self._lim.sensor_check.max_force_step_n
+
+    def _remember_sample(self, arrived: BoolArray, new: BoolArray, received: Array, raw: Array, z: Array) -> None:
+        self._last_received_s = np.where(arrived, received, self._last_received_s)
+        self._prev_force_n = np.where(new, raw, self._prev_force_n)
+        self._prev_z_m = np.where(new, z, self._prev_z_m)
+        self._prev_s = np.where(new, received, self._prev_s)
+        self._prev_ok = np.where(arrived, new, self._prev_ok)
+
+    def _kinematic_faults(self, kin: KinematicSample) -> tuple[BoolArray, BoolArray]:
+        """(joint-command check failed, flange outside the workspace's x/y extent) per robot; NaN fails both."""
+        lim, n = self._lim.joint_command, self._n
+        q_cmd, q_prev, q_meas = (
+            np.broadcast_to(np.asarray(q, dtype=float), (n, 6))
+            for q in (kin.q_cmd_rad, kin.q_prev_cmd_rad, kin.q_meas_rad)
+        )
+        xy = np.broadcast_to(np.asarray(kin.xy_offset_m, dtype=float), (n, 2))
+        ok = (
+            np.all(np.abs(q_cmd - q_meas) <= lim.max_tracking_error_rad, axis=1)
+            & np.all(np.abs(q_cmd - q_prev) <= lim.max_step_rad, axis=1)
+            & (_per_robot(kin.manipulability, n) >= lim.min_manipulability)
+            & (np.hypot(xy[:, 0], xy[:, 1]) <= lim.max_xy_drift_m)
+            & (_per_robot(kin.orientation_error_rad, n) <= lim.max_orientation_drift_rad)
+        )
+        ws = self._lim.workspace
+        inside = (np.abs(xy[:, 0]) <= ws.half_width_x_m) & (np.abs(xy[:, 1]) <= ws.half_width_y_m)
+        return ~ok, ~inside
+
+    def _at_rest(self, z_m: Array) -> BoolArray:
+        return (
+            (np.abs(self._z - z_m) <= _AT_REST_TOL)
+            & (np.abs(self._speed) <= _AT_REST_TOL)
+            & (np.abs(self._accel) <= _AT_REST_TOL)
+        )
+
+    # -- responses and motion ----------------------------------------------------------------------------------------
+    def _respond(self, shows_no_contact: BoolArray) -> None:
+        """Start the response of every faulted robot still approaching, tracking or holding."""
+        state, faulted = self._state, self._faults != 0
+        hold_ok = shows_no_contact & ((self._faults & int(CONTACT_NOT_RULED_OUT)) == 0)
+        approaching = faulted & (state == State.APPROACH)
+        to_hold = approaching & hold_ok
+        to_retract = faulted & ((state == State.TRACK) | (approaching & ~hold_ok) | ((state == State.HOLD) & ~hold_ok))
+        self._interventions += to_hold | to_retract
+        self._state[to_hold] = State.HOLD
+        if np.any(to_retract):
+            self._state[to_retract] = State.RETRACT
+            goal = np.minimum(self._z + self._lim.retract.distance_m, self._top_m)
+            self._retract_goal_m = np.where(to_retract, goal, self._retract_goal_m)
+            self._retract.reset(to_retract, self._z, self._speed, self._accel)
+
+    def _move(self, soft: BoolArray, dz: Array) -> None:
+        """Advance every robot's setpoint one cycle in its mode."""
+        state = self._state
+        approach = state == State.APPROACH
+        if np.any(approach):
+            self._apply(approach, self._run(self._approach, approach, self._floor_m, 0.0))
+
+        track = state == State.TRACK
+        if np.any(track):
+            # Stop pushing at the soft limit: only lifting commands pass, and the target may not sit below the
+            # setpoint, so the smoother stops descending instead of chasing an older, lower target.
+            dz_used = np.where(soft, np.maximum(dz, 0.0), dz)
+            target = self._target_m + dz_used
+            self._target_m = np.where(track, np.where(soft, np.maximum(target, self._z), target), self._target_m)
+            out = self._run(self._track, track, self._target_m, dz_used / self._dt_s)
+            self._interventions += track & (soft | out.clamped)
+            self._apply(track, out)
+
+        hold = state == State.HOLD
+        if np.any(hold):
+            tracking = self._lim.tracking
+            dz_stop, speed, accel = brake_step(
+                self._speed, self._accel, self._dt_s, tracking.max_accel_m_per_s2, tracking.max_jerk_m_per_s3
+            )
+            self._z = np.where(hold, self._z + dz_stop, self._z)
+            self._speed, self._accel = np.where(hold, speed, self._speed), np.where(hold, accel, self._accel)
+
+        retract = state == State.RETRACT
+        if np.any(retract):
+            self._apply(retract, self._run(self._retract, retract, self._retract_goal_m, 0.0))
+            done = retract & self._at_rest(self._retract_goal_m)
+            self._state[done] = State.DONE
+            self._z = np.where(done, self._retract_goal_m, self._z)
+            self._speed[done] = self._accel[done] = 0.0
+
+        # The last line: the smoother's stop-distance caps keep the box, but its arithmetic can round an ulp past a
+        # bound (tests/test_smoother.py finds 3e-18 m); the commanded setpoint never leaves the box.
+        inside = np.clip(self._z, self._floor_m, self._top_m)
+        self._z = np.where(state == State.IDLE, self._z_measured, inside)
+
+    def _run(
+        self, smoother: BatchSetpointSmoother, active: BoolArray, target_z: Array, target_speed: Array | float
+    ) -> SmootherOutput:
+        """One step of `smoother` for the active robots, whose smoother state is theirs since they entered the mode.
+        The others are parked at rest inside its bounds each call, so their (discarded) plans are trivial."""
+        if np.all(active):
+            return smoother.step(target_z, target_speed)
+        parked = np.clip(np.where(np.isfinite(self._z), self._z, self._top_m), smoother.z_min_m, smoother.z_max_m)
+        smoother.reset(~active, parked)
+        return smoother.step(np.where(active, target_z, parked), np.where(active, target_speed, 0.0))
+
+    def _apply(self, active: BoolArray, out: SmootherOutput) -> None:
+        self._z = np.where(active, out.z_m, self._z)
+        self._speed = np.where(active, out.speed_m_per_s, self._speed)
+        self._accel = np.where(active, out.accel_m_per_s2, self._accel)
+        # The smoother already took its jerk-limited stop this cycle; the retract follows from the next tick.
+        self._faults[active & out.fault] |= int(Fault.PLANNER)
+
+    # -- state set-up ------------------------------------------------------------------------------------------------
+    def _begin_contact(self, mask: BoolArray, now_s: float, z_measured: ArrayLike) -> None:
+        """Hand the masked robots to the controller: onset height, contact clock, target at the setpoint, and the
+        tracking smoother's floor raised to the indentation limit.
+
+        The onset is the higher of the measured height and the setpoint: the measurement in a normal descent (the
+        arm lags above its setpoint), and never a height below where the arm was sent.
+        """
+        if not np.any(mask):
+            return
+        onset = np.maximum(np.broadcast_to(np.asarray(z_measured, dtype=float), (self._n,)), self._z)
+        self._state[mask] = State.TRACK
+        self._onset_z_m[mask] = onset[mask]
+        self._contact_since_s[mask] = now_s
+        self._target_m[mask] = self._z[mask]
+        depth_floor = np.clip(onset - self._lim.indentation.max_depth_m, self._floor_m, self._top_m)
+        # Never above the setpoint, so the seed lies inside (a setpoint that deep trips INDENTATION at once), and
+        # strictly below the top, as the smoother requires.
+        floor = np.minimum(np.minimum(depth_floor, self._z), np.nextafter(self._top_m, -np.inf))
+        self._track.set_bounds(mask, floor, self._top_m)
+        self._track.reset(mask, self._z, self._speed, self._accel)
+
+    def _start_height(self, mask: BoolArray, z_m: ArrayLike) -> Array:
+        if np.any(self._state[mask] != State.IDLE):
+            raise RuntimeError("start a robot only from IDLE: reset() it first, which clears its latched faults")
+        z = np.broadcast_to(np.asarray(z_m, dtype=float), (self._n,))
+        inside = (z >= self._floor_m) & (z <= self._top_m)
+        if not np.all(inside[mask]):
+            raise ValueError(f"the measured start height must be finite and inside the workspace, got {z[mask]}")
+        return z
+
+    def _seed(self, mask: BoolArray, z: Array) -> None:
+        self._z[mask], self._speed[mask], self._accel[mask] = z[mask], 0.0, 0.0
+        self._clear_sensor_memory(mask)
+
+    def _clear_sensor_memory(self, mask: BoolArray) -> None:
+        self._hard_count[mask] = self._torque_count[mask] = 0
+        self._soft_since_s[mask] = self._lost_since_s[mask] = np.nan
+        self._last_received_s[mask] = -np.inf
+        self._prev_ok[mask] = False
+
+    def _site_to_box(self, mask: BoolArray, site_z_m: ArrayLike) -> None:
+        site = np.broadcast_to(np.asarray(site_z_m, dtype=float), (self._n,))
+        if not np.all(np.isfinite(site[mask])):
+            raise ValueError("site_z_m must be finite")
+        ws = self._lim.workspace
+        self._floor_m[mask], self._top_m[mask] = site[mask] + ws.z_min_m, site[mask] + ws.z_max_m
+
+    def _mask(self, mask: ArrayLike) -> BoolArray:
+        return np.broadcast_to(np.asarray(mask, dtype=bool), (self._n,)).copy()
+
+
+def _per_robot(values: ArrayLike, n: int) -> Array:
+    return np.broadcast_to(np.asarray(values, dtype=float), (n,))
+
+
+def _since(active: BoolArray, now_s: float, since_s: Array) -> Array:
+    """When each active condition began (kept while it lasts, NaN where it is not active)."""
+    return np.where(active, np.where(np.isnan(since_s), now_s, since_s), np.nan)

@@ -1,0 +1,253 @@
+"""Training runs, resume, Ctrl-C, the policy bundle and the train CLI, on tiny configs (8 worlds × 8 steps)."""
+
+import hashlib
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import torch
+import yaml
+from rsl_rl.runners import OnPolicyRunner
+from rsl_rl.utils import resolve_class
+from tensordict import TensorDict
+from typer.testing import CliRunner
+
+from auscult.cli.main import app
+from auscult.config_io import load_yaml_model
+from auscult.envs.vec_env import AuscultationVecEnv
+from auscult.errors import ConfigError
+from auscult.randomization import RandomizationConfig, load_randomization
+from auscult.training.bundle import MANIFEST_FILE, POLICY_FILE, load_bundle
+from auscult.training.config import TrainConfig, load_train_config, runner_config
+from auscult.training.train import Distributed, resolve_device, resume, train
+
+TINY = {"num_envs": 8, "num_steps_per_env": 8, "max_iterations": 3, "save_interval": 1,
+        "actor": {"hidden_dims": [16, 16]}, "critic": {"hidden_dims": [16, 16]}, "ppo": {"num_mini_batches": 2}}
+
+
+@pytest.fixture(scope="module")
+def tiny_cfg():
+    return TrainConfig.model_validate(TINY)
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory, tiny_cfg):
+    return train(tiny_cfg, tmp_path_factory.mktemp("runs") / "tiny", command="pytest tiny", show_progress=False)
+
+
+def _digest(path):
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _actor_from_checkpoint(cfg, checkpoint, obs_size):
+    actor_class, actor_cfg = resolve_class(runner_config(cfg)["actor"])
+    obs = TensorDict({"policy": torch.zeros(1, obs_size)}, batch_size=[1])
+    actor = actor_class(obs, {"actor": ["policy"]}, "actor", 1, **actor_cfg)
+    actor.load_state_dict(torch.load(checkpoint, weights_only=False)["actor_state_dict"])
+    return actor.eval()
+
+
+def test_shipped_default_yaml_spells_out_the_model_defaults():
+    assert load_train_config() == TrainConfig()
+
+
+def test_runner_config_builds_rsl_rl_ppo_with_the_configured_networks(tiny_cfg):
+    env = AuscultationVecEnv(2, randomize="none", num_threads=1)
+    runner = OnPolicyRunner(env, runner_config(tiny_cfg), log_dir=None, device="cpu")
+    alg = runner.alg
+    assert alg.entropy_coef == 0.0 and alg.gamma == tiny_cfg.ppo.gamma and alg.num_mini_batches == 2
+    assert torch.allclose(alg.actor.distribution.std_param, torch.tensor([0.2]))
+    assert [m.out_features for m in alg.actor.mlp if isinstance(m, torch.nn.Linear)] == [16, 16, 1]
+    assert alg.actor.obs_dim == env.core.observations.size and alg.critic.obs_dim == env.core.observations.size + 6
+    assert alg.actor.obs_normalization and alg.critic.obs_normalization
+
+
+def test_run_folder_holds_config_randomization_record_checkpoints_events_and_bundle(run, tiny_cfg):
+    d = run.run_dir
+    assert load_yaml_model(d / "config.yaml", TrainConfig) == tiny_cfg
+    assert load_yaml_model(d / "randomization.yaml", RandomizationConfig) == load_randomization("wide")
+    record = json.loads((d / "run.json").read_text())
+    assert record["seed"] == 0 and record["package_version"]
+    (session,) = record["sessions"]
+    assert session["command"] == "pytest tiny" and session["code_version"] and session["start_time"]
+    assert session["last_iteration"] == 2 and not session["interrupted"]
+    assert sorted(p.name for p in d.glob("model_*.pt")) == ["model_0.pt", "model_1.pt", "model_2.pt"]
+    assert run.checkpoint == d / "model_2.pt" and run.iterations == 3 and not run.interrupted
+    assert list(d.glob("events.out.tfevents.*"))
+    assert sorted(p.name for p in run.bundle_dir.iterdir()) == [MANIFEST_FILE, POLICY_FILE]  # one-file ONNX
+    manifest = json.loads((run.bundle_dir / MANIFEST_FILE).read_text())
+    assert manifest["obs_size"] == sum(t["size"] for t in manifest["observation"]) == 60
+    assert manifest["action"]["scale_m_per_unit"] == tiny_cfg.env.action_bound_m
+    assert manifest["control_rate_hz"] == pytest.approx(500.0)
+    assert manifest["randomization"]["preset"] == "wide"
+    assert manifest["randomization"]["values"]["desired_force_n"]["max"] == 7.0
+    assert manifest["training"]["iterations"] == 3 and manifest["training"]["seed"] == 0
+    assert {"mean_step_reward", "force_abs_error_n", "force_within_band"} <= set(manifest["training"]["metrics"])
+
+
+def test_resume_continues_after_the_latest_checkpoint_without_touching_old_ones(run, tmp_path):
+    d = tmp_path / "resumed"
+    shutil.copytree(run.run_dir, d)
+    before = {p.name: _digest(p) for p in d.glob("model_*.pt")}
+    result = resume(d, iterations=2, command="pytest resume", show_progress=False)
+    assert {p.name: _digest(p) for p in d.glob("model_*.pt") if p.name in before} == before
+    assert sorted(p.name for p in d.glob("model_*.pt")) == [f"model_{i}.pt" for i in range(5)]
+    assert torch.load(d / "model_4.pt", weights_only=False)["iter"] == 4 and result.iterations == 5
+    sessions = json.loads((d / "run.json").read_text())["sessions"]
+    assert [s["start_iteration"] for s in sessions] == [0, 3] and sessions[1]["env_seed"] != sessions[0]["env_seed"]
+    with pytest.raises(ConfigError, match="already trained 5 of max_iterations 3"):
+        resume(d, show_progress=False)
+
+
+def test_resume_from_a_corrupt_checkpoint_is_refused_and_changes_nothing(run, tmp_path):
+    d = tmp_path / "corrupt"
+    shutil.copytree(run.run_dir, d)
+    (d / "model_9.pt").write_bytes(b"not a checkpoint")
+    before = {p.name: _digest(p) for p in d.rglob("*") if p.is_file()}
+    with pytest.raises(ConfigError, match="model_9.pt: cannot resume from this checkpoint") as info:
+        resume(d, iterations=1, show_progress=False)
+    assert len(info.value.problems) == 1
+    assert {p.name: _digest(p) for p in d.rglob("*") if p.is_file()} == before
+
+
+def test_ctrl_c_stops_after_the_iteration_and_still_checkpoints_and_exports(tiny_cfg, tmp_path, monkeypatch):
+    step = AuscultationVecEnv.step
+    calls = []
+
+    def step_then_interrupt(self, actions):
+        calls.append(1)
+        if len(calls) == tiny_cfg.num_steps_per_env + 3:  # inside the second iteration's rollout
+            os.kill(os.getpid(), signal.SIGINT)
+        return step(self, actions)
+
+    monkeypatch.setattr(AuscultationVecEnv, "step", step_then_interrupt)
+    result = train(tiny_cfg.with_overrides(max_iterations=50), tmp_path / "stopped", show_progress=False)
+    assert result.interrupted and result.iterations == 2 and result.checkpoint.name == "model_1.pt"
+    assert result.checkpoint.exists() and load_bundle(result.bundle_dir).manifest.training.iterations == 2
+    assert json.loads((tmp_path / "stopped" / "run.json").read_text())["sessions"][0]["interrupted"]
+
+
+def test_onnx_bundle_matches_the_torch_policy_with_its_normaliser(run, tiny_cfg):
+    bundle = load_bundle(run.bundle_dir)
+    actor = _actor_from_checkpoint(tiny_cfg, run.checkpoint, bundle.obs_size)
+    assert actor.obs_normalizer.count > 0  # the normaliser has statistics, so folding it in is being tested
+    norm = actor.obs_normalizer
+    obs = (norm.mean + norm.std * torch.randn(32, bundle.obs_size, generator=torch.Generator().manual_seed(0)))
+    with torch.no_grad():
+        expected = actor(TensorDict({"policy": obs}, batch_size=[32]))[:, 0].numpy()
+    np.testing.assert_allclose(bundle.actions(obs.numpy()), expected, atol=1e-5, rtol=0)
+    scale = bundle.manifest.action.scale_m_per_unit
+    np.testing.assert_allclose(bundle.act(obs.numpy()), np.clip(expected * scale, -scale, scale), atol=1e-5 * scale)
+    assert isinstance(bundle.act(obs[0].numpy()), float)
+    with pytest.raises(ValueError, match="observation shape"):
+        bundle.act(np.zeros(bundle.obs_size + 1))
+
+
+def test_bundle_loads_and_acts_with_torch_unimportable(run):
+    code = ("import sys; sys.modules['torch'] = None\n"
+            "import numpy as np\n"
+            "from auscult.training.bundle import load_bundle\n"
+            f"b = load_bundle({str(run.bundle_dir)!r})\n"
+            "print(b.act(np.zeros(b.obs_size)))\n")
+    result = subprocess.run([sys.executable, "-c", code], check=False, capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stderr
+    assert abs(float(result.stdout)) <= 2e-4
+
+
+def _break_json(d):
+    (d / MANIFEST_FILE).write_text('{"manifest_version": 1, ')
+
+
+def _drop_onnx(d):
+    (d / POLICY_FILE).unlink()
+
+
+def _corrupt_onnx(d):
+    (d / POLICY_FILE).write_bytes(b"not a protobuf")
+
+
+def _edit_manifest(d, change):
+    path = d / MANIFEST_FILE
+    manifest = json.loads(path.read_text())
+    change(manifest)
+    path.write_text(json.dumps(manifest))
+
+
+def _grow_observation(m):
+    m["obs_size"] += 1
+    m["observation"][0]["size"] += 1
+
+
+def _bad_version(m):
+    m["manifest_version"] = 99
+
+
+def _layout_disagrees(m):
+    m["obs_size"] += 1
+
+
+@pytest.mark.parametrize("damage, expected", [
+    (_break_json, "not readable JSON"),
+    (lambda d: (d / MANIFEST_FILE).unlink(), "manifest.json: missing"),
+    (_drop_onnx, "policy.onnx: missing"),
+    (_corrupt_onnx, "not a loadable ONNX model"),
+    (lambda d: _edit_manifest(d, _grow_observation), "do not match manifest.json"),
+    (lambda d: _edit_manifest(d, _bad_version), "manifest_version 99 is not supported"),
+    (lambda d: _edit_manifest(d, _layout_disagrees), "observation layout adds up to 60"),
+])
+def test_damaged_bundles_are_rejected_with_one_clear_line(run, tmp_path, damage, expected):
+    d = tmp_path / "bundle"
+    shutil.copytree(run.bundle_dir, d)
+    damage(d)
+    with pytest.raises(ConfigError) as info:
+        load_bundle(d)
+    assert len(info.value.problems) == 1 and "\n" not in info.value.problems[0]
+    assert expected in info.value.problems[0]
+
+
+def test_multi_process_runs_need_cuda():
+    assert resolve_device("cpu", Distributed()) == "cpu"
+    with pytest.raises(ConfigError, match="WORLD_SIZE=2"):
+        resolve_device("cpu", Distributed(world_size=2, rank=1, local_rank=1))
+
+
+def test_train_cli_runs_a_tiny_config(tmp_path):
+    config = tmp_path / "tiny.yaml"
+    config.write_text(yaml.safe_dump(TINY | {"max_iterations": 1}))
+    result = CliRunner().invoke(app, ["train", "--config", str(config), "--randomize", "none", "--run-dir",
+                                      str(tmp_path / "run"), "--seed", "3"])
+    assert result.exit_code == 0, result.output
+    assert "done: 1 iterations" in result.stdout
+    assert load_bundle(tmp_path / "run" / "bundle").manifest.randomization.preset == "none"
+    assert json.loads((tmp_path / "run" / "run.json").read_text())["seed"] == 3
+
+
+@pytest.mark.parametrize("args, expected", [
+    (["--config", "{tmp}/missing.yaml"], "missing.yaml: (file): file not found"),
+    (["--config", "{tmp}/malformed.yaml"], "invalid YAML at line"),
+    (["--randomize", "windy"], "windy: (file): neither a preset"),
+    (["--num-envs", "0"], "num_envs: Input should be greater than or equal to 1"),
+    (["--resume", "{tmp}/empty"], "no checkpoints"),
+    (["--resume", "{tmp}/empty", "--seed", "1"], "--seed: cannot be combined with --resume"),
+    (["--run-dir", "{tmp}/existing"], "already exists and is not an empty directory"),
+    pytest.param(["--device", "cuda"], "CUDA is not available here",
+                 marks=pytest.mark.skipif(torch.cuda.is_available(), reason="CUDA is available")),
+])
+def test_train_cli_rejects_bad_input_with_one_line_and_touches_nothing(tmp_path, monkeypatch, args, expected):
+    monkeypatch.chdir(tmp_path)  # where a default runs/<timestamp> directory would appear
+    (tmp_path / "malformed.yaml").write_text("num_envs: [8\n")
+    (tmp_path / "empty").mkdir()
+    (tmp_path / "existing").mkdir()
+    (tmp_path / "existing" / "model_0.pt").write_bytes(b"precious")
+    before = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*"))
+    result = CliRunner().invoke(app, ["train", *[a.format(tmp=tmp_path) for a in args]])
+    assert result.exit_code == 1
+    assert result.stderr.count("\n") == 1 and result.stderr.startswith("error: ") and expected in result.stderr
+    assert "Traceback" not in result.output
+    assert sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*")) == before
+    assert (tmp_path / "existing" / "model_0.pt").read_bytes() == b"precious"

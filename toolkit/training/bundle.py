@@ -1,0 +1,253 @@
+"""The policy bundle: what a deployment needs from a training run, runnable with onnxruntime alone.
+
+A bundle directory holds `policy.onnx` (one file; input "obs" [1, D], output "actions" [1, 1] in units of the Δz
+bound, the observation normaliser folded in) and `manifest.json` (`BundleManifest`: observation layout with units,
+action scale, control rate, history settings, the randomisation trained on and the training record). Loading imports
+no torch, so the ROS 2 runtime and evaluation machines need onnxruntime and numpy only; only `export_bundle` imports
+torch.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import onnxruntime as ort
+from onnxruntime.capi.onnxruntime_pybind11_state import Fail, InvalidArgument, InvalidProtobuf, NoSuchFile
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from auscult.config_io import validation_problems
+from auscult.env_config import EnvConfig
+from auscult.errors import ConfigError
+from auscult.observations import actor_terms
+from auscult.randomization import RandomizationConfig
+
+if TYPE_CHECKING:
+    from rsl_rl.models import MLPModel
+
+MANIFEST_VERSION = 1
+"""Bumped whenever a reader of an older manifest would misread a newer one."""
+POLICY_FILE = "policy.onnx"
+MANIFEST_FILE = "manifest.json"
+ONNX_OPSET = 18
+ONNX_INPUT = "obs"
+ONNX_OUTPUT = "actions"
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+class ObservationEntry(_Strict):
+    """One contiguous block of the observation vector, in index order."""
+
+    name: str
+    size: int = Field(ge=0)
+    unit: str
+    description: str
+
+
+class Normalization(_Strict):
+    """The running observation statistics, already applied inside policy.onnx (recorded for inspection only)."""
+
+    folded_into_onnx: bool
+    mean: list[float] | None = None
+    std: list[float] | None = None
+    eps: float | None = None
+
+
+class ActionSpec(_Strict):
+    """Network output → command: Δz [m] = clip(actions × scale_m_per_unit, ±bound_m), per control step."""
+
+    name: str = "dz_m"
+    scale_m_per_unit: float = Field(gt=0)
+    bound_m: float = Field(gt=0)
+    description: str = "Δz of the flange setpoint along base z for one control step"
+
+
+class HistorySpec(_Strict):
+    """How the force-error and Δz histories in the observation are sampled."""
+
+    history_len: int = Field(ge=0)
+    history_stride: int = Field(ge=1)
+    span_s: float = Field(ge=0)
+
+
+class DesiredForceSpec(_Strict):
+    """The desired force is an observation input, and the error history is measured against it."""
+
+    observation_term: str = "desired_force_n"
+    training_range_n: tuple[float, float]
+    description: str = ("set desired_force_n in the observation; force_error_history_n is filtered force minus it; "
+                        "values outside training_range_n were never trained on")
+
+
+class TrainingRecord(_Strict):
+    """Where the policy came from and how it scored at the end of training."""
+
+    command: str
+    seed: int
+    iterations: int = Field(ge=0)
+    code_version: str
+    metrics: dict[str, float]
+
+
+class RandomizationRecord(_Strict):
+    """The randomisation trained on: the name it was given and every value."""
+
+    preset: str
+    values: dict[str, Any]
+
+
+class BundleManifest(_Strict):
+    """manifest.json of a policy bundle."""
+
+    manifest_version: int
+    observation: list[ObservationEntry]
+    obs_size: int = Field(ge=1)
+    normalization: Normalization
+    action: ActionSpec
+    control_rate_hz: float = Field(gt=0)
+    history: HistorySpec
+    desired_force: DesiredForceSpec
+    randomization: RandomizationRecord
+    training: TrainingRecord
+
+    @model_validator(mode="after")
+    def _layout_matches_size(self) -> BundleManifest:
+        total = sum(term.size for term in self.observation)
+        if total != self.obs_size:
+            raise ValueError(f"obs_size {self.obs_size} but the observation layout adds up to {total}")
+        return self
+
+
+@dataclass(frozen=True)
+class PolicyBundle:
+    """A loaded bundle: the manifest and an onnxruntime session on one CPU thread (deterministic, no spin)."""
+
+    manifest: BundleManifest
+    session: ort.InferenceSession
+
+    @property
+    def obs_size(self) -> int:
+        return self.manifest.obs_size
+
+    def actions(self, obs: np.ndarray) -> np.ndarray:
+        """Raw network output (the policy mean, units of the Δz bound): (D,) → (), (B, D) → (B,)."""
+        obs = np.asarray(obs, dtype=np.float32)
+        if obs.ndim not in (1, 2) or obs.shape[-1] != self.obs_size:
+            raise ValueError(f"observation shape {obs.shape}: this bundle takes ({self.obs_size},) or "
+                             f"(B, {self.obs_size})")
+        rows = obs.reshape(-1, 1, self.obs_size)  # policy.onnx has a fixed batch of 1
+        out = np.array([self.session.run(None, {ONNX_INPUT: row})[0][0, 0] for row in rows])
+        return out[0] if obs.ndim == 1 else out
+
+    def act(self, obs: np.ndarray) -> float | np.ndarray:
+        """Δz [m] for this control step, clipped to the trained bound: a float for (D,), (B,) for (B, D)."""
+        a = self.manifest.action
+        dz = np.clip(self.actions(obs) * a.scale_m_per_unit, -a.bound_m, a.bound_m)
+        return float(dz) if np.ndim(dz) == 0 else dz
+
+
+def load_bundle(bundle_dir: str | Path) -> PolicyBundle:
+    """Load and cross-check a bundle; any missing, corrupt or inconsistent part raises ConfigError (one line)."""
+    bundle_dir = Path(bundle_dir)
+    manifest = read_manifest(bundle_dir / MANIFEST_FILE)
+    onnx_path = bundle_dir / POLICY_FILE
+    if not onnx_path.is_file():
+        raise ConfigError(f"{onnx_path}: missing; a policy bundle holds {MANIFEST_FILE} and {POLICY_FILE}")
+    options = ort.SessionOptions()
+    options.intra_op_num_threads = options.inter_op_num_threads = 1
+    try:
+        session = ort.InferenceSession(str(onnx_path), options, providers=["CPUExecutionProvider"])
+    except (Fail, InvalidArgument, InvalidProtobuf, NoSuchFile) as exc:
+        raise ConfigError(f"{onnx_path}: not a loadable ONNX model ({_first_line(exc)})") from None
+    inputs, outputs = session.get_inputs(), session.get_outputs()
+    got = [(i.name, list(i.shape)) for i in inputs]
+    if got != [(ONNX_INPUT, [1, manifest.obs_size])]:
+        raise ConfigError(f"{onnx_path}: inputs {got} do not match {MANIFEST_FILE} (expected "
+                          f"[('{ONNX_INPUT}', [1, {manifest.obs_size}])]); the two files come from different runs")
+    if [o.name for o in outputs] != [ONNX_OUTPUT] or list(outputs[0].shape) != [1, 1]:
+        raise ConfigError(f"{onnx_path}: expected one output '{ONNX_OUTPUT}' of shape [1, 1], got "
+                          f"{[(o.name, o.shape) for o in outputs]}")
+    return PolicyBundle(manifest, session)
+
+
+def read_manifest(path: Path) -> BundleManifest:
+    """Parse and validate manifest.json, checking its version before its fields."""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: missing; is {path.parent} a policy bundle directory?") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ConfigError(f"{path}: not readable JSON ({exc})") from None
+    version = data.get("manifest_version") if isinstance(data, dict) else None
+    if version != MANIFEST_VERSION:
+        raise ConfigError(f"{path}: manifest_version {version!r} is not supported (this auscult reads "
+                          f"{MANIFEST_VERSION}); re-export the bundle or use a matching auscult")
+    try:
+        return BundleManifest.model_validate(data)
+    except ValidationError as exc:
+        raise ConfigError("; ".join(validation_problems(exc, str(path), BundleManifest))) from None
+
+
+def export_bundle(policy: MLPModel, bundle_dir: Path, env_config: EnvConfig, randomization: RandomizationConfig,
+                  randomization_name: str, training: TrainingRecord) -> Path:
+    """Write policy.onnx (legacy exporter: one file, unlike dynamo's .onnx.data) and manifest.json; return the dir."""
+    import torch  # only here: loading a bundle must not need torch
+
+    onnx_model = policy.as_onnx(verbose=False).to("cpu").eval()
+    bundle_dir.mkdir(parents=True, exist_ok=True)
+    tmp = bundle_dir / f".{POLICY_FILE}.tmp"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)  # the legacy exporter warns about its own deprecation
+        torch.onnx.export(onnx_model, onnx_model.get_dummy_inputs(), str(tmp), export_params=True,
+                          opset_version=ONNX_OPSET, input_names=[ONNX_INPUT], output_names=[ONNX_OUTPUT],
+                          dynamo=False)
+    os.replace(tmp, bundle_dir / POLICY_FILE)
+    manifest = build_manifest(policy, env_config, randomization, randomization_name, training)
+    write_atomic(bundle_dir / MANIFEST_FILE, manifest.model_dump_json(indent=2) + "\n")
+    return bundle_dir
+
+
+def build_manifest(policy: MLPModel, env_config: EnvConfig, randomization: RandomizationConfig,
+                   randomization_name: str, training: TrainingRecord) -> BundleManifest:
+    """The manifest describing `policy` trained on `env_config` and `randomization`."""
+    terms = actor_terms(env_config.history_len, env_config.history_stride, env_config.control_dt_s)
+    if policy.obs_normalization:
+        norm = policy.obs_normalizer
+        normalization = Normalization(folded_into_onnx=True, mean=norm.mean.tolist(), std=norm.std.tolist(),
+                                      eps=float(norm.eps))
+    else:
+        normalization = Normalization(folded_into_onnx=False)
+    desired = randomization.desired_force_n
+    return BundleManifest(
+        manifest_version=MANIFEST_VERSION,
+        observation=[ObservationEntry(name=t.name, size=t.size, unit=t.unit, description=t.description)
+                     for t in terms],
+        obs_size=policy.obs_dim,
+        normalization=normalization,
+        action=ActionSpec(scale_m_per_unit=env_config.action_bound_m, bound_m=env_config.action_bound_m),
+        control_rate_hz=1.0 / env_config.control_dt_s,
+        history=HistorySpec(history_len=env_config.history_len, history_stride=env_config.history_stride,
+                            span_s=env_config.history_len * env_config.history_stride * env_config.control_dt_s),
+        desired_force=DesiredForceSpec(training_range_n=(desired.min, desired.max)),
+        randomization=RandomizationRecord(preset=randomization_name, values=randomization.model_dump(mode="json")),
+        training=training,
+    )
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Write via a temporary file and rename, so a crash never leaves a half-written file."""
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def _first_line(exc: BaseException) -> str:
+    return (str(exc).strip().splitlines() or [type(exc).__name__])[0]

@@ -1,0 +1,117 @@
+"""Typed training configuration and its mapping onto rsl-rl 5.5's OnPolicyRunner dict config.
+
+The shipped `configs/default.yaml` spells these defaults out (a test keeps them equal); a user file may list only the
+fields it changes. Defaults fit a fresh 2-core CPU machine: 64 worlds × 32 steps ≈ 0.3–0.5 s per PPO iteration.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from auscult.config_io import load_yaml_model, validation_problems
+from auscult.env_config import EnvConfig
+from auscult.errors import ConfigError
+
+DEFAULT_CONFIG_PATH = Path(__file__).resolve().parent / "configs" / "default.yaml"
+
+MODEL_CLASS = "auscult.training.model:NormEpsMLPModel"
+"""rsl-rl resolves "module:Attr" class names; this one is rsl-rl's MLPModel with a configurable normaliser eps."""
+Activation = Literal["elu", "selu", "relu", "crelu", "lrelu", "tanh", "sigmoid", "softplus", "gelu", "swish", "mish"]
+"""The activations rsl-rl's `resolve_nn_activation` knows."""
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+class PPOConfig(_Strict):
+    """rsl-rl PPO hyper-parameters (its constructor arguments of the same names)."""
+
+    learning_rate: float = Field(1e-3, gt=0, description="Adam step size; adapted by the KL schedule [-]")
+    schedule: Literal["adaptive", "fixed"] = Field("adaptive", description="adapt the step size to desired_kl")
+    desired_kl: float = Field(0.01, gt=0, description="target KL between successive policies [nats]")
+    num_learning_epochs: int = Field(5, ge=1, description="passes over each rollout [-]")
+    num_mini_batches: int = Field(4, ge=1, description="mini-batches per pass [-]")
+    clip_param: float = Field(0.2, gt=0, description="PPO ratio clip [-]")
+    gamma: float = Field(0.995, gt=0, le=1, description="discount per 2 ms control step (horizon ~0.4 s) [-]")
+    lam: float = Field(0.98, ge=0, le=1, description="GAE λ; high so credit reaches past the ~35 ms delay [-]")
+    value_loss_coef: float = Field(1.0, ge=0, description="weight of the value loss [-]")
+    entropy_coef: float = Field(0.0, ge=0, description="entropy bonus; 0 because Δz noise integrates into position")
+    max_grad_norm: float = Field(1.0, gt=0, description="gradient-norm clip [-]")
+    use_clipped_value_loss: bool = Field(True, description="clip the value update like the policy ratio")
+
+
+class NetworkConfig(_Strict):
+    """An MLP (rsl-rl's `MLPModel` with a configurable normaliser epsilon, `NormEpsMLPModel`)."""
+
+    hidden_dims: tuple[int, ...] = Field((128, 128), min_length=1, description="hidden layer widths [-]")
+    activation: Activation = "elu"
+    obs_normalization: bool = Field(True, description="running mean/std normalisation of the inputs")
+    obs_normalization_eps: float = Field(1e-6, gt=0, description="added to the running std; rsl-rl's 0.01 would "
+                                         "flatten the metre-valued terms (auscult.training.model) [obs unit]")
+
+
+class ActorConfig(NetworkConfig):
+    """The policy network; its Gaussian starts narrow because exploration noise in Δz integrates into position."""
+
+    init_noise_std: float = Field(0.2, gt=0, description="initial action std, in units of the Δz bound [-]")
+
+
+class TrainConfig(_Strict):
+    """Everything one training run needs besides the randomisation values (which `randomize` names)."""
+
+    randomize: str = Field("wide", min_length=1, description="randomisation preset name or YAML path")
+    num_envs: int = Field(64, ge=1, description="parallel MuJoCo worlds (per GPU process under torchrun) [-]")
+    num_steps_per_env: int = Field(32, ge=1, description="control steps per world per PPO iteration [-]")
+    max_iterations: int = Field(500, ge=1, description="PPO iterations of the run (a resume runs up to this) [-]")
+    save_interval: int = Field(50, ge=1, description="iterations between checkpoints [-]")
+    seed: int = Field(0, ge=0, description="seed of the worlds and of the network initialisation [-]")
+    device: str = Field("cpu", pattern=r"^(cpu|cuda(:\d+)?)$", description="torch device for the networks")
+    torch_threads: int = Field(1, ge=1, description="CPU threads for torch; 1 leaves the cores to the MuJoCo worlds "
+                               "(with 2 on 2 busy cores a PPO update took 8.5 s instead of 0.15 s) [-]")
+    actor: ActorConfig = ActorConfig()
+    critic: NetworkConfig = NetworkConfig()
+    ppo: PPOConfig = PPOConfig()
+    env: EnvConfig = EnvConfig()
+
+    def with_overrides(self, source: str = "command line", **values: Any) -> TrainConfig:
+        """A validated copy with top-level fields replaced (None means keep); problems raise ConfigError."""
+        data = self.model_dump() | {k: v for k, v in values.items() if v is not None}
+        try:
+            return TrainConfig.model_validate(data)
+        except ValidationError as exc:
+            raise ConfigError(validation_problems(exc, source, TrainConfig)) from None
+
+
+def load_train_config(path: str | Path | None = None) -> TrainConfig:
+    """A TrainConfig from a YAML file, or the shipped defaults when `path` is None."""
+    return load_yaml_model(DEFAULT_CONFIG_PATH if path is None else path, TrainConfig)
+
+
+def runner_config(cfg: TrainConfig) -> dict[str, Any]:
+    """rsl-rl 5.5 OnPolicyRunner `train_cfg`: actor on the `policy` group, privileged critic on `critic`.
+
+    A fresh dict every call: the runner writes into it (`obs_groups`, `multi_gpu`).
+    """
+    return {
+        "num_steps_per_env": cfg.num_steps_per_env,
+        "save_interval": cfg.save_interval,
+        "obs_groups": {"actor": ["policy"], "critic": ["critic"]},
+        "algorithm": {"class_name": "PPO", **cfg.ppo.model_dump()},
+        "actor": {
+            **_mlp(cfg.actor),
+            "distribution_cfg": {"class_name": "GaussianDistribution", "init_std": cfg.actor.init_noise_std,
+                                 "std_type": "scalar"},
+        },
+        "critic": {**_mlp(cfg.critic), "distribution_cfg": None},
+        "logger": "tensorboard",
+        "check_for_nan": True,
+    }
+
+
+def _mlp(net: NetworkConfig) -> dict[str, Any]:
+    return {"class_name": MODEL_CLASS, "hidden_dims": list(net.hidden_dims), "activation": net.activation,
+            "obs_normalization": net.obs_normalization, "obs_normalization_eps": net.obs_normalization_eps}

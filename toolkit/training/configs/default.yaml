@@ -1,0 +1,40 @@
+# Default training run (auscult train): sized for a fresh 2-core CPU machine, ~0.3-0.5 s per PPO iteration, ~3-4 min.
+# A config file may list only the fields it changes. Units: steps are 2 ms control steps; noise is in units of the
+# Δz bound (env.action_bound_m).
+
+randomize: wide            # preset (ideal, none, paper, narrow, wide) or a randomisation YAML path
+num_envs: 64               # parallel MuJoCo worlds (per GPU process under torchrun)
+num_steps_per_env: 32      # control steps per world per iteration (64 ms)
+max_iterations: 500        # PPO iterations; a resumed run continues up to this
+save_interval: 50          # iterations between checkpoints (a final one is always written)
+seed: 0
+device: cpu                # cpu | cuda | cuda:N
+torch_threads: 1           # torch CPU threads; more fight the MuJoCo worlds for the cores
+
+actor:
+  hidden_dims: [128, 128]
+  activation: elu
+  obs_normalization: true
+  obs_normalization_eps: 1.0e-6   # rsl-rl's 0.01 would flatten the metre-valued terms (Pz, Δz history)
+  init_noise_std: 0.2      # small: exploration noise in Δz integrates into position
+critic:                    # privileged: sees the actor observation plus simulation truth
+  hidden_dims: [128, 128]
+  activation: elu
+  obs_normalization: true
+  obs_normalization_eps: 1.0e-6
+
+ppo:
+  learning_rate: 0.001
+  schedule: adaptive
+  desired_kl: 0.01
+  num_learning_epochs: 5
+  num_mini_batches: 4
+  clip_param: 0.2
+  gamma: 0.995             # per 2 ms step: a ~0.4 s horizon
+  lam: 0.98                # credit must reach past the ~35 ms servo delay
+  value_loss_coef: 1.0
+  entropy_coef: 0.0        # no entropy bonus: it would keep the Δz noise wide
+  max_grad_norm: 1.0
+  use_clipped_value_loss: true
+
+env: {}                    # EnvConfig fields to change (auscult/env_config.py); {} keeps its defaults

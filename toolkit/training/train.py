@@ -1,0 +1,267 @@
+"""Train and resume PPO runs with rsl-rl's OnPolicyRunner on AuscultationVecEnv.
+
+A run directory is everything needed to reproduce, continue and ship a run:
+`config.yaml` (the resolved TrainConfig, env config included), `randomization.yaml` (every value trained on),
+`run.json` (seed, package and code version, one entry per session with its command line and times), TensorBoard
+event files, `model_<iteration>.pt` checkpoints (rsl-rl's format) and `bundle/` (policy.onnx + manifest.json).
+Nothing in an existing run is overwritten: a fresh run needs an empty directory, and a resumed run continues at the
+iteration after its latest checkpoint.
+
+Multi-GPU: launched by `torchrun --nproc_per_node=K`, every process steps its own `num_envs` worlds and rsl-rl
+averages the gradients over NCCL (it reads WORLD_SIZE, RANK and LOCAL_RANK and requires device cuda:LOCAL_RANK);
+only rank 0 writes files.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import pickle
+import re
+import shlex
+import subprocess
+import sys
+from collections.abc import Iterator
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+import torch
+import yaml
+from rsl_rl.runners import OnPolicyRunner
+from tqdm import tqdm
+
+import auscult
+from auscult.config_io import load_yaml_model
+from auscult.envs.vec_env import AuscultationVecEnv
+from auscult.errors import ConfigError
+from auscult.randomization import RandomizationConfig, load_randomization
+from auscult.training.bundle import TrainingRecord, export_bundle, write_atomic
+from auscult.training.config import TrainConfig, runner_config
+from auscult.training.progress import GracefulStop, StopTraining, TrainingMonitor
+
+CONFIG_FILE = "config.yaml"
+RANDOMIZATION_FILE = "randomization.yaml"
+RUN_FILE = "run.json"
+BUNDLE_DIR = "bundle"
+CHECKPOINT_PATTERN = re.compile(r"model_(\d+)\.pt")
+SEED_STRIDE_PER_RANK = 1_000_000
+"""Offset between torchrun ranks' seeds, so each process samples different worlds."""
+
+
+@dataclass(frozen=True)
+class Distributed:
+    """The process layout torchrun exports; the defaults are a plain single-process run."""
+
+    world_size: int = 1
+    rank: int = 0
+    local_rank: int = 0
+
+    @classmethod
+    def from_env(cls) -> Distributed:
+        return cls(int(os.getenv("WORLD_SIZE", "1")), int(os.getenv("RANK", "0")), int(os.getenv("LOCAL_RANK", "0")))
+
+    @property
+    def is_main(self) -> bool:
+        return self.rank == 0
+
+
+@dataclass(frozen=True)
+class TrainResult:
+    """What a training session left behind (paths are None on torchrun ranks other than 0)."""
+
+    run_dir: Path
+    checkpoint: Path | None
+    bundle_dir: Path | None
+    iterations: int
+    """PPO iterations the run has completed in total."""
+    interrupted: bool
+    metrics: dict[str, float]
+
+
+def train(cfg: TrainConfig, run_dir: str | Path, *, command: str | None = None,
+          show_progress: bool = True) -> TrainResult:
+    """Start a new run of `cfg.max_iterations` iterations in `run_dir`, which must not exist or be empty."""
+    run_dir = Path(run_dir)
+    randomization = load_randomization(cfg.randomize)
+    dist = Distributed.from_env()
+    device = resolve_device(cfg.device, dist)
+    if dist.is_main:
+        if run_dir.exists() and (not run_dir.is_dir() or any(run_dir.iterdir())):
+            raise ConfigError(f"{run_dir}: already exists and is not an empty directory; choose another --run-dir, "
+                              f"or continue that run with --resume {run_dir}")
+        run_dir.mkdir(parents=True, exist_ok=True)
+        write_atomic(run_dir / CONFIG_FILE, _yaml(cfg.model_dump(mode="json")))
+        write_atomic(run_dir / RANDOMIZATION_FILE, _yaml(randomization.model_dump(mode="json")))
+    return _session(cfg, randomization, run_dir, dist, device, cfg.max_iterations, None, command, show_progress)
+
+
+def resume(run_dir: str | Path, *, iterations: int | None = None, num_envs: int | None = None,
+           device: str | None = None, command: str | None = None, show_progress: bool = True) -> TrainResult:
+    """Continue `run_dir` from its latest checkpoint with its own config and randomisation: up to its
+    max_iterations, or `iterations` more. New checkpoints get higher iteration numbers; none is overwritten."""
+    run_dir = Path(run_dir)
+    if not run_dir.is_dir():
+        raise ConfigError(f"{run_dir}: --resume needs an existing run directory")
+    checkpoint, last = latest_checkpoint(run_dir)
+    cfg = load_yaml_model(run_dir / CONFIG_FILE, TrainConfig).with_overrides(num_envs=num_envs, device=device)
+    randomization = load_yaml_model(run_dir / RANDOMIZATION_FILE, RandomizationConfig)
+    if iterations is not None and iterations < 1:
+        raise ConfigError(f"--iterations: expected at least 1, got {iterations}")
+    todo = iterations if iterations is not None else cfg.max_iterations - (last + 1)
+    if todo < 1:
+        raise ConfigError(f"{run_dir}: already trained {last + 1} of max_iterations {cfg.max_iterations}; pass "
+                          f"--iterations N to train N more")
+    dist = Distributed.from_env()
+    device = resolve_device(cfg.device, dist)
+    return _session(cfg, randomization, run_dir, dist, device, todo, checkpoint, command, show_progress)
+
+
+def latest_checkpoint(run_dir: Path) -> tuple[Path, int]:
+    """The newest `model_<iteration>.pt` in `run_dir` and its iteration; ConfigError when there is none."""
+    found = [(int(m.group(1)), p) for p in run_dir.iterdir() if (m := CHECKPOINT_PATTERN.fullmatch(p.name))]
+    if not found:
+        raise ConfigError(f"{run_dir}: no checkpoints (model_<iteration>.pt) to resume from")
+    it, path = max(found)
+    return path, it
+
+
+def resolve_device(requested: str, dist: Distributed) -> str:
+    """The torch device for this process; under torchrun it must be CUDA and becomes cuda:LOCAL_RANK."""
+    if requested.startswith("cuda") and not torch.cuda.is_available():
+        raise ConfigError(f"--device {requested}: CUDA is not available here (torch {torch.__version__}); use "
+                          f"--device cpu")
+    if dist.world_size == 1:
+        return requested
+    if not requested.startswith("cuda"):
+        raise ConfigError(f"WORLD_SIZE={dist.world_size}: multi-process training (torchrun) needs --device cuda")
+    return f"cuda:{dist.local_rank}"
+
+
+def default_run_dir(randomize: str, now: datetime | None = None) -> Path:
+    """runs/<timestamp>-<preset or file stem>."""
+    stamp = (now or datetime.now()).strftime("%Y%m%d-%H%M%S")
+    return Path("runs") / f"{stamp}-{Path(randomize).stem}"
+
+
+def code_version() -> str:
+    """`git describe` of the checkout auscult runs from, or 'unknown' for an installed wheel."""
+    try:
+        out = subprocess.run(["git", "describe", "--always", "--dirty", "--tags"], check=False,
+                             cwd=Path(auscult.__file__).parent, capture_output=True, text=True, timeout=10)
+    except (OSError, subprocess.TimeoutExpired):
+        return "unknown"
+    return out.stdout.strip() if out.returncode == 0 else "unknown"
+
+
+def _session(cfg: TrainConfig, randomization: RandomizationConfig, run_dir: Path, dist: Distributed, device: str,
+             iterations: int, checkpoint: Path | None, command: str | None, show_progress: bool) -> TrainResult:
+    start_it = 0 if checkpoint is None else int(CHECKPOINT_PATTERN.fullmatch(checkpoint.name).group(1)) + 1
+    # A resumed session must not replay the worlds of the first one; each rank samples its own.
+    seed = cfg.seed + start_it + SEED_STRIDE_PER_RANK * dist.rank
+    command = command if command is not None else shlex.join(sys.argv)
+    record = {"command": command, "code_version": code_version(), "start_time": _now(), "start_iteration": start_it,
+              "iterations_requested": iterations, "env_seed": seed, "num_envs": cfg.num_envs, "device": device,
+              "world_size": dist.world_size}
+    torch.manual_seed(seed)
+    with _torch_threads(cfg.torch_threads), GracefulStop() as stop:
+        env = AuscultationVecEnv(cfg.num_envs, randomization, cfg.env, seed=seed, device="cpu")
+        with _quiet():  # rsl-rl prints both networks in full
+            runner = OnPolicyRunner(env, runner_config(cfg), log_dir=str(run_dir) if dist.is_main else None,
+                                    device=device)
+        if checkpoint is not None:
+            _load(runner, checkpoint, device)
+            runner.current_learning_iteration = start_it  # rsl-rl would redo (and overwrite) the loaded iteration
+        if dist.is_main:
+            _append_session(run_dir, cfg.seed, record)
+        bar = tqdm(total=start_it + iterations, initial=start_it, unit="it", dynamic_ncols=True,
+                   disable=not (show_progress and dist.is_main))
+        monitor = TrainingMonitor(runner.logger, bar, stop, cfg.num_envs * cfg.num_steps_per_env, dist.world_size,
+                                  device)
+        interrupted = _learn(runner, monitor, bar, iterations)
+    last_it = runner.current_learning_iteration
+    if not dist.is_main:
+        return TrainResult(run_dir, None, None, last_it + 1, interrupted, monitor.metrics)
+    training = TrainingRecord(command=command, seed=cfg.seed, iterations=last_it + 1,
+                              code_version=record["code_version"], metrics=monitor.metrics)
+    bundle_dir = export_bundle(runner.alg.get_policy(), run_dir / BUNDLE_DIR, cfg.env, randomization, cfg.randomize,
+                               training)
+    _update_last_session(run_dir, {"end_time": _now(), "last_iteration": last_it, "interrupted": interrupted,
+                                   "metrics": monitor.metrics})
+    return TrainResult(run_dir, run_dir / f"model_{last_it}.pt", bundle_dir, last_it + 1, interrupted,
+                       monitor.metrics)
+
+
+def _learn(runner: OnPolicyRunner, monitor: TrainingMonitor, bar: tqdm, iterations: int) -> bool:
+    """Run rsl-rl's loop with `monitor` as its logger; True when a Ctrl-C ended it (after checkpointing)."""
+    runner.logger = monitor
+    try:
+        with _quiet():  # rsl-rl prints a 30-line block per iteration; the bar replaces it
+            runner.learn(iterations, init_at_random_ep_len=True)
+        return False
+    except StopTraining as stopped:
+        if monitor.writer is not None:  # the process that writes the run directory
+            runner.save(os.path.join(monitor.log_dir, f"model_{stopped.it}.pt"))
+        return True
+    finally:
+        bar.close()
+        if monitor.writer is not None:
+            monitor.writer.close()  # rsl-rl leaves the TensorBoard writer open
+
+
+@contextlib.contextmanager
+def _quiet() -> Iterator[None]:
+    """Discard stdout (rsl-rl's prints); warnings and the bar go to stderr."""
+    with open(os.devnull, "w", encoding="utf-8") as sink, contextlib.redirect_stdout(sink):
+        yield
+
+
+@contextlib.contextmanager
+def _torch_threads(n: int) -> Iterator[None]:
+    previous = torch.get_num_threads()
+    torch.set_num_threads(n)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(previous)
+
+
+def _load(runner: OnPolicyRunner, checkpoint: Path, device: str) -> None:
+    try:
+        runner.load(str(checkpoint), map_location=device)
+    except (OSError, RuntimeError, KeyError, EOFError, pickle.UnpicklingError) as exc:  # torch.load, load_state_dict
+        raise ConfigError(f"{checkpoint}: cannot resume from this checkpoint ({str(exc).splitlines()[0]})") from None
+
+
+def _append_session(run_dir: Path, seed: int, session: dict[str, Any]) -> None:
+    path = run_dir / RUN_FILE
+    run = _read_run(path) if path.exists() else {"seed": seed, "package_version": auscult.__version__, "sessions": []}
+    run["sessions"].append(session)
+    write_atomic(path, json.dumps(run, indent=2) + "\n")
+
+
+def _update_last_session(run_dir: Path, values: dict[str, Any]) -> None:
+    path = run_dir / RUN_FILE
+    run = _read_run(path)
+    run["sessions"][-1].update(values)
+    write_atomic(path, json.dumps(run, indent=2) + "\n")
+
+
+def _read_run(path: Path) -> dict[str, Any]:
+    try:
+        run = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ConfigError(f"{path}: not readable JSON ({exc})") from None
+    if not isinstance(run, dict) or not isinstance(run.get("sessions"), list):
+        raise ConfigError(f"{path}: not an auscult run record (expected an object with a 'sessions' list)")
+    return run
+
+
+def _yaml(data: dict[str, Any]) -> str:
+    return yaml.safe_dump(data, sort_keys=False, allow_unicode=True)
+
+
+def _now() -> str:
+    return datetime.now(UTC).isoformat(timespec="seconds")
