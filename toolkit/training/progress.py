@@ -56,7 +56,7 @@ class TrainingMonitor:
     """Stands in for the runner's `Logger`: forwards everything, keeps a tqdm bar and the last iteration's metrics,
     and raises StopTraining at an iteration end when asked to."""
 
-    def __init__(self, logger: Any, bar: tqdm | None, stop: GracefulStop, steps_per_iteration: int,
+    def __init__(self, logger: Any, bar: tqdm, stop: GracefulStop, steps_per_iteration: int,
                  world_size: int, device: str):
         """`steps_per_iteration`: env steps one process collects per iteration (num_envs × num_steps_per_env)."""
         self._logger = logger
@@ -94,10 +94,11 @@ class TrainingMonitor:
         }
         if self._logger.rewbuffer:
             self.metrics["mean_episode_reward"] = statistics.mean(self._logger.rewbuffer)
+        if self._logger.writer is not None:  # episodes are thousands of steps: the episode reward lags
+            self._logger.writer.add_scalar("Train/mean_step_reward", self.metrics["mean_step_reward"], it)
         self._reset_sums()
-        if self._bar is not None:
-            self._bar.update(1)
-            self._bar.set_postfix_str(self.summary(), refresh=True)
+        self._bar.update(1)
+        self._bar.set_postfix_str(self.summary(), refresh=True)
         if self._stop_requested():
             raise StopTraining(it)
 
