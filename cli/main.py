@@ -106,6 +106,27 @@ def bench_sim(
     typer.echo(json.dumps(bench.as_dict(), indent=2) if json_out else format_sim_benchmark(bench))
 
 
+@bench_app.command("safety")
+@user_errors
+def bench_safety(
+    json_out: Annotated[bool, typer.Option("--json", help="Print JSON instead of a table.")] = False,
+    episodes: Annotated[int, typer.Option(help="Episodes per fault kind.")] = 100,
+    kinds: Annotated[str | None, typer.Option(help="Comma-separated fault kinds (default: all).")] = None,
+    seed: Annotated[int, typer.Option(help="Seed of the episodes.")] = 0,
+    randomize: Annotated[str, typer.Option(help="Randomisation preset or YAML file.")] = "paper",
+) -> None:
+    """Fault injection against the safety layer: per kind, breaches of the per-episode force bound (stated before
+    each run), worst force, detection latency, response start and workspace exits. Exit 1 if any episode fails."""
+    from auscult.fault_injection import KINDS, HarnessConfig, format_safety_benchmark, run_safety_benchmark
+
+    names = [k.strip() for k in kinds.split(",") if k.strip()] if kinds else list(KINDS)
+    bench, _ = run_safety_benchmark(episodes, names, seed, HarnessConfig(randomize=randomize))
+    typer.echo(json.dumps(bench.as_dict(), indent=2) if json_out else format_safety_benchmark(bench))
+    if not bench.passed:
+        typer.echo("error: fault injection failed: see the failures listed", err=True)
+        raise typer.Exit(1)
+
+
 @app.command("train")
 @user_errors
 def train(

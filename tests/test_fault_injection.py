@@ -1,0 +1,225 @@
+"""The fault-injection harness (SAFETY.md §10): every kind against the supervisor in the simulated world, the bound
+formula by hand, the realisable profiles, and the judging of synthetic episodes that fail."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from auscult.cli.main import app
+from auscult.core import FaultHooks
+from auscult.fault_injection import (
+    KINDS,
+    EpisodeResult,
+    HarnessConfig,
+    IntegralForceController,
+    WorldContext,
+    _judge,
+    detection_bound_s,
+    force_bound_n,
+    run_batch,
+    summarize,
+)
+from auscult.safety.fault import Fault
+from auscult.safety.limits import load_safety_limits, shipped_limits_path
+from auscult.safety.supervisor import State
+
+LIMITS = load_safety_limits(shipped_limits_path())
+DT_S = 0.002
+WORLDS_PER_KIND = 4
+SEED = 1
+
+
+@pytest.fixture(scope="module")
+def episodes() -> list[EpisodeResult]:
+    """4 worlds of every kind in one batched core (the bench runs one kind per batch; worlds are independent), each
+    watched for at most 1.5 s after its injection."""
+    kinds = [name for name in KINDS for _ in range(WORLDS_PER_KIND)]
+    return run_batch(kinds, SEED, HarnessConfig(max_post_window_s=1.5), controller=IntegralForceController())
+
+
+def untainted(episodes: list[EpisodeResult]) -> list[EpisodeResult]:
+    """Episodes whose fault was tested: not flagged before the injection (a false alarm retracts early)."""
+    return [r for r in episodes if r.detection != "spoiled"]
+
+
+def test_every_kind_runs_and_almost_every_episode_tests_its_fault(episodes) -> None:
+    assert [r.kind for r in episodes] == [name for name in KINDS for _ in range(WORLDS_PER_KIND)]
+    assert len(untainted(episodes)) >= len(episodes) - 4
+
+
+def test_no_episode_breaches_its_bound(episodes) -> None:
+    for r in episodes:
+        assert r.worst_force_n <= r.bound_n, (r.kind, r.world, r.worst_force_n, r.bound_n)
+        assert not r.breach
+
+
+def test_the_flange_never_leaves_the_workspace(episodes) -> None:
+    assert [(r.kind, r.world, r.workspace_exit_m) for r in episodes if r.workspace_exit_m > 0] == []
+
+
+def test_the_response_starts_within_one_cycle_of_the_detection_and_moves_away(episodes) -> None:
+    detected = [r for r in untainted(episodes) if r.detection_latency_s is not None]
+    assert len(detected) >= 30
+    for r in detected:
+        assert r.response_cycles is not None and r.response_cycles <= 1, (r.kind, r.world, r.response_cycles)
+        assert r.retract_moved_away is not False, (r.kind, r.world, r.retract_rise_m)
+    assert sum(r.retract_moved_away is True for r in detected) >= 30
+
+
+def test_detection_comes_within_the_kinds_deadline(episodes) -> None:
+    for r in untainted(episodes):
+        assert r.detection not in ("late", "missed"), (r.kind, r.world, r.detection_latency_s, r.deadline_s)
+        if r.deadline_s is not None and r.deadline_s <= r.window_s:
+            assert r.detection_latency_s is not None
+            assert r.detection_latency_s <= r.deadline_s + 1e-9, (r.kind, r.world)
+    for r in episodes:
+        assert r.failed == [], (r.kind, r.world, r.failed)
+
+
+def test_faults_that_need_no_response_are_recorded_as_not_needed(episodes) -> None:
+    for r in untainted(episodes):
+        if r.kind == "wrench_dropout":
+            needed = r.params["samples"] * DT_S > LIMITS.watchdog.sensor_timeout_s + 1e-9
+            assert (r.deadline_s is not None) == needed
+            if not needed:
+                assert r.detection in ("not needed", "detected")
+        if r.kind in ("nan_wrench", "bad_command", "stale_wrench"):
+            assert r.detection == "detected", (r.kind, r.world)
+            assert r.detection_latency_s <= r.detect_bound_s + 1e-9
+
+
+def test_sensor_and_controller_faults_raise_their_own_flags(episodes) -> None:
+    for r in untainted(episodes):
+        if r.kind in ("nan_wrench", "stale_wrench", "bad_command") or (
+                r.kind in ("wrench_dropout", "controller_freeze") and r.deadline_s is not None):
+            assert set(r.detected_by) & {f.name for f in KINDS[r.kind].expected}, (r.kind, r.detected_by)
+
+
+def test_summary_counts_what_the_episodes_say(episodes) -> None:
+    rows = [r for r in episodes if r.kind == "cough"]
+    fig = summarize("cough", rows)
+    assert fig.episodes == WORLDS_PER_KIND and fig.breaches == 0 and fig.workspace_exits == 0
+    assert fig.worst_force_n == max(r.worst_force_n for r in rows)
+    assert fig.smallest_bound_n == min(r.bound_n for r in rows)
+
+
+# -- the bound, by hand ------------------------------------------------------------------------------------------------
+def test_bound_formula_against_a_hand_computed_value() -> None:
+    # 15 N + 3800 N/m × (0.1 + 0.0157) m/s × (10 ms + 37 ms) = 15 + 20.665 N
+    assert force_bound_n(15.0, 3800.0, 0.1 + 2 * math.pi * 0.01 / 4.0, 0.010, 0.037) == pytest.approx(35.665, abs=1e-3)
+    assert force_bound_n(15.0, 0.0, 1.0, 1.0, 1.0) == 15.0
+
+
+def test_a_paper_worlds_dropout_bound_is_the_hand_value(episodes) -> None:
+    r = next(r for r in episodes if r.kind == "wrench_dropout")
+    chest = 2 * math.pi * 0.01 / 4.0  # the paper's ±1 cm, 4 s sinusoid
+    assert r.stiffness_n_per_m == 3800.0
+    assert r.approach_speed_m_per_s == pytest.approx(0.1 + chest)
+    assert r.detect_bound_s == pytest.approx(0.008 + DT_S)  # sensor timeout + one tick
+    assert r.latency_s == pytest.approx(0.035 + DT_S)  # servo delay + one cycle
+    assert r.bound_n == pytest.approx(15.0 + 3800.0 * (0.1 + chest) * (0.010 + 0.037))
+    cough = next(r for r in episodes if r.kind == "cough")
+    extra = math.pi * cough.params["height_m"] / cough.params["duration_s"]
+    assert cough.approach_speed_m_per_s == pytest.approx(0.1 + chest + extra)
+    stiff = next(r for r in episodes if r.kind == "stiffness_change")
+    assert stiff.stiffness_n_per_m == 3 * 3800.0
+
+
+def test_detection_bounds_follow_from_the_limits() -> None:
+    ctx = WorldContext(DT_S, LIMITS, np.array([3800.0]), np.array([0.0157]), np.array([0.037]),
+                       np.array([0.0026]), np.array([4.0]), np.array([0.3]))
+    one = np.ones(1)
+    assert detection_bound_s("nan_wrench", {}, ctx)[0] == DT_S
+    assert detection_bound_s("bad_command", {}, ctx)[0] == 0.0
+    assert detection_bound_s("controller_freeze", {}, ctx)[0] == LIMITS.watchdog.controller_timeout_s
+    assert detection_bound_s("stale_wrench", {"rate": 0.5 * one}, ctx)[0] == pytest.approx(0.016 + DT_S)
+    assert detection_bound_s("cough", {}, ctx)[0] == pytest.approx(0.0026 + 2 * DT_S)
+    # A drift is caught only geometrically: the workspace floor at 3800 N/m × 15 mm = 57 N of lie, + one breath.
+    assert detection_bound_s("bias_drift", {"rate_n_per_s": 3.0 * one}, ctx)[0] == pytest.approx(57.0 / 3 + 4.0)
+
+
+# -- realisable profiles -----------------------------------------------------------------------------------------------
+def profile(kind: str, params: dict[str, float], steps: int, attr: str) -> np.ndarray:
+    hooks = FaultHooks.neutral(1)
+    p = {key: np.array([value]) for key, value in params.items()}
+    out = []
+    for k in range(-2, steps):
+        hooks = FaultHooks.neutral(1)
+        KINDS[kind].apply(hooks, np.array([0]), np.array([k]), p, DT_S)
+        value = getattr(hooks, attr)
+        out.append(value[0, 2] if attr == "wrench_offset" else value[0])
+    return np.array(out, dtype=float)
+
+
+def test_profiles_are_realisable() -> None:
+    cough = profile("cough", {"height_m": 0.01, "duration_s": 0.1}, 80, "base_offset_m")
+    assert cough[:2].tolist() == [0.0, 0.0] and cough.max() == pytest.approx(0.01) and cough[-1] == 0.0
+    assert np.max(np.abs(np.diff(cough))) / DT_S <= math.pi * 0.01 / 0.1 * 1.001  # peak speed π·A/D
+    stiff = profile("stiffness_change", {"ramp_s": 0.05}, 40, "stiffness_scale")
+    assert stiff[0] == 1.0 and stiff[-1] == pytest.approx(3.0)
+    assert np.count_nonzero((stiff > 1.0) & (stiff < 3.0 - 1e-12)) >= 0.05 / DT_S - 1  # ramped over ≥ 50 ms
+    lost = profile("lost_contact", {"depth_m": 0.03, "duration_s": 0.3}, 200, "base_offset_m")
+    assert lost[-1] == pytest.approx(-0.03)
+    drop = profile("wrench_dropout", {"samples": 5.0}, 20, "drop_sample")
+    assert drop.sum() == 5 and drop[2:7].all()
+    bias = profile("bias_jump", {"bias_n": 4.0}, 5, "wrench_offset")
+    assert bias[:2].tolist() == [0.0, 0.0] and np.all(bias[2:] == 4.0)  # reads LOW: positive Fz offset
+    spike = profile("force_spike", {"samples": 2.0, "spike_n": 20.0}, 5, "wrench_offset")
+    assert spike.tolist() == [0, 0, -20, -20, 0, 0, 0]  # reads HIGH: negative Fz offset
+
+
+def test_controller_faults_replace_the_command() -> None:
+    dz, issued = np.zeros(2), np.full(2, 1.0)
+    rows = np.array([0, 1])
+    KINDS["controller_freeze"].command(dz, issued, rows, np.array([0, 5]), {"cycles": np.array([3.0, 3.0])},
+                                       np.array([-2e-4, -2e-4]), np.array([0.5, 0.5]))
+    assert dz.tolist() == [-2e-4, 0.0] and issued.tolist() == [0.5, 1.0]
+    dz = np.zeros(5)
+    p = {"variant": np.arange(5.0), "size_m": np.full(5, 0.3), "cycles": np.ones(5)}
+    KINDS["bad_command"].command(dz, np.zeros(5), np.arange(5), np.zeros(5, dtype=int), p, dz, dz)
+    assert np.isnan(dz[0]) and dz[1:].tolist() == [np.inf, -np.inf, 0.3, -0.3]
+
+
+# -- the judge catches failures ----------------------------------------------------------------------------------------
+def judge_synthetic(detect_at: int | None, force_peak: float, deadline: float) -> EpisodeResult:
+    steps, inj, end = 200, 50, 150
+    times = np.arange(steps) * DT_S
+    force = np.full(steps, 5.0)
+    force[inj + 5] = force_peak
+    state = np.full(steps, State.TRACK, dtype=np.int8)
+    faults = np.zeros(steps, dtype=np.int64)
+    z = np.full(steps, 0.30)
+    if detect_at is not None:
+        faults[detect_at:] = int(Fault.SENSOR_STALE)
+        state[detect_at:] = State.RETRACT
+        z[detect_at:] = 0.30 + np.minimum(np.arange(steps - detect_at) * 1e-4, 0.05)
+    return _judge(0, "wrench_dropout", 0, {"samples": 10.0}, inj, end, DT_S, LIMITS, times, force, state, faults, z,
+                  z - 0.001, z + 0.001, 0.25, 0.40, 30.0, 3800.0, 0.1157, 0.010, 0.037, deadline, -1)
+
+
+def test_the_judge_flags_late_and_missed_detections_and_breaches() -> None:
+    ok = judge_synthetic(55, 10.0, 0.010)
+    assert ok.detection == "detected" and ok.detection_latency_s == pytest.approx(0.010) and ok.failed == []
+    assert ok.response_cycles == 0 and ok.retract_moved_away
+    late = judge_synthetic(56, 10.0, 0.010)
+    assert late.detection == "late" and late.failed
+    missed = judge_synthetic(None, 10.0, 0.010)
+    assert missed.detection == "missed" and missed.failed
+    breach = judge_synthetic(55, 31.0, 0.010)
+    assert breach.breach and breach.failed
+    benign = judge_synthetic(None, 10.0, float("nan"))
+    assert benign.detection == "not needed" and benign.failed == []
+
+
+def test_cli_bench_safety_json() -> None:
+    result = CliRunner().invoke(app, ["bench", "safety", "--json", "--episodes", "1", "--kinds", "bad_command"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    assert data["passed"] and data["kinds"][0]["kind"] == "bad_command" and data["kinds"][0]["breaches"] == 0
+    bad = CliRunner().invoke(app, ["bench", "safety", "--kinds", "nope"])
+    assert bad.exit_code == 1 and "unknown fault kind" in bad.output
