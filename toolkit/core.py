@@ -349,6 +349,11 @@ class AuscultationCore:
         self.episode_step += 1
         sens = self._out_sensor[:, -1]
         physics_ok = np.all(np.isfinite(sens), axis=1)
+        # Forces are averaged over the control period, as a sensor's anti-aliasing filter does: a single substep
+        # of contact chatter between the light skin patch and the stiff arm should not read as a 2 ms force sample.
+        period = self._out_sensor.mean(axis=1)
+        for cols in (lay.sensor_ft_force, lay.sensor_ft_torque, lay.sensor_contact_force):
+            sens[:, cols] = period[:, cols]
 
         measured = self.sensor.step(self._zeroed_wrench(sens, slice(None)), noise[:, :6]) + hooks.wrench_offset
         measured[hooks.wrench_nan] = np.nan
