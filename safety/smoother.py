@@ -132,7 +132,7 @@ class BatchSetpointSmoother:
         self._z_min, self._z_max = _per_env(z_min_m, n, "z_min_m"), _per_env(z_max_m, n, "z_max_m")
         if np.any(self._z_min >= self._z_max):
             raise ValueError("z_min_m must be below z_max_m")
-        self._planner = _Planner(n, dt_s)
+        self._planners: dict[int, _Planner] = {}
         # Ruckig rejects a whole call for one bad DoF; re-planning per DoF keeps the other envs tracking.
         self._single_planner = _Planner(1, dt_s) if n > 1 else None
         self._z, self._speed, self._accel = np.zeros(n), np.zeros(n), np.zeros(n)
@@ -211,6 +211,21 @@ class BatchSetpointSmoother:
             self._z.copy(), self._speed.copy(), self._accel.copy(), clamped | (ok & ~inside), ~ok
         )
 
+    def _plan_rows(self, rows: Array, state: list[Array], band: list[Array]) -> tuple[Array, ...] | None:
+        """Ruckig for the given rows only. Planners come in power-of-two sizes (made once each, so at most
+        log2(N) + 1 of them); the spare axes are padded at rest on target, which plans to exactly zero."""
+        k = rows.size
+        size = 1 << (k - 1).bit_length()
+        if size not in self._planners:
+            self._planners[size] = _Planner(size, self._dt_s)
+        pad = size - k
+        padded = [np.concatenate([x, np.zeros(pad)]) for x in state]
+        padded_band = [np.concatenate([x, np.full(pad, x[0])]) for x in band]
+        accel = np.concatenate([self._max_accel[rows], np.full(pad, self._max_accel[rows[0]])])
+        jerk = np.concatenate([self._max_jerk[rows], np.full(pad, self._max_jerk[rows[0]])])
+        result = self._planners[size].plan(padded, padded_band, accel, jerk)
+        return None if result is None else tuple(x[:k] for x in result)
+
     def _plan(self, goal_z: Array, goal_speed: Array) -> tuple[tuple[Array, Array, Array], BoolArray]:
         """Planned (z, speed, accel) per env, and where Ruckig planned it (elsewhere: NaN).
 
@@ -219,23 +234,29 @@ class BatchSetpointSmoother:
         """
         relative = (self._z - (goal_z - goal_speed * self._dt_s), self._speed - goal_speed, self._accel)
         speed_band = (-self._max_speed - goal_speed, self._max_speed - goal_speed)
-        planned = self._planner.plan(relative, speed_band, self._max_accel, self._max_jerk)
-        ok = np.full(self._n, planned is not None)
-        if planned is None:
-            planned = tuple(np.full(self._n, np.nan) for _ in range(3))
-            if self._single_planner is not None:
-                for i in range(self._n):
-                    pick = slice(i, i + 1)
-                    one = self._single_planner.plan(
-                        [x[pick] for x in relative],
-                        [x[pick] for x in speed_band],
-                        self._max_accel[pick],
-                        self._max_jerk[pick],
-                    )
-                    if one is not None:
-                        ok[i] = True
-                        for out, value in zip(planned, one):
-                            out[i] = value[0]
+        # An axis already at rest on its target stays there exactly; only the others need Ruckig (in the batched
+        # env most axes of the retract and approach smoothers are parked like this every cycle).
+        moving = np.flatnonzero((relative[0] != 0.0) | (relative[1] != 0.0) | (relative[2] != 0.0))
+        planned = tuple(np.zeros(self._n) for _ in range(3))
+        ok = np.ones(self._n, dtype=bool)
+        if moving.size:
+            pick = [x[moving] for x in relative], [x[moving] for x in speed_band]
+            result = self._plan_rows(moving, *pick)
+            if result is None:
+                ok[moving] = False
+                for out in planned:
+                    out[moving] = np.nan
+                if self._single_planner is not None:
+                    for j, i in enumerate(moving):
+                        one = self._single_planner.plan([x[j:j + 1] for x in pick[0]], [x[j:j + 1] for x in pick[1]],
+                                                        self._max_accel[i:i + 1], self._max_jerk[i:i + 1])
+                        if one is not None:
+                            ok[i] = True
+                            for out, value in zip(planned, one):
+                                out[i] = value[0]
+            else:
+                for out, value in zip(planned, result):
+                    out[moving] = value
         z, speed, accel = planned
         return (goal_z + z, goal_speed + speed, accel), ok
 
