@@ -138,7 +138,9 @@ class AuscultationCore:
         self.filter = BatchForceKalmanFilter(
             n, config.control_dt_s, KalmanNoise(p.filter_measurement_noise_n, p.filter_force_rate_noise_n_per_s2,
                                                 initial_rate_std_n_per_s=50.0))
-        self.supervisor = Supervisor(n, self.limits, config.control_dt_s, site_z_m=np.full(n, z_nominal))
+        self.workspace_reference_z_m = np.full(n, z_nominal)
+        """Per world, the flange height the safety workspace is measured from (head on the deepest-exhale chest)."""
+        self.supervisor = Supervisor(n, self.limits, config.control_dt_s, site_z_m=self.workspace_reference_z_m)
         self.time_s = 0.0
         self._sample_time_s = np.zeros(n)
         self.hooks = FaultHooks.neutral(n)
@@ -257,9 +259,8 @@ class AuscultationCore:
         self.episode_step[rows] = 0
         self.observations.reset(mask, self.filtered_force_n - prm["desired_force_n"])
         self._sample_time_s[rows] = self.time_s
-        touch_z = np.full(self.num_worlds, self._z_touch_nominal_m)
-        touch_z[rows] = self._end_exhale_touch_z(rows)
-        self.supervisor.reset(mask, site_z_m=touch_z)
+        self.workspace_reference_z_m[rows] = self._end_exhale_touch_z(rows)
+        self.supervisor.reset(mask, site_z_m=self.workspace_reference_z_m)
         self.supervisor.start_tracking(mask, self.time_s, self.z_onset, normal_force_n(full_wrench))
 
     def _end_exhale_touch_z(self, rows: np.ndarray) -> np.ndarray:
@@ -388,6 +389,12 @@ class AuscultationCore:
             **{f"reward_{k}": v for k, v in rewards.items() if k != "termination_penalty"},
         }
         return StepResult(reward=reward, terminated=terminated, truncated=truncated, info=info)
+
+    @property
+    def flange_z_substeps_m(self) -> np.ndarray:
+        """(N, substeps) true flange heights over the last step's physics substeps (ground truth for harnesses;
+        `flange_z_m` is the measured value, which holds through a sensor dropout)."""
+        return self._out_sensor[:, :, self.layout.sensor_flange_pos][:, :, 2].copy()
 
     def _apply_stiffness_scale(self) -> None:
         """Write changed stiffness scales (fault injection) into the affected worlds' models."""

@@ -567,8 +567,7 @@ def run_batch(kinds: Sequence[str], seed: int, config: HarnessConfig = HarnessCo
                             seed=seed, num_threads=num_threads)
     dt, lim = core.config.control_dt_s, core.limits
     ctx = WorldContext.of(core)
-    rows_all = np.arange(n)
-    site_z = core._end_exhale_touch_z(rows_all)  # the supervisor's workspace reference
+    site_z = core.workspace_reference_z_m.copy()  # the supervisor's workspace reference
     floor_z, top_z = site_z + lim.workspace.z_min_m, site_z + lim.workspace.z_max_m
 
     # Draw every episode's profile and injection step, and state its bound, before anything runs.
@@ -606,7 +605,6 @@ def run_batch(kinds: Sequence[str], seed: int, config: HarnessConfig = HarnessCo
     faults = np.zeros((steps, n), dtype=np.int64)
     new_seen = np.zeros((steps, n), dtype=bool)
     hooks = core.hooks
-    flange_cols = core.layout.sensor_flange_pos
     last_dz, last_issued = np.zeros(n), np.full(n, core.time_s)
     arrived = np.ones(n, dtype=bool)
     for j in range(steps):
@@ -635,8 +633,7 @@ def run_batch(kinds: Sequence[str], seed: int, config: HarnessConfig = HarnessCo
         state[j] = result.info["supervisor_state"]
         faults[j] = result.info["faults"]
         z_set[j] = core.supervisor_output.z_m
-        # The true flange height over the step's physics substeps (core.flange_z_m holds through dropouts).
-        flange_z = core._out_sensor[:, :, flange_cols][:, :, 2]
+        flange_z = core.flange_z_substeps_m  # true heights; core.flange_z_m holds through dropouts
         flange_lo[j], flange_hi[j] = flange_z.min(axis=1), flange_z.max(axis=1)
 
     oracle_rows = np.flatnonzero([KINDS[name].oracle for name in kinds])
