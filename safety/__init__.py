@@ -1,1 +1,1 @@
-"""Safety layer: validated limits, force filter, setpoint smoother, clamps and supervisor."""
+"""Safety layer: validated limits, force filter, setpoint smoother and supervisor."""

@@ -33,7 +33,7 @@ class RewardConfig(_Strict):
     coarse_scale_n: float = Field(3.0, gt=0, description="auscult: width of the coarse force bell [N]")
     coarse_weight: float = Field(0.3, ge=0, description="auscult: weight of the coarse bell [-]")
     force_rate_weight_per_n: float = Field(0.02, ge=0, description="penalty per N of step-to-step force change [1/N]")
-    termination_penalty: float = Field(10.0, ge=0, description="auscult: penalty when the range is left [-]")
+    termination_penalty: float = Field(10.0, ge=0, description="auscult: penalty when the supervisor takes over [-]")
 
 
 class PipelineConfig(_Strict):
