@@ -34,6 +34,8 @@ MANIFEST_VERSION = 1
 """Bumped whenever a reader of an older manifest would misread a newer one."""
 POLICY_FILE = "policy.onnx"
 MANIFEST_FILE = "manifest.json"
+DEFAULT_BUNDLE_DIR = Path(__file__).resolve().parent.parent / "policies" / "default"
+"""The shipped default policy (trained `wide`; its command and metrics are in its manifest)."""
 ONNX_OPSET = 18
 ONNX_INPUT = "obs"
 ONNX_OUTPUT = "actions"

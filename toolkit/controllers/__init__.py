@@ -1,0 +1,6 @@
+"""Force controllers behind one interface: the PPO policy and the classical baselines (ARCHITECTURE.md)."""
+
+from auscult.controllers.base import Controller, ObservationView
+from auscult.controllers.policy import PolicyController
+
+__all__ = ["Controller", "ObservationView", "PolicyController"]
