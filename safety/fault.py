@@ -42,7 +42,8 @@ DESCRIPTIONS: Mapping[Fault, str] = MappingProxyType(
         Fault.CONTROLLER_RANGE: "the controller's |Δz| exceeds tracking.max_step_m",
         Fault.WORKSPACE: "the controller's target left the workspace box, or the flange left its x/y extent",
         Fault.INDENTATION: "target, setpoint or flange deeper than indentation.max_depth_m below contact onset",
-        Fault.LOST_CONTACT: "filtered force below contact.lost_force_n for contact.lost_duration_s",
+        Fault.LOST_CONTACT: "filtered force below contact.lost_force_n, and not back at approach.contact_detect_n, for "
+                             "contact.lost_duration_s",
         Fault.CONTACT_TIMEOUT: "in contact longer than contact.max_duration_s",
         Fault.NO_CONTACT_FOUND: "the approach reached the workspace floor without detecting contact",
         Fault.JOINT_COMMAND: "the joint command failed a joint_command check (error, step, manipulability, drift)",

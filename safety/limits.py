@@ -168,7 +168,8 @@ class ContactLimits(_Group):
 
     max_duration_s: float = _positive("allowed time from contact onset; beyond it the supervisor retracts [s]")
     lost_force_n: float = _positive("filtered force below which contact counts as lost [N]")
-    lost_duration_s: float = _positive("time below lost_force_n that, when reached, retracts [s]")
+    lost_duration_s: float = _positive("time since the force fell below lost_force_n, without regaining "
+                                       "approach.contact_detect_n, that retracts [s]")
 
 
 class SensorCheck(_Group):

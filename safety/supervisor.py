@@ -274,7 +274,10 @@ class Supervisor:
         soft = tracking & trusted & (filtered >= lim.force.soft_limit_n)
         self._soft_since_s = _since(soft, now, self._soft_since_s)
         flag(Fault.FORCE_SOFT, soft & (now - self._soft_since_s >= lim.force.soft_limit_persist_s))
-        lost = tracking & trusted & (filtered < lim.contact.lost_force_n)
+        # Hysteresis: the lost-contact clock starts below lost_force_n and only a force back at the contact-detect
+        # level stops it, so filtered noise (~0.25 N at 0.3 N raw) crossing lost_force_n cannot keep it at zero.
+        regained = ~(tracking & trusted) | (filtered >= lim.approach.contact_detect_n)
+        lost = ~regained & ((filtered < lim.contact.lost_force_n) | ~np.isnan(self._lost_since_s))
         self._lost_since_s = _since(lost, now, self._lost_since_s)
         flag(Fault.LOST_CONTACT, lost & (now - self._lost_since_s >= lim.contact.lost_duration_s))
         flag(Fault.CONTACT_TIMEOUT, tracking & (now - self._contact_since_s > lim.contact.max_duration_s))

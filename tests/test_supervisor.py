@@ -556,3 +556,22 @@ def test_n_robots_in_one_supervisor_equal_n_independent_supervisors() -> None:
         Fault(0),
     ]
     assert together[-1].state[4] == State.TRACK
+
+
+def test_noise_crossing_the_lost_force_does_not_hide_a_lost_contact() -> None:
+    lost_n, detect_n = LIMITS.contact.lost_force_n, LIMITS.approach.contact_detect_n
+    duration = 8 * DT_S
+    limits = limits_with(contact__lost_duration_s=duration)
+    # Off the skin, the filtered force of a 0.3 N sensor flickers across lost_force_n but never reaches detect.
+    flicker = [lost_n - 0.3, lost_n + 0.2] * 10
+    assert max(flicker) < detect_n
+    bench = Bench(limits=limits).tracking()
+    bench.run(3)
+    outs = [bench.tick(force_n=f, filtered_n=f) for f in flicker]
+    k = first(outs, Fault.LOST_CONTACT)
+    assert k == round(duration / DT_S)
+    # Back at the contact-detect force the clock stops: the same flicker after a real contact restarts it.
+    bench = Bench(limits=limits).tracking()
+    bench.run(3)
+    outs = [bench.tick(force_n=f, filtered_n=f) for f in flicker[:6] + [detect_n] + flicker[:6]]
+    assert all(Fault.LOST_CONTACT not in fault_of(o) for o in outs)

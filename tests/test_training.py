@@ -67,6 +67,21 @@ def test_runner_config_builds_rsl_rl_ppo_with_the_configured_networks(tiny_cfg):
     assert alg.actor.obs_normalization and alg.critic.obs_normalization
 
 
+def test_untrained_policy_commands_almost_nothing_and_its_noise_has_a_floor(tiny_cfg):
+    env = AuscultationVecEnv(4, randomize="paper", num_threads=1)
+    runner = OnPolicyRunner(env, runner_config(tiny_cfg), log_dir=None, device="cpu")
+    actor = runner.alg.actor
+    obs = env.get_observations()
+    actor.update_normalization(obs)
+    mean = actor(obs)[:, 0]
+    # A default last layer commands ~±0.5 of the Δz bound (50 mm/s); the shrunk one stays near zero.
+    assert mean.abs().max() < 0.05
+    with torch.no_grad():
+        actor.distribution.std_param.fill_(1e-4)
+    actor(obs, stochastic_output=True)
+    assert torch.allclose(actor.output_std, torch.tensor(tiny_cfg.actor.min_noise_std))
+
+
 def test_run_folder_holds_config_randomization_record_checkpoints_events_and_bundle(run, tiny_cfg):
     d = run.run_dir
     assert load_yaml_model(d / "config.yaml", TrainConfig) == tiny_cfg

@@ -145,8 +145,7 @@ class PolicyBundle:
         if obs.ndim not in (1, 2) or obs.shape[-1] != self.obs_size:
             raise ValueError(f"observation shape {obs.shape}: this bundle takes ({self.obs_size},) or "
                              f"(B, {self.obs_size})")
-        rows = obs.reshape(-1, 1, self.obs_size)  # policy.onnx has a fixed batch of 1
-        out = np.array([self.session.run(None, {ONNX_INPUT: row})[0][0, 0] for row in rows])
+        out = self.session.run(None, {ONNX_INPUT: obs.reshape(-1, self.obs_size)})[0][:, 0]
         return out[0] if obs.ndim == 1 else out
 
     def act(self, obs: np.ndarray) -> float | np.ndarray:
@@ -171,11 +170,12 @@ def load_bundle(bundle_dir: str | Path) -> PolicyBundle:
         raise ConfigError(f"{onnx_path}: not a loadable ONNX model ({_first_line(exc)})") from None
     inputs, outputs = session.get_inputs(), session.get_outputs()
     got = [(i.name, list(i.shape)) for i in inputs]
-    if got != [(ONNX_INPUT, [1, manifest.obs_size])]:
+    if got != [(ONNX_INPUT, ["batch", manifest.obs_size])]:
         raise ConfigError(f"{onnx_path}: inputs {got} do not match {MANIFEST_FILE} (expected "
-                          f"[('{ONNX_INPUT}', [1, {manifest.obs_size}])]); the two files come from different runs")
-    if [o.name for o in outputs] != [ONNX_OUTPUT] or list(outputs[0].shape) != [1, 1]:
-        raise ConfigError(f"{onnx_path}: expected one output '{ONNX_OUTPUT}' of shape [1, 1], got "
+                          f"[('{ONNX_INPUT}', ['batch', {manifest.obs_size}])]); the two files come from different "
+                          f"runs or an older auscult")
+    if [o.name for o in outputs] != [ONNX_OUTPUT] or list(outputs[0].shape) != ["batch", 1]:
+        raise ConfigError(f"{onnx_path}: expected one output '{ONNX_OUTPUT}' of shape ['batch', 1], got "
                           f"{[(o.name, o.shape) for o in outputs]}")
     return PolicyBundle(manifest, session)
 
@@ -210,7 +210,7 @@ def export_bundle(policy: MLPModel, bundle_dir: Path, env_config: EnvConfig, ran
         warnings.simplefilter("ignore", DeprecationWarning)  # the legacy exporter warns about its own deprecation
         torch.onnx.export(onnx_model, onnx_model.get_dummy_inputs(), str(tmp), export_params=True,
                           opset_version=ONNX_OPSET, input_names=[ONNX_INPUT], output_names=[ONNX_OUTPUT],
-                          dynamo=False)
+                          dynamic_axes={ONNX_INPUT: {0: "batch"}, ONNX_OUTPUT: {0: "batch"}}, dynamo=False)
     os.replace(tmp, bundle_dir / POLICY_FILE)
     manifest = build_manifest(policy, env_config, randomization, randomization_name, training)
     write_atomic(bundle_dir / MANIFEST_FILE, manifest.model_dump_json(indent=2) + "\n")

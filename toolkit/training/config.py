@@ -9,7 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from auscult.config_io import load_yaml_model, validation_problems
 from auscult.env_config import EnvConfig
@@ -58,6 +58,11 @@ class ActorConfig(NetworkConfig):
     """The policy network; its Gaussian starts narrow because exploration noise in Δz integrates into position."""
 
     init_noise_std: float = Field(0.2, gt=0, description="initial action std, in units of the Δz bound [-]")
+    min_noise_std: float = Field(0.05, gt=0, description="floor of the action std, in units of the Δz bound: "
+                                 "without it the std collapsed (0.2 → 0.001 in 400 iterations), the adaptive "
+                                 "learning rate followed it to zero and learning stopped [-]")
+    output_init_gain: float = Field(0.01, gt=0, le=1, description="scale of the initial last-layer weights of the "
+                                    "action mean, so the untrained policy commands ~0 instead of a drift [-]")
 
 
 class TrainConfig(_Strict):
@@ -76,6 +81,12 @@ class TrainConfig(_Strict):
     critic: NetworkConfig = NetworkConfig()
     ppo: PPOConfig = PPOConfig()
     env: EnvConfig = EnvConfig()
+
+    @model_validator(mode="after")
+    def _consistent(self) -> TrainConfig:
+        if self.actor.min_noise_std > self.actor.init_noise_std:
+            raise ValueError("actor.min_noise_std must not exceed actor.init_noise_std")
+        return self
 
     def with_overrides(self, source: str = "command line", **values: Any) -> TrainConfig:
         """A validated copy with top-level fields replaced (None means keep); problems raise ConfigError."""
@@ -102,9 +113,9 @@ def runner_config(cfg: TrainConfig) -> dict[str, Any]:
         "obs_groups": {"actor": ["policy"], "critic": ["critic"]},
         "algorithm": {"class_name": "PPO", **cfg.ppo.model_dump()},
         "actor": {
-            **_mlp(cfg.actor),
+            **_mlp(cfg.actor), "output_init_gain": cfg.actor.output_init_gain,
             "distribution_cfg": {"class_name": "GaussianDistribution", "init_std": cfg.actor.init_noise_std,
-                                 "std_type": "scalar"},
+                                 "std_range": (cfg.actor.min_noise_std, 1.0e6), "std_type": "scalar"},
         },
         "critic": {**_mlp(cfg.critic), "distribution_cfg": None},
         "logger": "tensorboard",

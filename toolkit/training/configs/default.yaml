@@ -17,6 +17,8 @@ actor:
   obs_normalization: true
   obs_normalization_eps: 1.0e-6   # rsl-rl's 0.01 would flatten the metre-valued terms (Pz, Δz history)
   init_noise_std: 0.2      # small: exploration noise in Δz integrates into position
+  min_noise_std: 0.05      # floor: a collapsing std drags the adaptive learning rate to zero
+  output_init_gain: 0.01   # the untrained policy commands ~0 (a default init drifts at ~50 mm/s)
 critic:                    # privileged: sees the actor observation plus simulation truth
   hidden_dims: [128, 128]
   activation: elu
