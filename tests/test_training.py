@@ -26,7 +26,7 @@ from auscult.training.bundle import MANIFEST_FILE, POLICY_FILE, load_bundle
 from auscult.training.config import TrainConfig, load_train_config, runner_config
 from auscult.training.train import Distributed, resolve_device, resume, train
 
-TINY = {"num_envs": 8, "num_steps_per_env": 8, "max_iterations": 3, "save_interval": 1,
+TINY = {"num_envs": 8, "num_steps_per_env": 8, "max_iterations": 3, "save_interval": 1, "curriculum": [],
         "actor": {"hidden_dims": [16, 16]}, "critic": {"hidden_dims": [16, 16]}, "ppo": {"num_mini_batches": 2}}
 
 
@@ -117,6 +117,28 @@ def test_resume_continues_after_the_latest_checkpoint_without_touching_old_ones(
     assert [s["start_iteration"] for s in sessions] == [0, 3] and sessions[1]["env_seed"] != sessions[0]["env_seed"]
     with pytest.raises(ConfigError, match="already trained 5 of max_iterations 3"):
         resume(d, show_progress=False)
+
+
+def test_a_curriculum_trains_its_stages_in_order_and_a_resume_picks_up_the_stage(tiny_cfg, tmp_path, monkeypatch):
+    cfg = tiny_cfg.with_overrides(randomize="paper", max_iterations=4,
+                                  curriculum=[{"randomize": "ideal", "iterations": 2}])
+    seen = []
+    init = AuscultationVecEnv.__init__
+
+    def record(self, num_envs, randomize, *args, **kwargs):
+        seen.append(randomize.command_latency_s.max)
+        init(self, num_envs, randomize, *args, **kwargs)
+
+    monkeypatch.setattr(AuscultationVecEnv, "__init__", record)
+    ideal, paper = (load_randomization(name).command_latency_s.max for name in ("ideal", "paper"))
+    assert ideal != paper
+    first = train(cfg.with_overrides(max_iterations=1), tmp_path / "cur", show_progress=False)
+    assert seen == [ideal] and load_bundle(first.bundle_dir).manifest.randomization.preset == "ideal"
+    # The run's config keeps max_iterations 1; continue it across the stage boundary.
+    done = resume(tmp_path / "cur", iterations=3, show_progress=False)
+    assert seen == [ideal, ideal, paper] and done.iterations == 4
+    assert load_bundle(done.bundle_dir).manifest.randomization.preset == "paper"
+    assert yaml.safe_load((tmp_path / "cur" / "curriculum.yaml").read_text())["stages"][0]["end_iteration"] == 2
 
 
 def test_resume_from_a_corrupt_checkpoint_is_refused_and_changes_nothing(run, tmp_path):

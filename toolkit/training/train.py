@@ -22,7 +22,7 @@ import re
 import shlex
 import subprocess
 import sys
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
@@ -44,6 +44,7 @@ from auscult.training.progress import GracefulStop, StopTraining, TrainingMonito
 
 CONFIG_FILE = "config.yaml"
 RANDOMIZATION_FILE = "randomization.yaml"
+CURRICULUM_FILE = "curriculum.yaml"
 RUN_FILE = "run.json"
 BUNDLE_DIR = "bundle"
 CHECKPOINT_PATTERN = re.compile(r"model_(\d+)\.pt")
@@ -85,7 +86,7 @@ def train(cfg: TrainConfig, run_dir: str | Path, *, command: str | None = None,
           show_progress: bool = True) -> TrainResult:
     """Start a new run of `cfg.max_iterations` iterations in `run_dir`, which must not exist or be empty."""
     run_dir = Path(run_dir)
-    randomization = load_randomization(cfg.randomize)
+    stages = _stages(cfg, load_randomization(cfg.randomize), [load_randomization(s.randomize) for s in cfg.curriculum])
     dist = Distributed.from_env()
     device = resolve_device(cfg.device, dist)
     if dist.is_main:
@@ -94,8 +95,12 @@ def train(cfg: TrainConfig, run_dir: str | Path, *, command: str | None = None,
                               f"or continue that run with --resume {run_dir}")
         run_dir.mkdir(parents=True, exist_ok=True)
         write_atomic(run_dir / CONFIG_FILE, _yaml(cfg.model_dump(mode="json")))
-        write_atomic(run_dir / RANDOMIZATION_FILE, _yaml(randomization.model_dump(mode="json")))
-    return _session(cfg, randomization, run_dir, dist, device, cfg.max_iterations, None, command, show_progress)
+        write_atomic(run_dir / RANDOMIZATION_FILE, _yaml(stages[-1].randomization.model_dump(mode="json")))
+        if cfg.curriculum:
+            write_atomic(run_dir / CURRICULUM_FILE, _yaml({"stages": [
+                {"randomize": st.name, "end_iteration": st.end, "values": st.randomization.model_dump(mode="json")}
+                for st in stages[:-1]]}))
+    return _session(cfg, stages, run_dir, dist, device, cfg.max_iterations, None, command, show_progress)
 
 
 def resume(run_dir: str | Path, *, iterations: int | None = None, num_envs: int | None = None,
@@ -108,6 +113,7 @@ def resume(run_dir: str | Path, *, iterations: int | None = None, num_envs: int 
     checkpoint, last = latest_checkpoint(run_dir)
     cfg = load_yaml_model(run_dir / CONFIG_FILE, TrainConfig).with_overrides(num_envs=num_envs, device=device)
     randomization = load_yaml_model(run_dir / RANDOMIZATION_FILE, RandomizationConfig)
+    stages = _stages(cfg, randomization, _read_curriculum(run_dir, cfg))
     if iterations is not None and iterations < 1:
         raise ConfigError(f"--iterations: expected at least 1, got {iterations}")
     todo = iterations if iterations is not None else cfg.max_iterations - (last + 1)
@@ -116,7 +122,7 @@ def resume(run_dir: str | Path, *, iterations: int | None = None, num_envs: int 
                           f"--iterations N to train N more")
     dist = Distributed.from_env()
     device = resolve_device(cfg.device, dist)
-    return _session(cfg, randomization, run_dir, dist, device, todo, checkpoint, command, show_progress)
+    return _session(cfg, stages, run_dir, dist, device, todo, checkpoint, command, show_progress)
 
 
 def latest_checkpoint(run_dir: Path) -> tuple[Path, int]:
@@ -156,7 +162,39 @@ def code_version() -> str:
     return out.stdout.strip() if out.returncode == 0 else "unknown"
 
 
-def _session(cfg: TrainConfig, randomization: RandomizationConfig, run_dir: Path, dist: Distributed, device: str,
+@dataclass(frozen=True)
+class Stage:
+    """A span of iterations [.., end) trained on one randomisation; the last stage is the run's `randomize`."""
+
+    name: str
+    randomization: RandomizationConfig
+    end: int
+
+
+def _stages(cfg: TrainConfig, target: RandomizationConfig, curriculum: list[RandomizationConfig]) -> list[Stage]:
+    stages, end = [], 0
+    for stage, values in zip(cfg.curriculum, curriculum, strict=True):
+        end += stage.iterations
+        stages.append(Stage(stage.randomize, values, end))
+    return [*stages, Stage(cfg.randomize, target, max(end, cfg.max_iterations) + 10**9)]
+
+
+def _read_curriculum(run_dir: Path, cfg: TrainConfig) -> list[RandomizationConfig]:
+    """The curriculum values a run was started with (not today's presets, which may have changed)."""
+    if not cfg.curriculum:
+        return []
+    path = run_dir / CURRICULUM_FILE
+    try:
+        stages = yaml.safe_load(path.read_text(encoding="utf-8"))["stages"]
+        values = [RandomizationConfig.model_validate(stage["values"]) for stage in stages]
+    except (OSError, yaml.YAMLError, KeyError, TypeError, ValueError) as exc:
+        raise ConfigError(f"{path}: cannot read the run's curriculum ({str(exc).splitlines()[0]})") from None
+    if len(values) != len(cfg.curriculum):
+        raise ConfigError(f"{path}: {len(values)} stages, but config.yaml lists {len(cfg.curriculum)}")
+    return values
+
+
+def _session(cfg: TrainConfig, stages: list[Stage], run_dir: Path, dist: Distributed, device: str,
              iterations: int, checkpoint: Path | None, command: str | None, show_progress: bool) -> TrainResult:
     start_it = 0 if checkpoint is None else int(CHECKPOINT_PATTERN.fullmatch(checkpoint.name).group(1)) + 1
     # A resumed session must not replay the worlds of the first one; each rank samples its own.
@@ -166,8 +204,9 @@ def _session(cfg: TrainConfig, randomization: RandomizationConfig, run_dir: Path
               "iterations_requested": iterations, "env_seed": seed, "num_envs": cfg.num_envs, "device": device,
               "world_size": dist.world_size}
     torch.manual_seed(seed)
+    segments = _segments(stages, start_it, start_it + iterations)
     with _torch_threads(cfg.torch_threads), GracefulStop() as stop:
-        env = AuscultationVecEnv(cfg.num_envs, randomization, cfg.env, seed=seed, device="cpu")
+        env = AuscultationVecEnv(cfg.num_envs, segments[0][0].randomization, cfg.env, seed=seed, device="cpu")
         with _quiet():  # rsl-rl prints both networks in full
             runner = OnPolicyRunner(env, runner_config(cfg), log_dir=str(run_dir) if dist.is_main else None,
                                     device=device)
@@ -180,26 +219,46 @@ def _session(cfg: TrainConfig, randomization: RandomizationConfig, run_dir: Path
                    disable=not (show_progress and dist.is_main))
         monitor = TrainingMonitor(runner.logger, bar, stop, cfg.num_envs * cfg.num_steps_per_env, dist.world_size,
                                   device)
-        interrupted = _learn(runner, monitor, bar, iterations)
+        interrupted = _learn(runner, monitor, bar, segments, lambda stage, first_it: AuscultationVecEnv(
+            cfg.num_envs, stage.randomization, cfg.env, seed=seed + first_it - start_it, device="cpu"))
     last_it = runner.current_learning_iteration
+    stage = next(st for st in stages if last_it < st.end)
     if not dist.is_main:
         return TrainResult(run_dir, None, None, last_it + 1, interrupted, monitor.metrics)
     training = TrainingRecord(command=command, seed=cfg.seed, iterations=last_it + 1,
                               code_version=record["code_version"], metrics=monitor.metrics)
-    bundle_dir = export_bundle(runner.alg.get_policy(), run_dir / BUNDLE_DIR, cfg.env, randomization, cfg.randomize,
-                               training)
+    bundle_dir = export_bundle(runner.alg.get_policy(), run_dir / BUNDLE_DIR, cfg.env, stage.randomization,
+                               stage.name, training)
     _update_last_session(run_dir, {"end_time": _now(), "last_iteration": last_it, "interrupted": interrupted,
                                    "metrics": monitor.metrics})
     return TrainResult(run_dir, run_dir / f"model_{last_it}.pt", bundle_dir, last_it + 1, interrupted,
                        monitor.metrics)
 
 
-def _learn(runner: OnPolicyRunner, monitor: TrainingMonitor, bar: tqdm, iterations: int) -> bool:
-    """Run rsl-rl's loop with `monitor` as its logger; True when a Ctrl-C ended it (after checkpointing)."""
+def _segments(stages: list[Stage], first: int, end: int) -> list[tuple[Stage, int, int]]:
+    """(stage, first iteration, end) for every stage the iterations [first, end) touch, in order."""
+    out, begin = [], 0
+    for stage in stages:
+        lo, hi = max(first, begin), min(end, stage.end)
+        if lo < hi:
+            out.append((stage, lo, hi))
+        begin = stage.end
+    return out
+
+
+def _learn(runner: OnPolicyRunner, monitor: TrainingMonitor, bar: tqdm, segments: list[tuple[Stage, int, int]],
+           make_env: Callable[[Stage, int], AuscultationVecEnv]) -> bool:
+    """Run rsl-rl's loop with `monitor` as its logger, one call per curriculum segment (a fresh env each, the
+    runner carried over); True when a Ctrl-C ended it (after checkpointing)."""
     runner.logger = monitor
     try:
-        with _quiet():  # rsl-rl prints a 30-line block per iteration; the bar replaces it
-            runner.learn(iterations, init_at_random_ep_len=True)
+        for index, (stage, first, end) in enumerate(segments):
+            if index:
+                runner.env = make_env(stage, first)
+                runner.current_learning_iteration = first  # learn() restarts at the last finished iteration
+            bar.set_description_str(stage.name)
+            with _quiet():  # rsl-rl prints a 30-line block per iteration; the bar replaces it
+                runner.learn(end - first, init_at_random_ep_len=True)
         return False
     except StopTraining as stopped:
         if monitor.writer is not None:  # the process that writes the run directory

@@ -1,15 +1,19 @@
-# Default training run (auscult train): sized for a fresh 2-core CPU machine, ~0.3-0.5 s per PPO iteration, ~3-4 min.
+# Default training run (auscult train): the shipped policy's recipe, sized for a fresh 2-core CPU machine
+# (~0.3-0.5 s per PPO iteration, ~20-30 min).
 # A config file may list only the fields it changes. Units: steps are 2 ms control steps; noise is in units of the
 # Δz bound (env.action_bound_m).
 
 randomize: wide            # preset (ideal, none, paper, narrow, wide) or a randomisation YAML path
 num_envs: 64               # parallel MuJoCo worlds (per GPU process under torchrun)
 num_steps_per_env: 32      # control steps per world per iteration (64 ms)
-max_iterations: 500        # PPO iterations; a resumed run continues up to this
+max_iterations: 3500       # PPO iterations, curriculum included; a resumed run continues up to this
 save_interval: 50          # iterations between checkpoints (a final one is always written)
 seed: 0
 device: cpu                # cpu | cuda | cuda:N
 torch_threads: 1           # torch CPU threads; more fight the MuJoCo worlds for the cores
+curriculum:                # easier stages first: from scratch on `wide` a policy held the paper scenario 14 % of
+  - {randomize: paper, iterations: 1000}   # the time after 900 iterations; on `paper` 85 % after 850
+  - {randomize: narrow, iterations: 500}
 
 actor:
   hidden_dims: [128, 128]

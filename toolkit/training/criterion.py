@@ -1,0 +1,92 @@
+"""The training quality bar as code: a policy bundle scored on fixed scenarios, in the regime the bar names.
+
+Force is the true contact force; a step counts only once the episode has settled (one full breath after the first
+contact: episodes start in contact) and every step after an early end (the supervisor took over) counts as out of
+band. `auscult bench train` trains until a criterion holds; the shipped-policy test scores the bundle with it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from auscult.controllers.policy import PolicyController
+from auscult.core import AuscultationCore
+from auscult.env_config import EnvConfig
+from auscult.envs.overrides import resolve_randomization
+from auscult.robots.description import load_robot
+from auscult.training.bundle import PolicyBundle
+
+PAPER_SCENARIO = {"stiffness": 3800.0, "period": 4.0}
+"""Zhang et al. 2023's training scenario (±1 cm and 5 N come from the presets)."""
+PAPER_GENERALISATION = tuple({"stiffness": k, "period": t} for k in (1500.0, 5000.0) for t in (3.0, 5.0))
+"""The corners of the paper's Fig. 9 generalisation set."""
+
+
+@dataclass(frozen=True)
+class Criterion:
+    """A quality bar: train with `train_randomize`, score on `scenarios` under `regime`, pass at `min_in_band`."""
+
+    name: str
+    train_randomize: str
+    regime: str
+    scenarios: tuple[dict[str, float], ...]
+    min_in_band: float
+    description: str
+
+
+CRITERIA = {
+    "paper": Criterion("paper", "ideal", "ideal", (PAPER_SCENARIO, *PAPER_GENERALISATION), 0.95,
+                       "paper reproduction: trained `ideal`, paper scenario + generalisation set, ideal regime"),
+    "robot": Criterion("robot", "wide", "paper", (PAPER_SCENARIO,), 0.90,
+                       "real-robot regime: trained `wide`, paper scenario at 35 ms latency with 0.3 N F/T noise"),
+}
+
+
+@dataclass(frozen=True)
+class ScenarioScore:
+    scenario: dict[str, float]
+    in_band: float
+    """Fraction of settled steps with |true force − desired| ≤ band, over the seeds."""
+    rmse_n: float
+    """Over the settled steps before any early end."""
+    ended_early: int
+    """Episodes (of len(seeds)) the supervisor ended."""
+
+
+def in_band_fraction(error_n: np.ndarray, alive: np.ndarray, band_n: float) -> float:
+    """(T, N) errors and alive masks of settled steps → fraction in band, dead steps counting as out."""
+    return float(np.mean(alive & (np.abs(error_n) <= band_n)))
+
+
+def score(bundle: PolicyBundle, regime: str, scenarios: tuple[dict[str, float], ...], *, seeds: int = 4,
+          breaths: float = 2.0, band_n: float = 0.5, seed: int = 10_000) -> list[ScenarioScore]:
+    """Run the bundle on every scenario × `seeds` episodes (random breathing phase each) through the env pipeline.
+
+    Held-out seeds by default: training worlds are seeded from small integers.
+    """
+    configs = [resolve_randomization(regime, **pins) for pins in scenarios for _ in range(seeds)]
+    n = len(configs)
+    periods = np.array([c.period_s.max for c in configs])
+    env = EnvConfig(episode_length_s=float((1.0 + breaths) * periods.max()) + 1.0)
+    core = AuscultationCore(load_robot("ur5e"), configs, env, n, seed=seed)
+    controller = PolicyController(bundle)
+    settle = np.round(periods / env.control_dt_s).astype(int)
+    steps = int(np.round((1.0 + breaths) * periods.max() / env.control_dt_s))
+    alive = np.ones(n, dtype=bool)
+    errors, masks = np.zeros((steps, n)), np.zeros((steps, n), dtype=bool)
+    for t in range(steps):
+        result = core.step(controller.act(core.actor_observation()))
+        alive &= ~result.terminated
+        errors[t], masks[t] = result.info["force_error_n"], alive
+    scored = (np.arange(steps)[:, None] >= settle[None, :]) & (
+        np.arange(steps)[:, None] < settle[None, :] + np.round(breaths * periods / env.control_dt_s)[None, :])
+    out = []
+    for s, pins in enumerate(scenarios):
+        cols = slice(s * seeds, (s + 1) * seeds)
+        e, a, m = errors[:, cols], masks[:, cols], scored[:, cols]
+        sel_e, sel_a = e[m], a[m]
+        rmse = float(np.sqrt(np.mean(sel_e[sel_a] ** 2))) if sel_a.any() else float("nan")
+        out.append(ScenarioScore(dict(pins), in_band_fraction(sel_e, sel_a, band_n), rmse, int((~a[-1]).sum())))
+    return out
