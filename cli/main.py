@@ -127,6 +127,43 @@ def bench_safety(
         raise typer.Exit(1)
 
 
+@bench_app.command("train")
+@user_errors
+def bench_train(
+    criterion: Annotated[str, typer.Argument(help="paper (trained `ideal`, ≥ 95 % on the paper set) | robot "
+                                                  "(trained `wide`, ≥ 90 % at 35 ms with sensor noise)")] = "robot",
+    json_out: Annotated[bool, typer.Option("--json", help="Print JSON instead of lines.")] = False,
+    config: Annotated[Path | None, typer.Option(help="Training config YAML (default: the shipped one).")] = None,
+    run_dir: Annotated[Path | None, typer.Option(help="Run directory (default: runs/<timestamp>-bench-<criterion>).")] = None,
+    chunk: Annotated[int, typer.Option(help="Iterations between scorings.")] = 100,
+    max_iterations: Annotated[int, typer.Option(help="Give up after this many iterations.")] = 3000,
+    budget_min: Annotated[float, typer.Option(help="Give up after this many minutes.")] = 30.0,
+) -> None:
+    """Wall time and environment steps from `auscult train` start to a quality criterion. Exit 1 if not reached."""
+    from datetime import datetime
+
+    from auscult.training.bench_train import bench_train as run
+    from auscult.training.config import load_train_config
+    from auscult.training.criterion import CRITERIA
+
+    if criterion not in CRITERIA:
+        raise ConfigError(f"criterion {criterion!r}: expected one of {', '.join(CRITERIA)}")
+    run_dir = run_dir or Path("runs") / f"{datetime.now():%Y%m%d-%H%M%S}-bench-{criterion}"
+    result = run(criterion, load_train_config(config), run_dir, chunk_iterations=chunk,
+                 max_iterations=max_iterations, budget_s=60.0 * budget_min,
+                 report=(lambda line: None) if json_out else typer.echo)
+    if json_out:
+        typer.echo(json.dumps(result.to_json(), indent=2))
+    else:
+        last = result.checkpoints[-1]
+        verdict = "reached" if result.reached else "NOT reached"
+        typer.echo(f"{result.description}: {verdict} at iteration {last.iteration}, {last.env_steps} env steps, "
+                   f"{last.train_s / 60:.1f} min training ({last.wall_s / 60:.1f} min wall with scoring); "
+                   f"run: {result.run_dir}")
+    if not result.reached:
+        raise typer.Exit(1)
+
+
 @app.command("train")
 @user_errors
 def train(
@@ -160,10 +197,17 @@ def train(
                                   "with its own config.yaml and randomization.yaml")
             result = training.resume(resume, iterations=iterations, num_envs=num_envs, device=device, command=command)
         else:
+            from auscult.randomization import load_randomization
             from auscult.training.config import load_train_config
 
-            cfg = load_train_config(config).with_overrides(randomize=randomize, num_envs=num_envs,
-                                                          max_iterations=iterations, seed=seed, device=device)
+            cfg = load_train_config(config)
+            if randomize is not None and randomize != cfg.randomize and cfg.curriculum:
+                load_randomization(randomize)  # a bad name fails before the note
+                typer.echo(f"note: --randomize {randomize} replaces the config's {cfg.randomize}: its curriculum "
+                           f"({', '.join(s.randomize for s in cfg.curriculum)}) is skipped", err=True)
+                cfg = cfg.with_overrides(curriculum=[])
+            cfg = cfg.with_overrides(randomize=randomize, num_envs=num_envs, max_iterations=iterations, seed=seed,
+                                     device=device)
             result = training.train(cfg, run_dir or training.default_run_dir(cfg.randomize), command=command)
     except KeyboardInterrupt:
         typer.echo("error: interrupted twice: stopped without saving this session's last iteration; earlier "
@@ -178,6 +222,184 @@ def train(
     if m:
         typer.echo(f"last iteration: reward {m['mean_step_reward']:.3f}/step, |force error| "
                    f"{m['force_abs_error_n']:.2f} N, {100 * m['force_within_band']:.0f}% of steps within the band")
+
+
+@app.command("deploy")
+@user_errors
+def deploy(
+    robot: Annotated[str, typer.Option(help="Robot name or description YAML.")] = "ur5e",
+    dry_run: Annotated[bool, typer.Option("--dry-run", help="Close the loop against the MuJoCo twin on an isolated "
+                                          "ROS domain; never addresses a real robot.")] = False,
+    policy: Annotated[Path | None, typer.Option(help="Policy bundle directory (default: the shipped policy).")] = None,
+    controller: Annotated[str, typer.Option(help="policy | pi | pi_feedforward.")] = "policy",
+    safety: Annotated[Path | None, typer.Option(help="Safety-limit file (default: the robot's shipped one; "
+                                                "required for a live run).")] = None,
+    duration: Annotated[float, typer.Option(help="Seconds of motion before the runtime stops.")] = 20.0,
+    record: Annotated[Path | None, typer.Option(help="Write an MCAP log of the run here.")] = None,
+    summary_json: Annotated[Path | None, typer.Option(help="Write the summary as JSON here.")] = None,
+    shadow: Annotated[bool, typer.Option("--shadow", help="Live robot, read only: publish the would-be commands on "
+                                         "<command topic>/shadow.")] = False,
+    confirm_motion: Annotated[bool, typer.Option("--confirm-motion", help="Required to command a real robot.")] = False,
+    rate_hz: Annotated[float | None, typer.Option(help="Control rate for a classical controller (a policy runs at "
+                                                  "its manifest's rate).")] = None,
+    domain_id: Annotated[int | None, typer.Option(help="Dry run: use the twin already serving this ROS domain.")] = None,
+    connect_timeout: Annotated[float, typer.Option(help="Seconds to wait for the driver.")] = 10.0,
+    watchdog_timeout: Annotated[float, typer.Option(help="Heartbeat silence that makes the watchdog retract [s].")] = 0.03,
+    auto_rearm: Annotated[bool, typer.Option("--auto-rearm", help="Dry run: re-arm by itself after a fault's "
+                                             "response (otherwise call the /auscult/rearm service).")] = False,
+    twin_fault: Annotated[list[str] | None, typer.Option(help="Dry run: a fault for the twin, "
+                                                         "KIND@[c]START[:DURATION][=VALUE]; repeatable.")] = None,
+    twin_randomize: Annotated[str, typer.Option(help="Dry run: the twin's patient (randomisation preset).")] = "paper",
+    twin_seed: Annotated[int, typer.Option(help="Dry run: the twin's seed.")] = 0,
+    twin_start_z: Annotated[float | None, typer.Option(help="Dry run: the twin's start flange height [m] "
+                                                       "(default: the home pose).")] = None,
+    twin_report: Annotated[Path | None, typer.Option(help="Dry run: where the twin writes its report.")] = None,
+    quiet: Annotated[bool, typer.Option("--quiet", help="No live status line.")] = False,
+) -> None:
+    """Run the safety-supervised force loop over ROS 2: against the MuJoCo twin with --dry-run, else the UR driver."""
+    from auscult.deploy.dry_run import DeployRequest, format_summary, run_deploy
+
+    summary = run_deploy(DeployRequest(
+        robot=robot, dry_run=dry_run, shadow=shadow, confirm_motion=confirm_motion, policy=policy,
+        controller=controller, safety=safety, duration_s=duration, rate_hz=rate_hz, record=record,
+        summary_json=summary_json, domain_id=domain_id, connect_timeout_s=connect_timeout,
+        watchdog_timeout_s=watchdog_timeout, auto_rearm=auto_rearm, twin_faults=list(twin_fault or []),
+        twin_randomize=twin_randomize, twin_seed=twin_seed, twin_start_z_m=twin_start_z, twin_report=twin_report,
+        status=not quiet))
+    typer.echo(format_summary(summary))
+
+
+@app.command("sim-driver")
+@user_errors
+def sim_driver(
+    robot: Annotated[str, typer.Option(help="Robot name or description YAML.")] = "ur5e",
+    randomize: Annotated[str, typer.Option(help="The patient: randomisation preset or YAML file.")] = "paper",
+    seed: Annotated[int, typer.Option(help="Seed of the patient and the sensor noise.")] = 0,
+    fault: Annotated[list[str] | None, typer.Option(help="KIND@[c]START[:DURATION][=VALUE]; repeatable (see "
+                                                    "auscult.deploy.twin_driver).")] = None,
+    duration: Annotated[float | None, typer.Option(help="Stop after this many simulated seconds.")] = None,
+    start_z: Annotated[float | None, typer.Option(help="Start flange height [m] (default: the home pose).")] = None,
+    ft_bias: Annotated[float, typer.Option(help="Unzeroed F/T bias on the normal force [N].")] = 1.5,
+    runtime_pid: Annotated[int | None, typer.Option(help="Process the kill_runtime fault kills.")] = None,
+    parent_pid: Annotated[int | None, typer.Option(help="Exit 3 s after this process ends.")] = None,
+    report: Annotated[Path | None, typer.Option(help="Write the twin's JSON report here at exit.")] = None,
+) -> None:
+    """Serve the UR driver's ROS 2 topics and services from the MuJoCo patient scene (the dry run's twin)."""
+    from auscult.deploy.twin_driver import run_sim_driver
+    from auscult.robots import load_robot
+
+    run_sim_driver(load_robot(robot), randomize, seed, list(fault or []), runtime_pid, parent_pid, duration, report,
+                   start_z, ft_bias)
+
+
+@app.command("watchdog", hidden=True)
+@user_errors
+def watchdog(
+    robot: Annotated[str, typer.Option(help="Robot name or description YAML.")] = "ur5e",
+    safety: Annotated[Path | None, typer.Option(help="Safety-limit file (default: the robot's shipped one).")] = None,
+    rate_hz: Annotated[float, typer.Option(help="Rate of the retract stream.")] = 500.0,
+    timeout: Annotated[float, typer.Option(help="Heartbeat silence that triggers the retract [s].")] = 0.03,
+    result: Annotated[Path | None, typer.Option(help="Write the outcome as JSON here.")] = None,
+) -> None:
+    """The deploy runtime's watchdog process (started by `auscult deploy`)."""
+    from dataclasses import asdict
+
+    from auscult.deploy.watchdog import run_watchdog
+    from auscult.robots import load_robot
+    from auscult.safety.limits import load_safety_limits, shipped_limits_path
+
+    desc = load_robot(robot)
+    outcome = run_watchdog(desc, load_safety_limits(safety or shipped_limits_path(desc.name)), rate_hz, timeout)
+    if result is not None:
+        result.write_text(json.dumps(asdict(outcome)) + "\n", encoding="utf-8")
+    typer.echo(outcome.reason)
+
+
+@bench_app.command("loop")
+@user_errors
+def bench_loop(
+    json_out: Annotated[bool, typer.Option("--json", help="Print JSON instead of text.")] = False,
+    controller: Annotated[str, typer.Option(help="policy | pi | pi_feedforward.")] = "policy",
+    seconds: Annotated[float, typer.Option(help="Seconds of the dry run over DDS.")] = 6.0,
+) -> None:
+    """Per-cycle compute of the deploy pipeline vs the 2 ms budget, and the loop rate and jitter over DDS."""
+    from auscult.deploy.bench_loop import format_loop_benchmark, run_loop_benchmark
+
+    result = run_loop_benchmark(controller, seconds)
+    typer.echo(json.dumps(result, indent=2) if json_out else format_loop_benchmark(result))
+
+
+@app.command("eval")
+@user_errors
+def evaluate(
+    policy: Annotated[Path | None, typer.Option(help="Policy bundle directory (default: the shipped policy).")] = None,
+    grid: Annotated[str, typer.Option(help="paper | wide | a grid YAML file.")] = "paper",
+    out: Annotated[Path | None, typer.Option(help="Output directory (default: eval/<time>-<grid>).")] = None,
+    baselines: Annotated[Path | None, typer.Option(help="Baseline parameter file (default: the shipped, tuned "
+                                                 "one).")] = None,
+    controllers: Annotated[str | None, typer.Option(help="Comma-separated subset of ppo, pi_feedforward, pi, avic, "
+                                                   "explicit_force (default: all).")] = None,
+    no_band: Annotated[bool, typer.Option("--no-band", help="Skip the achievable-band sweeps (noise, latency, "
+                                          "spring mount).")] = False,
+) -> None:
+    """Run every controller on every scenario of a grid; write results.json, report.md and report.html."""
+    from datetime import datetime
+
+    from auscult.evaluation.evaluate import EvalRequest, format_summary, run_evaluation
+
+    out = out or Path("eval") / f"{datetime.now():%Y%m%d-%H%M%S}-{Path(grid).stem}"
+    request = EvalRequest(policy_dir=policy, grid=grid, out_dir=out, baselines_file=baselines,
+                          controllers=tuple(c.strip() for c in controllers.split(",")) if controllers else None,
+                          band=not no_band, command=shlex.join(["auscult", *sys.argv[1:]]))
+    typer.echo(format_summary(run_evaluation(request, progress=True)))
+
+
+@app.command("report")
+@user_errors
+def report(
+    results: Annotated[Path, typer.Argument(help="A results.json written by `auscult eval`.")],
+    out: Annotated[Path | None, typer.Option(help="Output directory (default: the results file's).")] = None,
+) -> None:
+    """Re-render report.md and report.html from a results file without re-running anything."""
+    from auscult.evaluation.report import load_results, write_report
+
+    paths = write_report(load_results(results), out or results.parent)
+    typer.echo(f"wrote {', '.join(str(p) for p in paths)}")
+
+
+@app.command("tune-baselines")
+@user_errors
+def tune_baselines(
+    out: Annotated[Path, typer.Option(help="Baseline parameter file to write (the shipped one is "
+                                      "toolkit/evaluation/configs/baselines.yaml).")] = Path("baselines.yaml"),
+    budget: Annotated[int, typer.Option(help="Parameter sets evaluated per baseline (the same for each).")] = 16,
+    seed: Annotated[int, typer.Option(help="Seed of the candidate sampling.")] = 0,
+    only: Annotated[str | None, typer.Option(help="Comma-separated baselines to tune (default: all).")] = None,
+) -> None:
+    """Tune the classical baselines with equal budgets on the paper scenarios (35 ms latency, 0.3 N F/T noise) and
+    write the chosen values with how they were obtained."""
+    from tqdm import tqdm
+
+    from auscult.controllers.registry import BASELINES
+    from auscult.evaluation.tuning import tuning_scenarios, write_baselines_file
+    from auscult.evaluation.tuning import tune_baselines as tune
+
+    names = tuple(n.strip() for n in only.split(",")) if only else tuple(BASELINES)
+    unknown = [n for n in names if n not in BASELINES]
+    if unknown:
+        raise ConfigError(f"--only: unknown baseline(s) {', '.join(unknown)}; known: {', '.join(BASELINES)}")
+    if budget < 2:
+        raise ConfigError(f"--budget: need at least 2 parameter sets (two rounds), got {budget}")
+    scenarios = tuning_scenarios()
+    with tqdm(total=2 * len(scenarios), unit="scenario", desc="tuning", mininterval=1.0) as bar:
+        results = tune(budget=budget, seed=seed, names=names, progress=bar, scenarios=scenarios,
+                       command=shlex.join(["auscult", *sys.argv[1:]]))
+    write_baselines_file(out, results)
+    for r in results:
+        d, c = r.record.designed, r.record.chosen
+        typer.echo(f"{r.name}: designed {d.within_band_pct:.1f} % in band (RMSE {d.rmse_n:.2f} N) → chosen "
+                   f"{c.within_band_pct:.1f} % (RMSE {c.rmse_n:.2f} N)")
+    typer.echo(f"wrote {out}")
 
 
 if __name__ == "__main__":  # `python -m auscult.cli.main`, which torchrun needs for multi-GPU training

@@ -24,7 +24,8 @@ def test_wheel_has_one_top_level_package_with_its_data(wheel):
     top = {n.split("/")[0] for n in names if not n.split("/")[0].endswith((".dist-info", ".data"))}
     assert top == {"auscult"}
     for data in ("auscult/robots/ur5e/ur5e.xml", "auscult/robots/ur5e/ur5e.yaml",
-                 "auscult/randomization/presets/wide.yaml", "auscult/safety/__init__.py", "auscult/cli/main.py"):
+                 "auscult/randomization/presets/wide.yaml", "auscult/safety/__init__.py", "auscult/cli/main.py",
+                 "auscult/evaluation/grids/paper.yaml", "auscult/evaluation/configs/baselines.yaml"):
         assert data in names
 
 

@@ -13,6 +13,7 @@ a world's trajectory does not depend on how many other worlds run beside it.
 from __future__ import annotations
 
 import copy
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import mujoco
@@ -79,10 +80,18 @@ class StepResult:
 class AuscultationCore:
     """N auscultation worlds stepped together; see the module docstring for the pipeline."""
 
-    def __init__(self, robot: RobotDescription, randomization: RandomizationConfig, config: EnvConfig,
-                 num_worlds: int, seed: int = 0, num_threads: int | None = None):
+    def __init__(self, robot: RobotDescription, randomization: RandomizationConfig | Sequence[RandomizationConfig],
+                 config: EnvConfig, num_worlds: int, seed: int = 0, num_threads: int | None = None):
+        """randomization: one config for every world, or one per world (evaluation grids pin each world to its own
+        scenario); `self.randomization` is then the first world's."""
         self.robot = robot
-        self.randomization = randomization
+        if isinstance(randomization, RandomizationConfig):
+            self.world_randomizations = [randomization] * num_worlds
+        else:
+            self.world_randomizations = list(randomization)
+            if len(self.world_randomizations) != num_worlds:
+                raise ValueError(f"randomization: got {len(self.world_randomizations)} configs for {num_worlds} worlds")
+        self.randomization = self.world_randomizations[0]
         self.config = config
         self.limits = _load_limits(config.safety_limits)
         if config.action_bound_m > self.limits.tracking.max_step_m:
@@ -167,8 +176,12 @@ class AuscultationCore:
         self.reset(np.ones(n, dtype=bool))
 
     # -- reset -------------------------------------------------------------------------------------------------------
-    def reset(self, mask: np.ndarray, seed: int | None = None) -> None:
+    def reset(self, mask: np.ndarray, seed: int | None = None, world_seeds: Sequence | None = None) -> None:
         """Start new episodes in the masked worlds at the approach's hand-over to tracking.
+
+        seed reseeds world i with (seed, i); world_seeds (one per world, an int or a sequence of ints) reseeds
+        world i with world_seeds[i] alone, so the same seed gives the same patient and noise in any world (evaluation
+        runs every controller on identical episodes).
 
         The approach (owned by the supervisor) ends when the contact-detect force is reached; we start from that
         state directly: tool at rest on the skin, skin pressed to the onset force at a random breathing phase.
@@ -180,10 +193,13 @@ class AuscultationCore:
         if seed is not None:
             for i in rows:
                 self._rngs[i] = np.random.default_rng([seed, i])
+        if world_seeds is not None:
+            for i in rows:
+                self._rngs[i] = np.random.default_rng(world_seeds[i])
         names = list(RandomizationConfig.model_fields)
         for i in rows:
             rng = self._rngs[i]
-            sample = self.randomization.sample(rng, 1)
+            sample = self.world_randomizations[i].sample(rng, 1)
             for name in names:
                 self.params[name][i] = sample[name][0]
             self._tilt_azimuth[i] = rng.uniform(0, 2 * np.pi)
@@ -311,7 +327,6 @@ class AuscultationCore:
         frozen controller. The supervisor ticks at this step's clock time with the latest sensor sample.
         """
         cfg = self.config
-        hooks = self.hooks
         dz_m = np.asarray(dz_m, dtype=float).reshape(self.num_worlds)
         now = self.time_s
         sample = SensorSample(received_s=self._sample_time_s, force_raw_n=normal_force_n(self.measured_wrench),
@@ -320,8 +335,40 @@ class AuscultationCore:
         command = ControllerCommand(dz_m=dz_m, issued_s=now if issued_s is None else issued_s)
         out = self.supervisor.tick(now, sample, command)
         self.supervisor_output = out
-        self.q_cmd = self.ik(out.z_m)
+        physics_ok = self.advance(self.ik(out.z_m))
+        self.episode_step += 1
+        desired = self.params["desired_force_n"]
+        self.observations.push(self.filtered_force_n - desired, np.where(np.isfinite(dz_m), dz_m, 0.0))
 
+        rewards = compute_rewards(cfg.reward, self.contact_force_n, self._last_force_n, desired)
+        self._last_force_n = self.contact_force_n.copy()
+        overridden = ~out.controller_in_charge
+        terminated = overridden | ~physics_ok
+        reward = rewards.pop("total") - np.where(terminated, rewards["termination_penalty"], 0.0)
+        truncated = (self.episode_step >= self.max_episode_steps) & ~terminated
+        info = {
+            "contact_force_n": self.contact_force_n.copy(),
+            "deformation_m": self.deformation_m.copy(),
+            "desired_force_n": desired.copy(),
+            "force_error_n": self.contact_force_n - desired,
+            "filtered_force_n": self.filtered_force_n.copy(),
+            "supervisor_state": out.state.copy(),
+            "faults": out.faults.copy(),
+            "overridden": overridden,
+            "physics_error": ~physics_ok,
+            **{f"reward_{k}": v for k, v in rewards.items() if k != "termination_penalty"},
+        }
+        return StepResult(reward=reward, terminated=terminated, truncated=truncated, info=info)
+
+    def advance(self, q_cmd: np.ndarray) -> np.ndarray:
+        """The physics half of `step`: stream the joint command (N, 6) [rad] through the servoj model, step MuJoCo one
+        control period and read the sensors (wrench, filter, flange), with no supervisor, IK or reward. Returns the
+        (N,) mask of worlds whose physics stayed finite. The twin driver (auscult.deploy.twin_driver) calls this with
+        the joint commands streamed to it, so it tracks them exactly as training does."""
+        cfg = self.config
+        hooks = self.hooks
+        now = self.time_s
+        self.q_cmd = np.asarray(q_cmd, dtype=float).reshape(self.num_worlds, 6)
         noise = self._next_noise()
         q_des, qdot_des = self.servo.push(self.q_cmd, noise[:, 6])
         lay = self.layout
@@ -347,7 +394,6 @@ class AuscultationCore:
         qvel = self._out_state[:, :, self._qvel_cols]
         np.divide(qvel[:, -1] - qvel[:, -2], self.physics_dt_s, out=self._warmstart)
         self.time_s = now + cfg.control_dt_s
-        self.episode_step += 1
         sens = self._out_sensor[:, -1]
         physics_ok = np.all(np.isfinite(sens), axis=1)
         # Forces are averaged over the control period, as a sensor's anti-aliasing filter does: a single substep
@@ -367,28 +413,45 @@ class AuscultationCore:
         self.deformation_m = np.maximum(-self._state[:, 1 + lay.skin_qpos_adr], 0.0)  # state[0] is time
         self.flange_z_m = np.where(received, sens[:, lay.sensor_flange_pos][:, 2], self.flange_z_m)
         self.flange_vz_m_per_s = sens[:, lay.sensor_flange_linvel][:, 2]
-        desired = self.params["desired_force_n"]
-        self.observations.push(self.filtered_force_n - desired, np.where(np.isfinite(dz_m), dz_m, 0.0))
+        return physics_ok
 
-        rewards = compute_rewards(cfg.reward, self.contact_force_n, self._last_force_n, desired)
-        self._last_force_n = self.contact_force_n.copy()
-        overridden = ~out.controller_in_charge
-        terminated = overridden | ~physics_ok
-        reward = rewards.pop("total") - np.where(terminated, rewards["termination_penalty"], 0.0)
-        truncated = (self.episode_step >= self.max_episode_steps) & ~terminated
-        info = {
-            "contact_force_n": self.contact_force_n.copy(),
-            "deformation_m": self.deformation_m.copy(),
-            "desired_force_n": desired.copy(),
-            "force_error_n": self.contact_force_n - desired,
-            "filtered_force_n": self.filtered_force_n.copy(),
-            "supervisor_state": out.state.copy(),
-            "faults": out.faults.copy(),
-            "overridden": overridden,
-            "physics_error": ~physics_ok,
-            **{f"reward_{k}": v for k, v in rewards.items() if k != "termination_penalty"},
-        }
-        return StepResult(reward=reward, terminated=terminated, truncated=truncated, info=info)
+    def rest_arm_at(self, mask: np.ndarray, q: np.ndarray) -> None:
+        """Put the masked worlds' arm at rest at joint angles q (N, 6) with the skin relaxed and the servo stream
+        filled with q: the start of a deployment, away from the chest (call after `reset`, which starts in contact).
+        The arm must be clear of the chest; the supervisor is left untouched (the twin does not tick it)."""
+        lay, rows = self.layout, np.flatnonzero(np.asarray(mask, dtype=bool))
+        q = np.asarray(q, dtype=float).reshape(self.num_worlds, 6)
+        d = self._scratch
+        for i in rows:
+            mujoco.mj_setState(self.models[i], d, self._state[i], STATE_SPEC)
+            d.qpos[lay.arm_qpos_adr] = q[i]
+            d.qvel[:] = 0.0
+            d.qpos[lay.skin_qpos_adr] = 0.0
+            if lay.mount_qpos_adr is not None:
+                d.qpos[lay.mount_qpos_adr] = 0.0
+            d.ctrl[lay.pos_actuator_ids] = q[i]
+            d.ctrl[lay.vel_actuator_ids] = 0.0
+            mujoco.mj_forward(self.models[i], d)
+            mujoco.mj_getState(self.models[i], d, self._state[i], STATE_SPEC)
+            self.flange_z_m[i] = d.sensordata[lay.sensor_flange_pos][2]
+        self._warmstart[rows] = 0.0
+        self.q_cmd[rows] = q[rows]
+        self.servo.reset(mask, self.q_cmd)
+        zero = np.zeros((self.num_worlds, 6))
+        self.sensor.reset(mask, self._sensor_params(), zero)
+        self.measured_wrench[rows] = 0.0
+        self.filter.reset(mask, 0.0)
+        self.contact_force_n[rows] = self.deformation_m[rows] = self.flange_vz_m_per_s[rows] = 0.0
+
+    @property
+    def joint_positions_rad(self) -> np.ndarray:
+        """(N, 6) measured arm joint angles, in the robot description's joint order."""
+        return self._state[:, 1 + self.layout.arm_qpos_adr].copy()  # FULLPHYSICS state: time first
+
+    @property
+    def joint_velocities_rad_per_s(self) -> np.ndarray:
+        """(N, 6) measured arm joint velocities, in the robot description's joint order."""
+        return self._state[:, 1 + self.nominal_model.nq + self.layout.arm_dof_adr].copy()
 
     @property
     def flange_z_substeps_m(self) -> np.ndarray:

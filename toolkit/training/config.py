@@ -72,18 +72,18 @@ class CurriculumStage(_Strict):
     iterations: int = Field(ge=1, description="PPO iterations of this stage [-]")
 
 
-DEFAULT_CURRICULUM = (CurriculumStage(randomize="paper", iterations=1000),
-                      CurriculumStage(randomize="narrow", iterations=500))
-"""From scratch on `wide` a policy held the paper scenario 14 % of the time after 900 iterations; on `paper`, 85 %."""
+DEFAULT_CURRICULUM = (CurriculumStage(randomize="paper", iterations=1500),)
+"""The nominal patient first: from scratch on `wide` a policy held the paper scenario 14 % of the time after 900
+iterations, on `paper` 85 % after 850 (default.yaml has the whole story)."""
 
 
 class TrainConfig(_Strict):
     """Everything one training run needs besides the randomisation values (which `randomize` names)."""
 
-    randomize: str = Field("wide", min_length=1, description="randomisation preset name or YAML path")
+    randomize: str = Field("narrow", min_length=1, description="randomisation preset name or YAML path")
     num_envs: int = Field(64, ge=1, description="parallel MuJoCo worlds (per GPU process under torchrun) [-]")
     num_steps_per_env: int = Field(32, ge=1, description="control steps per world per PPO iteration [-]")
-    max_iterations: int = Field(3500, ge=1, description="PPO iterations of the run (a resume runs up to this) [-]")
+    max_iterations: int = Field(2500, ge=1, description="PPO iterations of the run (a resume runs up to this) [-]")
     save_interval: int = Field(50, ge=1, description="iterations between checkpoints [-]")
     seed: int = Field(0, ge=0, description="seed of the worlds and of the network initialisation [-]")
     device: str = Field("cpu", pattern=r"^(cpu|cuda(:\d+)?)$", description="torch device for the networks")

@@ -1,0 +1,136 @@
+"""Deploy building blocks without DDS: joint-name mapping, the joint-command gate at its bounds, fault specs, the
+pipeline's start from measurement, MCAP schemas, and the CLI's one-line refusals."""
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from auscult.deploy.joint_check import JointCommandGate, JointNameMap
+from auscult.deploy.twin_driver import FaultSpec
+from auscult.errors import ConfigError
+from auscult.safety.limits import load_safety_limits, shipped_limits_path
+
+DT_S = 0.002
+
+
+@pytest.fixture(scope="module")
+def limits():
+    return load_safety_limits(shipped_limits_path("ur5e"))
+
+
+def test_name_map_maps_alphabetical_joint_states_by_name(robot):
+    names = robot.joint_names
+    message_names = sorted(names)
+    assert message_names != names  # the driver's order really differs from the controller's
+    q = np.arange(6, dtype=float)  # controller order
+    name_map = JointNameMap(names)
+    in_message = name_map.from_controller(message_names, q)
+    assert [in_message[message_names.index(n)] for n in names] == list(q)
+    np.testing.assert_array_equal(name_map.to_controller(message_names, in_message), q)
+    assert np.all(np.isnan(name_map.to_controller(message_names, [])))
+
+
+def test_name_map_missing_joint_is_a_one_line_error(robot):
+    with pytest.raises(ConfigError, match="missing from the message"):
+        JointNameMap(robot.joint_names).to_controller(robot.joint_names[:5], np.zeros(5))
+
+
+def test_gate_pins_the_step_and_tracking_bounds(robot, home, limits):
+    gate = JointCommandGate(robot, limits, DT_S)
+    step, err = limits.joint_command.max_step_rad, limits.joint_command.max_tracking_error_rad
+    assert gate.check(home, home, home).ok
+    home = np.zeros(6)  # exact arithmetic at the bounds
+    at_step = home + np.array([step, 0, 0, 0, 0, 0])
+    assert gate.check(at_step, home, at_step).ok  # on the bound: allowed
+    over = home + np.array([math.nextafter(step, 1.0), 0, 0, 0, 0, 0])
+    result = gate.check(over, home, over)
+    assert not result.ok and "steps" in result.reasons[0]
+    at_error = home + np.array([0, 0, err, 0, 0, 0])
+    assert gate.check(at_error, at_error, home).ok
+    far = home + np.array([0, 0, err + 1e-6, 0, 0, 0])
+    assert not gate.check(far, far, home).ok
+
+
+def test_gate_refuses_joint_limits_and_nan(robot, home, limits):
+    gate = JointCommandGate(robot, limits, DT_S)
+    elbow = robot.joint_names.index("elbow_joint")
+    beyond = home.copy()
+    beyond[elbow] = math.nextafter(robot.joints[elbow].position_limits_rad[1], 10.0)
+    result = gate.check(beyond, None, beyond)
+    assert not result.ok and "outside its limits" in result.reasons[0]
+    assert not gate.check(np.full(6, np.nan), home, home).ok
+
+
+def test_gate_step_also_respects_the_joint_speed_limit(robot, limits):
+    gate = JointCommandGate(robot, limits, dt_s=0.001)  # at 1 kHz 180°/s allows 0.00314 rad per cycle
+    assert np.allclose(gate.max_step_rad, np.pi * 0.001)
+
+
+@pytest.mark.parametrize(("text", "kind", "start", "duration", "value", "contact"), [
+    ("drop_wrench@c1.5:0.1", "drop_wrench", 1.5, 0.1, 0.0, True),
+    ("spike_force@2:0.01=20", "spike_force", 2.0, 0.01, 20.0, False),
+    ("kill_runtime@c1", "kill_runtime", 1.0, math.inf, 0.0, True),
+    ("move_patient@c1:0.3=-0.03", "move_patient", 1.0, 0.3, -0.03, True),
+])
+def test_fault_spec_parses(text, kind, start, duration, value, contact):
+    spec = FaultSpec.parse(text)
+    assert (spec.kind, spec.start_s, spec.duration_s, spec.value, spec.after_contact) == (
+        kind, start, duration, value, contact)
+
+
+@pytest.mark.parametrize("text", ["nosuch@1", "spike_force@1", "drop_wrench@1=3", "drop_wrench"])
+def test_fault_spec_refuses_malformed(text):
+    with pytest.raises(ConfigError):
+        FaultSpec.parse(text)
+
+
+def test_pipeline_first_command_is_the_measured_position_then_follows_the_line(robot, limits):
+    from auscult.deploy.controllers import load_controller
+    from auscult.deploy.line import DeployLine
+    from auscult.deploy.pipeline import DeployPipeline
+    from auscult.safety.supervisor import State
+
+    line = DeployLine(robot, limits)
+    pipe = DeployPipeline(line, limits, load_controller("pi", None, robot, 500.0), DT_S)
+    q_meas = line.joints_at(line.home_z_m) + 1e-4  # a little off the line, as a real arm is
+    pipe.on_joints(0.0, q_meas, np.zeros(6))
+    pipe.on_wrench(0.0, np.zeros(6))
+    pipe.start()
+    first = pipe.tick(DT_S)
+    np.testing.assert_array_equal(first.q_cmd, q_meas)
+    assert first.state == State.APPROACH
+    pipe.on_joints(DT_S, q_meas, np.zeros(6))
+    pipe.on_wrench(DT_S, np.zeros(6))
+    second = pipe.tick(2 * DT_S)
+    assert np.max(np.abs(second.q_cmd - q_meas)) <= limits.joint_command.max_step_rad
+
+
+def test_ros2msg_schema_appends_nested_definitions():
+    pytest.importorskip("rclpy")
+    from auscult.deploy.recorder import ros2msg_schema
+
+    text = ros2msg_schema("geometry_msgs/msg/WrenchStamped").decode()
+    for nested in ("MSG: std_msgs/Header", "MSG: builtin_interfaces/Time", "MSG: geometry_msgs/Wrench",
+                   "MSG: geometry_msgs/Vector3"):
+        assert text.count(nested) == 1
+    assert "=" * 80 in text
+
+
+def _cli(*args, timeout=60):
+    return subprocess.run([sys.executable, "-m", "auscult.cli.main", *args], capture_output=True, text=True,
+                          timeout=timeout, check=False)
+
+
+def test_live_run_without_confirmation_is_refused_in_one_line():
+    out = _cli("deploy", "--robot", "ur5e", "--duration", "1")
+    assert out.returncode == 1
+    assert out.stderr.strip().count("\n") == 0 and "--confirm-motion" in out.stderr
+    assert "Traceback" not in out.stderr
+
+
+def test_unknown_robot_is_one_line():
+    out = _cli("deploy", "--robot", "ur99", "--dry-run")
+    assert out.returncode == 1 and "unknown robot 'ur99'" in out.stderr and "Traceback" not in out.stderr

@@ -1,0 +1,88 @@
+"""The classical baselines: each tracks 5 N on a still surface within its documented error; the parameter file
+loads, refuses bad values, and the tuning writes a file it can read back."""
+
+import numpy as np
+import pytest
+
+from auscult.controllers.context import ControllerContext
+from auscult.controllers.pi_feedforward import extrapolation_weights
+from auscult.controllers.registry import BASELINES
+from auscult.env_config import EnvConfig
+from auscult.errors import ConfigError
+from auscult.evaluation.baselines import baseline_factory, load_baselines
+from auscult.evaluation.runner import run_scenarios
+from auscult.evaluation.scenarios import ScenarioEntry, resolve_scenario
+from auscult.evaluation.tuning import tune_baselines, write_baselines_file
+from auscult.randomization import load_randomization
+
+TUNED_STILL_RMSE_N = 0.6
+"""The shipped tuned gains sit closer to the stability limit; on a still nominal surface they still hold this."""
+
+
+def _still(name="still", cycles=2):
+    """The paper scenario (3800 N/m, 0.3 N noise, 35 ms) with the chest at rest; one 1 s 'breath' to settle."""
+    entry = ScenarioEntry(name=name, values={"amplitude": 0.0, "period": 1.0})
+    return resolve_scenario(entry, load_randomization("paper"), "paper", cycles=cycles)
+
+
+@pytest.fixture(scope="module")
+def still_results():
+    shipped = load_baselines()
+    factories = {f"{n}:designed": baseline_factory(n, b.config_cls()) for n, b in BASELINES.items()}
+    factories |= {f"{n}:tuned": baseline_factory(n, shipped[n][0]) for n in BASELINES}
+    (result,) = run_scenarios([_still()], seeds=(5,), controllers=factories, env_config=EnvConfig())
+    return result.episodes
+
+
+@pytest.mark.parametrize("name", list(BASELINES))
+def test_baseline_tracks_5_n_on_a_still_surface(still_results, name):
+    designed = still_results[f"{name}:designed"][0]
+    tuned = still_results[f"{name}:tuned"][0]
+    for episode, bound in ((designed, BASELINES[name].controller_cls.still_surface_rmse_n),
+                           (tuned, TUNED_STILL_RMSE_N)):
+        assert not episode["ended_by_supervisor"], episode["faults"]
+        assert episode["rmse_n"] <= bound
+        assert abs(episode["mean_force_n"] - 5.0) <= 0.2
+
+
+def test_extrapolation_weights_predict_a_polynomial_exactly():
+    dt, window = 0.002, 100
+    t = -dt * np.arange(window)
+    samples = 1.0 + 2.0 * t - 3.0 * t**2
+    horizon = np.array([0.0, 0.04])
+    w = extrapolation_weights(window, dt, 2, horizon)
+    assert w @ samples == pytest.approx(1.0 + 2.0 * horizon - 3.0 * horizon**2)
+
+
+def test_context_scales_gains_behind_the_spring_mount():
+    context = ControllerContext.uniform(2, nominal_stiffness_n_per_m=380.0)
+    assert context.stiffness_ratio == pytest.approx([10.0, 10.0])
+
+
+def test_bad_baselines_file_is_one_line_per_problem(tmp_path):
+    path = tmp_path / "b.yaml"
+    path.write_text("baselines:\n  pi: {params: {force_pole_rad_per_s: -1}}\n")
+    with pytest.raises(ConfigError) as err:
+        load_baselines(path)
+    assert err.value.problems == [(f"{path}: baselines.pi.params: force_pole_rad_per_s: Input should be greater "
+                                   "than 0 (got -1.0)")]
+    path.write_text("baselines:\n  pid: {}\n")
+    with pytest.raises(ConfigError, match="pid: unknown baseline"):
+        load_baselines(path)
+
+
+def test_tuning_gives_each_baseline_the_same_budget_and_writes_a_readable_file(tmp_path):
+    short = ScenarioEntry(name="short", values={"amplitude": 0.002, "period": 0.25})
+    scenario = resolve_scenario(short, load_randomization("paper"), "paper", cycles=2)
+    results = tune_baselines(budget=2, scenarios=[scenario], seeds=(0,))
+    assert {r.name for r in results} == set(BASELINES)
+    for r in results:
+        assert r.record.budget_parameter_sets == 2 and len(r.record.candidates) == 2
+        assert r.record.candidates[0].params == r.record.candidates[0].params | BASELINES[r.name].config_cls().model_dump()
+    path = tmp_path / "tuned.yaml"
+    write_baselines_file(path, results)
+    loaded = load_baselines(path)
+    for r in results:
+        cfg, record = loaded[r.name]
+        assert cfg.model_dump() == pytest.approx(r.chosen.model_dump(), rel=1e-5)  # the file keeps 6 digits
+        assert record == r.record

@@ -1,0 +1,79 @@
+"""Evaluation metrics on synthetic traces against values computed by hand."""
+
+import math
+
+import numpy as np
+import pytest
+
+from auscult.evaluation.metrics import EpisodeTrace, chatter_rms_n, episode_metrics, summarize, t_quantile_975
+
+DT = 0.01
+PERIOD = 1.0  # settled window starts 100 samples after first contact
+
+
+def _trace(ended_step=None):
+    """400 samples: no contact for 10, settling 10..109 (5 N but 1 N at sample 10), then in the settled window
+    90 samples at 5.2 N, 50 at 6.0 N, 150 at 4.9 N."""
+    force = np.concatenate([np.zeros(10), [1.0], np.full(99, 5.0), np.full(90, 5.2), np.full(50, 6.0),
+                            np.full(150, 4.9)])
+    deformation = force / 5000.0
+    deformation[300] = 0.01  # deepest point, at sample 300
+    return EpisodeTrace(force_n=force, desired_n=5.0, deformation_m=deformation, dt_s=DT, period_s=PERIOD,
+                        ended_step=ended_step, interventions=3)
+
+
+def test_metrics_of_a_full_episode_match_hand_computed_values():
+    m = episode_metrics(_trace())
+    assert m["within_band_pct"] == pytest.approx(100 * 240 / 290)
+    assert m["rmse_n"] == pytest.approx(math.sqrt((90 * 0.2**2 + 50 * 1.0**2 + 150 * 0.1**2) / 290))
+    assert m["max_abs_error_n"] == pytest.approx(1.0)
+    assert m["mean_force_n"] == pytest.approx((90 * 5.2 + 50 * 6.0 + 150 * 4.9) / 290)
+    assert m["settling_time_s"] == pytest.approx((249 + 1 - 10) * DT)  # last sample outside the band: 249
+    assert m["max_deformation_m"] == pytest.approx(0.01)
+    assert m["interventions"] == 3
+    assert m["ended_by_supervisor"] is False and m["ended_at_s"] is None
+
+
+def test_an_early_end_counts_the_rest_as_out_of_band():
+    m = episode_metrics(_trace(ended_step=300))
+    # controlled settled samples 110..299: 90 at 5.2 N, 50 at 6.0 N, 50 at 4.9 N; the window is still 290 long
+    assert m["within_band_pct"] == pytest.approx(100 * 140 / 290)
+    assert m["rmse_n"] == pytest.approx(math.sqrt((90 * 0.04 + 50 * 1.0 + 50 * 0.01) / 190))
+    assert m["mean_force_n"] == pytest.approx((90 * 5.2 + 50 * 6.0 + 50 * 4.9) / 190)
+    assert m["settling_time_s"] is None
+    assert m["max_deformation_m"] == pytest.approx(6.0 / 5000.0)  # sample 300 is no longer the controller's
+    assert m["ended_by_supervisor"] is True and m["ended_at_s"] == pytest.approx(3.0)
+
+
+def test_settling_time_edge_cases():
+    always_in = EpisodeTrace(np.full(300, 5.1), 5.0, np.zeros(300), DT, PERIOD)
+    assert episode_metrics(always_in)["settling_time_s"] == 0.0
+    ends_outside = EpisodeTrace(np.r_[np.full(299, 5.0), 6.0], 5.0, np.zeros(300), DT, PERIOD)
+    assert episode_metrics(ends_outside)["settling_time_s"] is None
+    # exactly at the band edge counts as inside
+    edge = EpisodeTrace(np.full(300, 5.5), 5.0, np.zeros(300), DT, PERIOD)
+    assert episode_metrics(edge)["within_band_pct"] == 100.0
+
+
+def test_no_contact_and_an_immediate_end_have_no_force_metrics():
+    never = episode_metrics(EpisodeTrace(np.zeros(300), 5.0, np.zeros(300), DT, PERIOD))
+    assert never["within_band_pct"] is None and never["rmse_n"] is None
+    immediate = episode_metrics(EpisodeTrace(np.full(300, 5.0), 5.0, np.zeros(300), DT, PERIOD, ended_step=0))
+    assert immediate["within_band_pct"] == 0.0 and immediate["rmse_n"] is None
+
+
+def test_chatter_is_the_rms_above_5_hz():
+    dt = 0.002
+    t = np.arange(1000) * dt  # 2 s: whole periods of both tones
+    force = 5.0 + 1.0 * np.sin(2 * np.pi * 1.0 * t) + 0.3 * np.sin(2 * np.pi * 10.0 * t)
+    assert chatter_rms_n(force, dt) == pytest.approx(0.3 / math.sqrt(2), rel=1e-9)
+    assert chatter_rms_n(5.0 + np.sin(2 * np.pi * t), dt) == pytest.approx(0.0, abs=1e-9)
+
+
+def test_summary_over_seeds_is_mean_and_student_t_interval():
+    s = summarize([1.0, 2.0, 3.0, None])
+    assert s["mean"] == 2.0 and s["n"] == 3 and s["missing"] == 1
+    assert s["ci95"] == pytest.approx(4.303 * 1.0 / math.sqrt(3))
+    assert summarize([True, False])["mean"] == 0.5
+    assert summarize([4.0])["ci95"] is None
+    assert t_quantile_975(30) == 2.042 and t_quantile_975(120) == pytest.approx(1.98)

@@ -1,0 +1,121 @@
+"""`auscult eval` end to end on a tiny grid, the report it renders, `auscult report`, and one-line CLI errors."""
+
+import copy
+import json
+from html.parser import HTMLParser
+
+import pytest
+from typer.testing import CliRunner
+
+from auscult.cli.main import app
+from auscult.evaluation.achievable_band import band_points
+from auscult.evaluation.evaluate import EvalRequest, run_evaluation
+from auscult.evaluation.report import load_results
+
+TINY_GRID = """\
+description: two short scenarios for the tests
+base: paper
+cycles: 2
+seeds: [11]
+axes:
+  amplitude: [0.002]
+  period: [1.0]
+  stiffness: [3800, 5000]
+traces: ["amplitude=0.002 period=1 stiffness=3800"]
+"""
+
+
+@pytest.fixture(scope="module")
+def evaluated(tmp_path_factory):
+    root = tmp_path_factory.mktemp("eval")
+    grid = root / "tiny.yaml"
+    grid.write_text(TINY_GRID)
+    doc = run_evaluation(EvalRequest(policy_dir=None, grid=str(grid), out_dir=root / "out", band=False))
+    return doc, root / "out"
+
+
+class _Collector(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.images, self.tables, self.tags = [], 0, []
+
+    def handle_starttag(self, tag, attrs):
+        self.tags.append(tag)
+        if tag == "img":
+            self.images.append(dict(attrs)["src"])
+        self.tables += tag == "table"
+
+
+def _parse(path):
+    parser = _Collector()
+    parser.feed(path.read_text(encoding="utf-8"))
+    parser.close()
+    return parser
+
+
+def test_results_hold_every_controller_scenario_metric_and_what_it_used(evaluated):
+    _, out = evaluated
+    on_disk = load_results(out / "results.json")
+    assert on_disk["controllers"] == ["ppo", "pi_feedforward", "pi", "avic", "explicit_force"]
+    assert len(on_disk["scenarios"]) == 2 and on_disk["versions"]["mujoco"]
+    for s in on_disk["scenarios"]:
+        assert s["error"] is None and s["latency_s"] == 0.035 and s["ft_force_noise_n"] == 0.3
+        for c in on_disk["controllers"]:
+            summary = s["controllers"][c]["summary"]
+            assert set(summary) >= {"within_band_pct", "rmse_n", "chatter_rms_n", "ended_by_supervisor"}
+            assert s["controllers"][c]["episodes"][0]["seed"] == 11
+    assert {t["controller"] for t in on_disk["traces"]} == set(on_disk["controllers"])
+    assert on_disk["baselines"]["pi"]["tuning"]["budget_parameter_sets"] >= 1
+
+
+def test_report_html_is_self_contained_with_images(evaluated):
+    _, out = evaluated
+    html = _parse(out / "report.html")
+    assert html.tags[0] == "html" and html.tables >= 5
+    assert len(html.images) >= 4 and all(src.startswith("data:image/png;base64,") for src in html.images)
+    md = (out / "report.md").read_text()
+    assert "Simulation evidence only" in md and "figures/fig6_traces_0.png" in md
+    assert (out / "figures" / "fig6_traces_0.png").stat().st_size > 1000
+
+
+def test_auscult_report_rerenders_the_achievable_band_and_failed_scenarios(evaluated, tmp_path):
+    doc, _ = evaluated
+    doc = copy.deepcopy(doc)
+    template = doc["scenarios"][0]
+    points = band_points()
+    scenarios = {p["scenario"]: {**copy.deepcopy(template), "name": p["scenario"]} for p in points}
+    doc["achievable_band"] = {"seeds": [1], "noise_levels_n": [0.0], "ur5e_noise_n": [1.2, 1.75],
+                              "latencies_s": [0.035], "nominal_latency_s": 0.035, "nominal_noise_n": 0.3,
+                              "points": points, "scenarios": list(scenarios.values())}
+    doc["scenarios"][1] = {**doc["scenarios"][1], "error": "RuntimeError: boom", "controllers": {}}
+    (tmp_path / "results.json").write_text(json.dumps(doc))
+    result = CliRunner().invoke(app, ["report", str(tmp_path / "results.json"), "--out", str(tmp_path / "r")])
+    assert result.exit_code == 0, result.output
+    html = _parse(tmp_path / "r" / "report.html")
+    text = (tmp_path / "r" / "report.md").read_text()
+    assert "Achievable band" in text and "RuntimeError: boom" in text
+    assert (tmp_path / "r" / "figures" / "band.png").is_file() and len(html.images) >= 5
+
+
+@pytest.mark.parametrize("args, message", [
+    (["eval", "--grid", "GRID"], "seeds: missing required field"),
+    (["eval", "--policy", "NOWHERE"], "manifest.json: missing"),
+    (["eval", "--controllers", "ppo,pid"], "--controllers: unknown controller(s) pid"),
+    (["report", "BADJSON"], "not readable JSON"),
+])
+def test_cli_errors_are_one_line_without_traceback(tmp_path, args, message):
+    grid = tmp_path / "grid.yaml"
+    grid.write_text("axes: {period: [3]}\n")
+    bad = tmp_path / "results.json"
+    bad.write_text("{")
+    args = [{"GRID": str(grid), "NOWHERE": str(tmp_path / "none"), "BADJSON": str(bad)}.get(a, a) for a in args]
+    result = CliRunner().invoke(app, [*args, "--out", str(tmp_path / "o")] if args[0] == "eval" else args)
+    assert result.exit_code == 1
+    lines = result.output.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: ") and message in lines[0], result.output
+    assert "Traceback" not in result.output
+
+
+def test_results_json_round_trips(evaluated):
+    doc, out = evaluated
+    assert json.loads((out / "results.json").read_text())["scenarios"][0]["name"] == doc["scenarios"][0]["name"]

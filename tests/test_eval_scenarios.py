@@ -1,0 +1,60 @@
+"""Evaluation grids: the shipped files load as documented; a file that cannot be used is a clear one-line error."""
+
+import pytest
+
+from auscult.errors import ConfigError
+from auscult.evaluation.achievable_band import band_points, band_scenarios
+from auscult.evaluation.scenarios import load_grid
+
+
+def test_paper_grid_is_the_papers_nine_scenarios_at_ur5e_latency_and_noise():
+    grid = load_grid("paper")
+    assert len(grid.scenarios) == 9 and grid.seeds == (1000, 1001, 1002)
+    cells = {(s.value("stiffness_n_per_m"), s.value("period_s")) for s in grid.scenarios}
+    assert cells == {(k, t) for k in (1500.0, 3800.0, 5000.0) for t in (3.0, 4.0, 5.0)}
+    for s in grid.scenarios:
+        assert s.value("amplitude_m") == 0.01 and s.value("desired_force_n") == 5.0
+        assert s.latency_s == 0.035 and s.value("ft_force_noise_n") == 0.3
+        assert s.randomization.randomized_fields() == []
+    assert grid.traces == ("stiffness=3800 period=4",)
+
+
+def test_wide_grid_spans_the_wide_preset_and_has_the_events():
+    grid = load_grid("wide")
+    names = {s.name for s in grid.scenarios}
+    assert {"asymmetric breathing", "heartbeat ripple", "stiffness step", "spring mount"} <= names
+    assert len(grid.scenarios) == 3 * 3 * 2 * 2 * 2 + 6
+    step = next(s for s in grid.scenarios if s.name == "stiffness step")
+    assert step.stiffness_step.scale == 1.5
+    assert "surface_tilt_deg" in step.randomization.randomized_fields()  # the rest of `wide` stays random
+
+
+def test_band_sweeps_share_the_nominal_point():
+    points = band_points()
+    assert {p["sweep"] for p in points} == {"noise", "latency"}
+    assert len(band_scenarios()) == 2 * (5 + 6 - 1)
+
+
+@pytest.mark.parametrize("text, expected", [
+    ("seeds: [1]\naxes: {stiffnes: [1500]}\n", "axes.stiffnes: unknown parameter; did you mean 'stiffness'?"),
+    ("seeds: [1]\naxes: {latency: [0.5]}\n", "command_latency_s: value 0.5 s is outside the physical bounds"),
+    ("seeds: [1]\naxis: {period: [3]}\n", "axis: unknown key; did you mean 'axes'?"),
+    ("axes: {period: [3]}\n", "seeds: missing required field"),
+    ("seeds: [1]\n", "the grid has no scenarios"),
+    ("seeds: [1]\naxes: {period: [3]}\ntraces: [nope]\n", "traces: unknown scenario(s) 'nope'"),
+    ("seeds: [1, 1]\naxes: {period: [3]}\n", "seeds: repeated seed(s)"),
+    ("seeds: [1]\nbase: nowhere.yaml\naxes: {period: [3]}\n", "base: 'nowhere.yaml' is neither"),
+    ("seeds: [1\n", "invalid YAML at line"),
+])
+def test_a_bad_grid_file_is_one_clear_line(tmp_path, text, expected):
+    path = tmp_path / "grid.yaml"
+    path.write_text(text)
+    with pytest.raises(ConfigError) as err:
+        load_grid(path)
+    assert len(err.value.problems) == 1
+    assert str(path) in err.value.problems[0] and expected in err.value.problems[0]
+
+
+def test_missing_grid_names_the_shipped_ones(tmp_path):
+    with pytest.raises(ConfigError, match="neither a shipped grid"):
+        load_grid(tmp_path / "absent.yaml")

@@ -1,0 +1,133 @@
+"""PI force control plus a predictive feed-forward of the breathing surface over the command latency.
+
+The strongest classical competitor (ARCHITECTURE.md's 1-D study: it holds the band at 35 ms where feedback alone
+cannot). Each step the undeformed surface height is estimated from what the robot measures,
+
+    ŝ = P_z + F / k̂_s     (tool height relative to contact onset + indentation at an assumed stiffness
+                           k̂_s = stiffness_scale · k̂, k̂ the nominal stiffness),
+
+passed through a first-order low-pass of time constant `lowpass_s`, then a polynomial of degree `fit_degree` is
+fitted by least squares to it over the last `fit_window_s` and extrapolated H = latency + lowpass_s +
+horizon_extra_s ahead — the time a command now takes to reach the skin plus the low-pass's lag. The setpoint is
+
+    z_cmd = g·ŝ(t + H) − f_d / k̂_s + c,   c_k = c_{k−1} + K_p·(e_k − e_{k−1}) + K_i·dt·e_k   (e = F − f_d)
+
+with the PI correction c designed like auscult.controllers.pi (it removes the bias a wrong k̂ leaves) and Δz the
+step from the controller's own last setpoint to z_cmd, clipped to the action bound. A short window fails on noisy
+force (a quadratic over 40 ms held ~50 % of steps in band in the 1-D study, over 150–400 ms ~100 %), so the window is
+tuned within 150–400 ms. The fit is a fixed linear filter: its weights are computed once per world.
+
+Why the low-pass and the stiffness scale: ŝ is the surface only when k̂_s equals the patient's stiffness and the force
+is in step with the position. Otherwise ŝ still contains (1 − k/k̂_s)·P_z and the skin damping's lead, so the
+extrapolator — whose gain peaks at 2–3 between 1 and 10 Hz — closes a loop on the controller's own motion. On a soft
+patient (k = 1500 N/m against k̂ = 3800 N/m) or through the arm–contact mode near 40 Hz that loop can ring; the
+low-pass and a k̂_s below k̂ trade prediction accuracy for its stability, and the tuning chooses the trade.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+import numpy as np
+from pydantic import Field
+
+from auscult.controllers.config import BaselineConfig, TuneRange
+from auscult.controllers.context import ControllerContext, ForceReading, bounded_dz
+
+
+class PIFeedforwardConfig(BaselineConfig):
+    """Surface predictor and PI correction."""
+
+    fit_window_s: Annotated[float, Field(gt=0, description=(
+        "length of the surface-height history fitted [s]; designed 0.25, inside the 150–400 ms that worked in "
+        "the 1-D study")), TuneRange(0.15, 0.4, log=False)] = 0.25
+    fit_degree: Annotated[int, Field(ge=0, le=3, description=(
+        "degree of the fitted polynomial [-]; designed 2 (a quadratic follows the breath's curvature)")),
+        TuneRange(1, 2, log=False)] = 2
+    lowpass_s: Annotated[float, Field(ge=0, description=(
+        "time constant of the low-pass on ŝ before the fit [s]; designed 0.02: −12 dB at the ≈ 40 Hz arm–contact "
+        "mode, 0.03 rad of lag at a 4 s breath (added to the horizon)")), TuneRange(0.0, 0.04, log=False)] = 0.02
+    stiffness_scale: Annotated[float, Field(gt=0, description=(
+        "k̂_s / k̂, the stiffness assumed for the indentation [-]; designed 1")),
+        TuneRange(0.5, 1.2, log=False)] = 1.0
+    horizon_extra_s: Annotated[float, Field(ge=0, description=(
+        "prediction horizon beyond the command latency [s]; designed 0.008: servo lookahead smoothing (4 ms), "
+        "sensor delay (2 ms) and the force filter's lag")), TuneRange(0.0, 0.03, log=False)] = 0.008
+    feedforward_gain: Annotated[float, Field(gt=0, description=(
+        "g, share of the predicted surface motion fed forward [-]; designed 1")),
+        TuneRange(0.4, 1.2, log=False)] = 1.0
+    force_pole_rad_per_s: Annotated[float, Field(gt=0, description=(
+        "closed-loop pole of the PI correction [rad/s]; designed 5: slow, the feed-forward does the tracking")),
+        TuneRange(0.5, 30.0)] = 5.0
+    kp_stiffness_ratio: Annotated[float, Field(ge=0, description=(
+        "k̂·K_p of the PI correction [-]; designed 0.01")), TuneRange(0.001, 0.1)] = 0.01
+
+
+def extrapolation_weights(window_steps: int, dt_s: float, degree: int, horizon_s: np.ndarray) -> np.ndarray:
+    """(N, window_steps) weights w such that w·samples (newest first) is the least-squares polynomial of `degree`
+    through the samples, evaluated `horizon_s` (N,) after the newest one."""
+    t = -dt_s * np.arange(window_steps)
+    scale = max(dt_s * window_steps, 1e-9)  # fit in units of the window: well conditioned
+    fit = np.linalg.pinv(np.vander(t / scale, degree + 1, increasing=True))  # (degree+1, window)
+    powers = np.vander(np.asarray(horizon_s, dtype=float) / scale, degree + 1, increasing=True)  # (N, degree+1)
+    return powers @ fit
+
+
+class PIFeedforwardController:
+    """PI with a predictive feed-forward of the surface (see the module docstring)."""
+
+    name = "pi_feedforward"
+    still_surface_rmse_n = 0.25
+    """Documented error with the designed values on a still 3800 N/m surface, 0.3 N noise, 35 ms (measured ≈ 0.12 N).
+    Known limit: on a patient much softer than k̂ (1500 against 3800 N/m) the loop rings even on a still surface and
+    the supervisor ends the episode."""
+
+    def __init__(self, config: PIFeedforwardConfig, context: ControllerContext):
+        self.config = config
+        self.context = context
+        self._view = context.view
+        n, dt = context.num_worlds, context.control_dt_s
+        self.window_steps = max(config.fit_degree + 1, round(config.fit_window_s / dt))
+        self.horizon_s = context.latency_s + config.lowpass_s + config.horizon_extra_s
+        self._weights = extrapolation_weights(self.window_steps, dt, config.fit_degree, self.horizon_s)
+        self._lowpass_keep = float(np.exp(-dt / config.lowpass_s)) if config.lowpass_s > 0 else 0.0
+        k = context.nominal_stiffness_n_per_m
+        self._k_surface = k * config.stiffness_scale
+        self.kp_m_per_n = config.kp_stiffness_ratio / k
+        self.ki_m_per_n_s = config.force_pole_rad_per_s * (1.0 + config.kp_stiffness_ratio) / k
+        self._surface_m = np.zeros((n, self.window_steps))  # ring buffer of the low-passed ŝ
+        self._lowpassed_m = np.zeros(n)
+        self._head = 0
+        self._fresh = np.ones(n, dtype=bool)
+        self._setpoint_m = np.zeros(n)
+        self._correction_m = np.zeros(n)
+        self._last_error_n = np.zeros(n)
+
+    def reset(self, mask: np.ndarray) -> None:
+        mask = np.asarray(mask, dtype=bool)
+        self._fresh[mask] = True
+        self._setpoint_m[mask] = 0.0
+        self._correction_m[mask] = 0.0
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        reading = ForceReading(self._view, obs)
+        surface = self._view(obs, "pz_m") + reading.force_n / self._k_surface
+        e = reading.excess_n
+        fresh = self._fresh
+        if fresh.any():  # a new episode: the history so far is this first estimate, held still
+            self._surface_m[fresh] = surface[fresh, None]
+            self._lowpassed_m[fresh] = surface[fresh]
+            self._last_error_n[fresh] = e[fresh]
+            self._fresh[:] = False
+        self._lowpassed_m = surface + self._lowpass_keep * (self._lowpassed_m - surface)
+        self._head = (self._head + 1) % self.window_steps
+        self._surface_m[:, self._head] = self._lowpassed_m
+        newest_first = (self._head - np.arange(self.window_steps)) % self.window_steps
+        predicted = np.einsum("nw,nw->n", self._weights, self._surface_m[:, newest_first])
+        self._correction_m += self.kp_m_per_n * (e - self._last_error_n) + (
+            self.ki_m_per_n_s * self.context.control_dt_s * e)
+        self._last_error_n = e
+        target = self.config.feedforward_gain * predicted - reading.desired_n / self._k_surface + self._correction_m
+        dz = bounded_dz(target - self._setpoint_m, self.context.action_bound_m)
+        self._setpoint_m = self._setpoint_m + np.nan_to_num(dz)
+        return dz

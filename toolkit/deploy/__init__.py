@@ -1,0 +1,16 @@
+"""Deployment: the ROS 2 runtime, its watchdog, the MuJoCo twin of the UR driver and the dry run that joins them.
+
+Modules, each with one job:
+- `line`: the vertical line the tool moves on, built from the robot description (frames, IK, workspace reference);
+- `joint_check`: joint-name mapping and the joint-command checks of SAFETY.md §6;
+- `pipeline`: one control cycle for one robot (filter → observation → controller → supervisor → IK → check);
+- `controllers`: the controller a deployment runs (policy bundle or a classical baseline), by name;
+- `ros_io`: rclpy import guard, QoS from the robot description, polling of subscriptions, real-time priority;
+- `runtime_node`: the runtime (start-up checks, clock-ticked loop, shutdown paths, heartbeat);
+- `watchdog`: the separate process that retracts when the runtime's heartbeat stops;
+- `twin_driver`: `auscult sim-driver`, the UR driver's interface served from the training scene;
+- `recorder`: the MCAP log; `dry_run`: `auscult deploy`; `bench_loop`: `auscult bench loop`.
+
+Nothing here imports rclpy at module import time except through `ros_io.require_ros`, so a machine without ROS 2
+gets a one-line error, not a traceback.
+"""

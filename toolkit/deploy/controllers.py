@@ -1,0 +1,67 @@
+"""The controller a deployment runs, by name: the policy bundle (default) or a classical baseline.
+
+Every choice is a `auscult.controllers.Controller` for one robot, fed the same actor observation as in training. The
+policy's manifest fixes the control rate and the observation layout; the baselines run at any rate and take the
+observation layout of `EnvConfig`'s history settings.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from auscult.controllers import Controller, PolicyController
+from auscult.env_config import EnvConfig
+from auscult.errors import ConfigError
+from auscult.observations import actor_terms
+from auscult.robots import RobotDescription
+
+CONTROLLER_NAMES = ("policy", "pi", "pi_feedforward")
+
+
+@dataclass(frozen=True)
+class DeployController:
+    """A controller with what the runtime must know about it."""
+
+    controller: Controller
+    rate_hz: float | None
+    """The rate it must run at (a policy's training rate), or None for any rate."""
+    history_len: int
+    history_stride: int
+    action_bound_m: float
+    label: str
+
+
+def load_controller(name: str, policy_dir: Path | None, robot: RobotDescription, rate_hz: float) -> DeployController:
+    """Build the named controller for one robot at `rate_hz` (the policy ignores it: its manifest decides)."""
+    env = EnvConfig()
+    if name == "policy":
+        from auscult.training.bundle import DEFAULT_BUNDLE_DIR, load_bundle
+
+        bundle_dir = policy_dir or DEFAULT_BUNDLE_DIR
+        bundle = load_bundle(bundle_dir)
+        m = bundle.manifest
+        expected = [(t.name, t.size) for t in actor_terms(m.history.history_len, m.history.history_stride)]
+        if [(t.name, t.size) for t in m.observation] != expected:
+            raise ConfigError(f"{bundle_dir}: the bundle's observation layout is not the one this runtime builds "
+                              f"({expected}); re-export it with this auscult")
+        return DeployController(PolicyController(bundle), m.control_rate_hz, m.history.history_len,
+                                m.history.history_stride, m.action.bound_m, f"policy {bundle_dir}")
+    if policy_dir is not None:
+        raise ConfigError(f"--policy: only the 'policy' controller takes a bundle, not {name!r}")
+    from auscult.controllers.context import ControllerContext
+
+    context = ControllerContext.uniform(1, control_dt_s=1.0 / rate_hz, action_bound_m=env.action_bound_m,
+                                        history_len=env.history_len, history_stride=env.history_stride,
+                                        latency_s=robot.control.command_latency_s)
+    if name == "pi":
+        from auscult.controllers.pi import PIConfig, PIController
+
+        controller: Controller = PIController(PIConfig(), context)
+    elif name == "pi_feedforward":
+        from auscult.controllers.pi_feedforward import PIFeedforwardConfig, PIFeedforwardController
+
+        controller = PIFeedforwardController(PIFeedforwardConfig(), context)
+    else:
+        raise ConfigError(f"--controller: unknown controller {name!r}; choose one of {', '.join(CONTROLLER_NAMES)}")
+    return DeployController(controller, None, env.history_len, env.history_stride, env.action_bound_m, name)

@@ -1,0 +1,256 @@
+"""`auscult deploy`: one deployment session — the runtime in this process, the watchdog and (dry run) the twin in
+their own processes.
+
+Dry run (`--dry-run`): a fresh ROS domain is leased (lock file) and confined to loopback discovery, the twin
+(`auscult sim-driver`) is started in it, and nothing outside this host can be addressed: a real robot is never
+commanded. `--domain-id N` instead uses a twin already serving domain N (it must be one: its node is looked for).
+Live (no `--dry-run`): the runtime talks to the driver on the current ROS domain; it refuses to move without
+`--confirm-motion` and an explicit, valid `--safety` file. `--shadow` reads the live robot and publishes the
+commands it would send on `<command topic>/shadow` only (no watchdog, no zeroing, nothing commanded).
+
+Child processes run in their own sessions, so a terminal's Ctrl-C reaches only the runtime, which then retracts
+through the twin (or the robot) before the children are stopped.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from auscult.deploy import ros_io
+from auscult.deploy.controllers import load_controller
+from auscult.deploy.runtime_node import Runtime, RuntimeOptions, print_status, summarize
+from auscult.deploy.watchdog import DEFAULT_HEARTBEAT_TIMEOUT_S
+from auscult.errors import ConfigError
+from auscult.robots import load_robot
+from auscult.safety.limits import load_safety_limits, shipped_limits_path
+
+TWIN_START_TIMEOUT_S = 30.0
+CHILD_STOP_TIMEOUT_S = 5.0
+
+
+@dataclass
+class DeployRequest:
+    robot: str = "ur5e"
+    dry_run: bool = False
+    shadow: bool = False
+    confirm_motion: bool = False
+    policy: Path | None = None
+    controller: str = "policy"
+    safety: Path | None = None
+    duration_s: float = 20.0
+    rate_hz: float | None = None
+    record: Path | None = None
+    summary_json: Path | None = None
+    domain_id: int | None = None
+    connect_timeout_s: float = 10.0
+    watchdog_timeout_s: float = DEFAULT_HEARTBEAT_TIMEOUT_S
+    auto_rearm: bool = False
+    twin_faults: list[str] = field(default_factory=list)
+    twin_randomize: str = "paper"
+    twin_seed: int = 0
+    twin_start_z_m: float | None = None
+    twin_report: Path | None = None
+    status: bool = True
+
+
+def _child(args: list[str], env: dict[str, str], log: Path) -> subprocess.Popen:
+    with log.open("w") as out:
+        return subprocess.Popen([sys.executable, "-m", "auscult.cli.main", *args], env=env, stdout=out,
+                                stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, start_new_session=True)
+
+
+def _stop_child(proc: subprocess.Popen | None, terminate: bool = True) -> int | None:
+    if proc is None:
+        return None
+    if terminate and proc.poll() is None:
+        proc.terminate()
+    try:
+        return proc.wait(timeout=CHILD_STOP_TIMEOUT_S)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        return proc.wait()
+
+
+def _tail(path: Path, lines: int = 3) -> str:
+    try:
+        return " | ".join(path.read_text(encoding="utf-8", errors="replace").strip().splitlines()[-lines:])
+    except OSError:
+        return ""
+
+
+def _validate(req: DeployRequest):
+    robot = load_robot(req.robot)
+    if not req.dry_run and not req.shadow and (req.safety is None or not req.confirm_motion):
+        raise ConfigError("refusing to command a real robot: a live run needs --confirm-motion and an explicit "
+                              "--safety FILE (try --dry-run against the twin, or --shadow)")
+    if not req.dry_run and (req.twin_faults or req.twin_report or req.auto_rearm or req.twin_start_z_m is not None):
+        raise ConfigError("--twin-fault, --twin-report, --twin-start-z and --auto-rearm are for --dry-run only")
+    limits = load_safety_limits(req.safety if req.safety is not None else shipped_limits_path(robot.name))
+    rate = req.rate_hz or robot.control.rate_hz
+    controller = load_controller(req.controller, req.policy, robot, rate)
+    if controller.rate_hz is not None:
+        if req.rate_hz is not None and abs(req.rate_hz - controller.rate_hz) > 1e-9:
+            raise ConfigError(f"--rate-hz {req.rate_hz:g}: the policy was trained at {controller.rate_hz:g} Hz "
+                              "and must run at that rate")
+        rate = controller.rate_hz
+    if rate > robot.control.rate_hz:
+        raise ConfigError(f"control rate {rate:g} Hz exceeds the robot's {robot.control.rate_hz:g} Hz")
+    if controller.action_bound_m > limits.tracking.max_step_m:
+        raise ConfigError(f"the controller's Δz bound {controller.action_bound_m} m exceeds the safety limit "
+                          f"tracking.max_step_m {limits.tracking.max_step_m} m")
+    if not (req.duration_s > 0 and math.isfinite(req.duration_s)):
+        raise ConfigError(f"--duration must be positive, got {req.duration_s}")
+    return robot, limits, controller, rate
+
+
+def _wait_for_twin(rclpy, proc: subprocess.Popen | None, log: Path, timeout_s: float) -> None:
+    """Until the twin's node is visible (or the twin process died)."""
+    node = rclpy.create_node("auscult_probe")
+    try:
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            if ros_io.TWIN_NODE in node.get_node_names():
+                return
+            if proc is not None and proc.poll() is not None:
+                raise ConfigError(f"the twin exited with code {proc.returncode}: {_tail(log)}")
+            time.sleep(0.05)
+    finally:
+        node.destroy_node()
+    raise ConfigError(f"no twin (node {ros_io.TWIN_NODE}) on ROS_DOMAIN_ID={os.environ.get('ROS_DOMAIN_ID')} within "
+                      f"{timeout_s:g} s")
+
+
+def run_deploy(req: DeployRequest) -> dict[str, Any]:
+    """Run one session and return its summary (see the module docstring). ConfigError for every user problem."""
+    robot, limits, controller, rate = _validate(req)
+    rclpy = ros_io.require_ros()
+    workdir = Path(tempfile.mkdtemp(prefix="auscult-deploy-"))
+    lease = twin = dog = None
+    summary: dict[str, Any] = {"mode": "dry-run" if req.dry_run else ("shadow" if req.shadow else "live"),
+                               "robot": robot.name, "controller": controller.label, "rate_hz": rate}
+    safety_args = ["--safety", str(req.safety)] if req.safety is not None else []
+    twin_report = req.twin_report or workdir / "twin.json"
+    try:
+        if req.dry_run:
+            if req.domain_id is None:
+                lease = ros_io.DomainLease()
+                domain = lease.domain_id
+            else:
+                domain = req.domain_id
+            os.environ.update(ros_io.localhost_only_env(domain))
+        summary["ros_domain_id"] = int(os.environ.get("ROS_DOMAIN_ID", "0"))
+        env = dict(os.environ)
+        if req.dry_run and req.domain_id is None:
+            args = ["sim-driver", "--robot", robot.name, "--randomize", req.twin_randomize, "--seed",
+                    str(req.twin_seed), "--parent-pid", str(os.getpid()), "--runtime-pid", str(os.getpid()),
+                    "--report", str(twin_report)]
+            args += [a for f in req.twin_faults for a in ("--fault", f)]
+            if req.twin_start_z_m is not None:
+                args += ["--start-z", str(req.twin_start_z_m)]
+            twin = _child(args, env, workdir / "twin.log")
+        if not req.shadow:
+            dog = _child(["watchdog", "--robot", robot.name, *safety_args, "--rate-hz", str(rate), "--timeout",
+                          str(req.watchdog_timeout_s), "--result", str(workdir / "watchdog.json")], env,
+                         workdir / "watchdog.log")
+        realtime = ros_io.set_realtime("runtime")
+        rclpy.init()
+        try:
+            if req.dry_run:
+                _wait_for_twin(rclpy, twin, workdir / "twin.log", TWIN_START_TIMEOUT_S)
+            topic = robot.ros2.topics.position_commands.name + (ros_io.SHADOW_SUFFIX if req.shadow else "")
+            options = RuntimeOptions(robot, limits, controller, rate, req.duration_s, topic,
+                                     connect_timeout_s=req.connect_timeout_s, zero_sensor=not req.shadow,
+                                     auto_rearm=req.auto_rearm, read_truth=req.dry_run,
+                                     record=req.record is not None, status=print_status if req.status else None)
+            runtime = Runtime(rclpy, options, realtime)
+            error: BaseException | None = None
+            try:
+                runtime.run()
+            except ConfigError:
+                raise
+            except Exception as exc:  # noqa: BLE001 — every exception first retracts, then is reported
+                error = exc
+                try:
+                    runtime.safe_stop()
+                except Exception:  # noqa: BLE001 — the pipeline itself is broken: the watchdog retracts
+                    runtime.destroy()
+                    raise ConfigError(f"runtime failed ({type(exc).__name__}: {exc}) and could not stop itself: "
+                                      "the watchdog retracted") from None
+            finally:
+                if error is None or runtime.pipeline is None or runtime.pipeline.at_rest:
+                    runtime.finish()
+                _normal_priority()
+            if req.status:
+                sys.stderr.write("\n")
+            summary.update(summarize(runtime.stats, limits, rate))
+            summary.update({"realtime": realtime, "preflight_compute_p90_ms": 1e3 * runtime.preflight_p90_s,
+                            "ft_zeroed": runtime.zeroed, "watchdog_took_over": runtime.watchdog_active,
+                            "stop_reason": runtime.stop_reason})
+            if req.record is not None:
+                summary["record"] = {"path": str(req.record), "messages": runtime.log.write(req.record)}
+            runtime.destroy()
+            if error is not None:
+                raise ConfigError(f"runtime failed ({type(error).__name__}: {error}); it retracted to rest")
+        finally:
+            rclpy.try_shutdown()
+    finally:
+        _stop_child(twin)
+        dog_code = _stop_child(dog, terminate=False) if dog is not None else None
+        if lease is not None:
+            lease.release()
+    if req.dry_run and twin_report.is_file():
+        report = json.loads(twin_report.read_text(encoding="utf-8"))
+        report.pop("trace", None)
+        summary["twin"] = report
+    watchdog_file = workdir / "watchdog.json"
+    if watchdog_file.is_file():
+        summary["watchdog"] = json.loads(watchdog_file.read_text(encoding="utf-8"))
+    summary["watchdog_exit_code"] = dog_code
+    if req.summary_json is not None:
+        req.summary_json.parent.mkdir(parents=True, exist_ok=True)
+        req.summary_json.write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+    return summary
+
+
+def _normal_priority() -> None:
+    try:
+        os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
+    except (OSError, AttributeError):
+        pass
+
+
+def format_summary(summary: dict[str, Any]) -> str:
+    """The human-readable summary the command prints."""
+    lines = [(f"{summary['mode']} on ROS_DOMAIN_ID={summary.get('ros_domain_id')}: {summary['controller']} at "
+              f"{summary['rate_hz']:g} Hz, realtime scheduling {'on' if summary.get('realtime') else 'off'}")]
+    lines.append(f"states visited: {' → '.join(summary.get('states_visited', []))}; faults: "
+                 f"{', '.join(summary.get('faults', [])) or 'none'}")
+    for key, label in (("filtered_force", "filtered force"), ("true_force", "true force (twin)")):
+        f = summary.get(key)
+        if f:
+            lines.append(f"{label} over {summary['settled_steps']} settled steps: mean {f['mean_n']:.2f} N, std "
+                         f"{f['std_n']:.2f} N, range [{f['min_n']:.2f}, {f['max_n']:.2f}] N, RMSE {f['rmse_n']:.2f} N, "
+                         f"{f['within_band_pct']:.1f} % within band")
+    if "true_force_max_n" in summary:
+        lines.append(f"largest true force: {summary['true_force_max_n']:.2f} N")
+    loop = summary.get("loop")
+    if loop:
+        lines.append(f"loop: {loop['achieved_hz']:.1f} Hz achieved of {loop['target_hz']:g} Hz (jitter std "
+                     f"{loop['jitter_std_ms']:.3f} ms, p99 period {loop['period_p99_ms']:.2f} ms, max "
+                     f"{loop['period_max_ms']:.2f} ms, {loop['overruns']} overruns); compute p50 "
+                     f"{loop['compute_p50_ms']:.3f} ms, p99 {loop['compute_p99_ms']:.3f} ms, max "
+                     f"{loop['compute_max_ms']:.3f} ms")
+        if not loop["rate_held"]:
+            lines.append("warning: the control rate was not held within 2 %")
+    if summary.get("record"):
+        lines.append(f"log: {summary['record']['path']} ({summary['record']['messages']} messages)")
+    return "\n".join(lines)

@@ -1,0 +1,77 @@
+"""The one line the stethoscope moves on, as the deploy side knows it: from the robot description alone.
+
+The flange moves along base z above the auscultation site with the home pose's orientation (the same line the training
+env's IK uses, auscult.core). The runtime, the watchdog and the twin all build it here so they agree on the joint
+command for a height, on the measured height of a joint state and on the workspace reference.
+
+Workspace reference (`reference_z_m`): the flange height at which the head touches the resting chest at the site —
+the description's `auscultation_site_m` plus head radius plus tool length. The safety workspace (limits file) is
+measured from it. On a real patient it is where the operator placed the site; the twin puts its chest there.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from auscult.kinematics import DHTable, _frames, _jacobian_from_frames, dh_forward, geometric_jacobian
+from auscult.line_ik import VerticalLineIK
+from auscult.robots import RobotDescription
+from auscult.safety.limits import SafetyLimits
+
+IK_MARGIN_M = 0.01
+"""The IK table extends this far beyond the workspace box, so rounding at a bound never leaves it."""
+
+
+@dataclass(frozen=True)
+class FlangeState:
+    """What a joint measurement says about the flange: height, vertical speed, offset from the line, tilt."""
+
+    z_m: float
+    vz_m_per_s: float
+    xy_offset_m: np.ndarray
+    orientation_error_rad: float
+
+
+class DeployLine:
+    """Vertical-line kinematics of one robot (see the module docstring)."""
+
+    def __init__(self, robot: RobotDescription, limits: SafetyLimits):
+        self.robot = robot
+        self.dh = DHTable.from_description(robot)
+        self.home_q = np.asarray(robot.home_joint_positions_rad, dtype=float)
+        home = dh_forward(self.home_q, self.dh)
+        self.rotation = home[:3, :3].copy()
+        site = np.asarray(robot.auscultation_site_m, dtype=float)
+        self.xy_m = site[:2].copy()
+        self.reference_z_m = float(site[2] + robot.tool.head_radius_m + robot.tool.length_m)
+        ws = limits.workspace
+        self.floor_m, self.top_m = self.reference_z_m + ws.z_min_m, self.reference_z_m + ws.z_max_m
+        self.home_z_m = float(home[2, 3])
+        low = min(self.floor_m, self.home_z_m) - IK_MARGIN_M
+        high = max(self.top_m, self.home_z_m) + IK_MARGIN_M
+        self.ik = VerticalLineIK(self.dh, self.home_q, self.xy_m, self.rotation, low, high)
+        # Manipulability along the line: q_cmd is always ik(z), so a table over z is exact at its grid points.
+        self._grid_z = np.linspace(low, high, int(np.ceil((high - low) / 1e-3)) + 1)
+        jac = geometric_jacobian(self.ik(self._grid_z), self.dh)
+        self._grid_manip = np.sqrt(np.abs(np.linalg.det(jac @ np.swapaxes(jac, -1, -2))))
+
+    def joints_at(self, z_m: float) -> np.ndarray:
+        """Joint command (6,) for a flange height on the line [rad]."""
+        return self.ik(np.asarray(z_m, dtype=float))
+
+    def manipulability_at(self, z_m: float) -> float:
+        """Yoshikawa manipulability √det(J Jᵀ) of ik(z) [m³]."""
+        return float(np.interp(z_m, self._grid_z, self._grid_manip))
+
+    def flange(self, q_rad: np.ndarray, qdot_rad_per_s: np.ndarray | None = None) -> FlangeState:
+        """Flange height, vertical speed (from joint velocities, 0 without them), xy offset and tilt for joint angles."""
+        frames = _frames(np.asarray(q_rad, dtype=float), self.dh)  # once for both the pose and the Jacobian
+        pose = frames[6]
+        vz = 0.0
+        if qdot_rad_per_s is not None:
+            vz = float(_jacobian_from_frames(frames)[2] @ np.asarray(qdot_rad_per_s, dtype=float))
+        relative = self.rotation.T @ pose[:3, :3]
+        angle = float(np.arccos(np.clip(0.5 * (np.trace(relative) - 1.0), -1.0, 1.0)))
+        return FlangeState(float(pose[2, 3]), vz, pose[:2, 3] - self.xy_m, angle)

@@ -1,0 +1,629 @@
+"""The ROS 2 runtime: the one pipeline (auscult.deploy.pipeline) between the UR driver's topics and its command stream.
+
+Sequence (SAFETY.md):
+1. Connect: wait (bounded) for /joint_states, the wrench, robot_program_running and speed_scaling. Nothing answering
+   is a one-line error, never a hang.
+2. Check before motion: the wrench's frame_id and the TCP pose against the description (§9), the flange on the
+   line inside the workspace, the program running and speed scaling 1 (§7), and that this machine's pipeline fits
+   in the control period (a bundle's rate that cannot be held is refused).
+3. Zero the F/T sensor (if the service exists) only when the arm is still, the force reading steady and the flange
+   above the chest's reference height (§7); then build the pipeline, so the filter starts on zeroed readings.
+4. Stream: a monotonic clock ticks the loop (§3); each tick drains the subscriptions, ticks the pipeline and sends
+   the checked joint command (§6), the first being the measured joint position (§7), and a heartbeat that the
+   watchdog process listens to (§2).
+5. A program stop latches: the measured position is streamed (the driver then replays nothing old); when the program
+   runs again the runtime restarts from measurement — a retract in contact, a hold out of it — and waits for a
+   re-arm (`/auscult/rearm`, or `--auto-rearm` in a dry run). Reduced speed scaling retracts/holds likewise.
+6. Every way out (duration over, Ctrl-C, SIGTERM, an exception, the supervisor finishing) first lets the supervisor
+   retract or hold to rest, so the last command sent is a safe one, then heartbeats FINISHED so the watchdog stands
+   down. A second exception in that path, or a SIGKILL, leaves it to the watchdog.
+"""
+
+from __future__ import annotations
+
+import gc
+import math
+import signal
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from auscult.deploy import ros_io
+from auscult.deploy.controllers import DeployController
+from auscult.deploy.joint_check import JointNameMap
+from auscult.deploy.line import DeployLine
+from auscult.deploy.pipeline import Cycle, DeployPipeline
+from auscult.deploy.recorder import RunLog
+from auscult.errors import ConfigError
+from auscult.robots import RobotDescription
+from auscult.safety.fault import Fault
+from auscult.safety.limits import SafetyLimits
+from auscult.safety.supervisor import State
+
+STILL_WINDOW_S = 1.0
+"""Before zeroing, the arm must be still and the force steady for this long: long enough that a breathing chest in
+contact would change the force (a quarter of a 4 s breath)."""
+STILL_JOINT_SPEED_RAD_PER_S = 1e-3
+STEADY_FORCE_STD_N = 1.0
+"""Standard deviation of the raw force allowed over the window: a few times the sensor's noise, far below what a
+breathing chest in contact does in a quarter breath (k·α·0.29 peak to peak: 11 N at 3800 N/m, ±1 cm)."""
+ZERO_CLEARANCE_M = 0.005
+"""The flange must be this far above the workspace reference (the head clear of the resting chest) to zero."""
+TCP_TOLERANCE_M = 0.002
+"""The driver's TCP pose must agree with FK of the measured joints (flange = TCP) this closely (§9)."""
+PREFLIGHT_WARMUP_CYCLES = 50
+PREFLIGHT_CYCLES = 300
+COMPUTE_BUDGET_SHARE = 0.75
+"""A bundle's rate is refused when the pipeline's median compute (after a warm-up) exceeds this share of the period
+(the rest is ROS I/O); spikes are measured in the run, which reports the rate it achieved."""
+STOP_TIMEOUT_S = 3.0
+"""Longest the shutdown path waits for the retract or hold to come to rest (a 50 mm retract takes < 1 s)."""
+SETTLE_S = 1.0
+"""Tracking steps this long after a hand-over count as settled (for % within band)."""
+STATUS_PERIOD_S = 0.5
+
+
+@dataclass
+class RuntimeOptions:
+    robot: RobotDescription
+    limits: SafetyLimits
+    controller: DeployController
+    rate_hz: float
+    duration_s: float
+    command_topic: str
+    connect_timeout_s: float = 10.0
+    zero_sensor: bool = True
+    auto_rearm: bool = False
+    read_truth: bool = False
+    record: bool = False
+    status: Callable[[str], None] | None = None
+
+
+@dataclass
+class RunStats:
+    """Per-cycle records the summary is computed from."""
+
+    t_s: list[float] = field(default_factory=list)
+    state: list[int] = field(default_factory=list)
+    filtered_n: list[float] = field(default_factory=list)
+    true_n: list[float] = field(default_factory=list)
+    compute_s: list[float] = field(default_factory=list)
+    settled: list[bool] = field(default_factory=list)
+    faults: int = 0
+    gate_refusals: int = 0
+    commands_sent: int = 0
+    paused_s: float = 0.0
+    events: list[str] = field(default_factory=list)
+
+
+class Runtime:
+    """One deployment session (see the module docstring)."""
+
+    def __init__(self, rclpy: Any, options: RuntimeOptions, realtime: bool):
+        from sensor_msgs.msg import JointState
+        from std_msgs.msg import Bool, Float64, Float64MultiArray, Header
+        from std_srvs.srv import Trigger
+
+        self.rclpy, self.opt, self.realtime = rclpy, options, realtime
+        robot = options.robot
+        topics = robot.ros2.topics
+        self.node = rclpy.create_node("auscult_runtime")
+        self.io_node = rclpy.create_node("auscult_runtime_io")
+        wrench_type = ros_io.message_type(topics.wrench.type)
+        self.sub_joints = ros_io.poll_subscription(self.node, topics.joint_states.name, JointState,
+                                                   ros_io.qos(topics.joint_states))
+        self.sub_wrench = ros_io.poll_subscription(self.node, topics.wrench.name, wrench_type,
+                                                   ros_io.qos(topics.wrench))
+        self.sub_scaling = ros_io.poll_subscription(self.node, topics.speed_scaling.name, Float64,
+                                                    ros_io.qos(topics.speed_scaling))
+        self.sub_program = ros_io.poll_subscription(self.node, topics.robot_program_running.name, Bool,
+                                                    ros_io.qos(topics.robot_program_running))
+        self.sub_pose = ros_io.poll_subscription(self.node, topics.tcp_pose.name,
+                                                 ros_io.message_type(topics.tcp_pose.type), ros_io.qos(topics.tcp_pose))
+        self.sub_watchdog = ros_io.poll_subscription(self.node, ros_io.WATCHDOG_ACTIVE_TOPIC, Bool,
+                                                     ros_io.qos(transient_local=True))
+        self.sub_truth = (ros_io.poll_subscription(self.node, ros_io.TRUTH_TOPIC, Float64MultiArray, ros_io.qos())
+                          if options.read_truth else None)
+        self.pub_cmd = self.node.create_publisher(Float64MultiArray, options.command_topic,
+                                                  ros_io.qos(topics.position_commands))
+        self.pub_heartbeat = self.node.create_publisher(Header, ros_io.HEARTBEAT_TOPIC, ros_io.qos())
+        self.io_node.create_service(Trigger, ros_io.REARM_SERVICE, self._srv_rearm)
+        self._cmd_msg, self._hb_msg = Float64MultiArray(), Header()
+        self.names = JointNameMap(robot.joint_names)
+        self.line = DeployLine(robot, options.limits)
+        self.clock = ros_io.RosClock()
+        self.log = RunLog() if options.record else None
+        self.stats = RunStats()
+        self.program_running: bool | None = None
+        self.speed_scaling: float | None = None
+        self.watchdog_active = False
+        self.true_force_n = math.nan
+        self.frame_id: str | None = None
+        self.tcp_z_error_m: float | None = None
+        self._joint_msg: Any = None
+        self._raw_force: list[tuple[float, float]] = []
+        self._rearm_requested = False
+        self._stop_reason: str | None = None
+        self._signals = 0
+        self.pipeline: DeployPipeline | None = None
+        self.mode = "CONNECTING"
+        self.zeroed: bool | None = None
+        self.preflight_p90_s = math.nan
+        self.finished = False
+
+    # -- callbacks -----------------------------------------------------------------------------------------------------
+    def _srv_rearm(self, _req, res):
+        self._rearm_requested = True
+        res.success, res.message = True, "re-arm requested"
+        return res
+
+    def _on_signal(self, signum, _frame) -> None:
+        self._signals += 1
+        name = signal.Signals(signum).name
+        if self._stop_reason is None:
+            self._stop_reason = name
+            self._event(f"{name}: stopping (retract in contact, hold out of contact)")
+        else:
+            self._event(f"{name} again: ignored until the arm is at rest")
+
+    def _event(self, text: str) -> None:
+        self.stats.events.append(f"{self.clock.now():8.3f} s  {text}")
+        if self.opt.status is not None:
+            self.opt.status(text)
+
+    # -- input ---------------------------------------------------------------------------------------------------------
+    def _drain(self) -> None:
+        """Read every waiting message; feed the pipeline (when built) sample by sample."""
+        clock, pipe = self.clock, self.pipeline
+        for msg, rx in self.sub_wrench.take(clock):
+            stamp = clock.monotonic_of(msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec)
+            received = min(rx, stamp)  # a sample is as old as the older of its stamp and its arrival
+            self.frame_id = msg.header.frame_id
+            w = msg.wrench
+            wrench = np.array([w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z])
+            self._raw_force.append((received, -wrench[2]))
+            if pipe is not None:
+                pipe.on_wrench(received, wrench)
+            if self.log is not None:
+                self.log.add(self.opt.robot.ros2.topics.wrench.name, self.opt.robot.ros2.topics.wrench.type,
+                             _ns(received + clock.origin_s), msg)
+        for msg, rx in self.sub_joints.take(clock):
+            self._joint_msg = (msg, rx)
+            if pipe is not None:
+                pipe.on_joints(rx, self.names.to_controller(msg.name, msg.position),
+                               self.names.to_controller(msg.name, msg.velocity))
+            if self.log is not None:
+                self.log.add(self.opt.robot.ros2.topics.joint_states.name, "sensor_msgs/msg/JointState",
+                             _ns(rx + clock.origin_s), msg)
+        for msg, _rx in self.sub_scaling.take(clock):
+            self.speed_scaling = float(msg.data)
+        for msg, _rx in self.sub_program.take(clock):
+            self.program_running = bool(msg.data)
+        for msg, _rx in self.sub_pose.take(clock):
+            self._check_tcp(msg)
+        for msg, _rx in self.sub_watchdog.take(clock):
+            self.watchdog_active = self.watchdog_active or bool(msg.data)
+        if self.sub_truth is not None:
+            for msg, rx in self.sub_truth.take(clock):
+                self.true_force_n = float(msg.data[1])
+                if self.log is not None:
+                    self.log.add(ros_io.TRUTH_TOPIC, "std_msgs/msg/Float64MultiArray", _ns(rx + clock.origin_s), msg)
+        if len(self._raw_force) > 4000:
+            del self._raw_force[:2000]
+
+    def _measured_q(self) -> np.ndarray | None:
+        if self._joint_msg is None:
+            return None
+        msg = self._joint_msg[0]
+        return self.names.to_controller(msg.name, msg.position)
+
+    def _check_tcp(self, msg: Any) -> None:
+        q = self._measured_q()
+        if q is not None:
+            fl = self.line.flange(q)
+            p = msg.pose.position
+            expected = np.array([*(fl.xy_offset_m + self.line.xy_m), fl.z_m])
+            self.tcp_z_error_m = float(np.linalg.norm(np.array([p.x, p.y, p.z]) - expected))
+
+    # -- output --------------------------------------------------------------------------------------------------------
+    def _send(self, q: np.ndarray, now_s: float) -> None:
+        if self.watchdog_active:
+            return  # the watchdog owns the stream now
+        msg = self._cmd_msg
+        msg.data = [float(v) for v in q]
+        self.pub_cmd.publish(msg)
+        self.stats.commands_sent += 1
+        if self.log is not None:
+            self.log.add(self.opt.command_topic, "std_msgs/msg/Float64MultiArray", _ns(now_s + self.clock.origin_s),
+                         _command_copy(msg.data))
+
+    def _heartbeat(self, state: str) -> None:
+        msg = self._hb_msg
+        ros_io.stamp_now(msg.stamp)
+        msg.frame_id = state
+        self.pub_heartbeat.publish(msg)
+
+    # -- phases --------------------------------------------------------------------------------------------------------
+    def _tick_until(self, done: Callable[[], bool], timeout_s: float, what: str, heartbeat: bool = True) -> None:
+        """Tick at the control rate, draining input and heartbeating, until done() or timeout (ConfigError)."""
+        dt = 1.0 / self.opt.rate_hz
+        deadline = self.clock.now() + timeout_s
+        next_tick = self.clock.now()
+        while not done():
+            if self._stop_reason is not None:
+                raise ConfigError(f"stopped by {self._stop_reason} while {what} (no motion was commanded)")
+            if self.clock.now() > deadline:
+                raise ConfigError(f"{what}: nothing within {timeout_s:g} s")
+            next_tick += dt
+            ros_io.sleep_until(self.clock, next_tick)
+            self._drain()
+            if heartbeat:
+                self._heartbeat(self.mode)
+
+    def connect(self) -> None:
+        topics = self.opt.robot.ros2.topics
+        self.mode = "CONNECTING"
+
+        def missing() -> list[str]:
+            return [name for name, ok in ((topics.joint_states.name, self._joint_msg is not None),
+                                          (topics.wrench.name, self.frame_id is not None),
+                                          (topics.robot_program_running.name, self.program_running is not None),
+                                          (topics.speed_scaling.name, self.speed_scaling is not None)) if not ok]
+
+        try:
+            self._tick_until(lambda: not missing(), self.opt.connect_timeout_s, "waiting for the driver",
+                             heartbeat=False)
+        except ConfigError as exc:
+            if self._stop_reason is not None:
+                raise
+            raise ConfigError(f"no driver answering on ROS_DOMAIN_ID={_domain()} within "
+                              f"{self.opt.connect_timeout_s:g} s: nothing on {', '.join(missing())}") from exc
+        self._event("driver found")
+
+    def preflight(self) -> None:
+        """SAFETY.md §9 conventions and §7 preconditions, and whether the control rate can be held."""
+        robot, lim = self.opt.robot, self.opt.limits
+        problems = []
+        if self.frame_id != robot.frames.ft_frame:
+            problems.append(f"wrench frame_id is {self.frame_id!r}, the robot description says "
+                            f"{robot.frames.ft_frame!r} (frames.ft_frame)")
+        if self.tcp_z_error_m is not None and self.tcp_z_error_m > TCP_TOLERANCE_M:
+            problems.append(f"the driver's TCP pose is {1000 * self.tcp_z_error_m:.1f} mm from the flange (tool0) "
+                            "computed from the joints: set the robot's TCP to the flange")
+        q = self._measured_q()
+        fl = self.line.flange(q)
+        drift = float(np.hypot(*fl.xy_offset_m))
+        if drift > lim.joint_command.max_xy_drift_m or fl.orientation_error_rad > lim.joint_command.max_orientation_drift_rad:
+            problems.append(f"the flange is {1000 * drift:.1f} mm / {math.degrees(fl.orientation_error_rad):.1f}° off the "
+                            "auscultation line: move the arm to the home pose first")
+        if not (self.line.floor_m <= fl.z_m <= self.line.top_m):
+            problems.append(f"the flange height {fl.z_m:.4f} m is outside the workspace "
+                            f"[{self.line.floor_m:.4f}, {self.line.top_m:.4f}] m")
+        if problems:
+            raise ConfigError(problems)
+        self._tick_until(self._may_move, self.opt.connect_timeout_s,
+                         "waiting for robot_program_running = true and speed_scaling = 1")
+        self.preflight_p90_s = self._pipeline_cost_p90_s()
+        period = 1.0 / self.opt.rate_hz
+        if self.preflight_p90_s > COMPUTE_BUDGET_SHARE * period:
+            raise ConfigError(f"the pipeline takes {1000 * self.preflight_p90_s:.2f} ms per cycle (median) here: it cannot "
+                              f"hold {self.opt.rate_hz:g} Hz ({1000 * period:.1f} ms); "
+                              "use a controller or bundle at a lower control rate")
+
+    def _may_move(self) -> bool:
+        return bool(self.program_running) and self.speed_scaling is not None and self.speed_scaling >= 1.0 - 1e-6
+
+    def _pipeline_cost_p90_s(self) -> float:
+        """p90 compute of one cycle on this machine: a scratch pipeline ticked from the live measurement."""
+        pipe = self._new_pipeline()
+        msg, _rx = self._joint_msg
+        pipe.on_joints(0.0, self.names.to_controller(msg.name, msg.position), None)
+        pipe.on_wrench(0.0, np.zeros(6))
+        pipe.start()
+        obs = np.zeros((1, pipe.observations.size))
+        times = []
+        for k in range(PREFLIGHT_WARMUP_CYCLES + PREFLIGHT_CYCLES):
+            now = (k + 1) / self.opt.rate_hz
+            t0 = time.perf_counter()
+            pipe.on_wrench(now, np.zeros(6))
+            pipe.tick(now)
+            self.opt.controller.controller.act(obs)
+            times.append(time.perf_counter() - t0)
+        self.opt.controller.controller.reset(np.array([True]))
+        return float(np.percentile(times[PREFLIGHT_WARMUP_CYCLES:], 50))
+
+    def zero_sensor(self) -> None:
+        """Zero the F/T sensor when verified out of contact and still (SAFETY.md §7); skip if there is no service."""
+        if not self.opt.zero_sensor:
+            self.zeroed = None
+            return
+        self.mode = "ZEROING"
+        t_end = self.clock.now() + STILL_WINDOW_S
+        start_q = self._measured_q()
+        self._tick_until(lambda: self.clock.now() >= t_end, STILL_WINDOW_S + 1.0, "checking the arm is still")
+        window = [f for t, f in self._raw_force if t >= t_end - STILL_WINDOW_S]
+        q = self._measured_q()
+        moved = float(np.max(np.abs(q - start_q))) / STILL_WINDOW_S
+        fl = self.line.flange(q)
+        problems = []
+        if moved > STILL_JOINT_SPEED_RAD_PER_S:
+            problems.append(f"the arm moved ({moved:.4f} rad/s)")
+        if not window or float(np.std(window)) > STEADY_FORCE_STD_N:
+            problems.append("the force reading is not steady (in contact with a breathing chest?)")
+        if fl.z_m < self.line.reference_z_m + ZERO_CLEARANCE_M:
+            problems.append(f"the flange ({fl.z_m:.4f} m) is not above the chest reference "
+                            f"{self.line.reference_z_m:.4f} m + {ZERO_CLEARANCE_M} m")
+        if problems:
+            raise ConfigError(f"refusing to zero the F/T sensor: {'; '.join(problems)}")
+        service = self.opt.robot.ros2.services.zero_ftsensor.name
+        result = ros_io.call_trigger(self.io_node, service, timeout_s=1.0)
+        self.zeroed = result
+        if result is None:
+            self._event(f"no {service} service: the F/T sensor is not zeroed")
+            return
+        if not result:
+            raise ConfigError(f"{service} refused to zero the F/T sensor")
+        t_wait = self.clock.now() + 0.05
+        self._tick_until(lambda: self.clock.now() >= t_wait, 1.0, "waiting for zeroed readings")
+        self._event("F/T sensor zeroed")
+
+    def _new_pipeline(self) -> DeployPipeline:
+        return DeployPipeline(self.line, self.opt.limits, self.opt.controller, 1.0 / self.opt.rate_hz)
+
+    # -- the control loop ----------------------------------------------------------------------------------------------
+    def run(self) -> RunStats:
+        """Connect, check, zero, then stream until the run ends; see the module docstring."""
+        service_thread = ros_io.ServiceThread(self.rclpy, self.io_node)
+        previous = {sig: signal.signal(sig, self._on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            self.connect()
+            self.preflight()
+            self.pipeline = self._new_pipeline()
+            gc.collect()
+            gc.freeze()  # what exists now is never scanned again
+            gc.disable()  # no collector pause inside the 2 ms cycle (the loop allocates no reference cycles)
+            self.zero_sensor()
+            self._seed_pipeline()
+            self._stream()
+            if not self.watchdog_active:
+                self.finish()  # at once: the clean-up below may pause longer than the watchdog's timeout
+        finally:
+            gc.enable()
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
+            service_thread.stop()
+        return self.stats
+
+    def _seed_pipeline(self) -> None:
+        """Feed the pipeline until it holds fresh samples of both streams (the first tick must not see stale ones)."""
+        pipe, timeout = self.pipeline, self.opt.limits.watchdog.sensor_timeout_s
+
+        def fresh() -> bool:
+            now = self.clock.now()
+            return (now - pipe.wrench_received_s <= 0.5 * timeout) and (now - pipe.joints_received_s <= 0.5 * timeout)
+
+        self._tick_until(fresh, 1.0, "waiting for fresh sensor samples")
+
+    def _stream(self) -> None:
+        dt = 1.0 / self.opt.rate_hz
+        pipe = self.pipeline
+        clock = self.clock
+        t_start = clock.now()
+        end_at = t_start + self.opt.duration_s
+        self.mode = "RUNNING"
+        pipe.start()
+        self._event("motion started from the measured joints")
+        next_tick, last_status, hand_over_t = clock.now(), -math.inf, math.nan
+        latched: str | None = None
+        stopping_since: float | None = None
+        previous_state = State.IDLE
+        while True:
+            next_tick += dt
+            ros_io.sleep_until(clock, next_tick)
+            if clock.now() - next_tick > dt:
+                next_tick = clock.now()  # overrun: tick now and keep the clock, never a burst of catch-up ticks
+            t0 = time.perf_counter()
+            self._drain()
+            now = clock.now()  # after the drain: no sample is newer than the tick that reads it
+            if self.watchdog_active:
+                self._event("the watchdog has taken over the command stream: ending")
+                self._stop_reason = self._stop_reason or "watchdog"
+                return
+            if self.program_running is False and self.mode != "PAUSED":
+                self.mode, latched = "PAUSED", "program stopped"
+                self._event("robot program stopped: streaming the measured position (fault latched)")
+            if self.mode == "PAUSED":
+                if self._stop_reason is not None:
+                    self._event("stopping while the program is stopped: the measured position was the last command")
+                    return
+                q = self._measured_q()
+                if q is not None:
+                    self._send(q, now)
+                self.stats.paused_s += dt
+                if self.program_running:
+                    self.mode = "RUNNING"
+                    pipe.start()  # from measurement: seeds smoother, IK and the first command
+                    if not (self.opt.auto_rearm and self._stop_reason is None):
+                        pipe.request_stop()
+                        self._event("program running again: restarting from measurement with a stop "
+                                    "(retract in contact, hold out of contact); re-arm to track again")
+                    else:
+                        self._event("program running again: re-armed (--auto-rearm), approaching from measurement")
+                self._heartbeat("PAUSED")
+                continue
+            if self.speed_scaling is not None and self.speed_scaling < 1.0 - 1e-6 and latched is None:
+                latched = f"speed scaling {self.speed_scaling:g}"
+                pipe.request_stop()
+                self._event(f"{latched}: stopping (fault latched)")
+            if self._stop_reason is not None and stopping_since is None:
+                stopping_since = now
+                pipe.request_stop()
+            if now >= end_at and stopping_since is None:
+                self._stop_reason = "duration"
+                stopping_since = now
+                pipe.request_stop()
+                self._event(f"duration {self.opt.duration_s:g} s over: stopping")
+            cycle = pipe.tick(now)
+            if cycle.q_cmd is not None:
+                self._send(cycle.q_cmd, now)
+            elif cycle.gate_reasons:
+                self.stats.gate_refusals += 1
+                if self.stats.gate_refusals <= 3:
+                    self._event(f"joint command refused: {'; '.join(cycle.gate_reasons)}")
+            state = State(cycle.state)
+            if state == State.TRACK and previous_state != State.TRACK:
+                hand_over_t = now
+            if cycle.faults and not self.stats.faults:
+                self._event(f"fault: {', '.join(f.name for f in Fault if cycle.faults & f)} → {state.name} (sample "
+                            f"age {1000 * cycle.sample_age_s:.1f} ms, force {cycle.raw_force_n:.2f} N)")
+            self.stats.faults |= cycle.faults
+            previous_state = state
+            self._heartbeat(state.name)
+            self._record(cycle, now, hand_over_t, time.perf_counter() - t0)
+            if self.opt.status is not None and now - last_status >= STATUS_PERIOD_S:
+                last_status = now
+                self.opt.status(self._status_line(cycle))
+            if pipe.at_rest and state != State.IDLE:
+                if stopping_since is not None:
+                    return
+                rearm = (self.opt.auto_rearm or self._rearm_requested) and self._may_move() and now < end_at
+                if rearm:
+                    self._rearm_requested, latched = False, None
+                    self._event(f"re-armed after {state.name}: approaching from measurement")
+                    pipe.start()
+            if stopping_since is not None and now - stopping_since > STOP_TIMEOUT_S:
+                self._event("the stop did not come to rest in time: leaving it to the watchdog")
+                raise RuntimeError("stop did not finish")
+
+    def safe_stop(self) -> None:
+        """After an exception in the loop: retract or hold to rest through the pipeline, if it still works."""
+        pipe, dt = self.pipeline, 1.0 / self.opt.rate_hz
+        if pipe is None or pipe.state == State.IDLE or self.watchdog_active:
+            return
+        pipe.request_stop()
+        next_tick, deadline = self.clock.now(), self.clock.now() + STOP_TIMEOUT_S
+        while not pipe.at_rest:
+            if self.clock.now() > deadline:
+                raise RuntimeError("stop did not finish")
+            next_tick += dt
+            ros_io.sleep_until(self.clock, next_tick)
+            self._drain()
+            cycle = pipe.tick(max(self.clock.now(), next_tick))
+            if cycle.q_cmd is not None:
+                self._send(cycle.q_cmd, cycle.now_s)
+            self._heartbeat(State(cycle.state).name)
+
+    def _record(self, cycle: Cycle, now: float, hand_over_t: float, compute_s: float) -> None:
+        st = self.stats
+        st.t_s.append(now)
+        st.state.append(cycle.state)
+        st.filtered_n.append(cycle.filtered_force_n)
+        st.true_n.append(self.true_force_n)
+        st.compute_s.append(compute_s)
+        st.settled.append(cycle.state == State.TRACK and now - hand_over_t >= SETTLE_S)
+        if self.log is not None:
+            t_ns = _ns(now + self.clock.origin_s)
+            for name, value in (("filtered_force_n", cycle.filtered_force_n), ("action_dz_m", cycle.dz_m),
+                                ("setpoint_z_m", cycle.setpoint_z_m), ("measured_z_m", cycle.measured_z_m),
+                                ("state", float(cycle.state)), ("faults", float(cycle.faults)),
+                                ("sample_age_s", cycle.sample_age_s)):
+                self.log.add(f"{ros_io.AUSCULT_NAMESPACE}/log/{name}", "std_msgs/msg/Float64", t_ns, float(value))
+
+    def _status_line(self, cycle: Cycle) -> str:
+        band = self.opt.limits.force.success_band_n
+        desired = self.opt.limits.force.desired_n
+        f = cycle.filtered_force_n
+        inside = "in band" if abs(f - desired) <= band else "out of band"
+        truth = f", true {self.true_force_n:5.2f} N" if math.isfinite(self.true_force_n) else ""
+        return (f"{cycle.now_s:7.2f} s  {State(cycle.state).name:<8} force {f:5.2f} N ({inside}, "
+                f"{desired:g} ± {band:g} N){truth}  z {cycle.setpoint_z_m:.4f} m")
+
+    @property
+    def stop_reason(self) -> str | None:
+        """What ended the run (a signal name, 'duration', 'watchdog'), None when the supervisor ended it."""
+        return self._stop_reason
+
+    def finish(self) -> None:
+        """Tell the watchdog the run ended cleanly (only after the last command was a safe one)."""
+        if self.finished:
+            return
+        self.finished = True
+        for _ in range(3):
+            self._heartbeat(ros_io.FINISHED)
+            time.sleep(0.002)
+
+    def destroy(self) -> None:
+        self.node.destroy_node()
+        self.io_node.destroy_node()
+
+
+def _command_copy(data: Any) -> Any:
+    """A detached copy of a command message for the log (the publisher's message object is reused)."""
+    from std_msgs.msg import Float64MultiArray
+
+    msg = Float64MultiArray()
+    msg.data = list(data)
+    return msg
+
+
+def _ns(t_s: float) -> int:
+    return int(t_s * 1e9)
+
+
+def _domain() -> str:
+    import os
+
+    return os.environ.get("ROS_DOMAIN_ID", "0")
+
+
+def summarize(stats: RunStats, limits: SafetyLimits, rate_hz: float) -> dict[str, Any]:
+    """The run summary: force statistics, % of settled steps in band, states, faults and loop-rate statistics."""
+    desired, band = limits.force.desired_n, limits.force.success_band_n
+    t = np.asarray(stats.t_s)
+    settled = np.asarray(stats.settled, dtype=bool)
+    out: dict[str, Any] = {"cycles": int(t.size), "commands_sent": stats.commands_sent,
+                           "states_visited": sorted({State(s).name for s in stats.state},
+                                                    key=lambda n: State[n].value),
+                           "faults": [f.name for f in Fault if stats.faults & f],
+                           "gate_refusals": stats.gate_refusals, "paused_s": round(stats.paused_s, 3),
+                           "events": stats.events, "settled_steps": int(settled.sum())}
+    for key, values in (("filtered_force", stats.filtered_n), ("true_force", stats.true_n)):
+        f = np.asarray(values, dtype=float)[settled] if settled.any() else np.array([])
+        f = f[np.isfinite(f)]
+        if f.size:
+            out[key] = {"mean_n": float(f.mean()), "std_n": float(f.std()), "min_n": float(f.min()),
+                        "max_n": float(f.max()), "rmse_n": float(np.sqrt(np.mean((f - desired) ** 2))),
+                        "within_band_pct": float(100.0 * np.mean(np.abs(f - desired) <= band))}
+    all_true = np.asarray(stats.true_n, dtype=float)
+    if np.isfinite(all_true).any():
+        out["true_force_max_n"] = float(np.nanmax(all_true))
+    if t.size > 2:
+        period = np.diff(t)
+        compute = np.asarray(stats.compute_s)
+        out["loop"] = {"target_hz": rate_hz, "achieved_hz": float(1.0 / period.mean()),
+                       "period_mean_ms": float(1e3 * period.mean()), "jitter_std_ms": float(1e3 * period.std()),
+                       "period_p99_ms": float(1e3 * np.percentile(period, 99)), "period_max_ms": float(1e3 * period.max()),
+                       "overruns": int(np.sum(period > 1.5 / rate_hz)),
+                       "compute_p50_ms": float(1e3 * np.percentile(compute, 50)),
+                       "compute_p99_ms": float(1e3 * np.percentile(compute, 99)),
+                       "compute_max_ms": float(1e3 * compute.max())}
+        out["loop"]["rate_held"] = bool(abs(out["loop"]["achieved_hz"] - rate_hz) <= 0.02 * rate_hz)
+    return out
+
+
+def print_status(text: str) -> None:
+    """Live status on stderr: one rewritten line on a terminal, plain lines otherwise."""
+    if sys.stderr.isatty():
+        sys.stderr.write("\r\033[K" + text)
+    else:
+        sys.stderr.write(text + "\n")
+    sys.stderr.flush()
+
+
+def write_log(runtime: Runtime, path: Path) -> int:
+    return runtime.log.write(path) if runtime.log is not None else 0

@@ -1,0 +1,472 @@
+"""`auscult sim-driver`: the Universal Robots ROS 2 driver's interface, served from the training scene.
+
+The twin is one world of `AuscultationCore` (same MJCF, patient, servoj delay line and wrist-sensor model as training)
+stepped in real time at the robot's control rate. Like the real driver (REFERENCE.md §7) it
+- publishes `/joint_states` (sensor_msgs/JointState) in its own, alphabetical joint order, and the wrench
+  (geometry_msgs/WrenchStamped, frame `tool0_controller`, the sensor *not* zeroed: tool weight plus a bias until
+  `zero_ftsensor` is called) at the control rate; `tcp_pose` (frame `base`) and `speed_scaling` at 100 Hz;
+  `robot_program_running` (std_msgs/Bool, transient local) when it changes;
+- executes `/forward_position_controller/commands` (std_msgs/Float64MultiArray, controller joint order) through the
+  same delayed, smoothed servoj model as training, and holds the last command for ever;
+- serves `zero_ftsensor` and the dashboard's `power_on`, `brake_release`, `play` and `stop` (std_srvs/Trigger).
+Every name, type and frame comes from the robot description. It also publishes the simulation's ground truth on
+`/auscult/sim/truth` at 100 Hz, which a real driver has not (the dry run's summary and the tests read it).
+
+Faults (`--fault KIND@[c]START[:DURATION][=VALUE]`, START in seconds after the first command arrives, or after the
+first contact with `c`): `drop_wrench` (no wrench published), `delay_wrench=S` (the wrench stream stalls, then runs S
+late), `spike_force=N` (N newtons more pressing force read), `stop_program` (program stops; play again after the
+duration), `speed_scaling=F`, `move_patient=M` (the chest base moves M metres over the duration, raised-cosine),
+`kill_runtime` (SIGKILL to --runtime-pid).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import signal
+import time
+from collections import deque
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from auscult.core import AuscultationCore
+from auscult.deploy import ros_io
+from auscult.deploy.joint_check import JointNameMap
+from auscult.deploy.line import DeployLine
+from auscult.env_config import EnvConfig
+from auscult.errors import ConfigError
+from auscult.robots import RobotDescription
+from auscult.wrench import gravity_in_frame
+
+FAULT_KINDS = ("drop_wrench", "delay_wrench", "spike_force", "stop_program", "speed_scaling", "move_patient",
+               "kill_runtime")
+_NEEDS_VALUE = {"delay_wrench", "spike_force", "speed_scaling", "move_patient"}
+SLOW_RATE_HZ = 100.0
+"""tcp_pose, speed_scaling and ground-truth rate (the broadcasters' default state publish rate, an assumption)."""
+DEFAULT_FT_BIAS_N = 1.5
+"""Bias on the unzeroed normal force (assumption; the UR5e's sensor reads a few newtons off until zeroed)."""
+CONTACT_TRUTH_N = 1.0
+"""True force that marks 'first contact' for fault times given as `c…`."""
+TRACE_RATE_HZ = 50.0
+ZERO_AVERAGE_SAMPLES = 100
+"""zero_ftsensor zeroes on the mean of this many latest samples (200 ms at 500 Hz)."""
+MAX_CATCH_UP_STEPS = 5
+"""A late tick steps the physics up to this many periods to keep simulated time on the wall clock."""
+
+
+@dataclass(frozen=True)
+class FaultSpec:
+    """One scheduled fault."""
+
+    kind: str
+    start_s: float
+    duration_s: float
+    value: float
+    after_contact: bool
+
+    @classmethod
+    def parse(cls, text: str) -> FaultSpec:
+        m = re.fullmatch(r"(\w+)@(c?)([0-9.]+)(?::([0-9.]+))?(?:=(-?[0-9.eE+-]+))?", text.strip())
+        if not m or m.group(1) not in FAULT_KINDS:
+            raise ConfigError(f"--fault {text!r}: expected KIND@[c]START[:DURATION][=VALUE] with KIND one of "
+                              f"{', '.join(FAULT_KINDS)}")
+        kind = m.group(1)
+        if (m.group(5) is None) == (kind in _NEEDS_VALUE):
+            raise ConfigError(f"--fault {text!r}: {kind} {'needs' if kind in _NEEDS_VALUE else 'takes no'} =VALUE")
+        duration = float(m.group(4)) if m.group(4) else math.inf
+        return cls(kind, float(m.group(3)), duration, float(m.group(5) or 0.0), m.group(2) == "c")
+
+
+class TwinPlant:
+    """The simulated arm, patient and sensor, without ROS: one control period per `step`."""
+
+    def __init__(self, robot: RobotDescription, randomize: str = "paper", seed: int = 0,
+                 start_z_m: float | None = None, ft_bias_n: float = DEFAULT_FT_BIAS_N):
+        from auscult.envs.overrides import resolve_randomization
+
+        self.robot = robot
+        self.config = EnvConfig()
+        self.core = AuscultationCore(robot, resolve_randomization(randomize), self.config, 1, seed, num_threads=1)
+        self.line = DeployLine(robot, self.core.limits)
+        z0 = self.line.home_z_m if start_z_m is None else start_z_m
+        self.core.rest_arm_at(np.array([True]), self.line.joints_at(z0)[None])
+        self._weight = np.zeros(6)
+        # The flange keeps the home orientation along the line: its weight in the tool frame is constant.
+        self._weight[:3] = gravity_in_frame(_matrix_to_quat(self.line.rotation)) * self.core.params["tool_mass_kg"][0]
+        self._bias = np.zeros(6)
+        self._bias[2] = -ft_bias_n
+        self.zero_offset = np.zeros(6)
+        self._recent = deque(maxlen=ZERO_AVERAGE_SAMPLES)
+        self.q_target = self.core.joint_positions_rad[0]
+        self.extra_wrench = np.zeros(6)
+
+    @property
+    def dt_s(self) -> float:
+        return self.config.control_dt_s
+
+    def step(self, q_cmd: np.ndarray) -> None:
+        self.core.advance(np.asarray(q_cmd, dtype=float)[None])
+        self._recent.append(self.unzeroed_wrench())
+
+    def unzeroed_wrench(self) -> np.ndarray:
+        """What the sensor reads before zeroing: the zeroed reading plus the tool's weight and a bias."""
+        return self.core.measured_wrench[0] + self._weight + self._bias + self.extra_wrench
+
+    def wrench(self) -> np.ndarray:
+        """The published wrench (tool frame, external force on the tool; pressing gives Fz < 0)."""
+        return self.unzeroed_wrench() - self.zero_offset
+
+    def zero_sensor(self) -> None:
+        """Zero on the mean of the latest readings (assumption: the controller averages; one noisy sample would
+        leave an offset of the order of the noise)."""
+        recent = list(self._recent) or [self.unzeroed_wrench()]
+        self.zero_offset = np.mean(recent, axis=0)
+
+    @property
+    def contact_force_n(self) -> float:
+        return float(self.core.contact_force_n[0])
+
+    @property
+    def chest_z_m(self) -> float:
+        return float(self.core.layout.chest_base_pos_m[2] + self.core.breathing.displacement_m[0]
+                     + self.core.hooks.base_offset_m[0])
+
+    @property
+    def flange_z_m(self) -> float:
+        return float(self.core.flange_z_substeps_m[0, -1])
+
+
+def _matrix_to_quat(rot: np.ndarray) -> np.ndarray:
+    import mujoco
+
+    quat = np.zeros(4)
+    mujoco.mju_mat2Quat(quat, np.ascontiguousarray(rot).reshape(9))
+    return quat
+
+
+@dataclass
+class TwinReport:
+    """Written at exit (`--report`): what the tests and the dry run's summary read."""
+
+    commands_received: int = 0
+    first_command_s: float | None = None
+    first_contact_s: float | None = None
+    last_command_s: float | None = None
+    last_command_rad: list[float] | None = None
+    last_command_flange_z_m: float | None = None
+    final_flange_z_m: float | None = None
+    final_contact_force_n: float | None = None
+    max_contact_force_n: float = 0.0
+    faults_injected: list[dict] = field(default_factory=list)
+    max_contact_force_after_fault_n: dict[str, float] = field(default_factory=dict)
+    resume_jump_rad: list[float] = field(default_factory=list)
+    """At each program resume: max over joints of |latest command − measured joints| (a snap if large)."""
+    max_command_step_rad: float = 0.0
+    max_command_step_at_s: float | None = None
+    zeroed: int = 0
+    sim_stalls: int = 0
+    realtime: bool = False
+    trace: dict[str, list[float]] = field(default_factory=lambda: {"t_s": [], "contact_force_n": [],
+                                                                   "flange_z_m": [], "command_z_m": []})
+
+
+class TwinDriver:
+    """The ROS side of the twin (see the module docstring)."""
+
+    def __init__(self, rclpy, plant: TwinPlant, faults: list[FaultSpec], runtime_pid: int | None,
+                 parent_pid: int | None, duration_s: float | None, realtime: bool):
+        from geometry_msgs.msg import PoseStamped, WrenchStamped
+        from sensor_msgs.msg import JointState
+        from std_msgs.msg import Bool, Float64, Float64MultiArray
+        from std_srvs.srv import Trigger
+
+        self.rclpy, self.plant, self.faults = rclpy, plant, faults
+        self.runtime_pid, self.parent_pid, self.duration_s = runtime_pid, parent_pid, duration_s
+        robot = plant.robot
+        topics, services = robot.ros2.topics, robot.ros2.services
+        self.node = rclpy.create_node(ros_io.TWIN_NODE)
+        self.io_node = rclpy.create_node(f"{ros_io.TWIN_NODE}_io")
+        q = ros_io.qos
+        self.pub_joints = self.node.create_publisher(JointState, topics.joint_states.name, q(topics.joint_states))
+        self.pub_wrench = self.node.create_publisher(WrenchStamped, topics.wrench.name, q(topics.wrench))
+        self.pub_pose = self.node.create_publisher(PoseStamped, topics.tcp_pose.name, q(topics.tcp_pose))
+        self.pub_scaling = self.node.create_publisher(Float64, topics.speed_scaling.name, q(topics.speed_scaling))
+        self.pub_truth = self.node.create_publisher(Float64MultiArray, ros_io.TRUTH_TOPIC, q())
+        self.pub_program = self.io_node.create_publisher(Bool, topics.robot_program_running.name,
+                                                         q(topics.robot_program_running))
+        self.sub_cmd = ros_io.poll_subscription(self.node, topics.position_commands.name, Float64MultiArray,
+                                                q(topics.position_commands))
+        for service, handler in ((services.zero_ftsensor, self._srv_zero), (services.play, self._srv_play),
+                                 (services.stop, self._srv_stop), (services.power_on, self._srv_ok),
+                                 (services.brake_release, self._srv_ok)):
+            self.io_node.create_service(Trigger, service.name, handler)
+        self._msgs = (JointState(), WrenchStamped(), PoseStamped(), Float64(), Float64MultiArray(), Bool())
+        self._names = sorted(robot.joint_names)  # the driver's own order, not the controller's
+        self._map = JointNameMap(robot.joint_names)
+        self._msgs[0].name = self._names
+        self._msgs[1].header.frame_id = robot.frames.ft_frame
+        self._msgs[2].header.frame_id = robot.frames.base_frame
+        self.program_running = True
+        self.speed_scaling = 1.0
+        self.report = TwinReport(realtime=realtime)
+        self._q_cmd: np.ndarray | None = None
+        self._pending_zero = False
+        self._delayed: deque = deque()
+        self._active: dict[str, FaultSpec] = {}
+        self._started: set[int] = set()
+        self._resumed: set[int] = set()
+        self._clock = ros_io.RosClock()
+        self._stop = False
+        self._publish_program()
+
+    # -- services (background thread: only flags and the latched topic here) ----------------------------------------
+    def _srv_zero(self, _req, res):
+        self._pending_zero = True
+        res.success, res.message = True, "zeroed"
+        return res
+
+    def _srv_play(self, _req, res):
+        self._set_program(True)
+        res.success, res.message = True, "playing"
+        return res
+
+    def _srv_stop(self, _req, res):
+        self._set_program(False)
+        res.success, res.message = True, "stopped"
+        return res
+
+    @staticmethod
+    def _srv_ok(_req, res):
+        res.success, res.message = True, "ok"
+        return res
+
+    def _set_program(self, running: bool) -> None:
+        if running != self.program_running:
+            self.program_running = running
+            if running and self._q_cmd is not None:
+                jump = float(np.max(np.abs(self._q_cmd - self.plant.core.joint_positions_rad[0])))
+                self.report.resume_jump_rad.append(jump)
+            if not running:
+                self.plant.q_target = self.plant.core.joint_positions_rad[0]
+            self._publish_program()
+
+    def _publish_program(self) -> None:
+        msg = self._msgs[5]
+        msg.data = bool(self.program_running)
+        self.pub_program.publish(msg)
+
+    # -- the loop ----------------------------------------------------------------------------------------------------
+    def run(self) -> TwinReport:
+        service_thread = ros_io.ServiceThread(self.rclpy, self.io_node)
+        clock = ros_io.RosClock()
+        dt = self.plant.dt_s
+        slow_every = max(1, round(1.0 / (SLOW_RATE_HZ * dt)))
+        trace_every = max(1, round(1.0 / (TRACE_RATE_HZ * dt)))
+        k, sim_t = 0, 0.0
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, self._on_signal)
+        try:
+            while not self._stop:
+                k += 1
+                ros_io.sleep_until(clock, k * dt)
+                late = clock.now() - k * dt
+                steps = 1
+                if late > dt:
+                    steps = min(int(late / dt) + 1, MAX_CATCH_UP_STEPS)
+                    self.report.sim_stalls += int(late / dt) + 1 > MAX_CATCH_UP_STEPS
+                    k = int(clock.now() / dt)
+                self._take_commands(sim_t)
+                for _ in range(steps):  # a late tick catches up, publishing every sample as the robot would
+                    sim_t += dt
+                    self._apply_faults(sim_t)
+                    self.plant.step(self._executed_command())
+                    self._observe(sim_t)
+                    self._publish(sim_t, k % slow_every == 0)
+                if k % trace_every == 0:
+                    self._trace(sim_t)
+                self._check_exit(sim_t)
+        finally:
+            service_thread.stop()
+        core = self.plant.core
+        self.report.final_flange_z_m = self.plant.flange_z_m
+        self.report.final_contact_force_n = float(core.contact_force_n[0])
+        return self.report
+
+    def _on_signal(self, *_args) -> None:
+        self._stop = True
+
+    def _check_exit(self, sim_t: float) -> None:
+        if self.duration_s is not None and sim_t >= self.duration_s:
+            self._stop = True
+        if self.parent_pid is not None and not _alive(self.parent_pid):
+            # The parent (the dry run) died: give the watchdog time to retract, then end.
+            self.parent_pid, self.duration_s = None, sim_t + 3.0
+
+    def _take_commands(self, sim_t: float) -> None:
+        for msg, _rx in self.sub_cmd.take(self._clock):
+            q = np.asarray(msg.data, dtype=float)
+            if q.shape != (6,) or not np.all(np.isfinite(q)):
+                continue  # the real controller refuses a wrong-sized or non-finite command
+            if self._q_cmd is not None:
+                step = float(np.max(np.abs(q - self._q_cmd)))
+                if step > self.report.max_command_step_rad:
+                    self.report.max_command_step_rad, self.report.max_command_step_at_s = step, sim_t
+            self._q_cmd = q
+            self.report.commands_received += 1
+            self.report.last_command_s = sim_t
+            if self.report.first_command_s is None:
+                self.report.first_command_s = sim_t
+
+    def _executed_command(self) -> np.ndarray:
+        plant = self.plant
+        if self._q_cmd is not None and self.program_running:
+            # Reduced speed scaling slows the tracking of the streamed command (a first-order stand-in for UR's
+            # slowed trajectory time).
+            plant.q_target = plant.q_target + self.speed_scaling * (self._q_cmd - plant.q_target)
+        return plant.q_target
+
+    def _observe(self, sim_t: float) -> None:
+        force = self.plant.contact_force_n
+        rep = self.report
+        rep.max_contact_force_n = max(rep.max_contact_force_n, force)
+        if rep.first_contact_s is None and force >= CONTACT_TRUTH_N:
+            rep.first_contact_s = sim_t
+        for i in self._started:
+            key = f"{i}:{self.faults[i].kind}"
+            rep.max_contact_force_after_fault_n[key] = max(rep.max_contact_force_after_fault_n.get(key, 0.0), force)
+
+    # -- faults ------------------------------------------------------------------------------------------------------
+    def _fault_time(self, spec: FaultSpec) -> float | None:
+        base = self.report.first_contact_s if spec.after_contact else self.report.first_command_s
+        return None if base is None else base + spec.start_s
+
+    def _apply_faults(self, sim_t: float) -> None:
+        plant, hooks = self.plant, self.plant.core.hooks
+        plant.extra_wrench[:] = 0.0
+        scaling = 1.0
+        self._active.clear()
+        for i, spec in enumerate(self.faults):
+            start = self._fault_time(spec)
+            if start is None or sim_t < start:
+                continue
+            if i not in self._started:
+                self._started.add(i)
+                self.report.faults_injected.append({**asdict(spec), "at_s": sim_t})
+                if spec.kind == "kill_runtime" and self.runtime_pid:
+                    try:
+                        os.kill(self.runtime_pid, signal.SIGKILL)
+                    except ProcessLookupError:
+                        pass
+                if spec.kind == "stop_program":
+                    self._set_program(False)
+            elapsed = sim_t - start
+            active = elapsed < spec.duration_s
+            if spec.kind == "stop_program" and not active and i not in self._resumed:
+                self._resumed.add(i)  # "play" pressed once the stop's duration is over
+                self._set_program(True)
+            if spec.kind == "move_patient":
+                s = min(elapsed / spec.duration_s, 1.0) if spec.duration_s > 0 else 1.0
+                hooks.base_offset_m[0] = spec.value * 0.5 * (1.0 - math.cos(math.pi * s))
+            if not active:
+                continue
+            self._active[spec.kind] = spec
+            if spec.kind == "spike_force":
+                plant.extra_wrench[2] -= spec.value
+            elif spec.kind == "speed_scaling":
+                scaling = spec.value
+        self.speed_scaling = scaling
+
+    # -- publishing ----------------------------------------------------------------------------------------------
+    def _publish(self, sim_t: float, slow: bool) -> None:
+        joints, wrench_msg, pose, scaling, truth, _ = self._msgs
+        plant = self.plant
+        if self._pending_zero:
+            self._pending_zero = False
+            plant.zero_sensor()
+            self.report.zeroed += 1
+        ros_io.stamp_now(joints.header.stamp)
+        q, qd = plant.core.joint_positions_rad[0], plant.core.joint_velocities_rad_per_s[0]
+        joints.position = self._map.from_controller(self._names, q).tolist()
+        joints.velocity = self._map.from_controller(self._names, qd).tolist()
+        joints.effort = [0.0] * 6
+        self.pub_joints.publish(joints)
+        self._publish_wrench(wrench_msg, plant.wrench())
+        if slow:
+            truth.data = [sim_t, plant.contact_force_n, plant.chest_z_m, plant.flange_z_m]
+            self.pub_truth.publish(truth)
+            scaling.data = float(self.speed_scaling)
+            self.pub_scaling.publish(scaling)
+            pose_w = plant.line.flange(q)
+            ros_io.stamp_now(pose.header.stamp)
+            p = pose.pose.position
+            p.x, p.y, p.z = (float(v) for v in (*(pose_w.xy_offset_m + plant.line.xy_m), pose_w.z_m))
+            o = pose.pose.orientation
+            w, x, y, z = (float(v) for v in _matrix_to_quat(plant.line.rotation))
+            o.w, o.x, o.y, o.z = w, x, y, z
+            self.pub_pose.publish(pose)
+
+    def _publish_wrench(self, msg, wrench: np.ndarray) -> None:
+        delay = self._active.get("delay_wrench")
+        if "drop_wrench" in self._active:
+            return
+        now = time.time_ns()
+        self._delayed.append((now, wrench.copy()))
+        hold_ns = int(delay.value * 1e9) if delay is not None else 0
+        while self._delayed and self._delayed[0][0] <= now - hold_ns:
+            stamp_ns, w = self._delayed.popleft()
+            msg.header.stamp.sec, msg.header.stamp.nanosec = stamp_ns // 1_000_000_000, stamp_ns % 1_000_000_000
+            f, t = msg.wrench.force, msg.wrench.torque
+            f.x, f.y, f.z, t.x, t.y, t.z = (float(v) for v in w)
+            self.pub_wrench.publish(msg)
+
+    def _trace(self, sim_t: float) -> None:
+        tr = self.report.trace
+        tr["t_s"].append(round(sim_t, 4))
+        tr["contact_force_n"].append(round(self.plant.contact_force_n, 4))
+        tr["flange_z_m"].append(round(self.plant.flange_z_m, 6))
+        cmd_z = self.plant.line.flange(self._q_cmd).z_m if self._q_cmd is not None else math.nan
+        tr["command_z_m"].append(round(cmd_z, 6))
+
+    def finish_report(self) -> TwinReport:
+        if self._q_cmd is not None:
+            self.report.last_command_rad = self._q_cmd.tolist()
+            self.report.last_command_flange_z_m = self.plant.line.flange(self._q_cmd).z_m
+        return self.report
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def run_sim_driver(robot: RobotDescription, randomize: str, seed: int, faults: list[str], runtime_pid: int | None,
+                   parent_pid: int | None, duration_s: float | None, report_path: Path | None,
+                   start_z_m: float | None, ft_bias_n: float) -> TwinReport:
+    """Build the twin and serve it until a signal, the duration, or the parent's death (plus 3 s)."""
+    specs = [FaultSpec.parse(f) for f in faults]
+    if any(s.kind == "kill_runtime" for s in specs) and not runtime_pid:
+        raise ConfigError("--fault kill_runtime needs --runtime-pid")
+    realtime = ros_io.set_realtime("twin")
+    rclpy = ros_io.require_ros()
+    plant = TwinPlant(robot, randomize, seed, start_z_m, ft_bias_n)
+    rclpy.init()
+    driver = TwinDriver(rclpy, plant, specs, runtime_pid, parent_pid, duration_s, realtime)
+    try:
+        driver.run()
+    finally:
+        report = driver.finish_report()
+        if report_path is not None:
+            report_path.write_text(json.dumps(asdict(report)) + "\n", encoding="utf-8")
+        driver.node.destroy_node()
+        driver.io_node.destroy_node()
+        rclpy.try_shutdown()
+    return report

@@ -1,0 +1,135 @@
+"""The watchdog: a separate process that retracts the arm when the runtime's heartbeat stops (SAFETY.md §2).
+
+The UR driver holds the last command for ever, so a crashed or stalled runtime leaves the arm pressing on a breathing
+chest. The watchdog listens to the runtime's heartbeat and to the command stream; once it has seen commands, a
+heartbeat older than its timeout makes it take over:
+1. it announces the take-over (`/auscult/watchdog/active`, transient local), so a runtime that wakes up stops;
+2. it plans a jerk-limited retract with the *retract* limits from the last command's height and speed (a stop is a
+   trajectory, §5) up by `retract.distance_m`, capped at the workspace top, and streams it along the line;
+3. then stops the robot program through the dashboard where that service exists, and exits. The last command it
+   sent is the retract's end, clear of the chest.
+A heartbeat saying FINISHED (the runtime ended cleanly) makes it exit without acting.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from auscult.deploy import ros_io
+from auscult.deploy.line import DeployLine
+from auscult.robots import RobotDescription
+from auscult.safety.limits import SafetyLimits
+from auscult.safety.smoother import SetpointSmoother
+
+DEFAULT_HEARTBEAT_TIMEOUT_S = 0.03
+"""15 cycles at 500 Hz: long enough that scheduling jitter on a loaded machine is not a crash, short enough that a
+frozen arm on the fastest chest (8 kN/m × 0.084 m/s) adds < 20 N before the retract starts moving."""
+POLL_HZ = 250.0
+"""The watchdog's polling rate while the runtime is alive (it streams at the control rate once it takes over)."""
+
+
+@dataclass
+class WatchdogResult:
+    took_over: bool
+    reason: str
+    retract_from_z_m: float | None = None
+    retract_to_z_m: float | None = None
+    realtime: bool = False
+
+
+class Watchdog:
+    def __init__(self, rclpy, robot: RobotDescription, limits: SafetyLimits, rate_hz: float,
+                 timeout_s: float, arm_timeout_s: float):
+        from std_msgs.msg import Bool, Float64MultiArray, Header
+
+        self.rclpy, self.robot, self.limits = rclpy, robot, limits
+        self.rate_hz, self.timeout_s, self.arm_timeout_s = rate_hz, timeout_s, arm_timeout_s
+        self.node = rclpy.create_node("auscult_watchdog")
+        topics = robot.ros2.topics
+        self.sub_hb = ros_io.poll_subscription(self.node, ros_io.HEARTBEAT_TOPIC, Header, ros_io.qos())
+        self.sub_cmd = ros_io.poll_subscription(self.node, topics.position_commands.name, Float64MultiArray,
+                                                ros_io.qos(topics.position_commands))
+        self.pub_cmd = self.node.create_publisher(Float64MultiArray, topics.position_commands.name,
+                                                  ros_io.qos(topics.position_commands))
+        self.pub_active = self.node.create_publisher(Bool, ros_io.WATCHDOG_ACTIVE_TOPIC,
+                                                     ros_io.qos(transient_local=True))
+        self.line = DeployLine(robot, limits)
+        self.clock = ros_io.RosClock()
+        self._msg_cls = (Bool, Float64MultiArray)
+
+    def run(self) -> WatchdogResult:
+        """Watch until the runtime finishes (exit quietly) or its heartbeat stops (retract)."""
+        clock = self.clock
+        last_hb = math.nan
+        commands: list[np.ndarray] = []
+        started = clock.now()
+        next_tick = started
+        while True:
+            next_tick += 1.0 / POLL_HZ
+            ros_io.sleep_until(clock, next_tick)
+            now = clock.now()
+            for msg, _rx in self.sub_hb.take(clock):
+                if msg.frame_id == ros_io.FINISHED:
+                    return WatchdogResult(False, "the runtime finished")
+                last_hb = now
+            for msg, _rx in self.sub_cmd.take(clock):
+                commands = (commands + [np.asarray(msg.data, dtype=float)])[-2:]
+            if math.isnan(last_hb):
+                if now - started > self.arm_timeout_s:
+                    return WatchdogResult(False, f"no heartbeat within {self.arm_timeout_s:g} s")
+                continue
+            if now - last_hb > self.timeout_s:
+                if commands:
+                    return self._take_over(commands, now - last_hb)
+                if now - last_hb > self.arm_timeout_s:
+                    return WatchdogResult(False, "the heartbeat stopped before any command was sent")
+
+    def _take_over(self, commands: list[np.ndarray], silent_s: float) -> WatchdogResult:
+        Bool, Float64MultiArray = self._msg_cls
+        active = Bool()
+        active.data = True
+        self.pub_active.publish(active)
+        line, lim, dt = self.line, self.limits, 1.0 / self.rate_hz
+        z_last = line.flange(commands[-1]).z_m
+        speed = (z_last - line.flange(commands[0]).z_m) / dt if len(commands) == 2 else 0.0
+        z0 = float(np.clip(z_last, line.floor_m, line.top_m))
+        goal = min(z0 + lim.retract.distance_m, line.top_m)
+        smoother = SetpointSmoother(dt, lim.retract.axis_limits(), line.floor_m, line.top_m)
+        smoother.reset(z0, speed, 0.0)
+        msg = Float64MultiArray()
+        next_tick = self.clock.now()
+        z = z0
+        for _ in range(int(10.0 / dt)):  # a 50 mm retract takes < 1 s; this bound only stops a runaway loop
+            out = smoother.step(goal, 0.0)
+            z = float(out.z_m)
+            msg.data = [float(v) for v in line.joints_at(z)]
+            next_tick += dt
+            ros_io.sleep_until(self.clock, next_tick)
+            self.pub_cmd.publish(msg)
+            if abs(z - goal) < 1e-9 and abs(float(out.speed_m_per_s)) < 1e-9:
+                break
+        stop = self.robot.ros2.services.stop.name
+        stopped = ros_io.call_trigger(self.node, stop, timeout_s=0.5, spin=self._spin)
+        note = {True: "program stopped", False: "dashboard refused to stop", None: "no dashboard"}[stopped]
+        return WatchdogResult(True, f"heartbeat silent for {1000 * silent_s:.0f} ms: retracted; {note}", z0, z)
+
+    def _spin(self, timeout_s: float) -> None:
+        self.rclpy.spin_once(self.node, timeout_sec=timeout_s)
+
+
+def run_watchdog(robot: RobotDescription, limits: SafetyLimits, rate_hz: float, timeout_s: float,
+                 arm_timeout_s: float = 60.0) -> WatchdogResult:
+    realtime = ros_io.set_realtime("watchdog")
+    rclpy = ros_io.require_ros()
+    rclpy.init()
+    dog = Watchdog(rclpy, robot, limits, rate_hz, timeout_s, arm_timeout_s)
+    try:
+        result = dog.run()
+    finally:
+        dog.node.destroy_node()
+        rclpy.try_shutdown()
+    result.realtime = realtime
+    return result

@@ -1,0 +1,1 @@
+"""Evaluation: scenario grids, the batched runner, metrics, fair baseline tuning and robustness reports."""

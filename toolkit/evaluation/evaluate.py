@@ -1,0 +1,147 @@
+"""`auscult eval`: load the policy, the baselines and a grid, run them, write results.json and the report.
+
+results.json holds everything the report needs (`auscult report` re-renders from it alone): versions, the command,
+the policy's manifest record, the baselines' parameters and tuning records, the env settings, every scenario with
+what it used (base preset, pinned values, randomised terms, latency, noise, mount), per controller the summary of
+every metric over seeds (mean, 95 % CI, values) and every episode's record (seed, metrics, faults, drawn values),
+the kept traces, the achievable-band sweeps and the wall time.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import subprocess
+import time
+from dataclasses import dataclass
+from importlib import metadata
+from pathlib import Path
+
+from auscult.env_config import EnvConfig
+from auscult.errors import ConfigError
+from auscult.evaluation import achievable_band
+from auscult.evaluation.baselines import BASELINES_FILE, POLICY_NAME, baseline_factory, load_baselines, policy_factory
+from auscult.evaluation.metrics import BAND_N, METRICS, summarize
+from auscult.evaluation.runner import EVAL_STREAM, ScenarioResult, controller_context, run_scenarios
+from auscult.evaluation.report import RESULTS_SCHEMA, grid_means, write_report
+from auscult.evaluation.scenarios import load_grid
+
+
+@dataclass(frozen=True)
+class EvalRequest:
+    policy_dir: Path | None
+    grid: str
+    out_dir: Path
+    baselines_file: Path | None = None
+    controllers: tuple[str, ...] | None = None
+    band: bool = True
+    command: str = "auscult eval"
+
+
+def run_evaluation(request: EvalRequest, progress: bool = False) -> dict:
+    """Run the request; write results.json, report.md and report.html into request.out_dir; return the results."""
+    from tqdm import tqdm
+
+    from auscult.training.bundle import DEFAULT_BUNDLE_DIR, load_bundle
+
+    start = time.monotonic()
+    policy_dir = Path(request.policy_dir) if request.policy_dir is not None else DEFAULT_BUNDLE_DIR
+    bundle = load_bundle(policy_dir)
+    grid = load_grid(request.grid)
+    baselines = load_baselines(request.baselines_file)
+    history = bundle.manifest.history
+    env_config = EnvConfig(history_len=history.history_len, history_stride=history.history_stride)
+    factories = {POLICY_NAME: policy_factory(bundle, str(policy_dir))}
+    factories.update({name: baseline_factory(name, cfg) for name, (cfg, _) in baselines.items()})
+    if request.controllers is not None:
+        unknown = [c for c in request.controllers if c not in factories]
+        if unknown or not request.controllers:
+            raise ConfigError(f"--controllers: unknown controller(s) {', '.join(unknown) or '(none given)'}; "
+                              f"choose from {', '.join(factories)}")
+        factories = {name: factories[name] for name in request.controllers}
+    # A policy that cannot drive this env fails here, in one line, before any simulation.
+    for build in factories.values():
+        build(controller_context(grid.scenarios[:1], env_config))
+
+    band_scenarios = achievable_band.band_scenarios() if request.band else []
+    total = len(grid.scenarios) + len(band_scenarios)
+    with tqdm(total=total, unit="scenario", desc=f"eval {grid.name}", disable=not progress, mininterval=1.0) as bar:
+        results = run_scenarios(grid.scenarios, grid.seeds, factories, env_config, traces=grid.traces, progress=bar)
+        band = (run_scenarios(band_scenarios, achievable_band.BAND_SEEDS, factories, env_config, progress=bar)
+                if request.band else None)
+    doc = {
+        "schema": RESULTS_SCHEMA,
+        "created": time.strftime("%Y-%m-%d %H:%M:%S %Z"),
+        "command": request.command,
+        "evidence": "simulation only (MuJoCo model of a UR5e and a spring-damper chest); not evidence of safety or "
+                    "performance on a person",
+        "versions": _versions(),
+        "policy": {"dir": str(policy_dir), "shipped_default": policy_dir.resolve() == DEFAULT_BUNDLE_DIR.resolve(),
+                   "trained_on": bundle.manifest.randomization.preset,
+                   "training": bundle.manifest.training.model_dump(mode="json"),
+                   "history_s": history.span_s},
+        "baselines": {"file": str(request.baselines_file or BASELINES_FILE),
+                      **{name: {"params": cfg.model_dump(), "tuning": rec.model_dump(mode="json") if rec else None}
+                         for name, (cfg, rec) in baselines.items() if name in factories}},
+        "controllers": list(factories),
+        "env": env_config.model_dump(mode="json"),
+        "band_n": BAND_N,
+        "seed_stream": f"each episode seeded with [seed, {EVAL_STREAM}] (the same for every controller)",
+        "grid": {"name": grid.name, "source": grid.source, "description": grid.description,
+                 "seeds": list(grid.seeds), "traces": list(grid.traces)},
+        "scenarios": [_scenario_record(r, factories) for r in results],
+        "traces": [{"scenario": r.scenario.name, "controller": c, **t} for r in results for c, t in r.traces.items()],
+        "achievable_band": None if band is None else {
+            "seeds": list(achievable_band.BAND_SEEDS), "noise_levels_n": list(achievable_band.NOISE_LEVELS_N),
+            "ur5e_noise_n": list(achievable_band.UR5E_NOISE_N), "latencies_s": list(achievable_band.LATENCIES_S),
+            "nominal_latency_s": achievable_band.NOMINAL_LATENCY_S,
+            "nominal_noise_n": achievable_band.NOMINAL_NOISE_N, "points": achievable_band.band_points(),
+            "scenarios": [_scenario_record(r, factories) for r in band]},
+    }
+    doc["wall_s"] = round(time.monotonic() - start, 1)
+    out = Path(request.out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "results.json").write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
+    doc["written"] = [str(out / "results.json"), *map(str, write_report(doc, out))]
+    return doc
+
+
+def _scenario_record(result: ScenarioResult, factories) -> dict:
+    return {**result.scenario.describe(), "error": result.error,
+            "controllers": {c: {"summary": {m: summarize([e[m] for e in result.episodes[c]]) for m in METRICS},
+                                "episodes": result.episodes[c]}
+                            for c in factories if c in result.episodes}}
+
+
+def format_summary(doc: dict) -> str:
+    """A few lines for the terminal: per controller the grid means, then the files written."""
+    lines = [(f"{doc['grid']['name']}: {len(doc['scenarios'])} scenarios × {len(doc['grid']['seeds'])} seeds in "
+              f"{doc['wall_s']:.0f} s (simulation evidence only)")]
+    for name, m in grid_means(doc["scenarios"], doc["controllers"]).items():
+        lines.append(f"  {name:<15} {m['within_band_pct']:5.1f} % within ±{doc['band_n']} N   RMSE "
+                     f"{m['rmse_n']:.2f} N   ended by supervisor {m['ended']}/{m['episodes']}")
+    failed = [s["name"] for s in doc["scenarios"] if s["error"]]
+    if failed:
+        lines.append(f"  failed scenarios (see results.json): {', '.join(failed)}")
+    lines.append("wrote " + ", ".join(doc.get("written", [])))
+    return "\n".join(lines)
+
+
+def _versions() -> dict:
+    out = {"python": platform.python_version()}
+    for pkg in ("auscult", "numpy", "mujoco", "onnxruntime", "matplotlib"):
+        try:
+            out[pkg] = metadata.version(pkg)
+        except metadata.PackageNotFoundError:
+            out[pkg] = None
+    try:
+        here = Path(__file__).resolve().parent
+        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, timeout=5,
+                                check=False)
+        dirty = subprocess.run(["git", "status", "--porcelain"], cwd=here, capture_output=True, text=True, timeout=5,
+                                check=False)
+        out["git_commit"] = commit.stdout.strip() or None
+        out["git_dirty"] = bool(dirty.stdout.strip()) if commit.returncode == 0 else None
+    except (OSError, subprocess.SubprocessError):
+        out["git_commit"] = out["git_dirty"] = None
+    return out

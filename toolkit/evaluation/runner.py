@@ -1,0 +1,201 @@
+"""Runs every controller on every scenario and seed through the one AuscultationCore pipeline, batched.
+
+Worlds are jobs (scenario, controller, seed). Scenarios with the same mount share one core (its worlds stepped
+together by mujoco.rollout on all cores: one large batch costs far less per world-step than several small ones, so
+shorter episodes simply stop being recorded while the longest runs on), each world pinned to its own scenario and
+seeded with its episode seed alone, so every controller meets the same patient, breathing phase and sensor noise. Each controller
+object drives the rows of its worlds with the actor observation only, plus the robot facts of `ControllerContext`.
+The pipeline is the one training and deploy use: sensor model → Kalman filter → observation → controller →
+supervisor → Ruckig smoother → IK → delayed servo → MuJoCo.
+
+Crash isolation: a batch that raises is rerun scenario by scenario, so an error loses only the scenario that caused
+it; that scenario's result carries the error text instead of metrics.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Callable, Collection, Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from auscult.controllers.base import Controller
+from auscult.controllers.context import ControllerContext, series_stiffness_n_per_m
+from auscult.core import AuscultationCore
+from auscult.env_config import EnvConfig
+from auscult.evaluation.metrics import EpisodeTrace, episode_metrics
+from auscult.evaluation.scenarios import Scenario
+from auscult.observations import actor_terms
+from auscult.randomization import RandomizationConfig
+from auscult.robots import load_robot
+from auscult.safety.fault import describe as describe_faults
+
+ControllerFactory = Callable[[ControllerContext], Controller]
+"""Builds one controller for the worlds described by a context."""
+
+EVAL_STREAM = 0xE7A1
+"""Second word of every evaluation world's seed, [seed, EVAL_STREAM]: apart from training's (seed, world index)."""
+TRACE_DECIMATION = 5
+"""Kept traces are stored every 5 control steps (100 Hz)."""
+NOMINAL = RandomizationConfig.specs()
+STEPS_BETWEEN_UPDATES = 50
+
+
+@dataclass
+class ScenarioResult:
+    """One scenario's outcome: per controller, one record per seed (metrics, seed, faults), or the error."""
+
+    scenario: Scenario
+    episodes: dict[str, list[dict]] = field(default_factory=dict)
+    traces: dict[str, dict] = field(default_factory=dict)
+    error: str | None = None
+
+
+@dataclass(frozen=True)
+class _Job:
+    scenario: int
+    controller: str
+    seed: int
+
+
+def run_scenarios(scenarios: Sequence[Scenario], seeds: Sequence[int], controllers: Mapping[str, ControllerFactory],
+                  env_config: EnvConfig, traces: Collection[str] = (), progress=None, robot: str = "ur5e",
+                  max_batch_worlds: int = 512) -> list[ScenarioResult]:
+    """Every controller × scenario × seed; results in scenario order. `progress` is a tqdm-like bar (or None)
+    advanced by one per scenario."""
+    results = [ScenarioResult(s) for s in scenarios]
+    groups: dict[bool, list[int]] = {}
+    for i in sorted(range(len(scenarios)), key=lambda i: _steps(scenarios[i], env_config)):
+        groups.setdefault(scenarios[i].spring_mount, []).append(i)
+    per_scenario = len(controllers) * len(seeds)
+    chunk = max(1, max_batch_worlds // max(per_scenario, 1))
+    for indices in groups.values():
+        for start in range(0, len(indices), chunk):
+            _run_isolated(indices[start:start + chunk], scenarios, seeds, controllers, env_config, traces, progress,
+                          robot, results)
+    return results
+
+
+def _run_isolated(indices, scenarios, seeds, controllers, env_config, traces, progress, robot, results) -> None:
+    done = [0.0]
+    try:
+        _run_batch(indices, scenarios, seeds, controllers, env_config, traces, progress, robot, results, done)
+    except Exception as exc:  # noqa: BLE001 — the isolation boundary: record and go on with the other scenarios
+        if progress is not None:
+            progress.update(-done[0])
+        if len(indices) == 1:
+            results[indices[0]].episodes.clear()
+            results[indices[0]].traces.clear()
+            results[indices[0]].error = f"{type(exc).__name__}: {exc}".splitlines()[0]
+            if progress is not None:
+                progress.update(1)
+            return
+        for i in indices:
+            results[i].episodes.clear()
+            results[i].traces.clear()
+            _run_isolated([i], scenarios, seeds, controllers, env_config, traces, progress, robot, results)
+
+
+def _steps(scenario: Scenario, env_config: EnvConfig) -> int:
+    return round(scenario.duration_s / env_config.control_dt_s)
+
+
+def controller_context(rows_scenarios: Sequence[Scenario], env_config: EnvConfig) -> ControllerContext:
+    skin = NOMINAL["stiffness_n_per_m"].nominal
+    mount = NOMINAL["mount_stiffness_n_per_m"].nominal
+    return ControllerContext(
+        control_dt_s=env_config.control_dt_s, action_bound_m=env_config.action_bound_m,
+        terms=actor_terms(env_config.history_len, env_config.history_stride, env_config.control_dt_s),
+        nominal_stiffness_n_per_m=np.array([series_stiffness_n_per_m(skin, mount if s.spring_mount else None)
+                                            for s in rows_scenarios]),
+        latency_s=np.array([s.latency_s for s in rows_scenarios]))
+
+
+def _run_batch(indices, scenarios, seeds, controllers, env_config, traces, progress, robot, results, done) -> None:
+    jobs = [_Job(i, c, s) for i, c, s in itertools.product(indices, controllers, seeds)]
+    n = len(jobs)
+    first = scenarios[indices[0]]
+    slowest_s = max(scenarios[i].randomization.command_latency_s.max
+                    + scenarios[i].randomization.command_latency_jitter_s.max for i in indices)
+    cfg = env_config.model_copy(update={"spring_mount": first.spring_mount,
+                                        "episode_length_s": max(scenarios[i].duration_s for i in indices) + 1.0,
+                                        "max_latency_s": max(env_config.max_latency_s, slowest_s + 0.01)})
+    core = AuscultationCore(load_robot(robot), [scenarios[j.scenario].randomization for j in jobs], cfg,
+                            num_worlds=n)
+    everyone = np.ones(n, dtype=bool)
+    core.reset(everyone, world_seeds=[[j.seed, EVAL_STREAM] for j in jobs])
+    drivers = []
+    for key in controllers:
+        rows = np.array([r for r, j in enumerate(jobs) if j.controller == key])
+        ctrl = controllers[key](controller_context([scenarios[jobs[r].scenario] for r in rows], cfg))
+        ctrl.reset(np.ones(rows.size, dtype=bool))
+        drivers.append((rows, ctrl))
+
+    dt = cfg.control_dt_s
+    lengths = np.array([_steps(scenarios[j.scenario], cfg) for j in jobs])
+    steps = int(lengths.max())
+    step_at = np.full(n, -1)
+    step_scale = np.ones(n)
+    for r, j in enumerate(jobs):
+        event = scenarios[j.scenario].stiffness_step
+        if event is not None:
+            step_at[r] = round(event.at_cycles * scenarios[j.scenario].period_s / dt)
+            step_scale[r] = event.scale
+    force, deformation = np.zeros((n, steps)), np.zeros((n, steps))
+    ended = np.full(n, -1)
+    faults = np.zeros(n, dtype=np.int64)
+    physics_error = np.zeros(n, dtype=bool)
+    interventions = np.zeros(n, dtype=np.int64)
+    dz = np.zeros(n)
+    share = len(indices) / steps  # progress in scenarios per step
+    for k in range(steps):
+        hit = step_at == k
+        if hit.any():
+            core.hooks.stiffness_scale[hit] = step_scale[hit]
+        obs = core.actor_observation()
+        for rows, ctrl in drivers:
+            dz[rows] = ctrl.act(obs[rows])
+        result = core.step(dz)
+        info = result.info
+        force[:, k] = info["contact_force_n"]
+        deformation[:, k] = info["deformation_m"]
+        new = result.terminated & (ended < 0) & (k < lengths)
+        if new.any():
+            ended[new] = k
+            faults[new] = info["faults"][new]
+            physics_error[new] = info["physics_error"][new]
+        last = lengths == k + 1
+        if last.any():
+            interventions[last] = core.supervisor_output.interventions[last]
+        if progress is not None and (k + 1) % STEPS_BETWEEN_UPDATES == 0:
+            progress.update(share * STEPS_BETWEEN_UPDATES)
+            done[0] += share * STEPS_BETWEEN_UPDATES
+    if progress is not None:
+        progress.update(len(indices) - done[0])
+        done[0] = len(indices)
+        total = getattr(progress, "total", None)
+        if total is not None and progress.n > total:  # float sums of the per-step shares overshoot by ~1e-12
+            progress.n = total
+
+    for r, j in enumerate(jobs):
+        scenario = scenarios[j.scenario]
+        length = lengths[r]
+        trace = EpisodeTrace(force_n=force[r, :length], desired_n=float(core.params["desired_force_n"][r]),
+                             deformation_m=deformation[r, :length], dt_s=dt, period_s=scenario.period_s,
+                             ended_step=None if ended[r] < 0 else int(ended[r]), interventions=int(interventions[r]))
+        record = {"seed": j.seed, **episode_metrics(trace),
+                  "faults": describe_faults(int(faults[r])), "physics_error": bool(physics_error[r]),
+                  "desired_force_n": trace.desired_n,
+                  "drawn": {name: float(core.params[name][r]) for name in scenario.randomization.randomized_fields()}}
+        results[j.scenario].episodes.setdefault(j.controller, []).append(record)
+        if scenario.name in traces and j.seed == seeds[0]:
+            results[j.scenario].traces[j.controller] = {
+                "seed": j.seed, "dt_s": dt * TRACE_DECIMATION, "desired_force_n": trace.desired_n,
+                "force_n": _rounded(force[r, :length:TRACE_DECIMATION], 4),
+                "deformation_m": _rounded(deformation[r, :length:TRACE_DECIMATION], 7),
+                "ended_at_s": record["ended_at_s"]}
+
+
+def _rounded(values: np.ndarray, digits: int) -> list[float]:
+    return [round(float(v), digits) for v in values]
