@@ -164,6 +164,33 @@ def bench_train(
         raise typer.Exit(1)
 
 
+@app.command("export")
+@user_errors
+def export(
+    run_dir: Annotated[Path, typer.Argument(help="A training run directory.")],
+    out: Annotated[Path, typer.Option(help="Bundle directory to write (must not hold a bundle already).")],
+    iteration: Annotated[int | None, typer.Option(help="Checkpoint iteration (default: the latest).")] = None,
+    score: Annotated[bool, typer.Option(help="Score it on the paper scenarios at 35 ms and record the figures in "
+                                             "the manifest.")] = True,
+) -> None:
+    """Export a chosen checkpoint as a policy bundle (e.g. the best one by evaluation, not the last)."""
+    from auscult.training.bundle import MANIFEST_FILE, load_bundle, write_atomic
+    from auscult.training.criterion import CRITERIA, paper_grid_metrics
+    from auscult.training.train import export_checkpoint
+
+    if (out / MANIFEST_FILE).exists():
+        raise ConfigError(f"{out}: already holds a bundle; choose another --out")
+    bundle_dir = export_checkpoint(run_dir, iteration, out, command=shlex.join(sys.argv))
+    if score:
+        bundle = load_bundle(bundle_dir)
+        metrics = paper_grid_metrics(bundle, CRITERIA["robot"].regime)
+        manifest = bundle.manifest.model_copy(update={"training": bundle.manifest.training.model_copy(
+            update={"metrics": metrics})})
+        write_atomic(bundle_dir / MANIFEST_FILE, manifest.model_dump_json(indent=2) + "\n")
+        typer.echo(", ".join(f"{k} {v:.3f}" for k, v in metrics.items()))
+    typer.echo(f"bundle {bundle_dir}")
+
+
 @app.command("train")
 @user_errors
 def train(

@@ -26,7 +26,7 @@ from auscult.training.bundle import MANIFEST_FILE, POLICY_FILE, load_bundle
 from auscult.training.config import TrainConfig, load_train_config, runner_config
 from auscult.training.train import Distributed, resolve_device, resume, train
 
-TINY = {"num_envs": 8, "num_steps_per_env": 8, "max_iterations": 3, "save_interval": 1, "curriculum": [],
+TINY = {"randomize": "wide", "num_envs": 8, "num_steps_per_env": 8, "max_iterations": 3, "save_interval": 1,
         "actor": {"hidden_dims": [16, 16]}, "critic": {"hidden_dims": [16, 16]}, "ppo": {"num_mini_batches": 2}}
 
 
@@ -288,3 +288,21 @@ def test_train_cli_rejects_bad_input_with_one_line_and_touches_nothing(tmp_path,
     assert "Traceback" not in result.output
     assert sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*")) == before
     assert (tmp_path / "existing" / "model_0.pt").read_bytes() == b"precious"
+
+
+def test_export_writes_a_chosen_checkpoint_as_a_bundle_that_names_it(run, tmp_path):
+    out = tmp_path / "chosen"
+    result = CliRunner().invoke(app, ["export", str(run.run_dir), "--iteration", "1", "--out", str(out), "--no-score"])
+    assert result.exit_code == 0, result.output
+    bundle = load_bundle(out)
+    record = bundle.manifest.training
+    assert record.iterations == 2 and record.exported_from.startswith(f"model_1.pt of {run.run_dir}")
+    assert record.command == "pytest tiny" and bundle.manifest.randomization.preset == "wide"
+    actor = _actor_from_checkpoint(TrainConfig.model_validate(TINY), run.run_dir / "model_1.pt", bundle.obs_size)
+    obs = torch.randn(4, bundle.obs_size)
+    expected = actor(TensorDict({"policy": obs}, batch_size=[4]))[:, 0].detach().numpy()
+    assert np.allclose(bundle.actions(obs.numpy()), expected, atol=1e-5)
+    again = CliRunner().invoke(app, ["export", str(run.run_dir), "--out", str(out), "--no-score"])
+    assert again.exit_code == 1 and "already holds a bundle" in again.stderr
+    missing = CliRunner().invoke(app, ["export", str(run.run_dir), "--iteration", "99", "--out", str(tmp_path / "x")])
+    assert missing.exit_code == 1 and "model_99.pt: no such checkpoint" in missing.stderr

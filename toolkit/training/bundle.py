@@ -97,6 +97,8 @@ class TrainingRecord(_Strict):
     iterations: int = Field(ge=0)
     code_version: str
     metrics: dict[str, float]
+    exported_from: str | None = None
+    """For a bundle exported from a chosen checkpoint (`auscult export`): that checkpoint and the export command."""
 
 
 class RandomizationRecord(_Strict):

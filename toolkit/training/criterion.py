@@ -90,3 +90,17 @@ def score(bundle: PolicyBundle, regime: str, scenarios: tuple[dict[str, float], 
         rmse = float(np.sqrt(np.mean(sel_e[sel_a] ** 2))) if sel_a.any() else float("nan")
         out.append(ScenarioScore(dict(pins), in_band_fraction(sel_e, sel_a, band_n), rmse, int((~a[-1]).sum())))
     return out
+
+
+PAPER_GRID = tuple({"stiffness": k, "period": t} for k in (1500.0, 3800.0, 5000.0) for t in (3.0, 4.0, 5.0))
+"""The paper's training scenario and its Fig. 9 generalisation set, in full."""
+
+
+def paper_grid_metrics(bundle: PolicyBundle, regime: str, seeds: int = 4) -> dict[str, float]:
+    """Figures a manifest records: the paper scenario and the mean over the paper grid in `regime`."""
+    scores = score(bundle, regime, PAPER_GRID, seeds=seeds)
+    nominal = next(s for s in scores if s.scenario == PAPER_SCENARIO)
+    return {"paper_scenario_in_band": nominal.in_band, "paper_scenario_rmse_n": nominal.rmse_n,
+            "paper_grid_mean_in_band": sum(s.in_band for s in scores) / len(scores),
+            "paper_grid_worst_in_band": min(s.in_band for s in scores),
+            "paper_grid_episodes_ended": float(sum(s.ended_early for s in scores))}

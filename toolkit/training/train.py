@@ -125,6 +125,33 @@ def resume(run_dir: str | Path, *, iterations: int | None = None, num_envs: int 
     return _session(cfg, stages, run_dir, dist, device, todo, checkpoint, command, show_progress)
 
 
+def export_checkpoint(run_dir: str | Path, iteration: int | None, out_dir: str | Path, *, command: str,
+                      metrics: dict[str, float] | None = None) -> Path:
+    """Export `model_<iteration>.pt` (default: the latest) of a run as a bundle in `out_dir`, recording the run's
+    first command, the checkpoint and `command`; the randomisation recorded is the one that iteration trained on."""
+    run_dir, out_dir = Path(run_dir), Path(out_dir)
+    if not run_dir.is_dir():
+        raise ConfigError(f"{run_dir}: not a run directory")
+    if iteration is None:
+        checkpoint, iteration = latest_checkpoint(run_dir)
+    else:
+        checkpoint = run_dir / f"model_{iteration}.pt"
+        if not checkpoint.is_file():
+            raise ConfigError(f"{checkpoint}: no such checkpoint")
+    cfg = load_yaml_model(run_dir / CONFIG_FILE, TrainConfig)
+    target = load_yaml_model(run_dir / RANDOMIZATION_FILE, RandomizationConfig)
+    stage = next(st for st in _stages(cfg, target, _read_curriculum(run_dir, cfg)) if iteration < st.end)
+    run = _read_run(run_dir / RUN_FILE)
+    with _quiet():
+        env = AuscultationVecEnv(1, stage.randomization, cfg.env, seed=0, device="cpu", num_threads=1)
+        runner = OnPolicyRunner(env, runner_config(cfg), log_dir=None, device="cpu")
+    _load(runner, checkpoint, "cpu")
+    record = TrainingRecord(command=run["sessions"][0]["command"], seed=cfg.seed, iterations=iteration + 1,
+                            code_version=code_version(), metrics=metrics or {},
+                            exported_from=f"{checkpoint.name} of {run_dir} by: {command}")
+    return export_bundle(runner.alg.get_policy(), out_dir, cfg.env, stage.randomization, stage.name, record)
+
+
 def latest_checkpoint(run_dir: Path) -> tuple[Path, int]:
     """The newest `model_<iteration>.pt` in `run_dir` and its iteration; ConfigError when there is none."""
     found = [(int(m.group(1)), p) for p in run_dir.iterdir() if (m := CHECKPOINT_PATTERN.fullmatch(p.name))]

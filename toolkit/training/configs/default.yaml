@@ -1,20 +1,20 @@
 # Default training run (auscult train): the shipped policy's recipe, sized for a fresh 2-core CPU machine
-# (~0.3-0.5 s per PPO iteration, ~15-20 min).
+# (~0.3-0.5 s per PPO iteration, ~9-10 min).
 # A config file may list only the fields it changes. Units: steps are 2 ms control steps; noise is in units of the
 # Δz bound (env.action_bound_m).
 
-randomize: narrow          # preset (ideal, none, paper, narrow, wide) or a randomisation YAML path (see curriculum)
+randomize: paper           # preset (ideal, none, paper, narrow, wide) or a randomisation YAML path (see curriculum)
 num_envs: 64               # parallel MuJoCo worlds (per GPU process under torchrun)
 num_steps_per_env: 32      # control steps per world per iteration (64 ms)
-max_iterations: 2500       # PPO iterations, curriculum included; a resumed run continues up to this
+max_iterations: 1500       # PPO iterations, curriculum included; a resumed run continues up to this
 save_interval: 50          # iterations between checkpoints (a final one is always written)
 seed: 0
 device: cpu                # cpu | cuda | cuda:N
 torch_threads: 1           # torch CPU threads; more fight the MuJoCo worlds for the cores
-curriculum:                # the nominal patient first, then `randomize`: from scratch on `narrow` or `wide` PPO
-  - {randomize: paper, iterations: 1500}   # learned far slower (wide: 14 % of the paper scenario in band after 900
-                                           # iterations; paper: 85 % after 850); a wide stage after paper + narrow
-                                           # took the paper scenario from 80 % to 26 % in 1000 iterations
+curriculum: []             # stages before `randomize`, e.g. [{randomize: paper, iterations: 1500}]. Measured (seed 0,
+                           # paper scenario at 35 ms, 0.3 N): from scratch on `wide` 14 % in band after 900
+                           # iterations; `paper` 87 % after 1450; `narrow` after 1500 of `paper` 62-77 %; `wide`
+                           # after 1000 `paper` + 500 `narrow` fell from 80 % to 26 % in 1000 iterations
 
 actor:
   hidden_dims: [128, 128]
