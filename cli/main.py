@@ -131,7 +131,7 @@ def bench_safety(
 @user_errors
 def bench_train(
     criterion: Annotated[str, typer.Argument(help="paper (trained `ideal`, ≥ 95 % on the paper set) | robot "
-                                                  "(trained `wide`, ≥ 90 % at 35 ms with sensor noise)")] = "robot",
+                                                  "(the shipped recipe, ≥ 90 % at 35 ms with sensor noise)")] = "robot",
     json_out: Annotated[bool, typer.Option("--json", help="Print JSON instead of lines.")] = False,
     config: Annotated[Path | None, typer.Option(help="Training config YAML (default: the shipped one).")] = None,
     run_dir: Annotated[Path | None, typer.Option(help="Run directory (default: runs/<timestamp>-bench-<criterion>).")] = None,

@@ -39,8 +39,9 @@ class Criterion:
 CRITERIA = {
     "paper": Criterion("paper", "ideal", "ideal", (PAPER_SCENARIO, *PAPER_GENERALISATION), 0.95,
                        "paper reproduction: trained `ideal`, paper scenario + generalisation set, ideal regime"),
-    "robot": Criterion("robot", "wide", "paper", (PAPER_SCENARIO,), 0.90,
-                       "real-robot regime: trained `wide`, paper scenario at 35 ms latency with 0.3 N F/T noise"),
+    "robot": Criterion("robot", "paper", "paper", (PAPER_SCENARIO,), 0.90,
+                       "real-robot regime: the shipped recipe (`paper`), paper scenario at 35 ms latency with 0.3 N "
+                       "F/T noise"),
 }
 
 
@@ -69,7 +70,10 @@ def score(bundle: PolicyBundle, regime: str, scenarios: tuple[dict[str, float], 
     configs = [resolve_randomization(regime, **pins) for pins in scenarios for _ in range(seeds)]
     n = len(configs)
     periods = np.array([c.period_s.max for c in configs])
-    env = EnvConfig(episode_length_s=float((1.0 + breaths) * periods.max()) + 1.0)
+    m = bundle.manifest
+    env = EnvConfig(episode_length_s=float((1.0 + breaths) * periods.max()) + 1.0, control_dt_s=1.0 / m.control_rate_hz,
+                    action_bound_m=m.action.bound_m, history_len=m.history.history_len,
+                    history_stride=m.history.history_stride)
     core = AuscultationCore(load_robot("ur5e"), configs, env, n, seed=seed)
     controller = PolicyController(bundle)
     settle = np.round(periods / env.control_dt_s).astype(int)
