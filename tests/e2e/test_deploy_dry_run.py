@@ -111,6 +111,7 @@ def test_fault_in_contact_retracts(tmp_path, serial, fault, expect):
     _assert_safe_end(twin, retracted=True)
 
 
+@RATE_NOT_HELD
 def test_fault_out_of_contact_holds(tmp_path, serial):
     summary, twin = _deploy(tmp_path, 3.0, "--twin-fault", "speed_scaling@0.2:1.0=0.5")
     assert twin["first_contact_s"] is None
