@@ -4,14 +4,19 @@ import numpy as np
 import pytest
 
 from auscult.training.bundle import DEFAULT_BUNDLE_DIR, load_bundle
-from auscult.training.criterion import CRITERIA, in_band_fraction, score
+from auscult.evaluation.metrics import EpisodeTrace, episode_metrics
+from auscult.training.criterion import CRITERIA, score
 
 
 def test_steps_after_an_early_end_count_as_out_of_band():
-    error = np.array([[0.1, 0.6], [0.4, -0.2], [-0.5, 0.0]])
-    alive = np.array([[True, True], [True, False], [True, False]])
-    # In band and alive: (0,0), (1,0), (2,0); (0,1) is out of band, (1,1) and (2,1) are after the end.
-    assert in_band_fraction(error, alive, 0.5) == pytest.approx(3 / 6)
+    # The criterion scores with the evaluation's episode metrics: one period of settling, then the scored steps.
+    def traced(errors, ended_step=None):
+        force = np.concatenate([np.full(2, 5.0), 5.0 + np.asarray(errors)])
+        return episode_metrics(EpisodeTrace(force_n=force, desired_n=5.0, deformation_m=np.zeros(force.size),
+                                            dt_s=0.5, period_s=1.0, ended_step=ended_step))["within_band_pct"]
+    # In band and alive: all three of the first episode; the second is out at step 0, then ended.
+    pooled = (traced([0.1, 0.4, -0.5]) + traced([0.6, -0.2, 0.0], ended_step=3)) / 2
+    assert pooled == pytest.approx(100 * 3 / 6)
 
 
 SHIPPED_MIN_IN_BAND = 0.80

@@ -1,8 +1,8 @@
 """The training quality bar as code: a policy bundle scored on fixed scenarios, in the regime the bar names.
 
-Force is the true contact force; a step counts only once the episode has settled (one full breath after the first
-contact: episodes start in contact) and every step after an early end (the supervisor took over) counts as out of
-band. `auscult bench train` trains until a criterion holds; the shipped-policy test scores the bundle with it.
+Scoring is the evaluation's own (`auscult.evaluation.metrics.episode_metrics`): the true contact force, steps
+counted once the episode has settled (one full breath after the first contact), every step after an early end (the
+supervisor took over) out of band. `auscult bench train` trains until a criterion holds; the shipped-policy test scores the bundle with it.
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ from auscult.controllers.policy import PolicyController
 from auscult.core import AuscultationCore
 from auscult.env_config import EnvConfig
 from auscult.envs.overrides import resolve_randomization
+from auscult.evaluation.metrics import EpisodeTrace, episode_metrics
 from auscult.robots.description import load_robot
 from auscult.training.bundle import PolicyBundle
 
@@ -51,50 +52,49 @@ class ScenarioScore:
     in_band: float
     """Fraction of settled steps with |true force − desired| ≤ band, over the seeds."""
     rmse_n: float
-    """Over the settled steps before any early end."""
+    """Over the settled steps before any early end (episodes weighted equally)."""
     ended_early: int
     """Episodes (of len(seeds)) the supervisor ended."""
 
 
-def in_band_fraction(error_n: np.ndarray, alive: np.ndarray, band_n: float) -> float:
-    """(T, N) errors and alive masks of settled steps → fraction in band, dead steps counting as out."""
-    return float(np.mean(alive & (np.abs(error_n) <= band_n)))
-
-
 def score(bundle: PolicyBundle, regime: str, scenarios: tuple[dict[str, float], ...], *, seeds: int = 4,
           breaths: float = 2.0, band_n: float = 0.5, seed: int = 10_000) -> list[ScenarioScore]:
-    """Run the bundle on every scenario × `seeds` episodes (random breathing phase each) through the env pipeline.
+    """Run the bundle on every scenario × `seeds` episodes (random breathing phase each) through the env pipeline,
+    scored by the evaluation's `episode_metrics` over `breaths` breaths after settling.
 
     Held-out seeds by default: training worlds are seeded from small integers.
     """
     configs = [resolve_randomization(regime, **pins) for pins in scenarios for _ in range(seeds)]
     n = len(configs)
     periods = np.array([c.period_s.max for c in configs])
-    m = bundle.manifest
-    env = EnvConfig(episode_length_s=float((1.0 + breaths) * periods.max()) + 1.0, control_dt_s=1.0 / m.control_rate_hz,
-                    action_bound_m=m.action.bound_m, history_len=m.history.history_len,
-                    history_stride=m.history.history_stride)
+    manifest = bundle.manifest
+    env = EnvConfig(episode_length_s=float((1.0 + breaths) * periods.max()) + 1.0,
+                    control_dt_s=1.0 / manifest.control_rate_hz, action_bound_m=manifest.action.bound_m,
+                    history_len=manifest.history.history_len, history_stride=manifest.history.history_stride)
     core = AuscultationCore(load_robot("ur5e"), configs, env, n, seed=seed)
     controller = PolicyController(bundle)
-    settle = np.round(periods / env.control_dt_s).astype(int)
-    steps = int(np.round((1.0 + breaths) * periods.max() / env.control_dt_s))
-    alive = np.ones(n, dtype=bool)
-    errors, masks = np.zeros((steps, n)), np.zeros((steps, n), dtype=bool)
+    lengths = np.round((1.0 + breaths) * periods / env.control_dt_s).astype(int)  # episodes start in contact
+    steps = int(lengths.max())
+    force, deformation = np.zeros((steps, n)), np.zeros((steps, n))
+    ended = np.full(n, steps)
     for t in range(steps):
         result = core.step(controller.act(core.actor_observation()))
-        alive &= ~result.terminated
-        errors[t], masks[t] = result.info["force_error_n"], alive
-    scored = (np.arange(steps)[:, None] >= settle[None, :]) & (
-        np.arange(steps)[:, None] < settle[None, :] + np.round(breaths * periods / env.control_dt_s)[None, :])
+        ended = np.where(result.terminated & (ended == steps), t, ended)
+        force[t], deformation[t] = result.info["contact_force_n"], result.info["deformation_m"]
+    desired = core.params["desired_force_n"]
+    metrics = [episode_metrics(EpisodeTrace(
+        force_n=force[:lengths[i], i], desired_n=float(desired[i]), deformation_m=deformation[:lengths[i], i],
+        dt_s=env.control_dt_s, period_s=float(periods[i]),
+        ended_step=int(ended[i]) if ended[i] < lengths[i] else None), band_n) for i in range(n)]
     out = []
     for s, pins in enumerate(scenarios):
-        cols = slice(s * seeds, (s + 1) * seeds)
-        e, a, m = errors[:, cols], masks[:, cols], scored[:, cols]
-        sel_e, sel_a = e[m], a[m]
-        rmse = float(np.sqrt(np.mean(sel_e[sel_a] ** 2))) if sel_a.any() else float("nan")
-        out.append(ScenarioScore(dict(pins), in_band_fraction(sel_e, sel_a, band_n), rmse, int((~a[-1]).sum())))
+        runs = metrics[s * seeds:(s + 1) * seeds]
+        rmses = [r["rmse_n"] for r in runs if r["rmse_n"] is not None]
+        out.append(ScenarioScore(
+            dict(pins), float(np.mean([(r["within_band_pct"] or 0.0) / 100.0 for r in runs])),
+            float(np.sqrt(np.mean(np.square(rmses)))) if rmses else float("nan"),
+            sum(bool(r["ended_by_supervisor"]) for r in runs)))
     return out
-
 
 PAPER_GRID = tuple({"stiffness": k, "period": t} for k in (1500.0, 3800.0, 5000.0) for t in (3.0, 4.0, 5.0))
 """The paper's training scenario and its Fig. 9 generalisation set, in full."""
