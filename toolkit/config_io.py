@@ -8,6 +8,7 @@ traceback. The loader is generic: any `BaseModel` with `extra="forbid"` works (r
 from __future__ import annotations
 
 import difflib
+import json
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -22,6 +23,19 @@ FILE_FIELD = "(file)"
 """Field column for problems with the file itself (missing, unreadable, unparseable)."""
 TOP_LEVEL_FIELD = "(top level)"
 """Field column for problems with the document as a whole (not a mapping, root-model consistency checks)."""
+
+
+def read_json(path: Path, missing: str | None = None) -> Any:
+    """Parse a JSON file; an unreadable one is a one-line ConfigError ("{path}: {missing}" when it does not exist
+    and `missing` is given)."""
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError as exc:
+        if missing is None:
+            raise ConfigError(f"{path}: not readable JSON ({exc})") from None
+        raise ConfigError(f"{path}: {missing}") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ConfigError(f"{path}: not readable JSON ({exc})") from None
 
 
 def load_yaml_model(path: str | Path, model_cls: type[M]) -> M:

@@ -12,13 +12,13 @@ from __future__ import annotations
 import base64
 import html
 import io
-import json
 import math
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
+from auscult.config_io import read_json
 from auscult.errors import ConfigError
 
 RESULTS_SCHEMA = "auscult-eval-results/1"
@@ -37,12 +37,7 @@ STYLE = ("body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0
 def load_results(path: str | Path) -> dict:
     """Read a results.json; a file that is not one is a one-line ConfigError."""
     path = Path(path)
-    try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConfigError(f"{path}: file not found") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise ConfigError(f"{path}: not readable JSON ({exc})") from None
+    doc = read_json(path, "file not found")
     if not isinstance(doc, dict) or doc.get("schema") != RESULTS_SCHEMA:
         got = doc.get("schema") if isinstance(doc, dict) else type(doc).__name__
         raise ConfigError(f"{path}: schema {got!r} is not {RESULTS_SCHEMA!r}; is it a results.json of auscult eval?")

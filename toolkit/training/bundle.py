@@ -9,7 +9,6 @@ torch.
 
 from __future__ import annotations
 
-import json
 import os
 import warnings
 from dataclasses import dataclass
@@ -21,7 +20,7 @@ import onnxruntime as ort
 from onnxruntime.capi.onnxruntime_pybind11_state import Fail, InvalidArgument, InvalidProtobuf, NoSuchFile
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from auscult.config_io import validation_problems
+from auscult.config_io import read_json, validation_problems
 from auscult.env_config import EnvConfig
 from auscult.errors import ConfigError
 from auscult.observations import actor_terms
@@ -184,12 +183,7 @@ def load_bundle(bundle_dir: str | Path) -> PolicyBundle:
 
 def read_manifest(path: Path) -> BundleManifest:
     """Parse and validate manifest.json, checking its version before its fields."""
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConfigError(f"{path}: missing; is {path.parent} a policy bundle directory?") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise ConfigError(f"{path}: not readable JSON ({exc})") from None
+    data = read_json(path, f"missing; is {path.parent} a policy bundle directory?")
     version = data.get("manifest_version") if isinstance(data, dict) else None
     if version != MANIFEST_VERSION:
         raise ConfigError(f"{path}: manifest_version {version!r} is not supported (this auscult reads "

@@ -34,7 +34,7 @@ from rsl_rl.runners import OnPolicyRunner
 from tqdm import tqdm
 
 import auscult
-from auscult.config_io import load_yaml_model
+from auscult.config_io import load_yaml_model, read_json
 from auscult.envs.vec_env import AuscultationVecEnv
 from auscult.errors import ConfigError
 from auscult.randomization import RandomizationConfig, load_randomization
@@ -336,10 +336,7 @@ def _update_last_session(run_dir: Path, values: dict[str, Any]) -> None:
 
 
 def _read_run(path: Path) -> dict[str, Any]:
-    try:
-        run = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise ConfigError(f"{path}: not readable JSON ({exc})") from None
+    run = read_json(path)
     if not isinstance(run, dict) or not isinstance(run.get("sessions"), list):
         raise ConfigError(f"{path}: not an auscult run record (expected an object with a 'sessions' list)")
     return run
