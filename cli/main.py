@@ -281,6 +281,8 @@ def deploy(
     twin_start_z: Annotated[float | None, typer.Option(help="Dry run: the twin's start flange height [m] "
                                                        "(default: the home pose).")] = None,
     twin_report: Annotated[Path | None, typer.Option(help="Dry run: where the twin writes its report.")] = None,
+    log_dir: Annotated[Path | None, typer.Option(help="Keep the twin's and the watchdog's logs here (default: a new "
+                                                 "temporary folder, named in the summary).")] = None,
     quiet: Annotated[bool, typer.Option("--quiet", help="No live status line.")] = False,
 ) -> None:
     """Run the safety-supervised force loop over ROS 2: against the MuJoCo twin with --dry-run, else the UR driver."""
@@ -292,7 +294,7 @@ def deploy(
         summary_json=summary_json, domain_id=domain_id, connect_timeout_s=connect_timeout,
         watchdog_timeout_s=watchdog_timeout, auto_rearm=auto_rearm, twin_faults=list(twin_fault or []),
         twin_randomize=twin_randomize, twin_seed=twin_seed, twin_start_z_m=twin_start_z, twin_report=twin_report,
-        status=not quiet))
+        log_dir=log_dir, status=not quiet))
     typer.echo(format_summary(summary))
 
 

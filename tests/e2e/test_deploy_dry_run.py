@@ -15,6 +15,7 @@ import pytest
 
 pytest.importorskip("rclpy")
 
+from auscult.deploy import watchdog
 from auscult.deploy.line import DeployLine
 from auscult.fault_injection import force_bound_n
 from auscult.robots import load_robot
@@ -43,9 +44,10 @@ def serial(tmp_path_factory):
 
 
 def _args(tmp_path: Path, duration_s: float, *extra: str) -> list[str]:
-    return [sys.executable, "-m", "auscult.cli.main", "deploy", "--dry-run", "--controller", CONTROLLER, "--rate-hz", str(RATE_HZ),
-            "--duration", str(duration_s), "--twin-start-z", str(START_Z_M), "--summary-json",
-            str(tmp_path / "summary.json"), "--twin-report", str(tmp_path / "twin.json"), *extra]
+    return [sys.executable, "-m", "auscult.cli.main", "deploy", "--dry-run", "--controller", CONTROLLER,
+            "--rate-hz", str(RATE_HZ), "--duration", str(duration_s), "--twin-start-z", str(START_Z_M),
+            "--summary-json", str(tmp_path / "summary.json"), "--twin-report", str(tmp_path / "twin.json"),
+            "--log-dir", str(tmp_path / "logs"), *extra]
 
 
 def _deploy(tmp_path: Path, duration_s: float, *extra: str, timeout_s: float = 90.0) -> tuple[dict, dict]:
@@ -56,13 +58,30 @@ def _deploy(tmp_path: Path, duration_s: float, *extra: str, timeout_s: float = 9
     return summary, summary["twin"]
 
 
-def _assert_safe_end(twin: dict, retracted: bool) -> None:
+def _diagnosis(twin: dict, logs: Path) -> str:
+    """What a failed run leaves to read: the twin's events, the force trace around its peak, the watchdog's log."""
+    trace = twin.get("trace", {})
+    peak = ""
+    if trace.get("contact_force_n"):
+        i = max(range(len(trace["contact_force_n"])), key=trace["contact_force_n"].__getitem__)
+        rows = range(max(i - 40, 0), min(i + 5, len(trace["t_s"])), 5)
+        peak = "; ".join(f"{trace['t_s'][j]:.2f}s {trace['contact_force_n'][j]:.1f}N z={trace['flange_z_m'][j]:.4f} "
+                         f"cmd={trace['command_z_m'][j]:.4f}" for j in rows)
+    keys = ("commands_received", "first_command_s", "first_contact_s", "last_command_s", "faults_injected",
+            "program_events", "sim_stalls", "realtime", "final_flange_z_m", "last_command_flange_z_m")
+    logs_text = {f.name: f.read_text(errors="replace")[-1500:] for f in sorted(logs.glob("*")) if f.is_file()}
+    return f"twin: {({k: twin.get(k) for k in keys})}\npeak: {peak}\nlogs: {logs_text}"
+
+
+def _assert_safe_end(tmp_path: Path, retracted: bool) -> None:
     """The last command the driver holds is safe: clear of the chest after a retract, and nothing pressing."""
-    assert twin["max_contact_force_n"] <= FORCE_BOUND_N
-    assert twin["final_contact_force_n"] == 0.0
+    twin = json.loads((tmp_path / "twin.json").read_text())
+    why = _diagnosis(twin, tmp_path / "logs")
+    assert twin["max_contact_force_n"] <= FORCE_BOUND_N, why
+    assert twin["final_contact_force_n"] == 0.0, why
     if retracted:
-        assert twin["last_command_flange_z_m"] >= CHEST_TOP_M + 0.02
-    assert twin["max_command_step_rad"] <= LIMITS.joint_command.max_step_rad
+        assert twin["last_command_flange_z_m"] >= CHEST_TOP_M + 0.02, why
+    assert twin["max_command_step_rad"] <= LIMITS.joint_command.max_step_rad, why
 
 
 RATE_NOT_HELD = pytest.mark.xfail(reason=(
@@ -84,7 +103,7 @@ def test_dry_run_tracks_logs_and_ends_retracted(tmp_path, serial):
     assert summary["ft_zeroed"] is True and twin["zeroed"] == 1
     assert "TRACK" in summary["states_visited"]
     assert summary["true_force_max_n"] < LIMITS.force.hard_limit_n or "FORCE_HARD" in summary["faults"]
-    _assert_safe_end(twin, retracted=True)
+    _assert_safe_end(tmp_path, retracted=True)
     true = summary["true_force"]
     print(f"settled {summary['settled_steps']} steps: true force {true['within_band_pct']:.1f} % in band, "
           f"RMSE {true['rmse_n']:.2f} N; loop {summary['loop']['achieved_hz']:.1f} Hz")
@@ -108,7 +127,7 @@ def test_fault_in_contact_retracts(tmp_path, serial, fault, expect):
     # On a loaded machine another fault (a stale sample, the hard limit) may come first; either way it retracts.
     print(fault, "→", summary["faults"], "expected one of", sorted(expect))
     assert "RETRACT" in summary["states_visited"] and "DONE" in summary["states_visited"]
-    _assert_safe_end(twin, retracted=True)
+    _assert_safe_end(tmp_path, retracted=True)
 
 
 @RATE_NOT_HELD
@@ -119,7 +138,7 @@ def test_fault_out_of_contact_holds(tmp_path, serial):
     first_response = next(e for e in summary["events"] if "fault:" in e)
     if "STOP_REQUESTED" in first_response:  # a stale sample first (a loaded machine) rightly retracts instead
         assert "→ HOLD" in first_response  # later a held arm that loses its no-contact proof may still retract
-    _assert_safe_end(twin, retracted=False)
+    _assert_safe_end(tmp_path, retracted=False)
     assert twin["last_command_flange_z_m"] > CHEST_TOP_M
 
 
@@ -130,7 +149,7 @@ def test_resume_after_program_stop_does_not_snap(tmp_path, serial):
     assert len(twin["resume_jump_rad"]) == 1
     assert twin["resume_jump_rad"][0] <= LIMITS.joint_command.max_step_rad  # the held command was the measured one
     assert "RETRACT" in summary["states_visited"]  # in contact on resume: retract from measurement, await re-arm
-    _assert_safe_end(twin, retracted=True)
+    _assert_safe_end(tmp_path, retracted=True)
 
 
 def test_ctrl_c_mid_contact_retracts(tmp_path, serial):
@@ -151,7 +170,7 @@ def test_ctrl_c_mid_contact_retracts(tmp_path, serial):
     assert summary["stop_reason"] == "SIGINT"
     assert "RETRACT" in summary["states_visited"]
     assert not summary["watchdog_took_over"]
-    _assert_safe_end(summary["twin"], retracted=True)
+    _assert_safe_end(tmp_path, retracted=True)
 
 
 def test_killed_runtime_is_retracted_by_the_watchdog(tmp_path, serial):
@@ -159,9 +178,14 @@ def test_killed_runtime_is_retracted_by_the_watchdog(tmp_path, serial):
     proc = subprocess.run(_args(tmp_path, 30.0, "--quiet", "--twin-fault", "kill_runtime@2.5"),
                           capture_output=True, text=True, timeout=90, check=False)
     assert proc.returncode == -signal.SIGKILL
+    dog_result = tmp_path / "logs" / "watchdog.json"
     deadline = time.monotonic() + 20
-    while not report.is_file() and time.monotonic() < deadline:
+    while not (report.is_file() and dog_result.is_file()) and time.monotonic() < deadline:
         time.sleep(0.2)  # the orphaned twin writes its report 3 s after its parent died
     twin = json.loads(report.read_text())
     assert twin["faults_injected"][0]["kind"] == "kill_runtime"
-    _assert_safe_end(twin, retracted=True)
+    _assert_safe_end(tmp_path, retracted=True)
+    dog = json.loads(dog_result.read_text())
+    assert dog["took_over"] and dog["arrived"], dog
+    # The program was stopped only once the arm was there: a stop mid-retract would freeze it on the chest.
+    assert twin["final_flange_z_m"] >= CHEST_TOP_M + 0.02 - watchdog.ARRIVAL_TOL_M, _diagnosis(twin, tmp_path / "logs")

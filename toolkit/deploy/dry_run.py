@@ -59,6 +59,7 @@ class DeployRequest:
     twin_seed: int = 0
     twin_start_z_m: float | None = None
     twin_report: Path | None = None
+    log_dir: Path | None = None
     status: bool = True
 
 
@@ -133,10 +134,12 @@ def run_deploy(req: DeployRequest) -> dict[str, Any]:
     """Run one session and return its summary (see the module docstring). ConfigError for every user problem."""
     robot, limits, controller, rate = _validate(req)
     rclpy = ros_io.require_ros()
-    workdir = Path(tempfile.mkdtemp(prefix="auscult-deploy-"))
+    workdir = req.log_dir or Path(tempfile.mkdtemp(prefix="auscult-deploy-"))
+    workdir.mkdir(parents=True, exist_ok=True)
     lease = twin = dog = None
     summary: dict[str, Any] = {"mode": "dry-run" if req.dry_run else ("shadow" if req.shadow else "live"),
-                               "robot": robot.name, "controller": controller.label, "rate_hz": rate}
+                               "robot": robot.name, "controller": controller.label, "rate_hz": rate,
+                               "log_dir": str(workdir)}
     safety_args = ["--safety", str(req.safety)] if req.safety is not None else []
     twin_report = req.twin_report or workdir / "twin.json"
     try:
@@ -253,4 +256,5 @@ def format_summary(summary: dict[str, Any]) -> str:
             lines.append("warning: the control rate was not held within 2 %")
     if summary.get("record"):
         lines.append(f"log: {summary['record']['path']} ({summary['record']['messages']} messages)")
+    lines.append(f"twin and watchdog logs: {summary['log_dir']}")
     return "\n".join(lines)

@@ -165,6 +165,8 @@ class TwinReport:
     max_contact_force_after_fault_n: dict[str, float] = field(default_factory=dict)
     resume_jump_rad: list[float] = field(default_factory=list)
     """At each program resume: max over joints of |latest command − measured joints| (a snap if large)."""
+    program_events: list[dict] = field(default_factory=list)
+    """Each start or stop of the robot program: {"running", "at_s"} (sim time; a dashboard call lands between ticks)."""
     max_command_step_rad: float = 0.0
     max_command_step_at_s: float | None = None
     zeroed: int = 0
@@ -221,6 +223,7 @@ class TwinDriver:
         self._resumed: set[int] = set()
         self._clock = ros_io.RosClock()
         self._stop = False
+        self._sim_t = 0.0
         self._publish_program()
 
     # -- services (background thread: only flags and the latched topic here) ----------------------------------------
@@ -247,6 +250,7 @@ class TwinDriver:
     def _set_program(self, running: bool) -> None:
         if running != self.program_running:
             self.program_running = running
+            self.report.program_events.append({"running": running, "at_s": self._sim_t})
             if running and self._q_cmd is not None:
                 jump = float(np.max(np.abs(self._q_cmd - self.plant.core.joint_positions_rad[0])))
                 self.report.resume_jump_rad.append(jump)
@@ -282,6 +286,7 @@ class TwinDriver:
                 self._take_commands(sim_t)
                 for _ in range(steps):  # a late tick catches up, publishing every sample as the robot would
                     sim_t += dt
+                    self._sim_t = sim_t
                     self._apply_faults(sim_t)
                     self.plant.step(self._executed_command())
                     self._observe(sim_t)

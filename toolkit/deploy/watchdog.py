@@ -6,8 +6,11 @@ heartbeat older than its timeout makes it take over:
 1. it announces the take-over (`/auscult/watchdog/active`, transient local), so a runtime that wakes up stops;
 2. it plans a jerk-limited retract with the *retract* limits from the last command's height and speed (a stop is a
    trajectory, §5) up by `retract.distance_m`, capped at the workspace top, and streams it along the line;
-3. then stops the robot program through the dashboard where that service exists, and exits. The last command it
-   sent is the retract's end, clear of the chest.
+3. keeps streaming the retract's end until /joint_states shows the arm there: stopping the program earlier would
+   freeze the arm wherever the delayed servo had got to, on the chest if the retract had barely begun;
+4. then stops the robot program through the dashboard where that service exists, and exits. If the arm does not
+   arrive in time the program is left running, holding the retract's end. Either way the last command it sent is
+   the retract's end, clear of the chest.
 A heartbeat saying FINISHED (the runtime ended cleanly) makes it exit without acting.
 """
 
@@ -19,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from auscult.deploy import ros_io
+from auscult.deploy.joint_check import JointNameMap
 from auscult.deploy.line import DeployLine
 from auscult.robots import RobotDescription
 from auscult.safety.limits import SafetyLimits
@@ -27,6 +31,10 @@ from auscult.safety.smoother import SetpointSmoother
 DEFAULT_HEARTBEAT_TIMEOUT_S = 0.03
 """15 cycles at 500 Hz: long enough that scheduling jitter on a loaded machine is not a crash, short enough that a
 frozen arm on the fastest chest (8 kN/m × 0.084 m/s) adds < 20 N before the retract starts moving."""
+ARRIVAL_TOL_M = 1e-3
+"""The measured flange height within this of the retract's end counts as arrived."""
+ARRIVAL_TIMEOUT_S = 2.0
+"""How long the watchdog waits for the measured arm to reach the retract's end (the servo's delay is ~35 ms)."""
 POLL_HZ = 250.0
 """The watchdog's polling rate while the runtime is alive (it streams at the control rate once it takes over)."""
 
@@ -37,12 +45,15 @@ class WatchdogResult:
     reason: str
     retract_from_z_m: float | None = None
     retract_to_z_m: float | None = None
+    arrived: bool | None = None
+    """Whether /joint_states showed the arm at the retract's end before the program was stopped."""
     realtime: bool = False
 
 
 class Watchdog:
     def __init__(self, rclpy, robot: RobotDescription, limits: SafetyLimits, rate_hz: float,
                  timeout_s: float, arm_timeout_s: float):
+        from sensor_msgs.msg import JointState
         from std_msgs.msg import Bool, Float64MultiArray, Header
 
         self.rclpy, self.robot, self.limits = rclpy, robot, limits
@@ -52,6 +63,10 @@ class Watchdog:
         self.sub_hb = ros_io.poll_subscription(self.node, ros_io.HEARTBEAT_TOPIC, Header, ros_io.qos())
         self.sub_cmd = ros_io.poll_subscription(self.node, topics.position_commands.name, Float64MultiArray,
                                                 ros_io.qos(topics.position_commands))
+        self.sub_joints = ros_io.poll_subscription(self.node, topics.joint_states.name, JointState,
+                                                   ros_io.qos(topics.joint_states))
+        self.names = JointNameMap(robot.joint_names)
+        self.q_measured: np.ndarray | None = None
         self.pub_cmd = self.node.create_publisher(Float64MultiArray, topics.position_commands.name,
                                                   ros_io.qos(topics.position_commands))
         self.pub_active = self.node.create_publisher(Bool, ros_io.WATCHDOG_ACTIVE_TOPIC,
@@ -77,6 +92,7 @@ class Watchdog:
                 last_hb = now
             for msg, _rx in self.sub_cmd.take(clock):
                 commands = (commands + [np.asarray(msg.data, dtype=float)])[-2:]
+            self._take_joints()
             if math.isnan(last_hb):
                 if now - started > self.arm_timeout_s:
                     return WatchdogResult(False, f"no heartbeat within {self.arm_timeout_s:g} s")
@@ -111,10 +127,33 @@ class Watchdog:
             self.pub_cmd.publish(msg)
             if abs(z - goal) < 1e-9 and abs(float(out.speed_m_per_s)) < 1e-9:
                 break
+        arrived = self._hold_until_arrived(msg, z, next_tick)
+        what = f"heartbeat silent for {1000 * silent_s:.0f} ms: retracted"
+        if not arrived:
+            return WatchdogResult(True, f"{what}; the arm was not measured at the retract's end within "
+                                  f"{ARRIVAL_TIMEOUT_S:g} s, so the program was left running, holding it", z0, z, False)
         stop = self.robot.ros2.services.stop.name
         stopped = ros_io.call_trigger(self.node, stop, timeout_s=0.5, spin=self._spin)
         note = {True: "program stopped", False: "dashboard refused to stop", None: "no dashboard"}[stopped]
-        return WatchdogResult(True, f"heartbeat silent for {1000 * silent_s:.0f} ms: retracted; {note}", z0, z)
+        return WatchdogResult(True, f"{what}; {note}", z0, z, True)
+
+    def _take_joints(self) -> None:
+        for msg, _rx in self.sub_joints.take(self.clock):
+            self.q_measured = self.names.to_controller(msg.name, msg.position)
+
+    def _hold_until_arrived(self, msg, goal_z_m: float, next_tick: float) -> bool:
+        """Re-send the retract's end each cycle until the measured flange is there (True) or the time is up."""
+        dt = 1.0 / self.rate_hz
+        deadline = next_tick + ARRIVAL_TIMEOUT_S
+        while next_tick < deadline:
+            self._take_joints()
+            if self.q_measured is not None and np.all(np.isfinite(self.q_measured)) and \
+                    abs(self.line.flange(self.q_measured).z_m - goal_z_m) <= ARRIVAL_TOL_M:
+                return True
+            next_tick += dt
+            ros_io.sleep_until(self.clock, next_tick)
+            self.pub_cmd.publish(msg)
+        return False
 
     def _spin(self, timeout_s: float) -> None:
         self.rclpy.spin_once(self.node, timeout_sec=timeout_s)
