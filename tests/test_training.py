@@ -185,6 +185,30 @@ def test_onnx_bundle_matches_the_torch_policy_with_its_normaliser(run, tiny_cfg)
         bundle.act(np.zeros(bundle.obs_size + 1))
 
 
+def test_the_policy_controller_applies_the_action_filter_the_env_trained_with(run, tiny_cfg):
+    """What VecEnv.step hands the core and what PolicyController outputs are the same Δz, step after step."""
+    from auscult.controllers import PolicyController
+
+    bundle = load_bundle(run.bundle_dir)
+    action = bundle.manifest.action
+    assert action.filter_time_constant_s == tiny_cfg.env.action_filter_time_constant_s > 0
+    env = AuscultationVecEnv(4, "none", tiny_cfg.env)
+    applied, core_step = [], env.core.step
+    env.core.step = lambda dz, *args: applied.append(np.array(dz)) or core_step(dz, *args)
+    controller = PolicyController(bundle)
+    controller.reset(np.ones(4, dtype=bool))
+    for k in range(6):
+        obs = env.get_observations()["policy"].numpy()
+        raw = bundle.actions(obs)
+        expected = controller.act(obs)
+        env.step(torch.as_tensor(raw)[:, None])
+        np.testing.assert_allclose(applied[-1], expected, rtol=1e-6)
+        if k == 0:  # from rest, one step passes α = 1 − exp(−dt/τ) of the clipped command
+            alpha = 1 - np.exp(-tiny_cfg.env.control_dt_s / action.filter_time_constant_s)
+            np.testing.assert_allclose(expected, alpha * np.clip(raw * action.scale_m_per_unit, -action.bound_m,
+                                                                 action.bound_m), rtol=1e-6)
+
+
 def test_bundle_loads_and_acts_with_torch_unimportable(run):
     code = ("import sys; sys.modules['torch'] = None\n"
             "import numpy as np\n"

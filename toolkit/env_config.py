@@ -50,6 +50,9 @@ class EnvConfig(_Strict):
     control_dt_s: float = Field(0.002, gt=0, description="control period (500 Hz, the UR e-Series rate) [s]")
     episode_length_s: float = Field(12.0, gt=0, description="truncation length (3 nominal breaths) [s]")
     action_bound_m: float = Field(0.0002, gt=0, description="max |Δz| per control step (0.1 m/s) [m]")
+    action_filter_time_constant_s: float = Field(0.005, ge=0, description=(
+        "first-order low-pass on the policy's clipped Δz, in training and in the bundle (0: off; "
+        "auscult.action_filter) [s]"))
     safety_limits: str = Field("ur5e", description="shipped safety-limit name or a YAML path (auscult.safety)")
     history_len: int = Field(25, ge=0, description="number of past samples of force error and Δz observed [-]")
     history_stride: int = Field(4, ge=1, description="control steps between history samples [-]")

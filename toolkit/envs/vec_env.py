@@ -4,7 +4,8 @@ rsl-rl contract (REFERENCE.md §5): the env resets itself at construction and af
 TensorDict of groups (`policy` for the actor, `critic` with privileged simulation truth); rewards and dones are (N,);
 `extras["time_outs"]` marks truncations so PPO bootstraps them. Actions arrive unclipped, in units of the Δz bound
 (1.0 = `action_bound_m`): they are clipped to ±1 here, as the exported policy bundle clips its output, so the
-Gaussian exploration tail is not mistaken by the supervisor for an out-of-range controller.
+Gaussian exploration tail is not mistaken by the supervisor for an out-of-range controller, and then smoothed by the
+policy's action filter (`auscult.action_filter`), which the bundle applies too.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import torch
 from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
+from auscult.action_filter import ActionFilter
 from auscult.core import AuscultationCore
 from auscult.env_config import EnvConfig
 from auscult.envs.gym_env import load_env_config
@@ -40,6 +42,8 @@ class AuscultationVecEnv(VecEnv):
         self.device = torch.device(device)
         self.cfg = {"env": self.env_config.model_dump(), "randomization": self.randomization.model_dump()}
         self.action_scale_m = self.env_config.action_bound_m
+        self.action_filter = ActionFilter(self.env_config.control_dt_s, self.env_config.action_filter_time_constant_s)
+        self.action_filter.reset(np.ones(num_envs, dtype=bool))
 
     @property
     def episode_length_buf(self) -> torch.Tensor:
@@ -58,7 +62,7 @@ class AuscultationVecEnv(VecEnv):
 
     def step(self, actions: torch.Tensor):
         units = actions.detach().to("cpu", torch.float64).numpy().reshape(self.num_envs)
-        dz = np.clip(units, -1.0, 1.0) * self.action_scale_m
+        dz = self.action_filter(np.clip(units, -1.0, 1.0) * self.action_scale_m)
         result = self.core.step(dz)
         done = result.terminated | result.truncated
         error = np.abs(result.info["force_error_n"])
@@ -69,6 +73,7 @@ class AuscultationVecEnv(VecEnv):
         }
         if done.any():
             self.core.reset(done)
+            self.action_filter.reset(done)
         extras = {"time_outs": torch.as_tensor(result.truncated, device=self.device), "log": log}
         return (self.get_observations(), torch.as_tensor(result.reward, dtype=torch.float32, device=self.device),
                 torch.as_tensor(done, device=self.device), extras)

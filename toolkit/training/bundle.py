@@ -2,7 +2,7 @@
 
 A bundle directory holds `policy.onnx` (one file; input "obs" [1, D], output "actions" [1, 1] in units of the Δz
 bound, the observation normaliser folded in) and `manifest.json` (`BundleManifest`: observation layout with units,
-action scale, control rate, history settings, the randomisation trained on and the training record). Loading imports
+action scale and filter, control rate, history settings, the randomisation trained on and the training record). Loading imports
 no torch, so the ROS 2 runtime and evaluation machines need onnxruntime and numpy only; only `export_bundle` imports
 torch.
 """
@@ -29,7 +29,7 @@ from auscult.randomization import RandomizationConfig
 if TYPE_CHECKING:
     from rsl_rl.models import MLPModel
 
-MANIFEST_VERSION = 1
+MANIFEST_VERSION = 2
 """Bumped whenever a reader of an older manifest would misread a newer one."""
 POLICY_FILE = "policy.onnx"
 MANIFEST_FILE = "manifest.json"
@@ -63,11 +63,13 @@ class Normalization(_Strict):
 
 
 class ActionSpec(_Strict):
-    """Network output → command: Δz [m] = clip(actions × scale_m_per_unit, ±bound_m), per control step."""
+    """Network output → command: Δz [m] = low-pass(clip(actions × scale_m_per_unit, ±bound_m)), per control step;
+    the low-pass is `auscult.action_filter.ActionFilter` with filter_time_constant_s (0: none)."""
 
     name: str = "dz_m"
     scale_m_per_unit: float = Field(gt=0)
     bound_m: float = Field(gt=0)
+    filter_time_constant_s: float = Field(ge=0)
     description: str = "Δz of the flange setpoint along base z for one control step"
 
 
@@ -150,7 +152,8 @@ class PolicyBundle:
         return out[0] if obs.ndim == 1 else out
 
     def act(self, obs: np.ndarray) -> float | np.ndarray:
-        """Δz [m] for this control step, clipped to the trained bound: a float for (D,), (B,) for (B, D)."""
+        """Δz [m] clipped to the trained bound, before the stateful action filter (`PolicyController` applies it):
+        a float for (D,), (B,) for (B, D)."""
         a = self.manifest.action
         dz = np.clip(self.actions(obs) * a.scale_m_per_unit, -a.bound_m, a.bound_m)
         return float(dz) if np.ndim(dz) == 0 else dz
@@ -230,7 +233,8 @@ def build_manifest(policy: MLPModel, env_config: EnvConfig, randomization: Rando
                      for t in terms],
         obs_size=policy.obs_dim,
         normalization=normalization,
-        action=ActionSpec(scale_m_per_unit=env_config.action_bound_m, bound_m=env_config.action_bound_m),
+        action=ActionSpec(scale_m_per_unit=env_config.action_bound_m, bound_m=env_config.action_bound_m,
+                          filter_time_constant_s=env_config.action_filter_time_constant_s),
         control_rate_hz=1.0 / env_config.control_dt_s,
         history=HistorySpec(history_len=env_config.history_len, history_stride=env_config.history_stride,
                             span_s=env_config.history_len * env_config.history_stride * env_config.control_dt_s),
