@@ -43,16 +43,17 @@ def serial(tmp_path_factory):
         fcntl.flock(lock, fcntl.LOCK_UN)
 
 
-def _args(tmp_path: Path, duration_s: float, *extra: str) -> list[str]:
+def _args(tmp_path: Path, duration_s: float, *extra: str, rate_hz: float = RATE_HZ) -> list[str]:
     return [sys.executable, "-m", "auscult.cli.main", "deploy", "--dry-run", "--controller", CONTROLLER,
-            "--rate-hz", str(RATE_HZ), "--duration", str(duration_s), "--twin-start-z", str(START_Z_M),
+            "--rate-hz", str(rate_hz), "--duration", str(duration_s), "--twin-start-z", str(START_Z_M),
             "--summary-json", str(tmp_path / "summary.json"), "--twin-report", str(tmp_path / "twin.json"),
             "--log-dir", str(tmp_path / "logs"), *extra]
 
 
-def _deploy(tmp_path: Path, duration_s: float, *extra: str, timeout_s: float = 90.0) -> tuple[dict, dict]:
-    out = subprocess.run(_args(tmp_path, duration_s, "--quiet", *extra), capture_output=True, text=True,
-                         timeout=timeout_s, check=False)
+def _deploy(tmp_path: Path, duration_s: float, *extra: str, timeout_s: float = 90.0,
+            rate_hz: float = RATE_HZ) -> tuple[dict, dict]:
+    out = subprocess.run(_args(tmp_path, duration_s, "--quiet", *extra, rate_hz=rate_hz), capture_output=True,
+                         text=True, timeout=timeout_s, check=False)
     assert out.returncode == 0, out.stderr[-2000:]
     summary = json.loads((tmp_path / "summary.json").read_text())
     return summary, summary["twin"]
@@ -112,6 +113,24 @@ def test_dry_run_tracks_logs_and_ends_retracted(tmp_path, serial):
     if true["within_band_pct"] < 90.0:
         pytest.xfail(f"controller quality: {CONTROLLER} holds {true['within_band_pct']:.0f} % of settled steps in "
                      "band (< 90 %); the safety assertions above passed")
+
+
+LOW_RATE_HZ = 250.0
+LOW_RATE_MIN_IN_BAND_PCT = 70.0
+"""A regression bar, below the issue's 90 %: pi_feedforward held 79.5 % of settled steps in band in the run measured
+(its simulated figure on the paper scenario is 84 %)."""
+
+
+def test_dry_run_at_250_hz_holds_its_rate_and_tracks(tmp_path, serial):
+    """The documented lower rate: the loop holds it on 2 cores, and with the wrench averaged over each period (as the
+    training core senses) the driver's 500 Hz samples of the servo's 250 Hz ripple do not trip the lie check."""
+    summary, _twin = _deploy(tmp_path, 8.0, rate_hz=LOW_RATE_HZ)
+    assert summary["loop"]["rate_held"], summary["loop"]
+    assert summary["faults"] == ["STOP_REQUESTED"], summary["events"]  # only the end of --duration
+    assert summary["settled_steps"] > 4.0 * LOW_RATE_HZ
+    assert summary["true_force_max_n"] < LIMITS.force.hard_limit_n
+    assert summary["true_force"]["within_band_pct"] >= LOW_RATE_MIN_IN_BAND_PCT, summary["true_force"]
+    _assert_safe_end(tmp_path, retracted=True)
 
 
 @pytest.mark.parametrize(("fault", "expect"), [

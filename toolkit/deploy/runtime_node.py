@@ -178,8 +178,15 @@ class Runtime:
 
     # -- input ---------------------------------------------------------------------------------------------------------
     def _drain(self) -> None:
-        """Read every waiting message; feed the pipeline (when built) sample by sample."""
+        """Read every waiting message and feed the pipeline (when built).
+
+        The wrench reaches the pipeline once per cycle as the mean of the samples that arrived since the last one,
+        as the training core senses a control period: one sample at the driver's 500 Hz, and at a lower control rate
+        no aliasing of the servo's ripple (a 250 Hz command staircase rings the 500 Hz F/T samples by ±3 N in the
+        twin, which the lying-sensor check rightly refuses).
+        """
         clock, pipe = self.clock, self.pipeline
+        batch: list[tuple[float, np.ndarray]] = []
         for msg, rx in self.sub_wrench.take(clock):
             stamp = clock.monotonic_of(msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec)
             received = min(rx, stamp)  # a sample is as old as the older of its stamp and its arrival
@@ -187,11 +194,12 @@ class Runtime:
             w = msg.wrench
             wrench = np.array([w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z])
             self._raw_force.append((received, -wrench[2]))
-            if pipe is not None:
-                pipe.on_wrench(received, wrench)
+            batch.append((received, wrench))
             if self.log is not None:
                 self.log.add(self.opt.robot.ros2.topics.wrench.name, self.opt.robot.ros2.topics.wrench.type,
                              _ns(received + clock.origin_s), msg)
+        if pipe is not None and batch:
+            pipe.on_wrench(batch[-1][0], np.mean([w for _, w in batch], axis=0))
         for msg, rx in self.sub_joints.take(clock):
             self._joint_msg = (msg, rx)
             if pipe is not None:
