@@ -55,11 +55,15 @@ def pipeline_compute(controller_name: str = "policy", cycles: int = 3000, seed: 
     pipe.start()
     times, states = np.zeros(cycles), np.zeros(cycles, dtype=int)
     q = plant.q_target
+    driver_steps = max(1, round(1.0 / (rate * plant.dt_s)))  # the twin's 500 Hz steps per control cycle
     for k in range(cycles):
         now = (k + 1) / rate
-        plant.step(q)
+        wrenches = []
+        for _ in range(driver_steps):
+            plant.step(q)
+            wrenches.append(plant.wrench())
         t0 = time.perf_counter()
-        pipe.on_wrench(now, plant.wrench())
+        pipe.on_wrench(now, np.mean(wrenches, axis=0))  # as the runtime averages a period's samples
         pipe.on_joints(now, plant.core.joint_positions_rad[0], plant.core.joint_velocities_rad_per_s[0])
         cycle = pipe.tick(now)
         times[k] = time.perf_counter() - t0
