@@ -26,6 +26,7 @@ import math
 import signal
 import sys
 import time
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -147,6 +148,9 @@ class Runtime:
         self.tcp_z_error_m: float | None = None
         self._joint_msg: Any = None
         self._raw_force: list[tuple[float, float]] = []
+        # One control period's worth of the driver's wrench samples (1 at 500 Hz, 2 at 250 Hz).
+        self._wrench_window: deque[np.ndarray] = deque(
+            maxlen=max(1, round(options.robot.control.rate_hz / options.rate_hz)))
         self._rearm_requested = False
         self._stop_reason: str | None = None
         self._signals = 0
@@ -180,13 +184,13 @@ class Runtime:
     def _drain(self) -> None:
         """Read every waiting message and feed the pipeline (when built).
 
-        The wrench reaches the pipeline once per cycle as the mean of the samples that arrived since the last one,
-        as the training core senses a control period: one sample at the driver's 500 Hz, and at a lower control rate
-        no aliasing of the servo's ripple (a 250 Hz command staircase rings the 500 Hz F/T samples by ±3 N in the
-        twin, which the lying-sensor check rightly refuses).
+        The wrench reaches the pipeline once per cycle as the mean of the driver's latest control period of samples
+        (a fixed count, so arrival jitter does not change the filter), as the training core senses a period: one
+        sample at the driver's 500 Hz, and at a lower control rate no aliasing of the servo's ripple (a 250 Hz
+        command staircase rings the 500 Hz F/T samples by ±3 N in the twin, which the lying-sensor check refuses).
         """
         clock, pipe = self.clock, self.pipeline
-        batch: list[tuple[float, np.ndarray]] = []
+        latest_s: float | None = None
         for msg, rx in self.sub_wrench.take(clock):
             stamp = clock.monotonic_of(msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec)
             received = min(rx, stamp)  # a sample is as old as the older of its stamp and its arrival
@@ -194,12 +198,13 @@ class Runtime:
             w = msg.wrench
             wrench = np.array([w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z])
             self._raw_force.append((received, -wrench[2]))
-            batch.append((received, wrench))
+            self._wrench_window.append(wrench)
+            latest_s = received
             if self.log is not None:
                 self.log.add(self.opt.robot.ros2.topics.wrench.name, self.opt.robot.ros2.topics.wrench.type,
                              _ns(received + clock.origin_s), msg)
-        if pipe is not None and batch:
-            pipe.on_wrench(batch[-1][0], np.mean([w for _, w in batch], axis=0))
+        if pipe is not None and latest_s is not None:
+            pipe.on_wrench(latest_s, np.mean(self._wrench_window, axis=0))
         for msg, rx in self.sub_joints.take(clock):
             self._joint_msg = (msg, rx)
             if pipe is not None:
