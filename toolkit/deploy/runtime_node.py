@@ -205,14 +205,16 @@ class Runtime:
                              _ns(received + clock.origin_s), msg)
         if pipe is not None and latest_s is not None:
             pipe.on_wrench(latest_s, np.mean(self._wrench_window, axis=0))
+        joints_arrived = False
         for msg, rx in self.sub_joints.take(clock):
-            self._joint_msg = (msg, rx)
-            if pipe is not None:
-                pipe.on_joints(rx, self.names.to_controller(msg.name, msg.position),
-                               self.names.to_controller(msg.name, msg.velocity))
+            self._joint_msg, joints_arrived = (msg, rx), True
             if self.log is not None:
                 self.log.add(self.opt.robot.ros2.topics.joint_states.name, "sensor_msgs/msg/JointState",
                              _ns(rx + clock.origin_s), msg)
+        if pipe is not None and joints_arrived:  # the cycle uses the newest joint state only (one FK per cycle)
+            msg, rx = self._joint_msg
+            pipe.on_joints(rx, self.names.to_controller(msg.name, msg.position),
+                           self.names.to_controller(msg.name, msg.velocity))
         for msg, _rx in self.sub_scaling.take(clock):
             self.speed_scaling = float(msg.data)
         for msg, _rx in self.sub_program.take(clock):
