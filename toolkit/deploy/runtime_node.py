@@ -79,6 +79,8 @@ class RuntimeOptions:
     command_topic: str
     connect_timeout_s: float = 10.0
     zero_sensor: bool = True
+    watchdog: bool = True
+    """A watchdog process guards this run: motion waits until it listens to the heartbeat and the commands."""
     auto_rearm: bool = False
     read_truth: bool = False
     record: bool = False
@@ -323,12 +325,20 @@ class Runtime:
             raise ConfigError(problems)
         self._tick_until(self._may_move, self.opt.connect_timeout_s,
                          "waiting for robot_program_running = true and speed_scaling = 1")
+        if self.opt.watchdog:
+            self._tick_until(self._watchdog_listening, self.opt.connect_timeout_s,
+                             "waiting for the watchdog to subscribe to the heartbeat and the commands")
         self.preflight_p90_s = self._pipeline_cost_p90_s()
         period = 1.0 / self.opt.rate_hz
         if self.preflight_p90_s > COMPUTE_BUDGET_SHARE * period:
             raise ConfigError(f"the pipeline takes {1000 * self.preflight_p90_s:.2f} ms per cycle (median) here: it cannot "
                               f"hold {self.opt.rate_hz:g} Hz ({1000 * period:.1f} ms); "
                               "use a controller or bundle at a lower control rate")
+
+    def _watchdog_listening(self) -> bool:
+        """SAFETY.md §2: a watchdog that has not yet discovered the command stream cannot retract from it, so no
+        motion starts before it listens: the heartbeat matched, and the commands matched by the driver and it."""
+        return self.pub_heartbeat.get_subscription_count() >= 1 and self.pub_cmd.get_subscription_count() >= 2
 
     def _may_move(self) -> bool:
         return bool(self.program_running) and self.speed_scaling is not None and self.speed_scaling >= 1.0 - 1e-6

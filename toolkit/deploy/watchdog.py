@@ -47,6 +47,11 @@ class WatchdogResult:
     retract_to_z_m: float | None = None
     arrived: bool | None = None
     """Whether /joint_states showed the arm at the retract's end before the program was stopped."""
+    first_command_s: float | None = None
+    last_heartbeat_s: float | None = None
+    ended_s: float | None = None
+    max_poll_gap_s: float = 0.0
+    """Its own timeline (seconds from its start) and longest gap between two polls: was it late or starved?"""
     realtime: bool = False
 
 
@@ -81,29 +86,40 @@ class Watchdog:
         last_hb = math.nan
         commands: list[np.ndarray] = []
         started = clock.now()
-        next_tick = started
+        next_tick = previous = started
+        timeline = {"first_command_s": None, "max_poll_gap_s": 0.0}
+
+        def result(took_over: bool, reason: str, *more) -> WatchdogResult:
+            return WatchdogResult(took_over, reason, *more, first_command_s=timeline["first_command_s"],
+                                  last_heartbeat_s=None if math.isnan(last_hb) else last_hb - started,
+                                  ended_s=clock.now() - started, max_poll_gap_s=timeline["max_poll_gap_s"])
+
         while True:
             next_tick += 1.0 / POLL_HZ
             ros_io.sleep_until(clock, next_tick)
             now = clock.now()
+            timeline["max_poll_gap_s"] = max(timeline["max_poll_gap_s"], now - previous)
+            previous = now
             for msg, _rx in self.sub_hb.take(clock):
                 if msg.frame_id == ros_io.FINISHED:
-                    return WatchdogResult(False, "the runtime finished")
+                    return result(False, "the runtime finished")
                 last_hb = now
             for msg, _rx in self.sub_cmd.take(clock):
                 commands = (commands + [np.asarray(msg.data, dtype=float)])[-2:]
+                timeline["first_command_s"] = timeline["first_command_s"] or now - started
             self._take_joints()
             if math.isnan(last_hb):
                 if now - started > self.arm_timeout_s:
-                    return WatchdogResult(False, f"no heartbeat within {self.arm_timeout_s:g} s")
+                    return result(False, f"no heartbeat within {self.arm_timeout_s:g} s")
                 continue
             if now - last_hb > self.timeout_s:
                 if commands:
-                    return self._take_over(commands, now - last_hb)
+                    return result(*self._take_over(commands, now - last_hb))
                 if now - last_hb > self.arm_timeout_s:
-                    return WatchdogResult(False, "the heartbeat stopped before any command was sent")
+                    return result(False, "the heartbeat stopped before any command was sent")
 
-    def _take_over(self, commands: list[np.ndarray], silent_s: float) -> WatchdogResult:
+    def _take_over(self, commands: list[np.ndarray], silent_s: float) -> tuple:
+        """Retract (see the module docstring); returns WatchdogResult's took_over, reason, from, to and arrived."""
         Bool, Float64MultiArray = self._msg_cls
         active = Bool()
         active.data = True
@@ -130,12 +146,12 @@ class Watchdog:
         arrived = self._hold_until_arrived(msg, z, next_tick)
         what = f"heartbeat silent for {1000 * silent_s:.0f} ms: retracted"
         if not arrived:
-            return WatchdogResult(True, f"{what}; the arm was not measured at the retract's end within "
-                                  f"{ARRIVAL_TIMEOUT_S:g} s, so the program was left running, holding it", z0, z, False)
+            return (True, f"{what}; the arm was not measured at the retract's end within {ARRIVAL_TIMEOUT_S:g} s, "
+                    "so the program was left running, holding it", z0, z, False)
         stop = self.robot.ros2.services.stop.name
         stopped = ros_io.call_trigger(self.node, stop, timeout_s=0.5, spin=self._spin)
         note = {True: "program stopped", False: "dashboard refused to stop", None: "no dashboard"}[stopped]
-        return WatchdogResult(True, f"{what}; {note}", z0, z, True)
+        return True, f"{what}; {note}", z0, z, True
 
     def _take_joints(self) -> None:
         for msg, _rx in self.sub_joints.take(self.clock):
