@@ -206,7 +206,7 @@ class Runtime:
                 self.log.add(self.opt.robot.ros2.topics.wrench.name, self.opt.robot.ros2.topics.wrench.type,
                              _ns(received + clock.origin_s), msg)
         if pipe is not None and latest_s is not None:
-            pipe.on_wrench(latest_s, np.mean(self._wrench_window, axis=0))
+            pipe.on_wrench(latest_s, sum(self._wrench_window) / len(self._wrench_window))
         joints_arrived = False
         for msg, rx in self.sub_joints.take(clock):
             self._joint_msg, joints_arrived = (msg, rx), True

@@ -17,7 +17,7 @@ A heartbeat saying FINISHED (the runtime ended cleanly) makes it exit without ac
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -87,39 +87,38 @@ class Watchdog:
         commands: list[np.ndarray] = []
         started = clock.now()
         next_tick = previous = started
-        timeline = {"first_command_s": None, "max_poll_gap_s": 0.0}
+        first_command_s: float | None = None
+        max_gap_s = 0.0
 
-        def result(took_over: bool, reason: str, *more) -> WatchdogResult:
-            return WatchdogResult(took_over, reason, *more, first_command_s=timeline["first_command_s"],
-                                  last_heartbeat_s=None if math.isnan(last_hb) else last_hb - started,
-                                  ended_s=clock.now() - started, max_poll_gap_s=timeline["max_poll_gap_s"])
+        def stamped(outcome: WatchdogResult) -> WatchdogResult:
+            return replace(outcome, first_command_s=first_command_s, ended_s=clock.now() - started,
+                           last_heartbeat_s=None if math.isnan(last_hb) else last_hb - started, max_poll_gap_s=max_gap_s)
 
         while True:
             next_tick += 1.0 / POLL_HZ
             ros_io.sleep_until(clock, next_tick)
             now = clock.now()
-            timeline["max_poll_gap_s"] = max(timeline["max_poll_gap_s"], now - previous)
-            previous = now
+            max_gap_s, previous = max(max_gap_s, now - previous), now
             for msg, _rx in self.sub_hb.take(clock):
                 if msg.frame_id == ros_io.FINISHED:
-                    return result(False, "the runtime finished")
+                    return stamped(WatchdogResult(False, "the runtime finished"))
                 last_hb = now
             for msg, _rx in self.sub_cmd.take(clock):
                 commands = (commands + [np.asarray(msg.data, dtype=float)])[-2:]
-                timeline["first_command_s"] = timeline["first_command_s"] or now - started
+                if first_command_s is None:
+                    first_command_s = now - started
             self._take_joints()
             if math.isnan(last_hb):
                 if now - started > self.arm_timeout_s:
-                    return result(False, f"no heartbeat within {self.arm_timeout_s:g} s")
+                    return stamped(WatchdogResult(False, f"no heartbeat within {self.arm_timeout_s:g} s"))
                 continue
             if now - last_hb > self.timeout_s:
                 if commands:
-                    return result(*self._take_over(commands, now - last_hb))
+                    return stamped(self._take_over(commands, now - last_hb))
                 if now - last_hb > self.arm_timeout_s:
-                    return result(False, "the heartbeat stopped before any command was sent")
+                    return stamped(WatchdogResult(False, "the heartbeat stopped before any command was sent"))
 
-    def _take_over(self, commands: list[np.ndarray], silent_s: float) -> tuple:
-        """Retract (see the module docstring); returns WatchdogResult's took_over, reason, from, to and arrived."""
+    def _take_over(self, commands: list[np.ndarray], silent_s: float) -> WatchdogResult:
         Bool, Float64MultiArray = self._msg_cls
         active = Bool()
         active.data = True
@@ -146,16 +145,19 @@ class Watchdog:
         arrived = self._hold_until_arrived(msg, z, next_tick)
         what = f"heartbeat silent for {1000 * silent_s:.0f} ms: retracted"
         if not arrived:
-            return (True, f"{what}; the arm was not measured at the retract's end within {ARRIVAL_TIMEOUT_S:g} s, "
-                    "so the program was left running, holding it", z0, z, False)
+            return WatchdogResult(True, f"{what}; the arm was not measured at the retract's end within "
+                                  f"{ARRIVAL_TIMEOUT_S:g} s, so the program was left running, holding it", z0, z, False)
         stop = self.robot.ros2.services.stop.name
         stopped = ros_io.call_trigger(self.node, stop, timeout_s=0.5, spin=self._spin)
         note = {True: "program stopped", False: "dashboard refused to stop", None: "no dashboard"}[stopped]
-        return True, f"{what}; {note}", z0, z, True
+        return WatchdogResult(True, f"{what}; {note}", z0, z, True)
 
     def _take_joints(self) -> None:
-        for msg, _rx in self.sub_joints.take(self.clock):
-            self.q_measured = self.names.to_controller(msg.name, msg.position)
+        """Drain /joint_states, keeping the newest (mapped once, not per message)."""
+        taken = self.sub_joints.take(self.clock)
+        if taken:
+            newest = taken[-1][0]
+            self.q_measured = self.names.to_controller(newest.name, newest.position)
 
     def _hold_until_arrived(self, msg, goal_z_m: float, next_tick: float) -> bool:
         """Re-send the retract's end each cycle until the measured flange is there (True) or the time is up."""
