@@ -94,7 +94,7 @@ def test_pipeline_first_command_is_the_measured_position_then_follows_the_line(r
     from auscult.safety.supervisor import State
 
     line = DeployLine(robot, limits)
-    pipe = DeployPipeline(line, limits, load_controller("pi", None, robot, 500.0), DT_S)
+    pipe = DeployPipeline(line, limits, load_controller("pi", None, robot, 500.0, limits.force.desired_n), DT_S)
     q_meas = line.joints_at(line.home_z_m) + 1e-4  # a little off the line, as a real arm is
     pipe.on_joints(0.0, q_meas, np.zeros(6))
     pipe.on_wrench(0.0, np.zeros(6))
@@ -134,3 +134,14 @@ def test_live_run_without_confirmation_is_refused_in_one_line():
 def test_unknown_robot_is_one_line():
     out = _cli("deploy", "--robot", "ur99", "--dry-run")
     assert out.returncode == 1 and "unknown robot 'ur99'" in out.stderr and "Traceback" not in out.stderr
+
+
+def test_a_desired_force_the_policy_never_trained_at_is_refused_before_anything_starts(tmp_path):
+    from auscult.safety.limits import shipped_limits_path
+
+    safety = tmp_path / "ur5e_8n.yaml"
+    safety.write_text(shipped_limits_path("ur5e").read_text().replace("desired_n: 5.0 ", "desired_n: 8.0 ", 1))
+    out = _cli("deploy", "--robot", "ur5e", "--dry-run", "--safety", str(safety), "--duration", "1")
+    assert out.returncode == 1 and "Traceback" not in out.stderr
+    assert out.stderr.strip().count("\n") == 0
+    assert "asks a desired force of 8 N, but this policy was trained at" in out.stderr, out.stderr

@@ -102,13 +102,16 @@ def test_auscult_report_rerenders_the_achievable_band_and_failed_scenarios(evalu
     (["eval", "--policy", "NOWHERE"], "manifest.json: missing"),
     (["eval", "--controllers", "ppo,pid"], "--controllers: unknown controller(s) pid"),
     (["report", "BADJSON"], "not readable JSON"),
+    (["eval", "--grid", "HARDGRID"], "asks a desired force of 9 N, but this policy was trained at"),
 ])
 def test_cli_errors_are_one_line_without_traceback(tmp_path, args, message):
     grid = tmp_path / "grid.yaml"
     grid.write_text("axes: {period: [3]}\n")
+    hard = tmp_path / "hard.yaml"
+    hard.write_text("base: paper\nseeds: [1]\naxes: {desired_force_n: [9]}\n")
     bad = tmp_path / "results.json"
     bad.write_text("{")
-    args = [{"GRID": str(grid), "NOWHERE": str(tmp_path / "none"), "BADJSON": str(bad)}.get(a, a) for a in args]
+    args = [{"GRID": str(grid), "HARDGRID": str(hard), "NOWHERE": str(tmp_path / "none"), "BADJSON": str(bad)}.get(a, a) for a in args]
     result = CliRunner().invoke(app, [*args, "--out", str(tmp_path / "o")] if args[0] == "eval" else args)
     assert result.exit_code == 1
     lines = result.output.strip().splitlines()

@@ -42,7 +42,7 @@ def pipeline_compute(controller_name: str = "policy", cycles: int = 3000, seed: 
     robot = load_robot("ur5e")
     limits = load_safety_limits(shipped_limits_path(robot.name))
     rate = robot.control.rate_hz
-    controller = load_controller(controller_name, None, robot, rate)
+    controller = load_controller(controller_name, None, robot, rate, limits.force.desired_n)
     rate = controller.rate_hz or rate
     plant = TwinPlant(robot, "paper", seed, start_z_m=None)
     plant.core.rest_arm_at(np.array([True]), plant.line.joints_at(plant.line.reference_z_m +

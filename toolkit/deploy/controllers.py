@@ -32,8 +32,10 @@ class DeployController:
     label: str
 
 
-def load_controller(name: str, policy_dir: Path | None, robot: RobotDescription, rate_hz: float) -> DeployController:
-    """Build the named controller for one robot at `rate_hz` (the policy ignores it: its manifest decides)."""
+def load_controller(name: str, policy_dir: Path | None, robot: RobotDescription, rate_hz: float,
+                    desired_force_n: float) -> DeployController:
+    """Build the named controller for one robot at `rate_hz` (the policy ignores it: its manifest decides); a policy
+    must have been trained at the safety file's desired force."""
     env = EnvConfig()
     if name == "policy":
         from auscult.training.bundle import DEFAULT_BUNDLE_DIR, load_bundle
@@ -45,6 +47,8 @@ def load_controller(name: str, policy_dir: Path | None, robot: RobotDescription,
         if [(t.name, t.size) for t in m.observation] != expected:
             raise ConfigError(f"{bundle_dir}: the bundle's observation layout is not the one this runtime builds "
                               f"({expected}); re-export it with this auscult")
+        bundle.require_trained_desired_force(desired_force_n, desired_force_n,
+                                             f"the safety file (force.desired_n) for policy {bundle_dir}")
         return DeployController(PolicyController(bundle), m.control_rate_hz, m.history.history_len,
                                 m.history.history_stride, m.action.bound_m, f"policy {bundle_dir}")
     if policy_dir is not None:

@@ -97,7 +97,7 @@ def _validate(req: DeployRequest):
         raise ConfigError("--twin-fault, --twin-report, --twin-start-z and --auto-rearm are for --dry-run only")
     limits = load_safety_limits(req.safety if req.safety is not None else shipped_limits_path(robot.name))
     rate = req.rate_hz or robot.control.rate_hz
-    controller = load_controller(req.controller, req.policy, robot, rate)
+    controller = load_controller(req.controller, req.policy, robot, rate, limits.force.desired_n)
     if controller.rate_hz is not None:
         if req.rate_hz is not None and abs(req.rate_hz - controller.rate_hz) > 1e-9:
             raise ConfigError(f"--rate-hz {req.rate_hz:g}: the policy was trained at {controller.rate_hz:g} Hz "

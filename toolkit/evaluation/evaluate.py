@@ -64,6 +64,11 @@ def run_evaluation(request: EvalRequest, progress: bool = False) -> dict:
         build(controller_context(grid.scenarios[:1], env_config))
 
     band_scenarios = achievable_band.band_scenarios() if request.band else []
+    if POLICY_NAME in factories:
+        for scenario in [*grid.scenarios, *band_scenarios]:
+            desired = scenario.randomization.desired_force_n
+            bundle.require_trained_desired_force(desired.min, desired.max,
+                                                 f"grid {grid.name}, scenario '{scenario.name}',")
     total = len(grid.scenarios) + len(band_scenarios)
     with tqdm(total=total, unit="scenario", desc=f"eval {grid.name}", disable=not progress, mininterval=1.0) as bar:
         results = run_scenarios(grid.scenarios, grid.seeds, factories, env_config, traces=grid.traces, progress=bar)

@@ -151,6 +151,18 @@ class PolicyBundle:
         out = self.session.run(None, {ONNX_INPUT: obs.reshape(-1, self.obs_size)})[0][:, 0]
         return out[0] if obs.ndim == 1 else out
 
+    def require_trained_desired_force(self, low_n: float, high_n: float, asked_by: str) -> None:
+        """Refuse a desired force outside the training range: the normaliser scales the term by its training spread,
+        so an untrained value is extrapolated wildly (a 5 N-only policy asked for 6.3 N hit the hard force limit in
+        0.1 s)."""
+        lo, hi = self.manifest.desired_force.training_range_n
+        tol_n = 1e-9 * max(1.0, abs(hi))
+        if not (lo - tol_n <= low_n <= high_n <= hi + tol_n):
+            asked = f"{low_n:g} N" if low_n == high_n else f"{low_n:g}–{high_n:g} N"
+            trained = f"{lo:g} N" if lo == hi else f"{lo:g}–{hi:g} N"
+            raise ConfigError(f"{asked_by} asks a desired force of {asked}, but this policy was trained at {trained} "
+                              "only; use a policy trained on that range or a desired force inside it")
+
     def act(self, obs: np.ndarray) -> float | np.ndarray:
         """Δz [m] clipped to the trained bound, before the stateful action filter (`PolicyController` applies it):
         a float for (D,), (B,) for (B, D)."""
