@@ -41,6 +41,22 @@ def test_jitter_only_ever_delays():
     assert np.any(out[1] < out[0] - 1e-6)
 
 
+def test_jitter_delays_packets_in_order_so_the_playback_never_runs_backward_or_jumps():
+    stream = ServoStream(2, 6, SUBSTEPS, DT_CONTROL_S / SUBSTEPS, max_latency_s=0.1)
+    both = np.ones(2, dtype=bool)
+    stream.configure(both, np.array([0.035, 0.035]), np.array([0.0, 0.004]))
+    stream.reset(both, np.zeros((2, 6)))
+    rng = np.random.default_rng(1)
+    pushed = [stream.push(np.full((2, 6), k * 1e-3), rng.random(2)) for k in range(120)]
+    target = np.concatenate([q[:, :, 0] for q, _ in pushed], 1)[:, 40:]
+    rate = np.concatenate([qdot[:, :, 0] for _, qdot in pushed], 1)[:, 40:]
+    assert np.all(np.diff(target[1]) >= -1e-15) and np.all(rate[1] >= 0.0)  # no late packet replays an older pose
+    # A missed tick is caught up over the next period, not in one jump: the rate the stiff servo is fed changes by
+    # at most a few times the punctual stream's per-substep change (a jump on the playback clock made it 8x).
+    punctual_kick, jittered_kick = (np.abs(np.diff(r)).max() for r in rate)
+    assert 1.2 * punctual_kick < jittered_kick <= 3.0 * punctual_kick
+
+
 def test_latency_beyond_capacity_is_refused():
     stream = ServoStream(1, 6, SUBSTEPS, DT_CONTROL_S / SUBSTEPS, max_latency_s=0.05)
     with pytest.raises(ValueError, match="max_latency_s"):

@@ -20,9 +20,12 @@ the measured delay; we attribute a few ms to smoothing and the rest to a pure de
 class ServoStream:
     """Delay line + smoothing for N arms, producing per-physics-substep joint targets and rates.
 
-    Commands are pushed once per control step; each physics substep uses the newest command that is at least the
-    (possibly jittered) pure delay old. Jitter can make a packet late, in which case the previous one is held, as a
-    real streaming interface does.
+    Commands are pushed once per control step. Jitter delays packets, in order: a packet not arrived by its tick is
+    missed there (the receiver holds the newest packet it has) and caught up at the next, as ros2_control's
+    latest-command read does. The received stream then passes the fixed pure delay and the interpolation, so jitter
+    changes the playback's speed for a period, never its position in one jump: a jump would hand the stiff servo an
+    acceleration impulse the wrist sensor reads as tool inertia (1.5 ms of jitter on the playback clock alone read
+    up to 11 N sample-to-sample on a tool retracting at 0.15 m/s).
     """
 
     def __init__(self, num_worlds: int, num_joints: int, substeps: int, substep_dt_s: float, max_latency_s: float):
@@ -31,6 +34,9 @@ class ServoStream:
         self.substep_dt_s = substep_dt_s
         self._capacity = int(np.ceil(max_latency_s / (substeps * substep_dt_s))) + 3
         self._history = np.zeros((self._capacity, num_worlds, num_joints))
+        self._received = np.zeros((self._capacity, num_worlds, num_joints))
+        self._arrival_step = np.full((self._capacity, num_worlds), -np.inf)
+        self._newest = np.zeros(num_worlds, dtype=np.int64)
         self._step = 0
         self._delay_sub = np.zeros(num_worlds, dtype=np.int64)
         self._jitter_sub = np.zeros(num_worlds, dtype=np.int64)
@@ -67,6 +73,9 @@ class ServoStream:
     def reset(self, mask: np.ndarray, q: np.ndarray) -> None:
         """Fill the masked worlds' whole history with `q` (the measured pose), so nothing old is ever replayed."""
         self._history[:, mask] = q[mask]
+        self._received[:, mask] = q[mask]
+        self._arrival_step[:, mask] = -np.inf
+        self._newest[mask] = self._step - 1
         self._y[mask] = q[mask]
 
     def push(self, q_cmd: np.ndarray, jitter_uniform: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -76,10 +85,12 @@ class ServoStream:
         interpolated linearly (a command issued at step m is reached m·dt + delay later), so the smoothed target and
         its rate are continuous: a staircase would hand the stiff servo a sawtooth velocity and make it ring.
         """
-        self._history[self._step % self._capacity] = q_cmd
+        slot = self._step % self._capacity
+        self._history[slot] = q_cmd
+        late_sub = 0 if jitter_uniform is None else np.floor(jitter_uniform * (self._jitter_sub + 1))
+        self._arrival_step[slot] = self._step + late_sub / self.substeps
+        self._receive()
         delay = self._delay_sub
-        if jitter_uniform is not None:
-            delay = delay + np.floor(jitter_uniform * (self._jitter_sub + 1)).astype(np.int64)
         period_s = self.substeps * self.substep_dt_s
         reached = (self._step * self.substeps + self._substep_index[None, :] + 1 - delay[:, None]) / self.substeps
         # The segment (older, newer] that contains `reached`, so a command is reached at the END of its segment.
@@ -87,8 +98,8 @@ class ServoStream:
         newer = np.minimum(older + 1, self._step)
         frac = np.clip(reached - older, 0.0, 1.0)[..., None]
         rows = self._rows[:, None]
-        q_old = self._history[older % self._capacity, rows]
-        q_new = self._history[newer % self._capacity, rows]
+        q_old = self._received[older % self._capacity, rows]
+        q_new = self._received[newer % self._capacity, rows]
         x = q_old + frac * (q_new - q_old)
         q_des = np.empty_like(x)
         alpha = self._alpha[:, None]
@@ -99,3 +110,15 @@ class ServoStream:
         qdot_des = np.where(self._smoothed[:, None, None], (x - q_des) * self._inv_tau[:, None, None], slope)
         self._step += 1
         return q_des, qdot_des
+
+    def _receive(self) -> None:
+        """What the receiver holds at this tick: the newest packet arrived by now, never an older one than before."""
+        window = int(np.max(self._jitter_sub, initial=0)) // self.substeps + 1
+        newest = self._newest.copy()
+        for back in range(window, -1, -1):
+            m = self._step - back
+            arrived = self._arrival_step[m % self._capacity] <= self._step
+            newest = np.where(arrived & (m > newest), m, newest)
+        self._newest = newest
+        self._received[self._step % self._capacity] = self._history[newest % self._capacity, self._rows]
+

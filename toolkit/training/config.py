@@ -75,7 +75,7 @@ class CurriculumStage(_Strict):
 class TrainConfig(_Strict):
     """Everything one training run needs besides the randomisation values (which `randomize` names)."""
 
-    randomize: str = Field("paper", min_length=1, description="randomisation preset name or YAML path")
+    randomize: str = Field("paper_forces", min_length=1, description="randomisation preset name or YAML path")
     num_envs: int = Field(64, ge=1, description="parallel MuJoCo worlds (per GPU process under torchrun) [-]")
     num_steps_per_env: int = Field(32, ge=1, description="control steps per world per PPO iteration [-]")
     max_iterations: int = Field(1500, ge=1, description="PPO iterations of the run (a resume runs up to this) [-]")

@@ -3,7 +3,7 @@
 # A config file may list only the fields it changes. Units: steps are 2 ms control steps; noise is in units of the
 # Δz bound (env.action_bound_m).
 
-randomize: paper           # preset (ideal, none, paper, narrow, wide) or a randomisation YAML path (see curriculum)
+randomize: paper_forces    # preset (ideal, none, paper, paper_forces, narrow, wide) or a randomisation YAML path
 num_envs: 64               # parallel MuJoCo worlds (per GPU process under torchrun)
 num_steps_per_env: 32      # control steps per world per iteration (64 ms)
 max_iterations: 1500       # PPO iterations, curriculum included; a resumed run continues up to this
