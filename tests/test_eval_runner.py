@@ -40,7 +40,7 @@ class _Broken:
 
 def test_every_controller_meets_the_same_episode_and_a_crash_is_isolated():
     scenarios = [_scenario("fine", latency=0.02), _scenario("crashes", latency=0.05)]
-    progress = _Bar()
+    progress = _Bar(total=2)
     results = run_scenarios(scenarios, seeds=(7,), controllers={"a": _pi, "b": _pi, "broken": _Broken},
                             env_config=EnvConfig(), progress=progress, traces=("fine",))
     fine, crashed = results
@@ -50,12 +50,13 @@ def test_every_controller_meets_the_same_episode_and_a_crash_is_isolated():
     a, b = fine.episodes["a"][0], fine.episodes["b"][0]
     assert a["seed"] == 7 and a["rmse_n"] == b["rmse_n"] and a["within_band_pct"] == b["within_band_pct"]
     assert fine.traces["a"]["force_n"] == fine.traces["b"]["force_n"]
-    assert progress.n == pytest.approx(2.0)
+    assert progress.n == pytest.approx(2.0) and progress.peak <= progress.total  # the bar never shows over 100 %
 
 
 class _Bar:
-    def __init__(self):
-        self.n = 0.0
+    def __init__(self, total):
+        self.n, self.peak, self.total = 0.0, 0.0, total
 
     def update(self, k):
         self.n += k
+        self.peak = max(self.peak, self.n)

@@ -172,11 +172,12 @@ def _run_batch(indices, scenarios, seeds, controllers, env_config, traces, progr
             progress.update(share * STEPS_BETWEEN_UPDATES)
             done[0] += share * STEPS_BETWEEN_UPDATES
     if progress is not None:
-        progress.update(len(indices) - done[0])
-        done[0] = len(indices)
+        remaining = len(indices) - done[0]
         total = getattr(progress, "total", None)
-        if total is not None and progress.n > total:  # float sums of the per-step shares overshoot by ~1e-12
-            progress.n = total
+        if total is not None:  # float sums of the per-step shares overshoot by ~1e-12: tqdm warns and shows -00:00
+            remaining = min(remaining, total - progress.n)
+        progress.update(remaining)
+        done[0] = len(indices)
 
     for r, j in enumerate(jobs):
         scenario = scenarios[j.scenario]
