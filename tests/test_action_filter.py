@@ -20,8 +20,9 @@ def test_step_response_is_the_continuous_first_order_lag_at_every_sample():
 
 def test_zero_time_constant_passes_the_action_through():
     f = ActionFilter(0.002, 0.0)
-    u = np.array([3e-5, -1e-4])
-    np.testing.assert_array_equal(f(u), u)
+    rng = np.random.default_rng(0)
+    for u in rng.uniform(-2e-4, 2e-4, (200, 64)):  # bit for bit, after any history: a PPO run is chaotic, and a
+        np.testing.assert_array_equal(f(u), u)      # last-bit change is a different run (auscult train reproduces)
 
 
 def test_reset_restarts_only_the_masked_worlds_from_rest():

@@ -37,5 +37,8 @@ class ActionFilter:
             self._y = np.zeros(dz.shape)
         if self._y.shape != dz.shape:
             raise ValueError(f"the filter holds {self._y.shape} worlds, got Δz of shape {dz.shape}")
-        self._y += self.alpha * (dz - self._y)
+        if self.alpha == 1.0:
+            self._y[...] = dz  # exactly u: y + (u − y) can differ from u in the last bit
+        else:
+            self._y += self.alpha * (dz - self._y)
         return self._y.copy()
