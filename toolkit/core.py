@@ -245,7 +245,9 @@ class AuscultationCore:
             d.qpos[layout.skin_qpos_adr] = skin_q[r]
             if layout.mount_qpos_adr is not None:
                 d.qpos[layout.mount_qpos_adr] = mount_q[r]
-            d.mocap_pos[layout.chest_mocap_id] = [*chest_xy[r], site[2] + base_z[i]]
+            chest_pos = [*chest_xy[r], site[2] + base_z[i]]
+            d.mocap_pos[layout.chest_mocap_id] = chest_pos
+            d.qpos[layout.chest_qpos_adr:layout.chest_qpos_adr + 7] = [*chest_pos, 1.0, 0.0, 0.0, 0.0]
             d.ctrl[layout.pos_actuator_ids] = q[r]
             mujoco.mj_forward(self.models[i], d)
             mujoco.mj_getState(self.models[i], d, self._state[i], STATE_SPEC)

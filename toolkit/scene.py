@@ -22,6 +22,14 @@ CONTACT_TIMECONST_S = 0.004
 """MuJoCo contact time constant. Stiffer (down to MuJoCo's 2x-timestep floor of 1 ms) makes the light skin patch
 chatter on the stiff arm (the head loses contact for single substeps, 9 % of substeps at 1 ms against 2 % at 4 ms
 under a force loop); at 4 ms the contact is still far stiffer than any skin in the randomisation."""
+CHEST_WELD_TIMECONST_S = 0.002
+"""Time constant of the weld that makes the chest base follow its breathing target. MuJoCo moves a mocap body by
+teleporting it each substep with zero velocity, so a skin patch riding on it meets the head with a velocity MuJoCo
+does not know: with the chest breathing and the arm following it exactly, that rang the head-skin contact at ~80 Hz
+by 0.34 N rms (none when the arm made the same motion over a still chest). A real body welded to the mocap target
+moves with a real velocity; 2 ms (4 substeps, critically damped) follows a breath to within micrometres."""
+CHEST_BASE_MASS_KG = 10.0
+"""Mass of the welded chest base: heavy next to the skin's few newtons, so they do not move it measurably."""
 SKIN_TRAVEL_M = 0.05
 """Skin deformation range before the slide joint hits its limit (far beyond any safe indentation)."""
 
@@ -42,6 +50,9 @@ class SceneLayout:
     tool_body_ids: np.ndarray
     tilt_body_id: int
     chest_mocap_id: int
+    """The breathing target the chest base is welded to (CHEST_WELD_TIMECONST_S)."""
+    chest_qpos_adr: int
+    """Start of the chest base's free joint (position, then quaternion)."""
     contact_pair_id: int
     sensor_ft_force: slice
     sensor_ft_torque: slice
@@ -94,7 +105,17 @@ def build_scene(robot: RobotDescription, spring_mount: bool | None = None) -> tu
     )
 
     site = np.asarray(robot.auscultation_site_m, dtype=float)
-    chest = spec.worldbody.add_body(name="chest_base", mocap=True, pos=site.tolist())
+    spec.worldbody.add_body(name="chest_target", mocap=True, pos=site.tolist())
+    chest = spec.worldbody.add_body(name="chest_base", pos=site.tolist(), gravcomp=1.0)
+    chest.add_freejoint(name="chest_free")
+    chest.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.01, 0, 0], mass=CHEST_BASE_MASS_KG, contype=0,
+                   conaffinity=0)
+    weld = spec.add_equality(name="chest_follows_target", type=mujoco.mjtEq.mjEQ_WELD, objtype=mujoco.mjtObj.mjOBJ_BODY,
+                             name1="chest_base", name2="chest_target")
+    weld.solref = [CHEST_WELD_TIMECONST_S, 1.0]
+    # Anchor at the base's origin, target pose = the base's own (MjSpec's default anchor sits 1 m off in y, which lets
+    # the base swing about it: 5 N moved it by 15 mm).
+    weld.data = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0]
     tilt = chest.add_body(name="chest_tilt", pos=[0, 0, 0])
     skin = tilt.add_body(name="skin", pos=[0, 0, 0], gravcomp=1.0)
     skin.add_joint(
@@ -138,7 +159,8 @@ def build_scene(robot: RobotDescription, spring_mount: bool | None = None) -> tu
         mount_joint_id=int(model.joint("mount_joint").id) if fitted else None,
         tool_body_ids=np.array([model.body(b).id for b in tool_bodies]),
         tilt_body_id=int(model.body("chest_tilt").id),
-        chest_mocap_id=int(model.body("chest_base").mocapid[0]),
+        chest_mocap_id=int(model.body("chest_target").mocapid[0]),
+        chest_qpos_adr=int(model.joint("chest_free").qposadr[0]),
         contact_pair_id=int(model.pair("head_skin").id),
         sensor_ft_force=_sensor_slice(model, "ft_force"),
         sensor_ft_torque=_sensor_slice(model, "ft_torque"),
