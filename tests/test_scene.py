@@ -105,3 +105,50 @@ def test_spring_mount_compresses_by_force_over_its_stiffness():
     moving_mass_kg = sum(model.body_subtreemass[b] for b in layout.tool_body_ids[1:])  # the slider carries the head
     assert compression_m == pytest.approx((force_n - moving_mass_kg * 9.81) / mount_k, rel=0.02)
     assert 2.0 < force_n < 8.0
+
+
+def _true_force_following_the_chest(breathing_amplitude_m: float, arm_amplitude_m: float) -> np.ndarray:
+    """True contact force while the flange follows the chest's own motion exactly (plus an optional motion of its
+    own), under a slow integral loop to 5 N: ideal regime, 1500 N/m, a 0.5 s breath."""
+    from auscult.core import AuscultationCore
+    from auscult.env_config import EnvConfig
+    from auscult.randomization import load_randomization
+
+    patient = load_randomization("ideal").pinned(stiffness_n_per_m=1500.0, amplitude_m=breathing_amplitude_m,
+                                                  period_s=0.5)
+
+    def core():
+        c = AuscultationCore(load_robot("ur5e"), [patient], EnvConfig(), num_worlds=1, seed=7)
+        c.reset(np.ones(1, dtype=bool))
+        return c
+
+    steps, dt = 1500, 0.002
+    chest, base = core(), []
+    for _ in range(steps):  # the same seed replays the same breathing
+        chest.step(np.zeros(1))
+        base.append(float(chest.breathing.displacement_m[0]))
+    base = np.array([*base, base[-1]])
+    arm = arm_amplitude_m * np.sin(2 * np.pi * 2.0 * dt * np.arange(steps + 1))
+    c, force, f = core(), [], TARGET_N
+    for k in range(steps):
+        dz = (base[k + 1] - base[k]) + (arm[k + 1] - arm[k]) - 2e-6 * (TARGET_N - f)
+        result = c.step(np.array([dz]))
+        assert not result.terminated[0]
+        f = float(result.info["contact_force_n"][0])
+        force.append(f)
+    return np.array(force[500:])
+
+
+def _rms_above_hz(signal: np.ndarray, cutoff_hz: float, dt_s: float = 0.002) -> float:
+    spectrum = np.fft.rfft(signal - signal.mean())
+    spectrum[np.fft.rfftfreq(signal.size, dt_s) < cutoff_hz] = 0.0
+    return float(np.sqrt(np.mean(np.fft.irfft(spectrum, signal.size) ** 2)))
+
+
+def test_a_breathing_chest_followed_exactly_gives_a_smooth_contact_force():
+    # A mocap-driven chest (teleported each substep, no velocity) rang the contact at ~80 Hz by 0.34 N rms here,
+    # while the same motion made by the arm over a still chest gave 0.014 N: the chest's motion must be as real as
+    # the arm's.
+    breathing = _rms_above_hz(_true_force_following_the_chest(0.001, 0.0), 50.0)
+    arm_moving = _rms_above_hz(_true_force_following_the_chest(0.0, 0.001), 50.0)
+    assert breathing < 0.05 and arm_moving < 0.05, (breathing, arm_moving)
