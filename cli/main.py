@@ -420,7 +420,7 @@ def tune_baselines(
     if budget < 2:
         raise ConfigError(f"--budget: need at least 2 parameter sets (two rounds), got {budget}")
     scenarios = tuning_scenarios()
-    with tqdm(total=2 * len(scenarios), unit="scenario", desc="tuning", mininterval=1.0) as bar:
+    with tqdm(total=2 * (len(scenarios) + 1), unit="scenario", desc="tuning", mininterval=1.0) as bar:  # + still
         results = tune(budget=budget, seed=seed, names=names, progress=bar, scenarios=scenarios,
                        command=shlex.join(["auscult", *sys.argv[1:]]))
     write_baselines_file(out, results)

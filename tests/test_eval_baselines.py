@@ -12,25 +12,15 @@ from auscult.errors import ConfigError
 from auscult.evaluation.baselines import baseline_factory, load_baselines
 from auscult.evaluation.runner import run_scenarios
 from auscult.evaluation.scenarios import ScenarioEntry, resolve_scenario
-from auscult.evaluation.tuning import tune_baselines, write_baselines_file
+from auscult.evaluation.tuning import STILL_SURFACE_MAX_RMSE_N, still_scenario, tune_baselines, write_baselines_file
 from auscult.randomization import load_randomization
-
-TUNED_STILL_RMSE_N = 0.6
-"""The shipped tuned gains sit closer to the stability limit; on a still nominal surface they still hold this."""
-
-
-def _still(name="still", cycles=2):
-    """The paper scenario (3800 N/m, 0.3 N noise, 35 ms) with the chest at rest; one 1 s 'breath' to settle."""
-    entry = ScenarioEntry(name=name, values={"amplitude": 0.0, "period": 1.0})
-    return resolve_scenario(entry, load_randomization("paper"), "paper", cycles=cycles)
-
 
 @pytest.fixture(scope="module")
 def still_results():
     shipped = load_baselines()
     factories = {f"{n}:designed": baseline_factory(n, b.config_cls()) for n, b in BASELINES.items()}
     factories |= {f"{n}:tuned": baseline_factory(n, shipped[n][0]) for n in BASELINES}
-    (result,) = run_scenarios([_still()], seeds=(5,), controllers=factories, env_config=EnvConfig())
+    (result,) = run_scenarios([still_scenario()], seeds=(5,), controllers=factories, env_config=EnvConfig())
     return result.episodes
 
 
@@ -39,7 +29,7 @@ def test_baseline_tracks_5_n_on_a_still_surface(still_results, name):
     designed = still_results[f"{name}:designed"][0]
     tuned = still_results[f"{name}:tuned"][0]
     for episode, bound in ((designed, BASELINES[name].controller_cls.still_surface_rmse_n),
-                           (tuned, TUNED_STILL_RMSE_N)):
+                           (tuned, STILL_SURFACE_MAX_RMSE_N)):  # a held-out seed: tuning checked seed 0
         assert not episode["ended_by_supervisor"], episode["faults"]
         assert episode["rmse_n"] <= bound
         assert abs(episode["mean_force_n"] - 5.0) <= 0.2
@@ -79,6 +69,10 @@ def test_tuning_gives_each_baseline_the_same_budget_and_writes_a_readable_file(t
     for r in results:
         assert r.record.budget_parameter_sets == 2 and len(r.record.candidates) == 2
         assert r.record.candidates[0].params == r.record.candidates[0].params | BASELINES[r.name].config_cls().model_dump()
+        stable = [c for c in r.record.candidates
+                  if c.score.still_rmse_n is not None and c.score.still_rmse_n <= STILL_SURFACE_MAX_RMSE_N]
+        if stable:  # a set that chatters on the still chest is never chosen over one that holds it
+            assert r.record.chosen.still_rmse_n <= STILL_SURFACE_MAX_RMSE_N
     path = tmp_path / "tuned.yaml"
     write_baselines_file(path, results)
     loaded = load_baselines(path)

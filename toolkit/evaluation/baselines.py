@@ -34,6 +34,8 @@ class Score(_Strict):
 
     within_band_pct: float
     rmse_n: float
+    still_rmse_n: float | None = None
+    """RMSE on the paper's patient at rest (the stability check); None when the supervisor ended that episode."""
 
 
 class Candidate(_Strict):

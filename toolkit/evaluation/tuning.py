@@ -6,8 +6,10 @@ log); round 2 perturbs round 1's best in the unit cube (Gaussian, σ = 0.1 of ea
 scenario of the `paper` grid (stiffness 1500/3800/5000 N/m × period 3/4/5 s, ±1 cm, 5 N) at the UR5e's 35 ms latency
 with the paper preset's 0.3 N sensor noise, on tuning seeds disjoint from the evaluation grids' held-out seeds, all
 baselines' candidates batched in the same core. Objective: the mean % of settled steps within ±0.5 N over the
-scenarios (steps after an early end count as out of band), ties broken by the lower mean RMSE. The PPO policy is not
-tuned here: it is trained (its own budget is its training run).
+scenarios (steps after an early end count as out of band), ties broken by the lower mean RMSE, among the sets that
+also hold the paper's patient at rest (RMSE ≤ STILL_SURFACE_MAX_RMSE_N): a gain set that chatters on a still chest is
+at its stability limit, however it scores on a breathing one. The PPO policy is not tuned here: it is trained (its
+own budget is its training run).
 """
 
 from __future__ import annotations
@@ -26,7 +28,8 @@ from auscult.controllers.registry import BASELINES
 from auscult.env_config import EnvConfig
 from auscult.evaluation.baselines import BaselinesFile, Candidate, Score, TuningRecord, baseline_factory
 from auscult.evaluation.runner import ScenarioResult, run_scenarios
-from auscult.evaluation.scenarios import Scenario, load_grid
+from auscult.evaluation.scenarios import Scenario, ScenarioEntry, load_grid, resolve_scenario
+from auscult.randomization import load_randomization
 
 TUNING_SEEDS = (0,)
 """Tuning episodes: disjoint from the evaluation grids' held-out seeds (1000.., 2000.., 3000..)."""
@@ -35,6 +38,9 @@ TUNING_CYCLES = 2
 PERTURBATION_SIGMA = 0.1
 NO_FORCE_RMSE_N = 5.0
 """RMSE charged to an episode with nothing scored (ended before its settled window)."""
+STILL_SURFACE_MAX_RMSE_N = 0.6
+"""A candidate must hold 5 N on the paper's patient at rest (0.3 N sensor noise, 35 ms) within this RMSE to be
+chosen (without the check a retune picked a PI that held 1.13 N there, chattering at its stability limit)."""
 
 
 @dataclass(frozen=True)
@@ -49,6 +55,12 @@ def tuning_scenarios(cycles: int = TUNING_CYCLES) -> list[Scenario]:
     from dataclasses import replace
 
     return [replace(s, cycles=cycles) for s in load_grid("paper").scenarios]
+
+
+def still_scenario() -> Scenario:
+    """The paper scenario with the chest at rest; one 1 s 'breath' to settle, one scored."""
+    entry = ScenarioEntry(name="still chest (stability check)", values={"amplitude": 0.0, "period": 1.0})
+    return resolve_scenario(entry, load_randomization("paper"), "paper", cycles=2)
 
 
 def candidate_configs(name: str, units: np.ndarray) -> list[BaselineConfig]:
@@ -99,10 +111,11 @@ def tune_baselines(budget: int = 16, seed: int = 0, env_config: EnvConfig | None
                 candidates[name] = candidate_configs(name, cloud)
         factories = {f"{name}#{i}": baseline_factory(name, cfg) for name in names
                      for i, cfg in enumerate(candidates[name])}
-        results = run_scenarios(scenarios, seeds, factories, env_config, progress=progress)
+        *results, still = run_scenarios([*scenarios, still_scenario()], seeds, factories, env_config,
+                                        progress=progress)
         for name in names:
             for i, cfg in enumerate(candidates[name]):
-                history[name].append((cfg, score_of(results, f"{name}#{i}")))
+                history[name].append((cfg, score_of(results, f"{name}#{i}", still)))
         log(f"round {round_index + 1}: " + ", ".join(
             f"{n} best {max(h, key=lambda item: _rank(item[1]))[1].within_band_pct:.1f} %" for n, h in history.items()))
     wall = time.monotonic() - start
@@ -115,7 +128,8 @@ def tune_baselines(budget: int = 16, seed: int = 0, env_config: EnvConfig | None
                     f"samples of the search space, then {budget - first} Gaussian perturbations (σ = "
                     f"{PERTURBATION_SIGMA} of each range) of round 1's best"),
             command=command, date=date, budget_parameter_sets=budget,
-            objective="max mean % of settled steps within ±0.5 N (early ends count as out), ties: min mean RMSE",
+            objective=(f"max mean % of settled steps within ±0.5 N (early ends count as out), ties: min mean RMSE, "
+                       f"among sets holding the still paper chest within {STILL_SURFACE_MAX_RMSE_N} N RMSE"),
             scenarios=(f"paper grid: {len(scenarios)} scenarios (stiffness × period), ±1 cm, 5 N, 35 ms latency, "
                        f"0.3 N F/T noise; {scenarios[0].cycles} breaths per episode, the first not scored"),
             seeds=list(seeds), cycles=scenarios[0].cycles, wall_s=round(wall, 1),
@@ -125,8 +139,9 @@ def tune_baselines(budget: int = 16, seed: int = 0, env_config: EnvConfig | None
     return out
 
 
-def score_of(results: list[ScenarioResult], key: str) -> Score:
-    """Mean % within band and mean RMSE of one controller key over every scenario and seed."""
+def score_of(results: list[ScenarioResult], key: str, still: ScenarioResult | None = None) -> Score:
+    """Mean % within band and mean RMSE of one controller key over every scenario and seed, and its worst RMSE on
+    the still chest when that was run."""
     band, rmse = [], []
     for result in results:
         for episode in result.episodes.get(key, []) if result.error is None else []:
@@ -135,7 +150,14 @@ def score_of(results: list[ScenarioResult], key: str) -> Score:
         if result.error is not None:
             band.append(0.0)
             rmse.append(NO_FORCE_RMSE_N)
-    return Score(within_band_pct=round(float(np.mean(band)), 3), rmse_n=round(float(np.mean(rmse)), 4))
+    still_rmse = None
+    if still is not None and still.error is None:
+        values = [e["rmse_n"] for e in still.episodes.get(key, [])]
+        if values and all(v is not None and not e["ended_by_supervisor"]
+                          for v, e in zip(values, still.episodes[key])):
+            still_rmse = round(float(max(values)), 4)
+    return Score(within_band_pct=round(float(np.mean(band)), 3), rmse_n=round(float(np.mean(rmse)), 4),
+                 still_rmse_n=still_rmse)
 
 
 def write_baselines_file(path: Path, results: list[TuneResult]) -> None:
@@ -158,8 +180,9 @@ def write_baselines_file(path: Path, results: list[TuneResult]) -> None:
     path.write_text(header + yaml.safe_dump(doc, sort_keys=False, allow_unicode=True, width=110), encoding="utf-8")
 
 
-def _rank(score: Score) -> tuple[float, float]:
-    return score.within_band_pct, -score.rmse_n
+def _rank(score: Score) -> tuple[bool, float, float]:
+    stable = score.still_rmse_n is not None and score.still_rmse_n <= STILL_SURFACE_MAX_RMSE_N
+    return stable, score.within_band_pct, -score.rmse_n
 
 
 def _to_unit(cfg: BaselineConfig) -> np.ndarray:

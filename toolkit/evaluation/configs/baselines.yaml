@@ -17,8 +17,8 @@ baselines:
     tuning:
       method: 'two-round random search, seed 0: the designed defaults + 7 Latin-hypercube samples of the search
         space, then 8 Gaussian perturbations (σ = 0.1 of each range) of round 1''s best'
-      command: auscult tune-baselines --out toolkit/evaluation/configs/baselines.yaml
-      date: 2026-12-13 07:04 UTC
+      command: auscult tune-baselines --out /tmp/exp/baselines_weld.yaml
+      date: 2026-12-13 13:17 UTC
       budget_parameter_sets: 16
       objective: 'max mean % of settled steps within ±0.5 N (early ends count as out), ties: min mean RMSE'
       scenarios: 'paper grid: 9 scenarios (stiffness × period), ±1 cm, 5 N, 35 ms latency, 0.3 N F/T noise; 2 breaths
@@ -26,13 +26,13 @@ baselines:
       seeds:
       - 0
       cycles: 2
-      wall_s: 309.2
+      wall_s: 508.6
       designed:
-        within_band_pct: 51.768
-        rmse_n: 1.9787
+        within_band_pct: 64.053
+        rmse_n: 1.8275
       chosen:
-        within_band_pct: 51.768
-        rmse_n: 1.9787
+        within_band_pct: 64.053
+        rmse_n: 1.8275
       candidates:
       - params:
           fit_window_s: 0.25
@@ -44,8 +44,8 @@ baselines:
           force_pole_rad_per_s: 5.0
           kp_stiffness_ratio: 0.01
         score:
-          within_band_pct: 51.768
-          rmse_n: 1.9787
+          within_band_pct: 64.053
+          rmse_n: 1.8275
       - params:
           fit_window_s: 0.235319
           fit_degree: 2.0
@@ -56,8 +56,8 @@ baselines:
           force_pole_rad_per_s: 28.1222
           kp_stiffness_ratio: 0.00356931
         score:
-          within_band_pct: 12.273
-          rmse_n: 3.1785
+          within_band_pct: 12.35
+          rmse_n: 3.4615
       - params:
           fit_window_s: 0.305636
           fit_degree: 1.0
@@ -68,8 +68,8 @@ baselines:
           force_pole_rad_per_s: 8.73384
           kp_stiffness_ratio: 0.00116119
         score:
-          within_band_pct: 30.988
-          rmse_n: 0.9003
+          within_band_pct: 28.293
+          rmse_n: 0.8399
       - params:
           fit_window_s: 0.2794
           fit_degree: 2.0
@@ -80,8 +80,8 @@ baselines:
           force_pole_rad_per_s: 0.928687
           kp_stiffness_ratio: 0.0173337
         score:
-          within_band_pct: 0.056
-          rmse_n: 5.0018
+          within_band_pct: 0.061
+          rmse_n: 5.0042
       - params:
           fit_window_s: 0.369653
           fit_degree: 2.0
@@ -104,8 +104,8 @@ baselines:
           force_pole_rad_per_s: 3.07491
           kp_stiffness_ratio: 0.0108865
         score:
-          within_band_pct: 24.964
-          rmse_n: 1.5299
+          within_band_pct: 24.81
+          rmse_n: 1.4408
       - params:
           fit_window_s: 0.183113
           fit_degree: 1.0
@@ -116,8 +116,8 @@ baselines:
           force_pole_rad_per_s: 16.6669
           kp_stiffness_ratio: 0.0500839
         score:
-          within_band_pct: 31.009
-          rmse_n: 2.1596
+          within_band_pct: 36.819
+          rmse_n: 2.073
       - params:
           fit_window_s: 0.202144
           fit_degree: 2.0
@@ -140,8 +140,8 @@ baselines:
           force_pole_rad_per_s: 4.18108
           kp_stiffness_ratio: 0.0127048
         score:
-          within_band_pct: 32.526
-          rmse_n: 2.316
+          within_band_pct: 43.314
+          rmse_n: 2.0745
       - params:
           fit_window_s: 0.238086
           fit_degree: 2.0
@@ -152,8 +152,8 @@ baselines:
           force_pole_rad_per_s: 7.80234
           kp_stiffness_ratio: 0.00976965
         score:
-          within_band_pct: 32.416
-          rmse_n: 2.141
+          within_band_pct: 31.378
+          rmse_n: 2.0757
       - params:
           fit_window_s: 0.242922
           fit_degree: 2.0
@@ -164,8 +164,8 @@ baselines:
           force_pole_rad_per_s: 3.81051
           kp_stiffness_ratio: 0.00753905
         score:
-          within_band_pct: 29.228
-          rmse_n: 2.1837
+          within_band_pct: 35.485
+          rmse_n: 2.0458
       - params:
           fit_window_s: 0.209871
           fit_degree: 2.0
@@ -176,8 +176,8 @@ baselines:
           force_pole_rad_per_s: 4.12168
           kp_stiffness_ratio: 0.0188621
         score:
-          within_band_pct: 15.366
-          rmse_n: 2.4064
+          within_band_pct: 15.299
+          rmse_n: 2.3702
       - params:
           fit_window_s: 0.253393
           fit_degree: 2.0
@@ -188,8 +188,8 @@ baselines:
           force_pole_rad_per_s: 4.98526
           kp_stiffness_ratio: 0.00772254
         score:
-          within_band_pct: 36.72
-          rmse_n: 2.0813
+          within_band_pct: 45.01
+          rmse_n: 1.9676
       - params:
           fit_window_s: 0.22831
           fit_degree: 2.0
@@ -200,8 +200,8 @@ baselines:
           force_pole_rad_per_s: 4.07437
           kp_stiffness_ratio: 0.0187107
         score:
-          within_band_pct: 18.764
-          rmse_n: 2.7677
+          within_band_pct: 19.475
+          rmse_n: 3.1574
       - params:
           fit_window_s: 0.27506
           fit_degree: 2.0
@@ -212,8 +212,8 @@ baselines:
           force_pole_rad_per_s: 8.1871
           kp_stiffness_ratio: 0.0208037
         score:
-          within_band_pct: 30.506
-          rmse_n: 2.1611
+          within_band_pct: 29.837
+          rmse_n: 2.0994
       - params:
           fit_window_s: 0.218597
           fit_degree: 2.0
@@ -224,17 +224,17 @@ baselines:
           force_pole_rad_per_s: 8.50318
           kp_stiffness_ratio: 0.00852836
         score:
-          within_band_pct: 29.004
-          rmse_n: 2.251
+          within_band_pct: 30.449
+          rmse_n: 2.1756
   pi:
     params:
-      force_pole_rad_per_s: 33.259
-      kp_stiffness_ratio: 0.0830172
+      force_pole_rad_per_s: 27.9216
+      kp_stiffness_ratio: 0.3
     tuning:
       method: 'two-round random search, seed 0: the designed defaults + 7 Latin-hypercube samples of the search
         space, then 8 Gaussian perturbations (σ = 0.1 of each range) of round 1''s best'
-      command: auscult tune-baselines --out toolkit/evaluation/configs/baselines.yaml
-      date: 2026-12-13 07:04 UTC
+      command: auscult tune-baselines --out /tmp/exp/baselines_weld.yaml
+      date: 2026-12-13 13:17 UTC
       budget_parameter_sets: 16
       objective: 'max mean % of settled steps within ±0.5 N (early ends count as out), ties: min mean RMSE'
       scenarios: 'paper grid: 9 scenarios (stiffness × period), ±1 cm, 5 N, 35 ms latency, 0.3 N F/T noise; 2 breaths
@@ -242,56 +242,56 @@ baselines:
       seeds:
       - 0
       cycles: 2
-      wall_s: 309.2
+      wall_s: 508.6
       designed:
-        within_band_pct: 10.397
-        rmse_n: 2.3879
+        within_band_pct: 9.552
+        rmse_n: 2.3766
       chosen:
-        within_band_pct: 21.319
-        rmse_n: 1.4801
+        within_band_pct: 20.908
+        rmse_n: 1.7319
       candidates:
       - params:
           force_pole_rad_per_s: 18.0
           kp_stiffness_ratio: 0.03
         score:
-          within_band_pct: 10.397
-          rmse_n: 2.3879
+          within_band_pct: 9.552
+          rmse_n: 2.3766
       - params:
           force_pole_rad_per_s: 25.2891
           kp_stiffness_ratio: 0.069515
         score:
-          within_band_pct: 15.789
-          rmse_n: 1.6944
+          within_band_pct: 14.364
+          rmse_n: 1.6691
       - params:
           force_pole_rad_per_s: 11.544
           kp_stiffness_ratio: 0.00820846
         score:
-          within_band_pct: 4.146
-          rmse_n: 3.9699
+          within_band_pct: 2.56
+          rmse_n: 4.2896
       - params:
           force_pole_rad_per_s: 10.3335
           kp_stiffness_ratio: 0.00360314
         score:
-          within_band_pct: 2.307
-          rmse_n: 4.4043
+          within_band_pct: 2.316
+          rmse_n: 4.4032
       - params:
           force_pole_rad_per_s: 31.3069
           kp_stiffness_ratio: 0.0846484
         score:
-          within_band_pct: 21.111
-          rmse_n: 1.4468
+          within_band_pct: 18.794
+          rmse_n: 1.4259
       - params:
           force_pole_rad_per_s: 55.1224
           kp_stiffness_ratio: 0.0331695
         score:
-          within_band_pct: 12.625
-          rmse_n: 3.6452
+          within_band_pct: 11.861
+          rmse_n: 3.6292
       - params:
           force_pole_rad_per_s: 5.15758
           kp_stiffness_ratio: 0.21567
         score:
-          within_band_pct: 1.961
-          rmse_n: 4.6617
+          within_band_pct: 2.081
+          rmse_n: 4.672
       - params:
           force_pole_rad_per_s: 3.62587
           kp_stiffness_ratio: 0.0163003
@@ -302,50 +302,50 @@ baselines:
           force_pole_rad_per_s: 40.4412
           kp_stiffness_ratio: 0.0662544
         score:
-          within_band_pct: 19.064
-          rmse_n: 2.3599
+          within_band_pct: 17.79
+          rmse_n: 2.368
       - params:
           force_pole_rad_per_s: 53.0527
           kp_stiffness_ratio: 0.0935342
         score:
-          within_band_pct: 12.537
-          rmse_n: 3.6609
+          within_band_pct: 11.631
+          rmse_n: 3.6381
       - params:
           force_pole_rad_per_s: 27.9216
           kp_stiffness_ratio: 0.3
         score:
-          within_band_pct: 21.174
-          rmse_n: 1.7954
+          within_band_pct: 20.908
+          rmse_n: 1.7319
       - params:
           force_pole_rad_per_s: 28.407
           kp_stiffness_ratio: 0.045906
         score:
-          within_band_pct: 17.705
-          rmse_n: 1.5582
+          within_band_pct: 16.174
+          rmse_n: 1.5297
       - params:
           force_pole_rad_per_s: 33.259
           kp_stiffness_ratio: 0.0830172
         score:
-          within_band_pct: 21.319
-          rmse_n: 1.4801
+          within_band_pct: 18.894
+          rmse_n: 1.611
       - params:
           force_pole_rad_per_s: 43.0895
           kp_stiffness_ratio: 0.0533412
         score:
-          within_band_pct: 18.146
-          rmse_n: 2.4781
+          within_band_pct: 17.258
+          rmse_n: 2.4224
       - params:
           force_pole_rad_per_s: 39.8415
           kp_stiffness_ratio: 0.129773
         score:
-          within_band_pct: 19.154
-          rmse_n: 2.4811
+          within_band_pct: 17.461
+          rmse_n: 2.4537
       - params:
           force_pole_rad_per_s: 25.6314
           kp_stiffness_ratio: 0.0918633
         score:
-          within_band_pct: 16.215
-          rmse_n: 1.6517
+          within_band_pct: 14.825
+          rmse_n: 1.6209
   avic:
     params:
       mass_kg: 0.442236
@@ -354,8 +354,8 @@ baselines:
     tuning:
       method: 'two-round random search, seed 0: the designed defaults + 7 Latin-hypercube samples of the search
         space, then 8 Gaussian perturbations (σ = 0.1 of each range) of round 1''s best'
-      command: auscult tune-baselines --out toolkit/evaluation/configs/baselines.yaml
-      date: 2026-12-13 07:04 UTC
+      command: auscult tune-baselines --out /tmp/exp/baselines_weld.yaml
+      date: 2026-12-13 13:17 UTC
       budget_parameter_sets: 16
       objective: 'max mean % of settled steps within ±0.5 N (early ends count as out), ties: min mean RMSE'
       scenarios: 'paper grid: 9 scenarios (stiffness × period), ±1 cm, 5 N, 35 ms latency, 0.3 N F/T noise; 2 breaths
@@ -363,28 +363,28 @@ baselines:
       seeds:
       - 0
       cycles: 2
-      wall_s: 309.2
+      wall_s: 508.6
       designed:
-        within_band_pct: 18.267
-        rmse_n: 1.4388
+        within_band_pct: 19.081
+        rmse_n: 1.3956
       chosen:
-        within_band_pct: 44.432
-        rmse_n: 1.7571
+        within_band_pct: 52.619
+        rmse_n: 1.6464
       candidates:
       - params:
           mass_kg: 1.0
           damping_n_s_per_m: 200.0
           update_rate: 0.005
         score:
-          within_band_pct: 18.267
-          rmse_n: 1.4388
+          within_band_pct: 19.081
+          rmse_n: 1.3956
       - params:
           mass_kg: 0.648343
           damping_n_s_per_m: 41.5189
           update_rate: 0.0195172
         score:
-          within_band_pct: 28.936
-          rmse_n: 3.4722
+          within_band_pct: 33.146
+          rmse_n: 3.3951
       - params:
           mass_kg: 6.8743
           damping_n_s_per_m: 1122.23
@@ -397,15 +397,15 @@ baselines:
           damping_n_s_per_m: 80.0621
           update_rate: 0.000644456
         score:
-          within_band_pct: 18.581
-          rmse_n: 2.5203
+          within_band_pct: 16.37
+          rmse_n: 2.5722
       - params:
           mass_kg: 3.11247
           damping_n_s_per_m: 400.987
           update_rate: 0.00688424
         score:
-          within_band_pct: 10.644
-          rmse_n: 2.4616
+          within_band_pct: 11.103
+          rmse_n: 2.435
       - params:
           mass_kg: 2.04325
           damping_n_s_per_m: 1558.85
@@ -418,71 +418,71 @@ baselines:
           damping_n_s_per_m: 143.709
           update_rate: 0.0560253
         score:
-          within_band_pct: 16.542
-          rmse_n: 3.5724
+          within_band_pct: 20.179
+          rmse_n: 3.5202
       - params:
           mass_kg: 0.330722
           damping_n_s_per_m: 303.563
           update_rate: 0.00497448
         score:
-          within_band_pct: 11.473
-          rmse_n: 2.227
+          within_band_pct: 11.61
+          rmse_n: 2.2001
       - params:
           mass_kg: 0.442236
           damping_n_s_per_m: 103.942
           update_rate: 0.0119999
         score:
-          within_band_pct: 44.432
-          rmse_n: 1.7571
+          within_band_pct: 52.619
+          rmse_n: 1.6464
       - params:
           mass_kg: 0.526248
           damping_n_s_per_m: 40.0
           update_rate: 0.0153668
         score:
-          within_band_pct: 22.51
-          rmse_n: 3.5166
+          within_band_pct: 33.306
+          rmse_n: 3.3925
       - params:
           mass_kg: 0.646591
           damping_n_s_per_m: 56.0649
           update_rate: 0.0128018
         score:
-          within_band_pct: 29.187
-          rmse_n: 3.4766
+          within_band_pct: 33.059
+          rmse_n: 3.3995
       - params:
           mass_kg: 0.595182
           damping_n_s_per_m: 40.0
           update_rate: 0.0110204
         score:
-          within_band_pct: 28.969
-          rmse_n: 3.4733
+          within_band_pct: 33.148
+          rmse_n: 3.3986
       - params:
           mass_kg: 2.30657
           damping_n_s_per_m: 62.3951
           update_rate: 0.011376
         score:
-          within_band_pct: 28.252
-          rmse_n: 3.482
+          within_band_pct: 32.215
+          rmse_n: 3.4128
       - params:
           mass_kg: 0.350208
           damping_n_s_per_m: 40.0
           update_rate: 0.019227
         score:
-          within_band_pct: 21.129
-          rmse_n: 3.5319
+          within_band_pct: 23.703
+          rmse_n: 3.4841
       - params:
           mass_kg: 0.658795
           damping_n_s_per_m: 40.0
           update_rate: 0.00802502
         score:
-          within_band_pct: 28.957
-          rmse_n: 3.4786
+          within_band_pct: 32.72
+          rmse_n: 3.4094
       - params:
           mass_kg: 1.24819
           damping_n_s_per_m: 49.5435
           update_rate: 0.0150677
         score:
-          within_band_pct: 29.406
-          rmse_n: 3.4716
+          within_band_pct: 33.163
+          rmse_n: 3.3928
   explicit_force:
     params:
       kp_m_per_n: 1.83148e-05
@@ -492,8 +492,8 @@ baselines:
     tuning:
       method: 'two-round random search, seed 0: the designed defaults + 7 Latin-hypercube samples of the search
         space, then 8 Gaussian perturbations (σ = 0.1 of each range) of round 1''s best'
-      command: auscult tune-baselines --out toolkit/evaluation/configs/baselines.yaml
-      date: 2026-12-13 07:04 UTC
+      command: auscult tune-baselines --out /tmp/exp/baselines_weld.yaml
+      date: 2026-12-13 13:17 UTC
       budget_parameter_sets: 16
       objective: 'max mean % of settled steps within ±0.5 N (early ends count as out), ties: min mean RMSE'
       scenarios: 'paper grid: 9 scenarios (stiffness × period), ±1 cm, 5 N, 35 ms latency, 0.3 N F/T noise; 2 breaths
@@ -501,13 +501,13 @@ baselines:
       seeds:
       - 0
       cycles: 2
-      wall_s: 309.2
+      wall_s: 508.6
       designed:
-        within_band_pct: 10.62
-        rmse_n: 2.4337
+        within_band_pct: 9.82
+        rmse_n: 2.421
       chosen:
-        within_band_pct: 19.85
-        rmse_n: 1.7242
+        within_band_pct: 16.933
+        rmse_n: 1.8378
       candidates:
       - params:
           kp_m_per_n: 9.5e-06
@@ -515,40 +515,40 @@ baselines:
           rate_compensation_m: 2.0e-07
           error_compensation_m: 2.0e-07
         score:
-          within_band_pct: 10.62
-          rmse_n: 2.4337
+          within_band_pct: 9.82
+          rmse_n: 2.421
       - params:
           kp_m_per_n: 6.85422e-06
           kd_m_s_per_n: 6.78656e-08
           rate_compensation_m: 3.01137e-07
           error_compensation_m: 2.54734e-06
         score:
-          within_band_pct: 8.826
-          rmse_n: 3.0159
+          within_band_pct: 8.583
+          rmse_n: 3.0081
       - params:
           kp_m_per_n: 1.49057e-05
           kd_m_s_per_n: 1.68952e-08
           rate_compensation_m: 4.54056e-07
           error_compensation_m: 2.73462e-06
         score:
-          within_band_pct: 18.591
-          rmse_n: 1.5003
+          within_band_pct: 16.788
+          rmse_n: 1.4774
       - params:
           kp_m_per_n: 3.59826e-06
           kd_m_s_per_n: 3.12767e-08
           rate_compensation_m: 2.98991e-06
           error_compensation_m: 1.61815e-06
         score:
-          within_band_pct: 1.604
-          rmse_n: 4.7254
+          within_band_pct: 1.576
+          rmse_n: 4.7462
       - params:
           kp_m_per_n: 9.68612e-06
           kd_m_s_per_n: 3.50119e-09
           rate_compensation_m: 2.08419e-06
           error_compensation_m: 2.09199e-06
         score:
-          within_band_pct: 12.186
-          rmse_n: 2.2276
+          within_band_pct: 11.282
+          rmse_n: 2.2109
       - params:
           kp_m_per_n: 2.21691e-06
           kd_m_s_per_n: 1.40461e-09
@@ -563,77 +563,77 @@ baselines:
           rate_compensation_m: 1.20529e-06
           error_compensation_m: 1.14338e-06
         score:
-          within_band_pct: 1.284
-          rmse_n: 4.7625
+          within_band_pct: 1.47
+          rmse_n: 4.7377
       - params:
           kp_m_per_n: 3.91329e-05
           kd_m_s_per_n: 3.46411e-07
           rate_compensation_m: 2.46354e-06
           error_compensation_m: 3.68872e-07
         score:
-          within_band_pct: 5.147
-          rmse_n: 3.9244
+          within_band_pct: 5.021
+          rmse_n: 3.9217
       - params:
           kp_m_per_n: 1.37405e-05
           kd_m_s_per_n: 1.17193e-08
           rate_compensation_m: 0.0
           error_compensation_m: 2.76931e-06
         score:
-          within_band_pct: 16.811
-          rmse_n: 1.5993
+          within_band_pct: 15.431
+          rmse_n: 1.5725
       - params:
           kp_m_per_n: 1.00426e-05
           kd_m_s_per_n: 8.45195e-09
           rate_compensation_m: 2.61977e-07
           error_compensation_m: 2.95431e-06
         score:
-          within_band_pct: 13.103
-          rmse_n: 2.0834
+          within_band_pct: 12.351
+          rmse_n: 2.0641
       - params:
           kp_m_per_n: 9.67891e-06
           kd_m_s_per_n: 6.27303e-09
           rate_compensation_m: 6.46012e-07
           error_compensation_m: 2.96093e-06
         score:
-          within_band_pct: 13.171
-          rmse_n: 2.1528
+          within_band_pct: 12.336
+          rmse_n: 2.136
       - params:
           kp_m_per_n: 1.04647e-05
           kd_m_s_per_n: 2.49162e-08
           rate_compensation_m: 3.66566e-07
           error_compensation_m: 2.825e-06
         score:
-          within_band_pct: 13.267
-          rmse_n: 2.0281
+          within_band_pct: 12.104
+          rmse_n: 2.0113
       - params:
           kp_m_per_n: 9.36137e-06
           kd_m_s_per_n: 3.00352e-08
           rate_compensation_m: 8.15034e-07
           error_compensation_m: 2.92574e-06
         score:
-          within_band_pct: 11.968
-          rmse_n: 2.2393
+          within_band_pct: 11.203
+          rmse_n: 2.2265
       - params:
           kp_m_per_n: 1.83148e-05
           kd_m_s_per_n: 1.24761e-09
           rate_compensation_m: 5.32245e-07
           error_compensation_m: 2.72698e-06
         score:
-          within_band_pct: 19.85
-          rmse_n: 1.7242
+          within_band_pct: 16.933
+          rmse_n: 1.8378
       - params:
           kp_m_per_n: 1.41187e-05
           kd_m_s_per_n: 1.09292e-08
           rate_compensation_m: 4.70666e-07
           error_compensation_m: 2.85825e-06
         score:
-          within_band_pct: 17.577
-          rmse_n: 1.557
+          within_band_pct: 15.991
+          rmse_n: 1.5313
       - params:
           kp_m_per_n: 1.35236e-05
           kd_m_s_per_n: 1.22677e-08
           rate_compensation_m: 8.22982e-07
           error_compensation_m: 2.40301e-06
         score:
-          within_band_pct: 16.619
-          rmse_n: 1.6388
+          within_band_pct: 14.872
+          rmse_n: 1.6129
