@@ -19,10 +19,10 @@ def test_steps_after_an_early_end_count_as_out_of_band():
     assert pooled == pytest.approx(100 * 3 / 6)
 
 
-SHIPPED_MIN_IN_BAND = 0.88
-"""The issue's bar (CRITERIA["robot"]) is 90 %: the shipped policy holds 90.3 % on the criterion's held-out seeds
-and 90.75 % on this test's two short episodes; the margin is for seed noise. The policy shipped before the action
-filter held 83 % and fails here."""
+SHIPPED_MIN_IN_BAND = 0.97
+"""The issue's bar (CRITERIA["robot"]) is 90 %: the shipped policy holds 99.9 % on the criterion's held-out seeds
+and on this test's two short episodes; the margin is for seed noise. The policy shipped before the chest was
+welded to its breathing target held 90.3 % and fails here."""
 
 
 def test_shipped_policy_holds_the_band_on_the_paper_scenario_at_the_robots_latency():
@@ -32,4 +32,4 @@ def test_shipped_policy_holds_the_band_on_the_paper_scenario_at_the_robots_laten
     (result,) = score(bundle, crit.regime, crit.scenarios, seeds=2, breaths=2.0)
     assert result.ended_early == 0
     assert result.in_band >= SHIPPED_MIN_IN_BAND, f"{100 * result.in_band:.1f} % of settled steps within ±0.5 N"
-    assert result.rmse_n < 0.45
+    assert result.rmse_n < 0.25
