@@ -21,8 +21,8 @@ def test_steps_after_an_early_end_count_as_out_of_band():
 
 SHIPPED_MIN_IN_BAND = 0.97
 """The issue's bar (CRITERIA["robot"]) is 90 %: the shipped policy holds 99.9 % on the criterion's held-out seeds
-and on this test's two short episodes; the margin is for seed noise. The policy shipped before the chest was
-welded to its breathing target held 90.3 % and fails here."""
+and on this test's two short episodes; the margin is for seed noise. (The policy shipped before it, trained on the
+mocap-driven chest, also holds 99.9 % here: the 90.3 % it scored there was the simulator's contact ripple.)"""
 
 
 def test_shipped_policy_holds_the_band_on_the_paper_scenario_at_the_robots_latency():
