@@ -2,7 +2,8 @@
 
 The arm comes from robots/ (written from UR's DH and mass data); everything task-specific is added here with MjSpec
 so the robot file stays a plain robot description. Contact compliance comes from the patient's skin (a spring-damper
-slide joint under a stiff contact) and the optional spring mount, never from the arm.
+slide joint under a stiff contact) and the optional spring mount, never from the arm. The chest base that carries
+the skin is welded to a mocap breathing target rather than being the mocap body (CHEST_WELD_TIMECONST_S says why).
 """
 
 from __future__ import annotations
