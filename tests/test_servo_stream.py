@@ -30,26 +30,26 @@ def test_stream_reaches_half_of_a_step_at_the_latency(latency_s):
     assert np.all(np.diff(target) >= -1e-15)  # no overshoot or ringing in the command path
 
 
-def test_jitter_only_ever_delays():
+def _ramp_punctual_and_jittered(steps: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """A 1 mrad-per-step ramp through two worlds at 35 ms, the second with 4 ms of jitter: (targets, rates), each
+    (2, steps × SUBSTEPS) for joint 0."""
     stream = ServoStream(2, 6, SUBSTEPS, DT_CONTROL_S / SUBSTEPS, max_latency_s=0.1)
     both = np.ones(2, dtype=bool)
     stream.configure(both, np.array([0.035, 0.035]), np.array([0.0, 0.004]))
     stream.reset(both, np.zeros((2, 6)))
-    rng = np.random.default_rng(0)
-    out = np.concatenate([stream.push(np.full((2, 6), k * 1e-3), rng.random(2))[0][:, :, 0] for k in range(80)], 1)
+    rng = np.random.default_rng(seed)
+    pushed = [stream.push(np.full((2, 6), k * 1e-3), rng.random(2)) for k in range(steps)]
+    return tuple(np.concatenate([out[:, :, 0] for out in outs], 1) for outs in zip(*pushed))
+
+
+def test_jitter_only_ever_delays():
+    out, _ = _ramp_punctual_and_jittered(80, seed=0)
     assert np.all(out[1] <= out[0] + 1e-15)  # the jittered stream is never ahead of the punctual one
     assert np.any(out[1] < out[0] - 1e-6)
 
 
 def test_jitter_delays_packets_in_order_so_the_playback_never_runs_backward_or_jumps():
-    stream = ServoStream(2, 6, SUBSTEPS, DT_CONTROL_S / SUBSTEPS, max_latency_s=0.1)
-    both = np.ones(2, dtype=bool)
-    stream.configure(both, np.array([0.035, 0.035]), np.array([0.0, 0.004]))
-    stream.reset(both, np.zeros((2, 6)))
-    rng = np.random.default_rng(1)
-    pushed = [stream.push(np.full((2, 6), k * 1e-3), rng.random(2)) for k in range(120)]
-    target = np.concatenate([q[:, :, 0] for q, _ in pushed], 1)[:, 40:]
-    rate = np.concatenate([qdot[:, :, 0] for _, qdot in pushed], 1)[:, 40:]
+    target, rate = (x[:, 40:] for x in _ramp_punctual_and_jittered(120, seed=1))
     assert np.all(np.diff(target[1]) >= -1e-15) and np.all(rate[1] >= 0.0)  # no late packet replays an older pose
     # A missed tick is caught up over the next period, not in one jump: the rate the stiff servo is fed changes by
     # at most a few times the punctual stream's per-substep change (a jump on the playback clock made it 8x).
