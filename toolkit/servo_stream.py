@@ -23,9 +23,10 @@ class ServoStream:
     Commands are pushed once per control step. Jitter delays packets, in order: a packet not arrived by its tick is
     missed there (the receiver holds the newest packet it has) and caught up at the next, as ros2_control's
     latest-command read does. The received stream then passes the fixed pure delay and the interpolation, so jitter
-    changes the playback's speed for a period, never its position in one jump: a jump would hand the stiff servo an
-    acceleration impulse the wrist sensor reads as tool inertia (1.5 ms of jitter on the playback clock alone read
-    up to 11 N sample-to-sample on a tool retracting at 0.15 m/s).
+    changes the playback's speed for a period, never moves it back (jittering the playback clock instead fed the
+    servo rate kicks 8x the punctual stream's; this model 2.4x). Even so, a hold-and-catch-up through the 4 ms
+    smoothing shakes the stiff arm: with 1.5 ms of jitter the wrist sensor reads the tool's inertia as steps of up to
+    ~12 N on a 0.15 m/s retract, which is what ends `wide` episodes on the lying-sensor check.
     """
 
     def __init__(self, num_worlds: int, num_joints: int, substeps: int, substep_dt_s: float, max_latency_s: float):
