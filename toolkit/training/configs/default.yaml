@@ -1,5 +1,5 @@
 # Default training run (auscult train): the shipped policy's recipe, sized for a fresh 2-core CPU machine
-# (~0.3-0.5 s per PPO iteration, ~9-10 min).
+# (~0.5 s per PPO iteration, ~13 min: 200 iterations took 102 s on the welded chest, 80 s before the weld).
 # A config file may list only the fields it changes. Units: steps are 2 ms control steps; noise is in units of the
 # Δz bound (env.action_bound_m).
 
