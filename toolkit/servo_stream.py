@@ -114,12 +114,17 @@ class ServoStream:
 
     def _receive(self) -> None:
         """What the receiver holds at this tick: the newest packet arrived by now, never an older one than before."""
-        window = int(np.max(self._jitter_sub, initial=0)) // self.substeps + 1
+        slot = self._step % self._capacity
+        if not np.any(self._jitter_sub):  # every packet is on time: the receiver holds this one (batched env hot path)
+            self._newest[:] = self._step
+            self._received[slot] = self._history[slot]
+            return
+        window = int(np.max(self._jitter_sub)) // self.substeps + 1
         newest = self._newest.copy()
         for back in range(window, -1, -1):
             m = self._step - back
             arrived = self._arrival_step[m % self._capacity] <= self._step
             newest = np.where(arrived & (m > newest), m, newest)
         self._newest = newest
-        self._received[self._step % self._capacity] = self._history[newest % self._capacity, self._rows]
+        self._received[slot] = self._history[newest % self._capacity, self._rows]
 

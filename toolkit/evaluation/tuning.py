@@ -150,12 +150,10 @@ def score_of(results: list[ScenarioResult], key: str, still: ScenarioResult | No
         if result.error is not None:
             band.append(0.0)
             rmse.append(NO_FORCE_RMSE_N)
+    still_episodes = still.episodes.get(key, []) if still is not None and still.error is None else []
     still_rmse = None
-    if still is not None and still.error is None:
-        values = [e["rmse_n"] for e in still.episodes.get(key, [])]
-        if values and all(v is not None and not e["ended_by_supervisor"]
-                          for v, e in zip(values, still.episodes[key])):
-            still_rmse = round(float(max(values)), 4)
+    if still_episodes and all(e["rmse_n"] is not None and not e["ended_by_supervisor"] for e in still_episodes):
+        still_rmse = round(float(max(e["rmse_n"] for e in still_episodes)), 4)
     return Score(within_band_pct=round(float(np.mean(band)), 3), rmse_n=round(float(np.mean(rmse)), 4),
                  still_rmse_n=still_rmse)
 
