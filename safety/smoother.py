@@ -180,16 +180,16 @@ class BatchSetpointSmoother:
 
     def step(self, target_z_m: ArrayLike, target_speed_m_per_s: ArrayLike = 0.0) -> SmootherOutput:
         """Advance every env one cycle toward its target; NaN or other invalid targets give a fault and a stop."""
-        if not np.all(self._seeded):
+        if not self._seeded.all():
             raise RuntimeError("reset() every env from measurement before the first step()")
         target_z = np.full(self._n, target_z_m, dtype=float)
         target_speed = np.full(self._n, target_speed_m_per_s, dtype=float)
-        goal_z = np.clip(target_z, self._z_min, self._z_max)
+        goal_z = np.minimum(np.maximum(target_z, self._z_min), self._z_max)
         up, down = np.minimum(
             (1 - _CATCH_UP_FRACTION) * self._max_speed,
             stoppable_speed_m_per_s((self._z_max - goal_z, goal_z - self._z_min), self._max_accel, self._max_jerk),
         )
-        goal_speed = np.clip(target_speed, -down, up)
+        goal_speed = np.minimum(np.maximum(target_speed, -down), up)
         clamped = (goal_z != target_z) | (goal_speed != target_speed)
 
         planned, ok = self._plan(goal_z, goal_speed)
@@ -201,7 +201,7 @@ class BatchSetpointSmoother:
             & (planned[0] + hi <= np.maximum(self._z_max, self._reach_hi_m))
         )
         new = planned
-        if not np.all(inside):
+        if not inside.all():
             dz, speed, accel = brake_step(self._speed, self._accel, self._dt_s, self._max_accel, self._max_jerk)
             new = tuple(np.where(inside, p, b) for p, b in zip(planned, (self._z + dz, speed, accel)))
             lo, hi = stopping_excursion_m(new[1], new[2], self._max_accel, self._max_jerk)
@@ -218,12 +218,13 @@ class BatchSetpointSmoother:
         size = 1 << (k - 1).bit_length()
         if size not in self._planners:
             self._planners[size] = _Planner(size, self._dt_s)
+        accel, jerk = self._max_accel[rows], self._max_jerk[rows]
         pad = size - k
-        padded = [np.concatenate([x, np.zeros(pad)]) for x in state]
-        padded_band = [np.concatenate([x, np.full(pad, x[0])]) for x in band]
-        accel = np.concatenate([self._max_accel[rows], np.full(pad, self._max_accel[rows[0]])])
-        jerk = np.concatenate([self._max_jerk[rows], np.full(pad, self._max_jerk[rows[0]])])
-        result = self._planners[size].plan(padded, padded_band, accel, jerk)
+        if pad:
+            state = [np.concatenate([x, np.zeros(pad)]) for x in state]
+            band = [np.concatenate([x, np.full(pad, x[0])]) for x in band]
+            accel, jerk = (np.concatenate([x, np.full(pad, x[0])]) for x in (accel, jerk))
+        result = self._planners[size].plan(state, band, accel, jerk)
         return None if result is None else tuple(x[:k] for x in result)
 
     def _plan(self, goal_z: Array, goal_speed: Array) -> tuple[tuple[Array, Array, Array], BoolArray]:

@@ -80,14 +80,28 @@ def _jacobian_from_frames(frames: np.ndarray) -> np.ndarray:
     origins = frames[..., :6, :3, 3]  # points on the axes o_{i-1}
     lever = frames[..., 6:7, :3, 3] - origins
     jac = np.empty(frames.shape[:-3] + (6, 6))
-    jac[..., :3, :] = np.swapaxes(np.cross(z, lever), -1, -2)
+    jac[..., :3, :] = np.swapaxes(cross(z, lever), -1, -2)
     jac[..., 3:, :] = np.swapaxes(z, -1, -2)
     return jac
+
+
+def cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """u × v over the last axis (3), broadcasting the rest. np.cross does the same at ~10× the cost for one vector
+    (~45 µs, measured), which the 2 ms deploy cycle and the N = 1 twin pay every step."""
+    u, v = np.asarray(u, dtype=float), np.asarray(v, dtype=float)
+    return np.stack([u[..., 1] * v[..., 2] - u[..., 2] * v[..., 1], u[..., 2] * v[..., 0] - u[..., 0] * v[..., 2],
+                     u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]], axis=-1)
 
 
 def geometric_jacobian(q: np.ndarray, dh: DHTable) -> np.ndarray:
     """(..., 6, 6) geometric Jacobian of the flange origin: rows 0–2 linear (m/rad), rows 3–5 angular, base frame."""
     return _jacobian_from_frames(_frames(q, dh))
+
+
+def flange_pose_and_jacobian(q: np.ndarray, dh: DHTable) -> tuple[np.ndarray, np.ndarray]:
+    """(`dh_forward`, `geometric_jacobian`) of q from one pass over the joints, for a caller that needs both."""
+    frames = _frames(q, dh)
+    return frames[..., 6, :, :], _jacobian_from_frames(frames)
 
 
 def rotation_log(rot: np.ndarray) -> np.ndarray:

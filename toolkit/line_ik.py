@@ -39,7 +39,7 @@ class VerticalLineIK:
     def __call__(self, z_m: np.ndarray) -> np.ndarray:
         """Joint angles (..., 6) for flange heights z_m (...); heights outside the table are an error."""
         z = np.asarray(z_m, dtype=float)
-        if np.any(z < self.z_min_m) or np.any(z > self.z_max_m) or not np.all(np.isfinite(z)):
+        if not ((z >= self.z_min_m) & (z <= self.z_max_m)).all():  # NaN fails both comparisons
             raise ValueError(f"flange height outside the IK table [{self.z_min_m}, {self.z_max_m}] m")
         s = (z - self.z_min_m) / self._h
         i = np.minimum(s.astype(np.int64), self._z.size - 2)

@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from auscult.kinematics import cross
+
 GRAVITY_W = np.array([0.0, 0.0, -9.81])
 
 
@@ -35,7 +37,7 @@ def external_wrench_tool(sensor_force: np.ndarray, sensor_torque: np.ndarray, si
     The holding wrench is negated and the tool's weight (site frame) removed, as zeroing in free air does.
     """
     weight_site = gravity_in_frame(site_quat_wxyz) * np.asarray(tool_mass_kg, dtype=float)[..., None]
-    weight_torque_site = np.cross(tool_com_site_m, weight_site)
+    weight_torque_site = cross(tool_com_site_m, weight_site)
     force = -sensor_force - weight_site
     torque = -sensor_torque - weight_torque_site
     return np.concatenate([force, torque], axis=-1)

@@ -66,6 +66,9 @@ class GateResult:
     reasons: tuple[str, ...]
 
 
+_PASSED = GateResult(True, ())
+
+
 class JointCommandGate:
     """The joint-command checks of SAFETY.md §6 for one robot (see the module docstring)."""
 
@@ -80,20 +83,21 @@ class JointCommandGate:
 
     def check(self, q_cmd: np.ndarray, q_prev: np.ndarray | None, q_meas: np.ndarray) -> GateResult:
         """Check a command against the previous one sent (None: the first) and the measured joints."""
-        reasons: list[str] = []
-        if not np.all(np.isfinite(q_cmd)):
+        if not np.isfinite(q_cmd).all():
             return GateResult(False, ("command is not finite",))
         outside = (q_cmd < self.lower_rad) | (q_cmd > self.upper_rad)
-        reasons += [f"{self.names[i]} = {q_cmd[i]:.4f} rad outside its limits "
-                    f"[{self.lower_rad[i]:.4f}, {self.upper_rad[i]:.4f}]" for i in np.flatnonzero(outside)]
-        if q_prev is not None:
-            step = np.abs(q_cmd - q_prev)
-            reasons += [f"{self.names[i]} steps {step[i]:.5f} rad in one cycle (allowed {self.max_step_rad[i]:.5f})"
-                        for i in np.flatnonzero(~(step <= self.max_step_rad))]
+        step = np.abs(q_cmd - (q_cmd if q_prev is None else q_prev))
         error = np.abs(q_cmd - q_meas)
+        too_far, too_fast = ~(error <= self.max_error_rad), ~(step <= self.max_step_rad)  # NaN fails
+        if not (outside | too_far | too_fast).any():
+            return _PASSED  # every 2 ms: the reasons are only formatted for a refusal
+        reasons = [f"{self.names[i]} = {q_cmd[i]:.4f} rad outside its limits "
+                   f"[{self.lower_rad[i]:.4f}, {self.upper_rad[i]:.4f}]" for i in np.flatnonzero(outside)]
+        reasons += [f"{self.names[i]} steps {step[i]:.5f} rad in one cycle (allowed {self.max_step_rad[i]:.5f})"
+                    for i in np.flatnonzero(too_fast)]
         reasons += [f"{self.names[i]} is {error[i]:.4f} rad from its measured angle (allowed {self.max_error_rad})"
-                    for i in np.flatnonzero(~(error <= self.max_error_rad))]
-        return GateResult(not reasons, tuple(reasons))
+                    for i in np.flatnonzero(too_far)]
+        return GateResult(False, tuple(reasons))
 
 
 def kinematic_sample(q_cmd: np.ndarray, q_prev: np.ndarray, q_meas: np.ndarray, manipulability: float,

@@ -11,11 +11,12 @@ measured from it. On a real patient it is where the operator placed the site; th
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from auscult.kinematics import DHTable, _frames, _jacobian_from_frames, dh_forward, geometric_jacobian
+from auscult.kinematics import DHTable, dh_forward, flange_pose_and_jacobian, geometric_jacobian
 from auscult.line_ik import VerticalLineIK
 from auscult.robots import RobotDescription
 from auscult.safety.limits import SafetyLimits
@@ -67,11 +68,8 @@ class DeployLine:
 
     def flange(self, q_rad: np.ndarray, qdot_rad_per_s: np.ndarray | None = None) -> FlangeState:
         """Flange height, vertical speed (from joint velocities, 0 without them), xy offset and tilt for joint angles."""
-        frames = _frames(np.asarray(q_rad, dtype=float), self.dh)  # once for both the pose and the Jacobian
-        pose = frames[6]
-        vz = 0.0
-        if qdot_rad_per_s is not None:
-            vz = float(_jacobian_from_frames(frames)[2] @ np.asarray(qdot_rad_per_s, dtype=float))
+        pose, jac = flange_pose_and_jacobian(np.asarray(q_rad, dtype=float), self.dh)
+        vz = 0.0 if qdot_rad_per_s is None else float(jac[2] @ np.asarray(qdot_rad_per_s, dtype=float))
         relative = self.rotation.T @ pose[:3, :3]
-        angle = float(np.arccos(np.clip(0.5 * (np.trace(relative) - 1.0), -1.0, 1.0)))
+        angle = math.acos(min(max(0.5 * (float(np.trace(relative)) - 1.0), -1.0), 1.0))
         return FlangeState(float(pose[2, 3]), vz, pose[:2, 3] - self.xy_m, angle)

@@ -60,7 +60,7 @@ TCP_TOLERANCE_M = 0.002
 PREFLIGHT_WARMUP_CYCLES = 50
 PREFLIGHT_CYCLES = 300
 COMPUTE_BUDGET_SHARE = 0.75
-"""A bundle's rate is refused when the pipeline's median compute (after a warm-up) exceeds this share of the period
+"""A bundle's rate is refused when the pipeline's p90 compute (after a warm-up) exceeds this share of the period
 (the rest is ROS I/O); spikes are measured in the run, which reports the rate it achieved."""
 STOP_TIMEOUT_S = 3.0
 """Longest the shutdown path waits for the retract or hold to come to rest (a 50 mm retract takes < 1 s)."""
@@ -331,7 +331,7 @@ class Runtime:
         self.preflight_p90_s = self._pipeline_cost_p90_s()
         period = 1.0 / self.opt.rate_hz
         if self.preflight_p90_s > COMPUTE_BUDGET_SHARE * period:
-            raise ConfigError(f"the pipeline takes {1000 * self.preflight_p90_s:.2f} ms per cycle (median) here: it cannot "
+            raise ConfigError(f"the pipeline takes {1000 * self.preflight_p90_s:.2f} ms per cycle (p90) here: it cannot "
                               f"hold {self.opt.rate_hz:g} Hz ({1000 * period:.1f} ms); "
                               "use a controller or bundle at a lower control rate")
 
