@@ -6,7 +6,7 @@ import pytest
 
 from auscult.robots import load_robot
 from auscult.scene import build_scene
-from auscult.servo_stream import ServoStream
+from auscult.servo_stream import DEFAULT_SMOOTHING_S, ServoStream
 
 DT_CONTROL_S = 0.002
 SUBSTEPS = 4
@@ -21,21 +21,28 @@ def step_response(latency_s: float, smoothing_s: float, steps: int = 60) -> np.n
     return np.concatenate(out)
 
 
+@pytest.mark.parametrize("smoothing_s", [0.0, 0.004, 0.03])
 @pytest.mark.parametrize("latency_s", [0.002, 0.020, 0.035, 0.060])
-def test_stream_reaches_half_of_a_step_at_the_latency(latency_s):
-    target = step_response(latency_s, smoothing_s=0.004)
+def test_a_step_starts_after_the_delay_line_and_is_half_way_as_a_first_order_lag_predicts(latency_s, smoothing_s):
+    """The delay line's delay is the latency less the smoothing (at least one period); the step then rises as the
+    one-period interpolation followed by exp(−t/τ) does."""
+    target = step_response(latency_s, smoothing_s)
     t_s = (np.arange(target.size) + 1) * DT_CONTROL_S / SUBSTEPS
-    t_half = t_s[np.argmax(target >= 0.5)]
-    assert abs(t_half - latency_s) <= DT_CONTROL_S  # ±1 control cycle
+    tau = min(smoothing_s, max(latency_s - DT_CONTROL_S, 0.0))
+    delay = max(latency_s - tau, DT_CONTROL_S)
+    assert abs(t_s[np.argmax(target > 1e-9)] - (delay - DT_CONTROL_S)) <= DT_CONTROL_S  # ±1 control cycle
+    half_s = delay - DT_CONTROL_S / 2 + tau * np.log(2.0)
+    assert abs(t_s[np.argmax(target >= 0.5)] - half_s) <= DT_CONTROL_S
     assert np.all(np.diff(target) >= -1e-15)  # no overshoot or ringing in the command path
 
 
-def _ramp_punctual_and_jittered(steps: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+def _ramp_punctual_and_jittered(steps: int, seed: int, smoothing_s: float = DEFAULT_SMOOTHING_S
+                                ) -> tuple[np.ndarray, np.ndarray]:
     """A 1 mrad-per-step ramp through two worlds at 35 ms, the second with 4 ms of jitter: (targets, rates), each
     (2, steps × SUBSTEPS) for joint 0."""
     stream = ServoStream(2, 6, SUBSTEPS, DT_CONTROL_S / SUBSTEPS, max_latency_s=0.1)
     both = np.ones(2, dtype=bool)
-    stream.configure(both, np.array([0.035, 0.035]), np.array([0.0, 0.004]))
+    stream.configure(both, np.array([0.035, 0.035]), np.array([0.0, 0.004]), smoothing_s)
     stream.reset(both, np.zeros((2, 6)))
     rng = np.random.default_rng(seed)
     pushed = [stream.push(np.full((2, 6), k * 1e-3), rng.random(2)) for k in range(steps)]
@@ -49,12 +56,24 @@ def test_jitter_only_ever_delays():
 
 
 def test_jitter_delays_packets_in_order_so_the_playback_never_runs_backward_or_jumps():
-    target, rate = (x[:, 40:] for x in _ramp_punctual_and_jittered(120, seed=1))
+    # The jitter model on its own shows best through a short smoothing (4 ms), which hides little of it.
+    target, rate = (x[:, 40:] for x in _ramp_punctual_and_jittered(120, seed=1, smoothing_s=0.004))
     assert np.all(np.diff(target[1]) >= -1e-15) and np.all(rate[1] >= 0.0)  # no late packet replays an older pose
     # A missed tick is caught up over the next period, not in one jump: the rate the stiff servo is fed changes by
     # at most a few times the punctual stream's per-substep change (a jump on the playback clock made it 8x).
     punctual_kick, jittered_kick = (np.abs(np.diff(r)).max() for r in rate)
     assert 1.2 * punctual_kick < jittered_kick <= 3.0 * punctual_kick
+
+
+def test_the_lookahead_spreads_a_jitter_catch_up_so_the_arm_is_not_shaken():
+    """The rate change fed to the stiff servo is what the wrist sensor reads as the tool's inertia: the default
+    30 ms lookahead must feed a jittered ramp's catch-ups at least 10x more gently than a 4 ms smoothing."""
+    kicks = {}
+    for smoothing_s in (0.004, DEFAULT_SMOOTHING_S):
+        target, rate = (x[:, 160:] for x in _ramp_punctual_and_jittered(120, seed=1, smoothing_s=smoothing_s))
+        assert np.all(np.diff(target[1]) >= -1e-15)
+        kicks[smoothing_s] = np.abs(np.diff(rate[1])).max()
+    assert kicks[DEFAULT_SMOOTHING_S] < kicks[0.004] / 10
 
 
 def test_latency_beyond_capacity_is_refused():
@@ -64,7 +83,8 @@ def test_latency_beyond_capacity_is_refused():
 
 
 def test_joint_follows_commanded_step_after_latency_in_mujoco():
-    """A 1 mrad step on the elbow, through the stream and the stiff MuJoCo servo, shows at the joint at ~35 ms."""
+    """A 1 mrad step on the elbow, through the stream and the stiff MuJoCo servo, starts after the delay line and
+    reaches half-way when the stream's own step does."""
     robot = load_robot("ur5e")
     model, layout = build_scene(robot)
     data = mujoco.MjData(model)
@@ -80,7 +100,7 @@ def test_joint_follows_commanded_step_after_latency_in_mujoco():
     command = home.copy()
     command[2] += 1e-3
     elbow = []
-    for _ in range(50):
+    for _ in range(100):
         q_des, qdot_des = stream.push(command[None])
         for j in range(SUBSTEPS):
             data.ctrl[layout.pos_actuator_ids] = q_des[0, j]
@@ -89,8 +109,10 @@ def test_joint_follows_commanded_step_after_latency_in_mujoco():
             elbow.append(data.qpos[layout.arm_qpos_adr[2]] - home[2])
     elbow = np.array(elbow) / 1e-3
     t_s = (np.arange(elbow.size) + 1) * model.opt.timestep
-    assert abs(t_s[np.argmax(elbow >= 0.5)] - latency_s) <= DT_CONTROL_S
-    assert np.max(np.abs(elbow[t_s < latency_s - 0.006])) < 0.02  # nothing moves before the delay has passed
+    delay_s = latency_s - DEFAULT_SMOOTHING_S  # the delay line's part: the rest is the lookahead smoothing
+    half_s = delay_s - DT_CONTROL_S / 2 + DEFAULT_SMOOTHING_S * np.log(2.0)
+    assert abs(t_s[np.argmax(elbow >= 0.5)] - half_s) <= DT_CONTROL_S  # the stiff servo adds < 1 cycle
+    assert np.max(np.abs(elbow[t_s < delay_s - DT_CONTROL_S])) < 0.02  # nothing moves before the delay has passed
     assert elbow[-1] == pytest.approx(1.0, abs=0.01)
 
 

@@ -1,20 +1,26 @@
 """The UR controller's joint streaming (servoj) as seen from the command side: a delay line and a lookahead smoothing.
 
 Measured command-to-motion delay through servoj is ~34-35 ms (REFERENCE.md §7), far longer than the 2 ms control
-period, so it dominates force control on a moving chest. We model it as a pure delay followed by a first-order
-smoothing stage whose time constant stands in for servoj's lookahead filter; the two together make up the configured
-latency (a first-order stage of time constant tau delays a slow signal by tau). The delay is at least one control
-period, because the stream is interpolated toward the newest command; latencies below ~2 ms therefore become ~2 ms. The stiff joint servo that follows
-(robots/ur5e/ur5e.xml) is fed both the smoothed angle and its rate, so it adds almost no lag of its own.
+period, so it dominates force control on a moving chest. It was measured by cross-correlation with servoj's minimum
+lookahead (0.03 s) in place, and was 4-6 ms with the servo call removed: nearly all of it is the lookahead. We model it
+that way: a pure delay line (the communication) followed by a first-order smoothing stage whose time constant is the
+lookahead time, so that a slow motion lags by the configured latency (delay + time constant), as cross-correlation
+measures it. A step starts moving after the delay line's delay (latency − lookahead, ~5 ms at the defaults) and is
+half-way at latency − lookahead·(1 − ln 2) − period/2 (~25 ms). The delay is at least one control period, because
+the stream is interpolated toward the newest command; latencies below ~2 ms therefore become ~2 ms and have no
+smoothing. The stiff joint servo that follows (robots/ur5e/ur5e.xml) is fed both the smoothed angle and its rate, so
+it adds almost no lag of its own.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-DEFAULT_SMOOTHING_S = 0.004
-"""Lookahead smoothing time constant (assumption: servoj's minimum lookahead is 0.03 s, most of which shows up in
-the measured delay; we attribute a few ms to smoothing and the rest to a pure delay)."""
+DEFAULT_SMOOTHING_S = 0.03
+"""Lookahead smoothing time constant: servoj's minimum lookahead_time (REFERENCE.md §7). Earlier versions put 4 ms
+here and 31 ms in the pure delay; measured on the `wide` evaluation grid, that short smoothing turned `wide`'s 0-4 ms
+command jitter into tool shaking that the wrist sensor read as 6-16 N force steps (the lying-sensor check ended 49
+of 156 policy episodes); with 30 ms none."""
 
 
 class ServoStream:
@@ -24,9 +30,8 @@ class ServoStream:
     missed there (the receiver holds the newest packet it has) and caught up at the next, as ros2_control's
     latest-command read does. The received stream then passes the fixed pure delay and the interpolation, so jitter
     changes the playback's speed for a period, never moves it back (jittering the playback clock instead fed the
-    servo rate kicks 8x the punctual stream's; this model 2.4x). Even so, a hold-and-catch-up through the 4 ms
-    smoothing shakes the stiff arm: with 1.5 ms of jitter the wrist sensor reads the tool's inertia as steps of up to
-    ~12 N on a 0.15 m/s retract, which is what ends `wide` episodes on the lying-sensor check.
+    servo rate kicks 8x the punctual stream's; this model ~2x). The lookahead smoothing then spreads each
+    catch-up over its time constant (see DEFAULT_SMOOTHING_S for what a short one did).
     """
 
     def __init__(self, num_worlds: int, num_joints: int, substeps: int, substep_dt_s: float, max_latency_s: float):
@@ -58,12 +63,10 @@ class ServoStream:
             raise ValueError(f"latency + jitter up to {np.max(latency + jitter):.3f} s exceeds the servo stream's "
                              f"max_latency_s={self._max_latency_s:.3f} s")
         period_s = self.substeps * self.substep_dt_s
-        # Interpolating toward the newest command needs it to be one control period old: that is the floor.
+        # Interpolating toward the newest command needs it to be one control period old: that is the floor of the
+        # pure delay, and the smoothing gets what is left of the latency above it.
         tau = np.minimum(smoothing_s, np.maximum(latency - period_s, 0.0))
-        # A step reaches half-way (period/2 + tau·(1 − ln 2)) sooner than a slow signal lags; centre the two on the
-        # configured latency so it holds by either measure (UR measured it by cross-correlation) within half a cycle.
-        spread = 0.5 * period_s + tau * (1.0 - np.log(2.0))
-        delay = latency - tau + 0.5 * spread
+        delay = latency - tau  # a slow motion then lags by the latency, as UR measured it (cross-correlation)
         self._delay_sub[mask] = np.round(np.maximum(delay, period_s) / self.substep_dt_s).astype(np.int64)
         self._jitter_sub[mask] = np.round(jitter / self.substep_dt_s).astype(np.int64)
         with np.errstate(divide="ignore"):
