@@ -27,7 +27,7 @@ START_Z_M = LINE.reference_z_m + 0.012  # 2 mm above the chest's top: contact wi
 CONTROLLER = "pi_feedforward"
 RATE_HZ = 250.0
 """The fault, stop and watchdog tests run at the documented lower rate: a loaded 2-core machine holds it far more
-often than the driver's 500 Hz, which the runtime refuses outright when its pipeline's median passes 1.5 ms."""
+often than the driver's 500 Hz, which the runtime refuses outright when its pipeline's p90 passes 1.5 ms."""
 DRIVER_RATE_HZ = 500.0
 PAPER_STIFFNESS_N_PER_M = 3800.0
 LATENCY_S = 0.035 + 0.002 + 0.008  # servo delay, one cycle, sensing (the twin's `paper` patient)
