@@ -18,7 +18,7 @@ baselines:
       method: 'two-round random search, seed 0: the designed defaults + 7 Latin-hypercube samples of the search
         space, then 8 Gaussian perturbations (σ = 0.1 of each range) of round 1''s best'
       command: auscult tune-baselines --out toolkit/evaluation/configs/baselines.yaml
-      date: 2026-12-13 13:29 UTC
+      date: 2026-12-13 15:43 UTC
       budget_parameter_sets: 16
       objective: 'max mean % of settled steps within ±0.5 N (early ends count as out), ties: min mean RMSE, among
         sets holding the still paper chest within 0.6 N RMSE'
@@ -27,15 +27,15 @@ baselines:
       seeds:
       - 0
       cycles: 2
-      wall_s: 518.8
+      wall_s: 198.2
       designed:
-        within_band_pct: 64.053
-        rmse_n: 1.8275
-        still_rmse_n: 0.1337
+        within_band_pct: 66.292
+        rmse_n: 1.8035
+        still_rmse_n: 0.1016
       chosen:
-        within_band_pct: 64.053
-        rmse_n: 1.8275
-        still_rmse_n: 0.1337
+        within_band_pct: 66.292
+        rmse_n: 1.8035
+        still_rmse_n: 0.1016
       candidates:
       - params:
           fit_window_s: 0.25
@@ -47,9 +47,9 @@ baselines:
           force_pole_rad_per_s: 5.0
           kp_stiffness_ratio: 0.01
         score:
-          within_band_pct: 64.053
-          rmse_n: 1.8275
-          still_rmse_n: 0.1337
+          within_band_pct: 66.292
+          rmse_n: 1.8035
+          still_rmse_n: 0.1016
       - params:
           fit_window_s: 0.235319
           fit_degree: 2.0
@@ -60,9 +60,9 @@ baselines:
           force_pole_rad_per_s: 28.1222
           kp_stiffness_ratio: 0.00356931
         score:
-          within_band_pct: 12.35
-          rmse_n: 3.4615
-          still_rmse_n: 0.866
+          within_band_pct: 66.165
+          rmse_n: 1.8673
+          still_rmse_n: 0.129
       - params:
           fit_window_s: 0.305636
           fit_degree: 1.0
@@ -73,9 +73,9 @@ baselines:
           force_pole_rad_per_s: 8.73384
           kp_stiffness_ratio: 0.00116119
         score:
-          within_band_pct: 28.293
-          rmse_n: 0.8399
-          still_rmse_n: 0.089
+          within_band_pct: 28.599
+          rmse_n: 0.8439
+          still_rmse_n: 0.0604
       - params:
           fit_window_s: 0.2794
           fit_degree: 2.0
@@ -86,9 +86,9 @@ baselines:
           force_pole_rad_per_s: 0.928687
           kp_stiffness_ratio: 0.0173337
         score:
-          within_band_pct: 0.061
-          rmse_n: 5.0042
-          still_rmse_n: 0.1023
+          within_band_pct: 0.0
+          rmse_n: 5.0
+          still_rmse_n: 0.0888
       - params:
           fit_window_s: 0.369653
           fit_degree: 2.0
@@ -101,7 +101,7 @@ baselines:
         score:
           within_band_pct: 0.0
           rmse_n: 5.0
-          still_rmse_n: 0.1897
+          still_rmse_n: 0.1848
       - params:
           fit_window_s: 0.349298
           fit_degree: 1.0
@@ -112,9 +112,9 @@ baselines:
           force_pole_rad_per_s: 3.07491
           kp_stiffness_ratio: 0.0108865
         score:
-          within_band_pct: 24.81
-          rmse_n: 1.4408
-          still_rmse_n: 0.0738
+          within_band_pct: 25.542
+          rmse_n: 1.0804
+          still_rmse_n: 0.0638
       - params:
           fit_window_s: 0.183113
           fit_degree: 1.0
@@ -125,9 +125,9 @@ baselines:
           force_pole_rad_per_s: 16.6669
           kp_stiffness_ratio: 0.0500839
         score:
-          within_band_pct: 36.819
-          rmse_n: 2.073
-          still_rmse_n: 0.4334
+          within_band_pct: 60.693
+          rmse_n: 0.4954
+          still_rmse_n: 0.1125
       - params:
           fit_window_s: 0.202144
           fit_degree: 2.0
@@ -140,7 +140,7 @@ baselines:
         score:
           within_band_pct: 0.0
           rmse_n: 5.0
-          still_rmse_n: 0.3386
+          still_rmse_n: 0.2478
       - params:
           fit_window_s: 0.201626
           fit_degree: 2.0
@@ -151,9 +151,9 @@ baselines:
           force_pole_rad_per_s: 4.18108
           kp_stiffness_ratio: 0.0127048
         score:
-          within_band_pct: 43.314
-          rmse_n: 2.0745
-          still_rmse_n: 0.3447
+          within_band_pct: 58.85
+          rmse_n: 1.867
+          still_rmse_n: 0.1174
       - params:
           fit_window_s: 0.238086
           fit_degree: 2.0
@@ -164,9 +164,9 @@ baselines:
           force_pole_rad_per_s: 7.80234
           kp_stiffness_ratio: 0.00976965
         score:
-          within_band_pct: 31.378
-          rmse_n: 2.0757
-          still_rmse_n: 0.1273
+          within_band_pct: 31.231
+          rmse_n: 2.0834
+          still_rmse_n: 0.0936
       - params:
           fit_window_s: 0.242922
           fit_degree: 2.0
@@ -177,9 +177,9 @@ baselines:
           force_pole_rad_per_s: 3.81051
           kp_stiffness_ratio: 0.00753905
         score:
-          within_band_pct: 35.485
-          rmse_n: 2.0458
-          still_rmse_n: 0.1483
+          within_band_pct: 35.984
+          rmse_n: 2.024
+          still_rmse_n: 0.1043
       - params:
           fit_window_s: 0.209871
           fit_degree: 2.0
@@ -190,9 +190,9 @@ baselines:
           force_pole_rad_per_s: 4.12168
           kp_stiffness_ratio: 0.0188621
         score:
-          within_band_pct: 15.299
-          rmse_n: 2.3702
-          still_rmse_n: 0.1526
+          within_band_pct: 14.957
+          rmse_n: 2.4153
+          still_rmse_n: 0.101
       - params:
           fit_window_s: 0.253393
           fit_degree: 2.0
@@ -203,9 +203,9 @@ baselines:
           force_pole_rad_per_s: 4.98526
           kp_stiffness_ratio: 0.00772254
         score:
-          within_band_pct: 45.01
-          rmse_n: 1.9676
-          still_rmse_n: 0.1349
+          within_band_pct: 47.134
+          rmse_n: 1.951
+          still_rmse_n: 0.1033
       - params:
           fit_window_s: 0.22831
           fit_degree: 2.0
@@ -216,9 +216,9 @@ baselines:
           force_pole_rad_per_s: 4.07437
           kp_stiffness_ratio: 0.0187107
         score:
-          within_band_pct: 19.475
-          rmse_n: 3.1574
-          still_rmse_n: 0.1873
+          within_band_pct: 33.696
+          rmse_n: 2.0385
+          still_rmse_n: 0.1139
       - params:
           fit_window_s: 0.27506
           fit_degree: 2.0
@@ -229,9 +229,9 @@ baselines:
           force_pole_rad_per_s: 8.1871
           kp_stiffness_ratio: 0.0208037
         score:
-          within_band_pct: 29.837
-          rmse_n: 2.0994
-          still_rmse_n: 0.1606
+          within_band_pct: 29.203
+          rmse_n: 2.0892
+          still_rmse_n: 0.0947
       - params:
           fit_window_s: 0.218597
           fit_degree: 2.0
@@ -242,18 +242,18 @@ baselines:
           force_pole_rad_per_s: 8.50318
           kp_stiffness_ratio: 0.00852836
         score:
-          within_band_pct: 30.449
-          rmse_n: 2.1756
-          still_rmse_n: 0.5831
+          within_band_pct: 40.165
+          rmse_n: 2.0254
+          still_rmse_n: 0.0997
   pi:
     params:
-      force_pole_rad_per_s: 33.259
-      kp_stiffness_ratio: 0.0830172
+      force_pole_rad_per_s: 60.0
+      kp_stiffness_ratio: 0.0508516
     tuning:
       method: 'two-round random search, seed 0: the designed defaults + 7 Latin-hypercube samples of the search
         space, then 8 Gaussian perturbations (σ = 0.1 of each range) of round 1''s best'
       command: auscult tune-baselines --out toolkit/evaluation/configs/baselines.yaml
-      date: 2026-12-13 13:29 UTC
+      date: 2026-12-13 15:43 UTC
       budget_parameter_sets: 16
       objective: 'max mean % of settled steps within ±0.5 N (early ends count as out), ties: min mean RMSE, among
         sets holding the still paper chest within 0.6 N RMSE'
@@ -262,138 +262,138 @@ baselines:
       seeds:
       - 0
       cycles: 2
-      wall_s: 518.8
+      wall_s: 198.2
       designed:
-        within_band_pct: 9.552
-        rmse_n: 2.3766
-        still_rmse_n: 0.1988
+        within_band_pct: 9.757
+        rmse_n: 2.3715
+        still_rmse_n: 0.0438
       chosen:
-        within_band_pct: 18.894
-        rmse_n: 1.611
-        still_rmse_n: 0.3847
+        within_band_pct: 35.46
+        rmse_n: 0.7128
+        still_rmse_n: 0.1036
       candidates:
       - params:
           force_pole_rad_per_s: 18.0
           kp_stiffness_ratio: 0.03
         score:
-          within_band_pct: 9.552
-          rmse_n: 2.3766
-          still_rmse_n: 0.1988
+          within_band_pct: 9.757
+          rmse_n: 2.3715
+          still_rmse_n: 0.0438
       - params:
           force_pole_rad_per_s: 25.2891
           kp_stiffness_ratio: 0.069515
         score:
-          within_band_pct: 14.364
-          rmse_n: 1.6691
-          still_rmse_n: 0.3315
+          within_band_pct: 14.187
+          rmse_n: 1.6343
+          still_rmse_n: 0.0623
       - params:
           force_pole_rad_per_s: 11.544
           kp_stiffness_ratio: 0.00820846
         score:
-          within_band_pct: 2.56
-          rmse_n: 4.2896
-          still_rmse_n: 0.0434
+          within_band_pct: 3.272
+          rmse_n: 4.1181
+          still_rmse_n: 0.0339
       - params:
           force_pole_rad_per_s: 10.3335
           kp_stiffness_ratio: 0.00360314
         score:
-          within_band_pct: 2.316
-          rmse_n: 4.4032
-          still_rmse_n: 0.0382
+          within_band_pct: 2.311
+          rmse_n: 4.4037
+          still_rmse_n: 0.0319
       - params:
           force_pole_rad_per_s: 31.3069
           kp_stiffness_ratio: 0.0846484
         score:
-          within_band_pct: 18.794
-          rmse_n: 1.4259
-          still_rmse_n: 0.3684
+          within_band_pct: 17.806
+          rmse_n: 1.3052
+          still_rmse_n: 0.0704
       - params:
           force_pole_rad_per_s: 55.1224
           kp_stiffness_ratio: 0.0331695
         score:
-          within_band_pct: 11.861
-          rmse_n: 3.6292
-          still_rmse_n: 4.477
+          within_band_pct: 31.023
+          rmse_n: 0.7851
+          still_rmse_n: 0.0911
       - params:
           force_pole_rad_per_s: 5.15758
           kp_stiffness_ratio: 0.21567
         score:
-          within_band_pct: 2.081
-          rmse_n: 4.672
-          still_rmse_n: 0.3995
+          within_band_pct: 0.0
+          rmse_n: 5.0
+          still_rmse_n: 0.0901
       - params:
           force_pole_rad_per_s: 3.62587
           kp_stiffness_ratio: 0.0163003
         score:
           within_band_pct: 0.0
           rmse_n: 5.0
-          still_rmse_n: 0.0325
+          still_rmse_n: 0.029
       - params:
-          force_pole_rad_per_s: 40.4412
-          kp_stiffness_ratio: 0.0662544
+          force_pole_rad_per_s: 60.0
+          kp_stiffness_ratio: 0.0259618
         score:
-          within_band_pct: 17.79
-          rmse_n: 2.368
-          still_rmse_n: 0.4994
+          within_band_pct: 33.956
+          rmse_n: 0.7281
+          still_rmse_n: 0.0937
       - params:
-          force_pole_rad_per_s: 53.0527
-          kp_stiffness_ratio: 0.0935342
+          force_pole_rad_per_s: 60.0
+          kp_stiffness_ratio: 0.0366514
         score:
-          within_band_pct: 11.631
-          rmse_n: 3.6381
-          still_rmse_n: null
+          within_band_pct: 35.136
+          rmse_n: 0.7217
+          still_rmse_n: 0.1036
       - params:
-          force_pole_rad_per_s: 27.9216
-          kp_stiffness_ratio: 0.3
+          force_pole_rad_per_s: 49.1619
+          kp_stiffness_ratio: 0.119171
         score:
-          within_band_pct: 20.908
-          rmse_n: 1.7319
-          still_rmse_n: 0.6983
+          within_band_pct: 29.59
+          rmse_n: 0.8152
+          still_rmse_n: 0.1358
       - params:
-          force_pole_rad_per_s: 28.407
-          kp_stiffness_ratio: 0.045906
+          force_pole_rad_per_s: 50.0165
+          kp_stiffness_ratio: 0.0179883
         score:
-          within_band_pct: 16.174
-          rmse_n: 1.5297
-          still_rmse_n: 0.3266
+          within_band_pct: 27.052
+          rmse_n: 0.8747
+          still_rmse_n: 0.0827
       - params:
-          force_pole_rad_per_s: 33.259
-          kp_stiffness_ratio: 0.0830172
+          force_pole_rad_per_s: 58.5595
+          kp_stiffness_ratio: 0.0325303
         score:
-          within_band_pct: 18.894
-          rmse_n: 1.611
-          still_rmse_n: 0.3847
+          within_band_pct: 33.432
+          rmse_n: 0.7409
+          still_rmse_n: 0.0988
       - params:
-          force_pole_rad_per_s: 43.0895
-          kp_stiffness_ratio: 0.0533412
+          force_pole_rad_per_s: 60.0
+          kp_stiffness_ratio: 0.0209017
         score:
-          within_band_pct: 17.258
-          rmse_n: 2.4224
-          still_rmse_n: 0.5089
+          within_band_pct: 33.937
+          rmse_n: 0.7311
+          still_rmse_n: 0.1007
       - params:
-          force_pole_rad_per_s: 39.8415
-          kp_stiffness_ratio: 0.129773
+          force_pole_rad_per_s: 60.0
+          kp_stiffness_ratio: 0.0508516
         score:
-          within_band_pct: 17.461
-          rmse_n: 2.4537
-          still_rmse_n: 0.929
+          within_band_pct: 35.46
+          rmse_n: 0.7128
+          still_rmse_n: 0.1036
       - params:
-          force_pole_rad_per_s: 25.6314
-          kp_stiffness_ratio: 0.0918633
+          force_pole_rad_per_s: 45.1295
+          kp_stiffness_ratio: 0.0359966
         score:
-          within_band_pct: 14.825
-          rmse_n: 1.6209
-          still_rmse_n: 0.3765
+          within_band_pct: 25.0
+          rmse_n: 0.9516
+          still_rmse_n: 0.0808
   avic:
     params:
-      mass_kg: 0.540158
-      damping_n_s_per_m: 136.547
-      update_rate: 0.00492564
+      mass_kg: 0.1
+      damping_n_s_per_m: 54.6611
+      update_rate: 0.000634872
     tuning:
       method: 'two-round random search, seed 0: the designed defaults + 7 Latin-hypercube samples of the search
         space, then 8 Gaussian perturbations (σ = 0.1 of each range) of round 1''s best'
       command: auscult tune-baselines --out toolkit/evaluation/configs/baselines.yaml
-      date: 2026-12-13 13:29 UTC
+      date: 2026-12-13 15:43 UTC
       budget_parameter_sets: 16
       objective: 'max mean % of settled steps within ±0.5 N (early ends count as out), ties: min mean RMSE, among
         sets holding the still paper chest within 0.6 N RMSE'
@@ -402,31 +402,31 @@ baselines:
       seeds:
       - 0
       cycles: 2
-      wall_s: 518.8
+      wall_s: 198.2
       designed:
-        within_band_pct: 19.081
-        rmse_n: 1.3956
-        still_rmse_n: 0.0598
+        within_band_pct: 19.119
+        rmse_n: 1.397
+        still_rmse_n: 0.0466
       chosen:
-        within_band_pct: 28.539
-        rmse_n: 0.9481
-        still_rmse_n: 0.0842
+        within_band_pct: 42.272
+        rmse_n: 0.6357
+        still_rmse_n: 0.1049
       candidates:
       - params:
           mass_kg: 1.0
           damping_n_s_per_m: 200.0
           update_rate: 0.005
         score:
-          within_band_pct: 19.081
-          rmse_n: 1.3956
-          still_rmse_n: 0.0598
+          within_band_pct: 19.119
+          rmse_n: 1.397
+          still_rmse_n: 0.0466
       - params:
           mass_kg: 0.648343
           damping_n_s_per_m: 41.5189
           update_rate: 0.0195172
         score:
-          within_band_pct: 33.146
-          rmse_n: 3.3951
+          within_band_pct: 33.333
+          rmse_n: 3.3729
           still_rmse_n: null
       - params:
           mass_kg: 6.8743
@@ -435,23 +435,23 @@ baselines:
         score:
           within_band_pct: 0.0
           rmse_n: 5.0
-          still_rmse_n: 0.0819
+          still_rmse_n: 0.082
       - params:
           mass_kg: 0.118566
           damping_n_s_per_m: 80.0621
           update_rate: 0.000644456
         score:
-          within_band_pct: 16.37
-          rmse_n: 2.5722
-          still_rmse_n: 1.5397
+          within_band_pct: 26.434
+          rmse_n: 0.9207
+          still_rmse_n: 0.0751
       - params:
           mass_kg: 3.11247
           damping_n_s_per_m: 400.987
           update_rate: 0.00688424
         score:
-          within_band_pct: 11.103
-          rmse_n: 2.435
-          still_rmse_n: 0.048
+          within_band_pct: 11.014
+          rmse_n: 2.4375
+          still_rmse_n: 0.0448
       - params:
           mass_kg: 2.04325
           damping_n_s_per_m: 1558.85
@@ -459,98 +459,98 @@ baselines:
         score:
           within_band_pct: 0.0
           rmse_n: 5.0
-          still_rmse_n: 0.6553
+          still_rmse_n: 0.655
       - params:
           mass_kg: 1.04059
           damping_n_s_per_m: 143.709
           update_rate: 0.0560253
         score:
-          within_band_pct: 20.179
-          rmse_n: 3.5202
+          within_band_pct: 32.919
+          rmse_n: 3.3895
           still_rmse_n: null
       - params:
           mass_kg: 0.330722
           damping_n_s_per_m: 303.563
           update_rate: 0.00497448
         score:
-          within_band_pct: 11.61
-          rmse_n: 2.2001
-          still_rmse_n: 0.0701
+          within_band_pct: 11.071
+          rmse_n: 2.35
+          still_rmse_n: 0.0391
       - params:
-          mass_kg: 0.682102
-          damping_n_s_per_m: 500.698
-          update_rate: 0.00307417
+          mass_kg: 0.1
+          damping_n_s_per_m: 200.435
+          update_rate: 0.000396234
         score:
-          within_band_pct: 1.702
-          rmse_n: 4.5652
-          still_rmse_n: 0.1199
+          within_band_pct: 0.0
+          rmse_n: 5.0
+          still_rmse_n: null
       - params:
-          mass_kg: 0.81168
-          damping_n_s_per_m: 131.81
-          update_rate: 0.00393671
+          mass_kg: 0.1
+          damping_n_s_per_m: 52.7648
+          update_rate: 0.000507408
         score:
-          within_band_pct: 25.366
-          rmse_n: 1.0491
-          still_rmse_n: 0.0872
+          within_band_pct: 41.346
+          rmse_n: 1.0858
+          still_rmse_n: 0.1183
       - params:
-          mass_kg: 0.997298
-          damping_n_s_per_m: 270.069
-          update_rate: 0.00327962
+          mass_kg: 0.118246
+          damping_n_s_per_m: 108.112
+          update_rate: 0.000422715
         score:
-          within_band_pct: 10.116
-          rmse_n: 2.5877
-          still_rmse_n: 0.0608
+          within_band_pct: 19.363
+          rmse_n: 1.2533
+          still_rmse_n: 0.0766
       - params:
-          mass_kg: 0.918005
-          damping_n_s_per_m: 114.914
-          update_rate: 0.00282325
+          mass_kg: 0.108845
+          damping_n_s_per_m: 46.0013
+          update_rate: 0.000363892
         score:
-          within_band_pct: 24.405
-          rmse_n: 1.0734
-          still_rmse_n: 0.1038
+          within_band_pct: 35.046
+          rmse_n: 2.0289
+          still_rmse_n: 0.1092
       - params:
-          mass_kg: 3.55764
-          damping_n_s_per_m: 300.562
-          update_rate: 0.00291436
+          mass_kg: 0.421816
+          damping_n_s_per_m: 120.318
+          update_rate: 0.000375635
         score:
-          within_band_pct: 7.226
-          rmse_n: 3.1963
-          still_rmse_n: 0.0703
+          within_band_pct: 17.231
+          rmse_n: 1.3965
+          still_rmse_n: 0.0593
       - params:
-          mass_kg: 0.540158
-          damping_n_s_per_m: 136.547
-          update_rate: 0.00492564
+          mass_kg: 0.1
+          damping_n_s_per_m: 54.6611
+          update_rate: 0.000634872
         score:
-          within_band_pct: 28.539
-          rmse_n: 0.9481
-          still_rmse_n: 0.0842
+          within_band_pct: 42.272
+          rmse_n: 0.6357
+          still_rmse_n: 0.1049
       - params:
-          mass_kg: 1.01612
-          damping_n_s_per_m: 149.474
-          update_rate: 0.00205588
+          mass_kg: 0.120478
+          damping_n_s_per_m: 59.836
+          update_rate: 0.000264985
         score:
-          within_band_pct: 16.615
-          rmse_n: 1.5415
-          still_rmse_n: 0.0811
+          within_band_pct: 36.779
+          rmse_n: 0.7028
+          still_rmse_n: 0.0937
       - params:
-          mass_kg: 1.9252
-          damping_n_s_per_m: 238.655
-          update_rate: 0.00386011
+          mass_kg: 0.228264
+          damping_n_s_per_m: 95.536
+          update_rate: 0.000497534
         score:
-          within_band_pct: 12.879
-          rmse_n: 1.9802
-          still_rmse_n: 0.0556
+          within_band_pct: 21.218
+          rmse_n: 1.1042
+          still_rmse_n: 0.068
   explicit_force:
     params:
-      kp_m_per_n: 1.83148e-05
-      kd_m_s_per_n: 1.24761e-09
-      rate_compensation_m: 5.32245e-07
-      error_compensation_m: 2.72698e-06
+      kp_m_per_n: 3.70668e-05
+      kd_m_s_per_n: 2.24088e-07
+      rate_compensation_m: 2.48014e-06
+      error_compensation_m: 4.92507e-07
     tuning:
       method: 'two-round random search, seed 0: the designed defaults + 7 Latin-hypercube samples of the search
         space, then 8 Gaussian perturbations (σ = 0.1 of each range) of round 1''s best'
       command: auscult tune-baselines --out toolkit/evaluation/configs/baselines.yaml
-      date: 2026-12-13 13:29 UTC
+      date: 2026-12-13 15:43 UTC
       budget_parameter_sets: 16
       objective: 'max mean % of settled steps within ±0.5 N (early ends count as out), ties: min mean RMSE, among
         sets holding the still paper chest within 0.6 N RMSE'
@@ -559,15 +559,15 @@ baselines:
       seeds:
       - 0
       cycles: 2
-      wall_s: 518.8
+      wall_s: 198.2
       designed:
-        within_band_pct: 9.82
-        rmse_n: 2.421
-        still_rmse_n: 0.1562
+        within_band_pct: 9.753
+        rmse_n: 2.4156
+        still_rmse_n: 0.0445
       chosen:
-        within_band_pct: 16.933
-        rmse_n: 1.8378
-        still_rmse_n: 0.4075
+        within_band_pct: 43.65
+        rmse_n: 0.6924
+        still_rmse_n: 0.2563
       candidates:
       - params:
           kp_m_per_n: 9.5e-06
@@ -575,45 +575,45 @@ baselines:
           rate_compensation_m: 2.0e-07
           error_compensation_m: 2.0e-07
         score:
-          within_band_pct: 9.82
-          rmse_n: 2.421
-          still_rmse_n: 0.1562
+          within_band_pct: 9.753
+          rmse_n: 2.4156
+          still_rmse_n: 0.0445
       - params:
           kp_m_per_n: 6.85422e-06
           kd_m_s_per_n: 6.78656e-08
           rate_compensation_m: 3.01137e-07
           error_compensation_m: 2.54734e-06
         score:
-          within_band_pct: 8.583
-          rmse_n: 3.0081
-          still_rmse_n: 0.321
+          within_band_pct: 7.613
+          rmse_n: 3.3751
+          still_rmse_n: 0.0606
       - params:
           kp_m_per_n: 1.49057e-05
           kd_m_s_per_n: 1.68952e-08
           rate_compensation_m: 4.54056e-07
           error_compensation_m: 2.73462e-06
         score:
-          within_band_pct: 16.788
-          rmse_n: 1.4774
-          still_rmse_n: 0.3645
+          within_band_pct: 19.77
+          rmse_n: 1.4005
+          still_rmse_n: 0.0816
       - params:
           kp_m_per_n: 3.59826e-06
           kd_m_s_per_n: 3.12767e-08
           rate_compensation_m: 2.98991e-06
           error_compensation_m: 1.61815e-06
         score:
-          within_band_pct: 1.576
-          rmse_n: 4.7462
-          still_rmse_n: 0.2676
+          within_band_pct: 0.0
+          rmse_n: 5.0
+          still_rmse_n: 0.0458
       - params:
           kp_m_per_n: 9.68612e-06
           kd_m_s_per_n: 3.50119e-09
           rate_compensation_m: 2.08419e-06
           error_compensation_m: 2.09199e-06
         score:
-          within_band_pct: 11.282
-          rmse_n: 2.2109
-          still_rmse_n: 0.2859
+          within_band_pct: 12.801
+          rmse_n: 2.1973
+          still_rmse_n: 0.0564
       - params:
           kp_m_per_n: 2.21691e-06
           kd_m_s_per_n: 1.40461e-09
@@ -622,94 +622,94 @@ baselines:
         score:
           within_band_pct: 0.0
           rmse_n: 5.0
-          still_rmse_n: 0.0342
+          still_rmse_n: 0.0363
       - params:
           kp_m_per_n: 1.10107e-06
           kd_m_s_per_n: 8.8841e-07
           rate_compensation_m: 1.20529e-06
           error_compensation_m: 1.14338e-06
         score:
-          within_band_pct: 1.47
-          rmse_n: 4.7377
-          still_rmse_n: 3.5701
+          within_band_pct: 0.0
+          rmse_n: 5.0
+          still_rmse_n: 0.9111
       - params:
           kp_m_per_n: 3.91329e-05
           kd_m_s_per_n: 3.46411e-07
           rate_compensation_m: 2.46354e-06
           error_compensation_m: 3.68872e-07
         score:
-          within_band_pct: 5.021
-          rmse_n: 3.9217
-          still_rmse_n: null
+          within_band_pct: 31.24
+          rmse_n: 2.1208
+          still_rmse_n: 0.3224
       - params:
-          kp_m_per_n: 1.37405e-05
-          kd_m_s_per_n: 1.17193e-08
-          rate_compensation_m: 0.0
-          error_compensation_m: 2.76931e-06
+          kp_m_per_n: 3.60737e-05
+          kd_m_s_per_n: 2.40288e-07
+          rate_compensation_m: 1.58272e-06
+          error_compensation_m: 4.03571e-07
         score:
-          within_band_pct: 15.431
-          rmse_n: 1.5725
-          still_rmse_n: 0.3223
+          within_band_pct: 30.671
+          rmse_n: 1.6587
+          still_rmse_n: 0.2885
       - params:
-          kp_m_per_n: 1.00426e-05
-          kd_m_s_per_n: 8.45195e-09
-          rate_compensation_m: 2.61977e-07
-          error_compensation_m: 2.95431e-06
+          kp_m_per_n: 2.63654e-05
+          kd_m_s_per_n: 1.73295e-07
+          rate_compensation_m: 2.27146e-06
+          error_compensation_m: 5.88563e-07
         score:
-          within_band_pct: 12.351
-          rmse_n: 2.0641
-          still_rmse_n: 0.2803
+          within_band_pct: 28.428
+          rmse_n: 0.8816
+          still_rmse_n: 0.1541
       - params:
-          kp_m_per_n: 9.67891e-06
-          kd_m_s_per_n: 6.27303e-09
-          rate_compensation_m: 6.46012e-07
-          error_compensation_m: 2.96093e-06
+          kp_m_per_n: 2.54107e-05
+          kd_m_s_per_n: 1.2862e-07
+          rate_compensation_m: 2.65549e-06
+          error_compensation_m: 5.95183e-07
         score:
-          within_band_pct: 12.336
-          rmse_n: 2.136
-          still_rmse_n: 0.2574
+          within_band_pct: 27.311
+          rmse_n: 0.9084
+          still_rmse_n: 0.1372
       - params:
-          kp_m_per_n: 1.04647e-05
-          kd_m_s_per_n: 2.49162e-08
-          rate_compensation_m: 3.66566e-07
-          error_compensation_m: 2.825e-06
+          kp_m_per_n: 2.74736e-05
+          kd_m_s_per_n: 5.10871e-07
+          rate_compensation_m: 2.37605e-06
+          error_compensation_m: 4.5926e-07
         score:
-          within_band_pct: 12.104
-          rmse_n: 2.0113
-          still_rmse_n: 0.2993
+          within_band_pct: 25.303
+          rmse_n: 1.4682
+          still_rmse_n: 0.71
       - params:
-          kp_m_per_n: 9.36137e-06
-          kd_m_s_per_n: 3.00352e-08
-          rate_compensation_m: 8.15034e-07
-          error_compensation_m: 2.92574e-06
+          kp_m_per_n: 2.4577e-05
+          kd_m_s_per_n: 6.15829e-07
+          rate_compensation_m: 2.82451e-06
+          error_compensation_m: 5.59994e-07
         score:
-          within_band_pct: 11.203
-          rmse_n: 2.2265
-          still_rmse_n: 0.3062
+          within_band_pct: 20.63
+          rmse_n: 1.6341
+          still_rmse_n: 0.7551
       - params:
-          kp_m_per_n: 1.83148e-05
-          kd_m_s_per_n: 1.24761e-09
-          rate_compensation_m: 5.32245e-07
-          error_compensation_m: 2.72698e-06
+          kp_m_per_n: 4.0e-05
+          kd_m_s_per_n: 2.55805e-08
+          rate_compensation_m: 2.54172e-06
+          error_compensation_m: 3.61238e-07
         score:
-          within_band_pct: 16.933
-          rmse_n: 1.8378
-          still_rmse_n: 0.4075
+          within_band_pct: 31.328
+          rmse_n: 2.0604
+          still_rmse_n: 0.1899
       - params:
-          kp_m_per_n: 1.41187e-05
-          kd_m_s_per_n: 1.09292e-08
-          rate_compensation_m: 4.70666e-07
-          error_compensation_m: 2.85825e-06
+          kp_m_per_n: 3.70668e-05
+          kd_m_s_per_n: 2.24088e-07
+          rate_compensation_m: 2.48014e-06
+          error_compensation_m: 4.92507e-07
         score:
-          within_band_pct: 15.991
-          rmse_n: 1.5313
-          still_rmse_n: 0.3475
+          within_band_pct: 43.65
+          rmse_n: 0.6924
+          still_rmse_n: 0.2563
       - params:
-          kp_m_per_n: 1.35236e-05
-          kd_m_s_per_n: 1.22677e-08
-          rate_compensation_m: 8.22982e-07
-          error_compensation_m: 2.40301e-06
+          kp_m_per_n: 3.55044e-05
+          kd_m_s_per_n: 2.51533e-07
+          rate_compensation_m: 2.83246e-06
+          error_compensation_m: 3.72619e-08
         score:
-          within_band_pct: 14.872
-          rmse_n: 1.6129
-          still_rmse_n: 0.3362
+          within_band_pct: 27.177
+          rmse_n: 2.127
+          still_rmse_n: 0.3068
