@@ -96,7 +96,7 @@ def _assert_safe_end(tmp_path: Path, retracted: bool) -> None:
 
 
 RATE_NOT_HELD = pytest.mark.xfail(reason=(
-    "on these 2 cores the runtime (pipeline compute p50 1.2–1.6 ms, most of it the vectorised supervisor at N = 1) "
+    "on these 2 cores the runtime (pipeline compute p50 1.2–1.5 ms, most of it the vectorised supervisor at N = 1) "
     "plus the twin do not hold the control rate reliably: a sample goes stale (> 8 ms) and the approach can retract "
     "before contact (issue #6 gap, measured by `auscult bench loop`)"), strict=False)
 
