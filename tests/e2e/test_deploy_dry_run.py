@@ -46,8 +46,9 @@ def serial(tmp_path_factory):
         fcntl.flock(lock, fcntl.LOCK_UN)
 
 
-def _args(tmp_path: Path, duration_s: float, *extra: str, rate_hz: float = RATE_HZ) -> list[str]:
-    return [sys.executable, "-m", "auscult.cli.main", "deploy", "--dry-run", "--controller", CONTROLLER,
+def _args(tmp_path: Path, duration_s: float, *extra: str, rate_hz: float = RATE_HZ,
+          controller: str = CONTROLLER) -> list[str]:
+    return [sys.executable, "-m", "auscult.cli.main", "deploy", "--dry-run", "--controller", controller,
             "--rate-hz", str(rate_hz), "--duration", str(duration_s), "--twin-start-z", str(START_Z_M),
             "--summary-json", str(tmp_path / "summary.json"), "--twin-report", str(tmp_path / "twin.json"),
             "--log-dir", str(tmp_path / "logs"), *extra]
@@ -60,8 +61,9 @@ def _xfail_if_refused(returncode: int, stderr: str) -> None:
 
 
 def _deploy(tmp_path: Path, duration_s: float, *extra: str, timeout_s: float = 90.0,
-            rate_hz: float = RATE_HZ) -> tuple[dict, dict]:
-    out = subprocess.run(_args(tmp_path, duration_s, "--quiet", *extra, rate_hz=rate_hz), capture_output=True,
+            rate_hz: float = RATE_HZ, controller: str = CONTROLLER) -> tuple[dict, dict]:
+    out = subprocess.run(_args(tmp_path, duration_s, "--quiet", *extra, rate_hz=rate_hz, controller=controller),
+                         capture_output=True,
                          text=True, timeout=timeout_s, check=False)
     _xfail_if_refused(out.returncode, out.stderr)
     assert out.returncode == 0, out.stderr[-2000:]
@@ -103,7 +105,8 @@ RATE_NOT_HELD = pytest.mark.xfail(reason=(
 
 @RATE_NOT_HELD
 def test_dry_run_tracks_logs_and_ends_retracted(tmp_path, serial):
-    summary, twin = _deploy(tmp_path, 12.0, "--record", str(tmp_path / "run.mcap"), rate_hz=DRIVER_RATE_HZ)
+    summary, twin = _deploy(tmp_path, 12.0, "--record", str(tmp_path / "run.mcap"), rate_hz=DRIVER_RATE_HZ,
+                            controller="policy")  # the shipped policy, at its trained 500 Hz
     from auscult.deploy.recorder import read_topics
 
     topics = read_topics(tmp_path / "run.mcap")
@@ -121,7 +124,7 @@ def test_dry_run_tracks_logs_and_ends_retracted(tmp_path, serial):
     assert summary["settled_steps"] > 1.0 * DRIVER_RATE_HZ
     assert abs(true["mean_n"] - LIMITS.force.desired_n) < 1.0
     if true["within_band_pct"] < 90.0:
-        pytest.xfail(f"controller quality: {CONTROLLER} holds {true['within_band_pct']:.0f} % of settled steps in "
+        pytest.xfail(f"controller quality: the shipped policy holds {true['within_band_pct']:.0f} % of settled steps in "
                      "band (< 90 %); the safety assertions above passed")
 
 
