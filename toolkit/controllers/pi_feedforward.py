@@ -51,8 +51,9 @@ class PIFeedforwardConfig(BaselineConfig):
         "k̂_s / k̂, the stiffness assumed for the indentation [-]; designed 1")),
         TuneRange(0.5, 1.2, log=False)] = 1.0
     horizon_extra_s: Annotated[float, Field(ge=0, description=(
-        "prediction horizon beyond the command latency [s]; designed 0.008: servo lookahead smoothing (4 ms), "
-        "sensor delay (2 ms) and the force filter's lag")), TuneRange(0.0, 0.03, log=False)] = 0.008
+        "prediction horizon beyond the command latency [s]; designed 0.008: the sensor delay (2 ms) and the force "
+        "filter's lag, plus the 4 ms lookahead the servo model once added on top of the latency (it is inside the "
+        "latency now; retuning on that model kept 0.008)")), TuneRange(0.0, 0.03, log=False)] = 0.008
     feedforward_gain: Annotated[float, Field(gt=0, description=(
         "g, share of the predicted surface motion fed forward [-]; designed 1")),
         TuneRange(0.4, 1.2, log=False)] = 1.0
