@@ -53,7 +53,7 @@ class PIFeedforwardConfig(BaselineConfig):
     horizon_extra_s: Annotated[float, Field(ge=0, description=(
         "prediction horizon beyond the command latency [s]; designed 0.008: the sensor delay (2 ms) and the force "
         "filter's lag, plus the 4 ms lookahead the servo model once added on top of the latency (it is inside the "
-        "latency now; retuning on that model kept 0.008)")), TuneRange(0.0, 0.03, log=False)] = 0.008
+        "latency now, and retuning on this model kept 0.008)")), TuneRange(0.0, 0.03, log=False)] = 0.008
     feedforward_gain: Annotated[float, Field(gt=0, description=(
         "g, share of the predicted surface motion fed forward [-]; designed 1")),
         TuneRange(0.4, 1.2, log=False)] = 1.0
