@@ -370,6 +370,8 @@ def evaluate(
                                                    "explicit_force (default: all).")] = None,
     no_band: Annotated[bool, typer.Option("--no-band", help="Skip the achievable-band sweeps (noise, latency, "
                                           "spring mount).")] = False,
+    env: Annotated[Path | None, typer.Option(help="YAML of env settings to change, as a training config's `env:` "
+                                             "(e.g. pipeline: {servo_smoothing_s: 0.004}).")] = None,
 ) -> None:
     """Run every controller on every scenario of a grid; write results.json, report.md and report.html."""
     from datetime import datetime
@@ -379,7 +381,7 @@ def evaluate(
     out = out or Path("eval") / f"{datetime.now():%Y%m%d-%H%M%S}-{Path(grid).stem}"
     request = EvalRequest(policy_dir=policy, grid=grid, out_dir=out, baselines_file=baselines,
                           controllers=tuple(c.strip() for c in controllers.split(",")) if controllers else None,
-                          band=not no_band, command=shlex.join(["auscult", *sys.argv[1:]]))
+                          band=not no_band, command=shlex.join(["auscult", *sys.argv[1:]]), env_file=env)
     typer.echo(format_summary(run_evaluation(request, progress=True)))
 
 

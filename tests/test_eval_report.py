@@ -103,6 +103,8 @@ def test_auscult_report_rerenders_the_achievable_band_and_failed_scenarios(evalu
     (["eval", "--controllers", "ppo,pid"], "--controllers: unknown controller(s) pid"),
     (["report", "BADJSON"], "not readable JSON"),
     (["eval", "--grid", "HARDGRID"], "asks a desired force of 9 N, but this policy was trained at"),
+    (["eval", "--env", "ENVHISTORY"], "history_len = 3 (the policy's is 25): the policy bundle fixes"),
+    (["eval", "--env", "ENVTYPO"], "pipeline.servo_smoothing: unknown key; did you mean 'servo_smoothing_s'"),
 ])
 def test_cli_errors_are_one_line_without_traceback(tmp_path, args, message):
     grid = tmp_path / "grid.yaml"
@@ -111,7 +113,11 @@ def test_cli_errors_are_one_line_without_traceback(tmp_path, args, message):
     hard.write_text("base: paper\nseeds: [1]\naxes: {desired_force_n: [9]}\n")
     bad = tmp_path / "results.json"
     bad.write_text("{")
-    args = [{"GRID": str(grid), "HARDGRID": str(hard), "NOWHERE": str(tmp_path / "none"), "BADJSON": str(bad)}.get(a, a) for a in args]
+    (tmp_path / "history.yaml").write_text("history_len: 3\n")
+    (tmp_path / "typo.yaml").write_text("pipeline: {servo_smoothing: 0.004}\n")
+    files = {"GRID": grid, "HARDGRID": hard, "NOWHERE": tmp_path / "none", "BADJSON": bad,
+             "ENVHISTORY": tmp_path / "history.yaml", "ENVTYPO": tmp_path / "typo.yaml"}
+    args = [str(files[a]) if a in files else a for a in args]
     result = CliRunner().invoke(app, [*args, "--out", str(tmp_path / "o")] if args[0] == "eval" else args)
     assert result.exit_code == 1
     lines = result.output.strip().splitlines()
@@ -122,3 +128,20 @@ def test_cli_errors_are_one_line_without_traceback(tmp_path, args, message):
 def test_results_json_round_trips(evaluated):
     doc, out = evaluated
     assert json.loads((out / "results.json").read_text())["scenarios"][0]["name"] == doc["scenarios"][0]["name"]
+
+
+def test_an_env_file_changes_the_simulation_and_the_results_say_so(tmp_path):
+    """A sensitivity study: the servo model's 4 ms smoothing of earlier versions, for one controller."""
+    grid = tmp_path / "one.yaml"
+    grid.write_text(TINY_GRID.replace("stiffness: [3800, 5000]", "stiffness: [3800]"))
+    env = tmp_path / "servo4ms.yaml"
+    env.write_text("pipeline: {servo_smoothing_s: 0.004}\n")
+    runs = {}
+    for name, env_file in (("default", None), ("4 ms", env)):
+        runs[name] = run_evaluation(EvalRequest(policy_dir=None, grid=str(grid), out_dir=tmp_path / name, band=False,
+                                                controllers=("pi_feedforward",), env_file=env_file))
+    assert runs["4 ms"]["env"]["pipeline"]["servo_smoothing_s"] == 0.004
+    assert runs["default"]["env"]["pipeline"]["servo_smoothing_s"] == 0.03
+    assert runs["4 ms"]["env"]["history_len"] == runs["default"]["env"]["history_len"]  # the policy's, kept
+    episodes = [r["scenarios"][0]["controllers"]["pi_feedforward"]["episodes"][0] for r in runs.values()]
+    assert episodes[0]["rmse_n"] != episodes[1]["rmse_n"]  # the plant really changed

@@ -16,7 +16,9 @@ import time
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
+from typing import TYPE_CHECKING
 
+from auscult.config_io import load_yaml_model
 from auscult.env_config import EnvConfig
 from auscult.errors import ConfigError
 from auscult.evaluation import achievable_band
@@ -25,6 +27,9 @@ from auscult.evaluation.metrics import BAND_N, METRICS, summarize
 from auscult.evaluation.runner import EVAL_STREAM, ScenarioResult, controller_context, run_scenarios
 from auscult.evaluation.report import RESULTS_SCHEMA, grid_means, write_report
 from auscult.evaluation.scenarios import load_grid
+
+if TYPE_CHECKING:
+    from auscult.training.bundle import BundleManifest
 
 
 @dataclass(frozen=True)
@@ -36,6 +41,24 @@ class EvalRequest:
     controllers: tuple[str, ...] | None = None
     band: bool = True
     command: str = "auscult eval"
+    env_file: Path | None = None
+    """EnvConfig fields to change (YAML, as a training config's `env:`), e.g. the servo model for a sensitivity study."""
+
+
+def _env_config(env_file: Path | None, manifest: BundleManifest) -> EnvConfig:
+    """The env every controller runs in: defaults, the --env file's changes, and the policy's own history and rate,
+    which its observation layout and training fix (a file that sets them otherwise is refused)."""
+    fixed = {"history_len": manifest.history.history_len, "history_stride": manifest.history.history_stride,
+             "control_dt_s": 1.0 / manifest.control_rate_hz}
+    if env_file is None:
+        return EnvConfig(**fixed)
+    env = load_yaml_model(env_file, EnvConfig)
+    clashes = [f"{name} = {getattr(env, name):g} (the policy's is {value:g})" for name, value in fixed.items()
+               if name in env.model_fields_set and abs(getattr(env, name) - value) > 1e-12]
+    if clashes:
+        raise ConfigError(f"{env_file}: {', '.join(clashes)}: the policy bundle fixes its observation history and "
+                          "control rate")
+    return env.model_copy(update=fixed)
 
 
 def run_evaluation(request: EvalRequest, progress: bool = False) -> dict:
@@ -49,8 +72,7 @@ def run_evaluation(request: EvalRequest, progress: bool = False) -> dict:
     bundle = load_bundle(policy_dir)
     grid = load_grid(request.grid)
     baselines = load_baselines(request.baselines_file)
-    history = bundle.manifest.history
-    env_config = EnvConfig(history_len=history.history_len, history_stride=history.history_stride)
+    env_config = _env_config(request.env_file, bundle.manifest)
     factories = {POLICY_NAME: policy_factory(bundle, str(policy_dir))}
     factories.update({name: baseline_factory(name, cfg) for name, (cfg, _) in baselines.items()})
     if request.controllers is not None:
@@ -84,7 +106,7 @@ def run_evaluation(request: EvalRequest, progress: bool = False) -> dict:
         "policy": {"dir": str(policy_dir), "shipped_default": policy_dir.resolve() == DEFAULT_BUNDLE_DIR.resolve(),
                    "trained_on": bundle.manifest.randomization.preset,
                    "training": bundle.manifest.training.model_dump(mode="json"),
-                   "history_s": history.span_s},
+                   "history_s": bundle.manifest.history.span_s},
         "baselines": {"file": str(request.baselines_file or BASELINES_FILE),
                       **{name: {"params": cfg.model_dump(), "tuning": rec.model_dump(mode="json") if rec else None}
                          for name, (cfg, rec) in baselines.items() if name in factories}},
