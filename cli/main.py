@@ -362,7 +362,7 @@ def bench_loop(
 @user_errors
 def evaluate(
     policy: Annotated[Path | None, typer.Option(help="Policy bundle directory (default: the shipped policy).")] = None,
-    grid: Annotated[str, typer.Option(help="paper | wide | a grid YAML file.")] = "paper",
+    grid: Annotated[str, typer.Option(help="paper | wide | sensitivity | a grid YAML file.")] = "paper",
     out: Annotated[Path | None, typer.Option(help="Output directory (default: eval/<time>-<grid>).")] = None,
     baselines: Annotated[Path | None, typer.Option(help="Baseline parameter file (default: the shipped, tuned "
                                                  "one).")] = None,

@@ -24,7 +24,7 @@ from auscult.errors import ConfigError
 Distribution = Literal["uniform", "log_uniform"]
 FiniteFloat = Annotated[float, Field(strict=True, allow_inf_nan=False)]
 
-PRESETS: tuple[str, ...] = ("ideal", "none", "paper", "paper_forces", "narrow", "wide")
+PRESETS: tuple[str, ...] = ("ideal", "none", "paper", "paper_forces", "paper_robot", "narrow", "wide")
 """Shipped presets, from the paper's idealised simulation to broad sim-to-real randomisation."""
 PRESET_DIR = Path(__file__).resolve().parent / "presets"
 

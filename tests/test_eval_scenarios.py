@@ -5,6 +5,7 @@ import pytest
 from auscult.errors import ConfigError
 from auscult.evaluation.achievable_band import band_points, band_scenarios
 from auscult.evaluation.scenarios import load_grid
+from auscult.randomization import RandomizationConfig, load_randomization
 
 
 def test_paper_grid_is_the_papers_nine_scenarios_at_ur5e_latency_and_noise():
@@ -27,6 +28,21 @@ def test_wide_grid_spans_the_wide_preset_and_has_the_events():
     step = next(s for s in grid.scenarios if s.name == "stiffness step")
     assert step.stiffness_step.scale == 1.5
     assert "surface_tilt_deg" in step.randomization.randomized_fields()  # the rest of `wide` stays random
+
+
+def test_sensitivity_grid_moves_one_wide_term_at_a_time_to_a_wide_end():
+    grid = load_grid("sensitivity")
+    wide = load_randomization("wide")
+    nominal = next(s for s in grid.scenarios if s.name == "nominal")
+    assert nominal.randomization.randomized_fields() == [] and nominal.latency_s == 0.035
+    fields = list(RandomizationConfig.model_fields)
+    for s in grid.scenarios:
+        moved = {f for f in fields if s.value(f) != nominal.value(f)}
+        assert (len(moved) == 1 or moved == {"surface_tilt_deg", "surface_friction"}) or s is nominal, s.name
+        for f in moved:
+            r = getattr(wide, f)
+            assert s.value(f) in (r.min, r.max) or f == "surface_tilt_deg", (s.name, f)
+    assert len(grid.scenarios) == 21
 
 
 def test_band_sweeps_share_the_nominal_point():

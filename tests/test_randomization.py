@@ -209,7 +209,8 @@ def test_all_problems_reported_at_once(tmp_path: Path) -> None:
 
 
 def test_unknown_preset_lists_the_presets() -> None:
-    with pytest.raises(ConfigError, match="neither a preset \\(ideal, none, paper, paper_forces, narrow, wide\\)"):
+    presets = "ideal, none, paper, paper_forces, paper_robot, narrow, wide"
+    with pytest.raises(ConfigError, match=f"neither a preset \\({presets}\\)"):
         load_randomization("widest")
     with pytest.raises(ConfigError, match="presets: ideal, none"):
         preset_path("widest")

@@ -26,7 +26,8 @@ from auscult.training.bundle import MANIFEST_FILE, POLICY_FILE, load_bundle
 from auscult.training.config import TrainConfig, load_train_config, runner_config
 from auscult.training.train import Distributed, resolve_device, resume, train
 
-TINY = {"randomize": "wide", "num_envs": 8, "num_steps_per_env": 8, "max_iterations": 3, "save_interval": 1,
+TINY = {"randomize": "wide", "curriculum": [], "num_envs": 8, "num_steps_per_env": 8, "max_iterations": 3,
+        "save_interval": 1,
         "actor": {"hidden_dims": [16, 16]}, "critic": {"hidden_dims": [16, 16]}, "ppo": {"num_mini_batches": 2}}
 
 
@@ -278,12 +279,16 @@ def test_multi_process_runs_need_cuda():
 
 
 def test_train_cli_runs_a_tiny_config(tmp_path):
+    """--randomize other than the config's skips the config's curriculum, and says so."""
     config = tmp_path / "tiny.yaml"
-    config.write_text(yaml.safe_dump(TINY | {"max_iterations": 1}))
+    config.write_text(yaml.safe_dump(TINY | {"max_iterations": 1,
+                                             "curriculum": [{"randomize": "ideal", "iterations": 5}]}))
     result = CliRunner().invoke(app, ["train", "--config", str(config), "--randomize", "none", "--run-dir",
                                       str(tmp_path / "run"), "--seed", "3"])
     assert result.exit_code == 0, result.output
     assert "done: 1 iterations" in result.stdout
+    assert "its curriculum (ideal) is skipped" in result.stderr
+    assert not (tmp_path / "run" / "curriculum.yaml").exists()
     assert load_bundle(tmp_path / "run" / "bundle").manifest.randomization.preset == "none"
     assert json.loads((tmp_path / "run" / "run.json").read_text())["seed"] == 3
 

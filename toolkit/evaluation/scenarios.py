@@ -25,7 +25,7 @@ from auscult.errors import ConfigError
 from auscult.randomization import PRESETS, RandomizationConfig, load_randomization
 
 GRID_DIR = Path(__file__).resolve().parent / "grids"
-SHIPPED_GRIDS = ("paper", "wide")
+SHIPPED_GRIDS = ("paper", "wide", "sensitivity")
 ALIASES = {full: short for short, full in SHORT_NAMES.items()}
 """Full field name → short alias, for scenario names."""
 

@@ -75,16 +75,18 @@ class CurriculumStage(_Strict):
 class TrainConfig(_Strict):
     """Everything one training run needs besides the randomisation values (which `randomize` names)."""
 
-    randomize: str = Field("paper_forces", min_length=1, description="randomisation preset name or YAML path")
+    randomize: str = Field("paper_robot", min_length=1, description="randomisation preset name or YAML path of "
+                           "the last stage")
     num_envs: int = Field(64, ge=1, description="parallel MuJoCo worlds (per GPU process under torchrun) [-]")
     num_steps_per_env: int = Field(32, ge=1, description="control steps per world per PPO iteration [-]")
-    max_iterations: int = Field(1500, ge=1, description="PPO iterations of the run (a resume runs up to this) [-]")
+    max_iterations: int = Field(1800, ge=1, description="PPO iterations of the run (a resume runs up to this) [-]")
     save_interval: int = Field(50, ge=1, description="iterations between checkpoints [-]")
     seed: int = Field(0, ge=0, description="seed of the worlds and of the network initialisation [-]")
     device: str = Field("cpu", pattern=r"^(cpu|cuda(:\d+)?)$", description="torch device for the networks")
     torch_threads: int = Field(1, ge=1, description="CPU threads for torch; 1 leaves the cores to the MuJoCo worlds "
                                "(with 2 on 2 busy cores a PPO update took 8.5 s instead of 0.15 s) [-]")
-    curriculum: tuple[CurriculumStage, ...] = Field((), description="stages trained in order before `randomize`, "
+    curriculum: tuple[CurriculumStage, ...] = Field((CurriculumStage(randomize="paper_forces", iterations=1400),),
+                                                    description="stages trained in order before `randomize`, "
                                                     "which gets the remaining iterations (a run shorter than the "
                                                     "stages ends inside one)")
     actor: ActorConfig = ActorConfig()

@@ -40,9 +40,9 @@ class Criterion:
 CRITERIA = {
     "paper": Criterion("paper", "ideal", "ideal", (PAPER_SCENARIO, *PAPER_GENERALISATION), 0.95,
                        "paper reproduction: trained `ideal`, paper scenario + generalisation set, ideal regime"),
-    "robot": Criterion("robot", "paper_forces", "paper", (PAPER_SCENARIO,), 0.90,
-                       "real-robot regime: the shipped recipe (`paper_forces`), paper scenario at 35 ms latency with "
-                       "0.3 N F/T noise"),
+    "robot": Criterion("robot", "paper_robot", "paper", (PAPER_SCENARIO,), 0.90,
+                       "real-robot regime: the shipped recipe (the default config: `paper_forces`, then "
+                       "`paper_robot`), paper scenario at 35 ms latency with 0.3 N F/T noise"),
 }
 
 

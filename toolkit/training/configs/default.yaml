@@ -3,15 +3,17 @@
 # A config file may list only the fields it changes. Units: steps are 2 ms control steps; noise is in units of the
 # Δz bound (env.action_bound_m).
 
-randomize: paper_forces    # preset (ideal, none, paper, paper_forces, narrow, wide) or a randomisation YAML path
+randomize: paper_robot     # preset (ideal, none, paper, paper_forces, paper_robot, narrow, wide) or a randomisation YAML
+                           # path: the last stage, after the curriculum
 num_envs: 64               # parallel MuJoCo worlds (per GPU process under torchrun)
 num_steps_per_env: 32      # control steps per world per iteration (64 ms)
-max_iterations: 1500       # PPO iterations, curriculum included; a resumed run continues up to this
+max_iterations: 1800       # PPO iterations, curriculum included; a resumed run continues up to this
 save_interval: 50          # iterations between checkpoints (a final one is always written)
 seed: 0
 device: cpu                # cpu | cuda | cuda:N
 torch_threads: 1           # torch CPU threads; more fight the MuJoCo worlds for the cores
-curriculum: []             # stages before `randomize`, e.g. [{randomize: paper, iterations: 1500}]. Measured (seed 0,
+curriculum:                # stages before `randomize`: the tracking is learnt on the paper's patient first, then the
+  - {randomize: paper_forces, iterations: 1400}   # tool, placement and servo terms are added. Measured (seed 0,
                            # paper scenario at 35 ms, 0.3 N): from scratch on `wide` 14 % in band after 900
                            # iterations; `paper` 87 % after 1450; `narrow` after 1500 of `paper` 62-77 %; `wide`
                            # after 1000 `paper` + 500 `narrow` fell from 80 % to 26 % in 1000 iterations
