@@ -20,9 +20,8 @@ def test_steps_after_an_early_end_count_as_out_of_band():
 
 
 SHIPPED_MIN_IN_BAND = 0.97
-"""The issue's bar (CRITERIA["robot"]) is 90 %: the shipped policy holds 99.9 % on the criterion's held-out seeds
-and on this test's two short episodes; the margin is for seed noise. (The policy shipped before it, trained on the
-mocap-driven chest, also holds 99.9 % here: the 90.3 % it scored there was the simulator's contact ripple.)"""
+"""The issue's bar (CRITERIA["robot"]) is 90 %: the shipped policy holds 100.0 % on the paper grid's held-out seeds
+and on this test's two short episodes; the margin is for seed noise."""
 
 
 def test_shipped_policy_holds_the_band_on_the_paper_scenario_at_the_robots_latency():
@@ -33,3 +32,14 @@ def test_shipped_policy_holds_the_band_on_the_paper_scenario_at_the_robots_laten
     assert result.ended_early == 0
     assert result.in_band >= SHIPPED_MIN_IN_BAND, f"{100 * result.in_band:.1f} % of settled steps within ±0.5 N"
     assert result.rmse_n < 0.25
+
+
+def test_shipped_policy_holds_the_band_on_a_tilted_chest():
+    """A curved chest tilts the skin under the head: the sensor's z axis is no longer the contact normal and the
+    lateral forces and torques grow. The policy shipped before this one (trained on a level chest) pushed 0.2-2.3 N too
+    hard at 10-20 deg and held 22 % here; the `paper_robot` stage of the recipe trains on 0-20 deg."""
+    bundle = load_bundle(DEFAULT_BUNDLE_DIR)
+    crit = CRITERIA["robot"]
+    (result,) = score(bundle, crit.regime, ({**crit.scenarios[0], "surface_tilt_deg": 15.0},), seeds=2, breaths=2.0)
+    assert result.ended_early == 0
+    assert result.in_band >= SHIPPED_MIN_IN_BAND, f"{100 * result.in_band:.1f} % of settled steps within ±0.5 N"

@@ -49,6 +49,21 @@ def test_ideal_and_paper_differ_from_none_only_where_specified() -> None:
     assert paper["ft_force_noise_n"]["min"] == 0.3 and paper["ft_torque_noise_nm"]["min"] == 0.01
 
 
+def test_paper_robot_is_the_papers_patient_with_wides_tool_placement_servo_and_noise_terms() -> None:
+    forces = load_randomization("paper_forces").model_dump()
+    robot = load_randomization("paper_robot").model_dump()
+    wide = load_randomization("wide").model_dump()
+    widened = {k for k in FIELDS if robot[k] != forces[k]}
+    assert widened == {"skin_damping_n_s_per_m", "ft_force_noise_n", "ft_torque_noise_nm", "ft_bandwidth_hz",
+                       "obs_latency_s",
+                       "command_latency_jitter_s", "servo_gain_scale", "tool_mass_kg", "surface_offset_m",
+                       "surface_tilt_deg", "surface_friction", "surface_tangential_amplitude_m"}
+    assert all(robot[k] == wide[k] for k in widened)
+    # The patient, the latency and what no controller sees in its force stay the paper's.
+    for k in ("stiffness_n_per_m", "period_s", "amplitude_m", "command_latency_s", "ft_bias_n", "ft_drift_n_per_s"):
+        assert robot[k]["min"] == robot[k]["max"] == forces[k]["min"], k
+
+
 def test_narrow_surrounds_paper_and_wide_surrounds_narrow() -> None:
     paper, narrow, wide = (load_randomization(name) for name in ("paper", "narrow", "wide"))
     for name in FIELDS:

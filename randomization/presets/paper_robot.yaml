@@ -1,9 +1,9 @@
 # paper_robot: the paper's patient (3800 N/m, 4 s, ±1 cm; desired force 3-7 N as `paper_forces`) on a real robot:
-# `wide`'s ranges for the terms of the tool, its placement on the chest, the servo and the torque channels. Left at
-# `paper`: the patient's stiffness, breathing and command latency (the `wide` grid's axes), the force noise level, and
-# the F/T bias and drift (no controller can see them in the force it regulates; training on them only adds noise to
-# the reward). Why this preset exists: a policy trained on `paper_forces` never saw the lateral forces and torques a
-# tilted chest gives, and at 10-20 deg of tilt it pushed 0.2-2.3 N too hard (`auscult eval --grid sensitivity`).
+# `wide`'s ranges for the terms of the tool, its placement on the chest, the servo and the sensor noise. Left at
+# `paper`: the patient's stiffness and breathing and the command latency, and the F/T bias and drift (no controller
+# can see them in the force it regulates; training on them only adds noise to the reward). Why this preset exists:
+# a policy trained on `paper_forces` never saw the lateral forces and torques a tilted chest gives, and at 10-20 deg
+# of tilt it pushed 0.2-2.3 N too hard (`auscult eval --grid sensitivity`).
 
 # chest surface
 stiffness_n_per_m: 3800           # N/m, paper training scenario
@@ -17,7 +17,7 @@ inhale_fraction: 0.5              # fraction of a breath, paper's symmetric sinu
 heartbeat_amplitude_m: 0.0        # m, no heartbeat
 heartbeat_rate_hz: 1.2            # Hz, unused at zero amplitude; 72 bpm (assumption)
 # force/torque sensor
-ft_force_noise_n: 0.3             # N (std per axis), filtered wrist sensor (assumption; FORGE uses 1.0 N)
+ft_force_noise_n: {min: 0.0, max: 1.0}            # N (std per axis), up to FORGE's 1.0 N  (as wide)
 ft_torque_noise_nm: {min: 0.0, max: 0.03}         # N·m (std per axis), scaled with the force noise (assumption)  (as wide)
 ft_bias_n: 0.0                    # N, perfect zeroing
 ft_drift_n_per_s: 0.0             # N/s

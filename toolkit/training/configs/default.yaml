@@ -1,5 +1,5 @@
 # Default training run (auscult train): the shipped policy's recipe, sized for a fresh 2-core CPU machine
-# (~0.5 s per PPO iteration, ~13 min: 200 iterations took 102 s on the welded chest, 80 s before the weld).
+# (~0.4 s per PPO iteration: the 1800 iterations took 12.7 min, the first 4 of them beside an evaluation).
 # A config file may list only the fields it changes. Units: steps are 2 ms control steps; noise is in units of the
 # Δz bound (env.action_bound_m).
 
@@ -16,7 +16,9 @@ curriculum:                # stages before `randomize`: the tracking is learnt o
   - {randomize: paper_forces, iterations: 1400}   # tool, placement and servo terms are added. Measured (seed 0,
                            # paper scenario at 35 ms, 0.3 N): from scratch on `wide` 14 % in band after 900
                            # iterations; `paper` 87 % after 1450; `narrow` after 1500 of `paper` 62-77 %; `wide`
-                           # after 1000 `paper` + 500 `narrow` fell from 80 % to 26 % in 1000 iterations
+                           # after 1000 `paper` + 500 `narrow` fell from 80 % to 26 % in 1000 iterations. The
+                           # `paper_robot` stage lifts the `wide` grid from 35.9 % to 53.9 % and holds a 20 deg
+                           # tilted chest (docs/training.md, Curriculum)
 
 actor:
   hidden_dims: [128, 128]
