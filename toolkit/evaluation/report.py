@@ -283,11 +283,13 @@ def fig_comparison(doc: dict) -> bytes:
     fig, axes = plt.subplots(2, 1, figsize=(max(8, 0.9 * len(names) + 3), 6), sharex=True)
     x = np.arange(len(names))
     for k, c in enumerate(doc["controllers"]):
-        for ax, metric in zip(axes, ("within_band_pct", "rmse_n")):
+        for ax, metric, (lo, hi) in zip(axes, ("within_band_pct", "rmse_n"), ((0.0, 100.0), (0.0, np.inf))):
             summaries = [s["controllers"].get(c, {}).get("summary", {}).get(metric) for s in scenarios]
-            mean = [np.nan if m is None or m["mean"] is None else m["mean"] for m in summaries]
-            ci = [0.0 if m is None or m["ci95"] is None else m["ci95"] for m in summaries]
-            ax.bar(x + (k - (len(doc["controllers"]) - 1) / 2) * width, mean, width, yerr=ci, capsize=2,
+            mean = np.array([np.nan if m is None or m["mean"] is None else m["mean"] for m in summaries])
+            ci = np.array([0.0 if m is None or m["ci95"] is None else m["ci95"] for m in summaries])
+            # A t interval over 2-3 seeds can reach past 100 % or below 0 N: draw it up to the metric's range.
+            whiskers = np.nan_to_num([np.minimum(ci, mean - lo), np.minimum(ci, hi - mean)])
+            ax.bar(x + (k - (len(doc["controllers"]) - 1) / 2) * width, mean, width, yerr=whiskers, capsize=2,
                    color=colors[c], label=label(c))
     axes[0].set_ylabel("% within ±0.5 N")
     axes[0].set_ylim(0, 105)
@@ -295,7 +297,8 @@ def fig_comparison(doc: dict) -> bytes:
     axes[0].legend(fontsize=7, ncol=3)
     axes[1].set_xticks(x, names, rotation=45 if len(names) > 4 else 0, ha="right" if len(names) > 4 else "center",
                        fontsize=7)
-    fig.suptitle("Controller comparison (bars: mean over seeds, whiskers: 95 % CI)", fontsize=10)
+    fig.suptitle("Controller comparison (bars: mean over seeds, whiskers: 95 % CI within the metric's range)",
+                 fontsize=10)
     return _png(fig)
 
 
