@@ -1,5 +1,6 @@
 # Default training run (auscult train): the shipped policy's recipe, sized for a fresh 2-core CPU machine
-# (~0.4 s per PPO iteration: the 1800 iterations took 12.7 min, the first 4 of them beside an evaluation).
+# (~0.4 s per PPO iteration: two runs of the 1800 iterations took 12.7 and 13.4 min, each beside an evaluation for
+# part of the time).
 # A config file may list only the fields it changes. Units: steps are 2 ms control steps; noise is in units of the
 # Δz bound (env.action_bound_m).
 
