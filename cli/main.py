@@ -232,9 +232,9 @@ def train(
                 load_randomization(randomize)  # a bad name fails before the note
                 typer.echo(f"note: --randomize {randomize} replaces the config's {cfg.randomize}: its curriculum "
                            f"({', '.join(s.randomize for s in cfg.curriculum)}) is skipped", err=True)
-                cfg = cfg.with_overrides(curriculum=[])
-            cfg = cfg.with_overrides(randomize=randomize, num_envs=num_envs, max_iterations=iterations, seed=seed,
-                                     device=device)
+            if randomize is not None:
+                cfg = cfg.retargeted(randomize)
+            cfg = cfg.with_overrides(num_envs=num_envs, max_iterations=iterations, seed=seed, device=device)
             result = training.train(cfg, run_dir or training.default_run_dir(cfg.randomize), command=command)
     except KeyboardInterrupt:
         typer.echo("error: interrupted twice: stopped without saving this session's last iteration; earlier "

@@ -46,9 +46,7 @@ def bench_train(criterion_name: str, cfg: TrainConfig, run_dir: Path, *, chunk_i
                 max_iterations: int = 2000, budget_s: float = 1800.0, seeds: int = 4, report=print) -> BenchTrainResult:
     """Train `cfg` with the criterion's randomisation until the criterion holds, the budget or max_iterations."""
     crit = CRITERIA[criterion_name]
-    if crit.train_randomize != cfg.randomize:  # the config's curriculum leads to its own randomize, not this one
-        cfg = cfg.with_overrides(curriculum=[])
-    cfg = cfg.with_overrides(randomize=crit.train_randomize, max_iterations=max_iterations)
+    cfg = cfg.retargeted(crit.train_randomize).with_overrides(max_iterations=max_iterations)
     result = BenchTrainResult(crit.name, crit.description, crit.min_in_band, crit.train_randomize, str(run_dir),
                               reached=False)
     start = time.perf_counter()

@@ -100,6 +100,13 @@ class TrainConfig(_Strict):
             raise ValueError("actor.min_noise_std must not exceed actor.init_noise_std")
         return self
 
+    def retargeted(self, randomize: str) -> TrainConfig:
+        """This config training `randomize` instead: a curriculum leads to the config's own `randomize`, so it is
+        dropped when that changes."""
+        if randomize == self.randomize:
+            return self
+        return self.with_overrides(randomize=randomize, curriculum=[])
+
     def with_overrides(self, source: str = "command line", **values: Any) -> TrainConfig:
         """A validated copy with top-level fields replaced (None means keep); problems raise ConfigError."""
         data = self.model_dump() | {k: v for k, v in values.items() if v is not None}
