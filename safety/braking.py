@@ -1,4 +1,4 @@
-"""The time-optimal jerk-limited stop of one axis, in closed form and vectorised.
+"""The time-optimal jerk-limited stop of one axis, in closed form, for a batch of axes or one (`elementwise`).
 
 A stop is a trajectory (SAFETY.md §5): from speed v and acceleration a, bring both to zero as fast as the
 acceleration limit A and the jerk limit J allow. The smoother needs two things from that trajectory, for every
@@ -18,46 +18,68 @@ excursion exists only when the axis starts moving backwards while accelerating f
 
 from __future__ import annotations
 
+from types import ModuleType
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .elementwise import FloatOps, evaluate
+
 Array = NDArray[np.float64]
+Ops = type[FloatOps] | ModuleType  # numpy, or its float twin (`auscult.safety.elementwise`)
 
 
-def _advance(x: Array | float, v: Array, a: Array, jerk: Array | float, t: Array) -> tuple[Array, Array, Array]:
+def _advance(x, v, a, jerk, t):
     """State after t seconds at constant jerk."""
     return x + t * (v + t * (a / 2 + t * jerk / 6)), v + t * (a + t * jerk / 2), a + jerk * t
 
 
-def _mirrored(speed: ArrayLike, accel: ArrayLike, max_jerk: ArrayLike) -> tuple[Array, Array, Array, Array]:
-    """Sign s and (s·v, s·a, J) such that the stop lowers s·v (see the module docstring)."""
-    v, a, jerk = np.asarray(speed, dtype=float), np.asarray(accel, dtype=float), np.asarray(max_jerk, dtype=float)
-    sign = np.where(v + a * np.abs(a) / (2 * jerk) < 0, -1.0, 1.0)
-    return sign, sign * v, sign * a, jerk
+def _mirrored(ops: Ops, v, a, jerk):
+    """Sign s and (s·v, s·a) such that the stop lowers s·v (see the module docstring)."""
+    sign = ops.where(v + a * ops.abs(a) / (2 * jerk) < 0, -1.0, 1.0)
+    return sign, sign * v, sign * a
 
 
-def _segments(v: Array, a: Array, max_accel: ArrayLike, jerk: Array) -> tuple[tuple[Array | float, Array], ...]:
+def _segments(ops: Ops, v, a, accel, jerk):
     """(jerk, duration) of the three segments of the stop, for mirrored states."""
-    peak_sq = np.maximum(a * a / 2 + v * jerk, 0.0)
-    accel = np.asarray(max_accel, dtype=float)
-    a_peak = -np.sqrt(np.minimum(peak_sq, accel * accel))
-    hold_s = np.maximum((peak_sq - accel * accel) / (jerk * accel), 0.0)
-    return ((-jerk, np.maximum((a - a_peak) / jerk, 0.0)), (0.0, hold_s), (jerk, -a_peak / jerk))
+    peak_sq = ops.maximum(a * a / 2 + v * jerk, 0.0)
+    a_peak = -ops.sqrt(ops.minimum(peak_sq, accel * accel))
+    hold_s = ops.maximum((peak_sq - accel * accel) / (jerk * accel), 0.0)
+    return ((-jerk, ops.maximum((a - a_peak) / jerk, 0.0)), (0.0, hold_s), (jerk, -a_peak / jerk))
+
+
+def excursion_form(ops: Ops, speed, accel, max_accel, jerk):
+    """`stopping_excursion_m` as a closed form for `elementwise.evaluate`."""
+    sign, v, a = _mirrored(ops, speed, accel, jerk)
+    state = (0.0, v, a)
+    for seg_jerk, seg_s in _segments(ops, v, a, max_accel, jerk):
+        state = _advance(*state, seg_jerk, seg_s)
+    # Starting backwards (v < 0 < a): the lowest point is where the speed first reaches zero, early in segment one.
+    crossing_s = ops.where(v < 0, (a - ops.sqrt(ops.maximum(a * a + 2 * v * jerk, 0.0))) / jerk, 0.0)
+    back = _advance(0.0, v, a, -jerk, crossing_s)[0]
+    lowest, highest = ops.minimum(back, 0.0), ops.maximum(state[0], 0.0)
+    return ops.where(sign > 0, lowest, -highest), ops.where(sign > 0, highest, -lowest)
 
 
 def stopping_excursion_m(
     speed_m_per_s: ArrayLike, accel_m_per_s2: ArrayLike, max_accel_m_per_s2: ArrayLike, max_jerk_m_per_s3: ArrayLike
 ) -> tuple[Array, Array]:
     """(lowest, highest) position offset reached during the stop; lowest ≤ 0 ≤ highest."""
-    sign, v, a, jerk = _mirrored(speed_m_per_s, accel_m_per_s2, max_jerk_m_per_s3)
+    return evaluate(excursion_form, speed_m_per_s, accel_m_per_s2, max_accel_m_per_s2, max_jerk_m_per_s3)
+
+
+def brake_form(ops: Ops, speed, accel, dt_s, max_accel, jerk):
+    """`brake_step` as a closed form."""
+    sign, v, a = _mirrored(ops, speed, accel, jerk)
     state = (0.0, v, a)
-    for seg_jerk, seg_s in _segments(v, a, max_accel_m_per_s2, jerk):
-        state = _advance(*state, seg_jerk, seg_s)
-    # Starting backwards (v < 0 < a): the lowest point is where the speed first reaches zero, early in segment one.
-    crossing_s = np.where(v < 0, (a - np.sqrt(np.maximum(a * a + 2 * v * jerk, 0.0))) / jerk, 0.0)
-    back = _advance(0.0, v, a, -jerk, crossing_s)[0]
-    lowest, highest = np.minimum(back, 0.0), np.maximum(state[0], 0.0)
-    return np.where(sign > 0, lowest, -highest), np.where(sign > 0, highest, -lowest)
+    left_s = dt_s
+    for seg_jerk, seg_s in _segments(ops, v, a, max_accel, jerk):
+        step_s = ops.minimum(left_s, seg_s)
+        state = _advance(*state, seg_jerk, step_s)
+        left_s = left_s - step_s
+    stopped = left_s > 0
+    dz, v_new, a_new = state
+    return sign * dz, ops.where(stopped, 0.0, sign * v_new), ops.where(stopped, 0.0, sign * a_new)
 
 
 def brake_step(
@@ -68,24 +90,19 @@ def brake_step(
     max_jerk_m_per_s3: ArrayLike,
 ) -> tuple[Array, Array, Array]:
     """(Δz, speed, accel) one cycle into the stop; exactly at rest once the stop is over."""
-    sign, v, a, jerk = _mirrored(speed_m_per_s, accel_m_per_s2, max_jerk_m_per_s3)
-    state = (0.0, v, a)
-    left_s = dt_s
-    for seg_jerk, seg_s in _segments(v, a, max_accel_m_per_s2, jerk):
-        step_s = np.minimum(left_s, seg_s)
-        state = _advance(*state, seg_jerk, step_s)
-        left_s = left_s - step_s
-    stopped = left_s > 0
-    dz, v_new, a_new = state
-    return sign * dz, np.where(stopped, 0.0, sign * v_new), np.where(stopped, 0.0, sign * a_new)
+    return evaluate(brake_form, speed_m_per_s, accel_m_per_s2, dt_s, max_accel_m_per_s2, max_jerk_m_per_s3)
+
+
+def stoppable_form(ops: Ops, distance, accel, jerk):
+    """`stoppable_speed_m_per_s` as a closed form."""
+    d = ops.maximum(distance, 0.0)
+    short = ops.cbrt(jerk * d * d)
+    long = ops.sqrt(accel**4 / (4 * jerk**2) + 2 * d * accel) - accel**2 / (2 * jerk)
+    return ops.where(d <= accel**3 / jerk**2, short, long)
 
 
 def stoppable_speed_m_per_s(
     distance_m: ArrayLike, max_accel_m_per_s2: ArrayLike, max_jerk_m_per_s3: ArrayLike
 ) -> Array:
     """Highest steady speed (a = 0) whose stop fits in distance_m: the inverse of D(v) in the module docstring."""
-    d = np.maximum(np.asarray(distance_m, dtype=float), 0.0)
-    accel, jerk = np.asarray(max_accel_m_per_s2, dtype=float), np.asarray(max_jerk_m_per_s3, dtype=float)
-    short = np.cbrt(jerk * d * d)
-    long = np.sqrt(accel**4 / (4 * jerk**2) + 2 * d * accel) - accel**2 / (2 * jerk)
-    return np.where(d <= accel**3 / jerk**2, short, long)
+    return evaluate(stoppable_form, distance_m, max_accel_m_per_s2, max_jerk_m_per_s3)

@@ -27,7 +27,8 @@ import numpy as np
 import ruckig
 from numpy.typing import ArrayLike, NDArray
 
-from .braking import brake_step, stoppable_speed_m_per_s, stopping_excursion_m
+from .braking import brake_step, excursion_form, stoppable_form, stopping_excursion_m
+from .elementwise import evaluate
 
 Array = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -182,31 +183,21 @@ class BatchSetpointSmoother:
         """Advance every env one cycle toward its target; NaN or other invalid targets give a fault and a stop."""
         if not self._seeded.all():
             raise RuntimeError("reset() every env from measurement before the first step()")
-        target_z = np.full(self._n, target_z_m, dtype=float)
-        target_speed = np.full(self._n, target_speed_m_per_s, dtype=float)
-        goal_z = np.minimum(np.maximum(target_z, self._z_min), self._z_max)
-        up, down = np.minimum(
-            (1 - _CATCH_UP_FRACTION) * self._max_speed,
-            stoppable_speed_m_per_s((self._z_max - goal_z, goal_z - self._z_min), self._max_accel, self._max_jerk),
-        )
-        goal_speed = np.minimum(np.maximum(target_speed, -down), up)
-        clamped = (goal_z != target_z) | (goal_speed != target_speed)
-
-        planned, ok = self._plan(goal_z, goal_speed)
-        lo, hi = stopping_excursion_m(planned[1], planned[2], self._max_accel, self._max_jerk)
+        goal_z, goal_speed, clamped, *relative = evaluate(
+            _goal_form, target_z_m, target_speed_m_per_s, self._z, self._speed, self._accel, self._z_min, self._z_max,
+            self._max_speed, self._max_accel, self._max_jerk, self._dt_s)
+        planned, ok = self._plan(relative[:3], relative[3:])
         # Accept a plan whose stop ends inside the bounds, or at least no further out than stopping now.
-        inside = (
-            ok
-            & (planned[0] + lo >= np.minimum(self._z_min, self._reach_lo_m))
-            & (planned[0] + hi <= np.maximum(self._z_max, self._reach_hi_m))
-        )
-        new = planned
+        *new, inside, reach_lo, reach_hi = evaluate(
+            _accept_form, ok, *planned, goal_z, goal_speed, self._z_min, self._z_max, self._reach_lo_m,
+            self._reach_hi_m, self._max_accel, self._max_jerk)
         if not inside.all():
             dz, speed, accel = brake_step(self._speed, self._accel, self._dt_s, self._max_accel, self._max_jerk)
-            new = tuple(np.where(inside, p, b) for p, b in zip(planned, (self._z + dz, speed, accel)))
+            new = [np.where(inside, p, b) for p, b in zip(new, (self._z + dz, speed, accel))]
             lo, hi = stopping_excursion_m(new[1], new[2], self._max_accel, self._max_jerk)
+            reach_lo, reach_hi = new[0] + lo, new[0] + hi
         self._z, self._speed, self._accel = new
-        self._reach_lo_m, self._reach_hi_m = new[0] + lo, new[0] + hi
+        self._reach_lo_m, self._reach_hi_m = reach_lo, reach_hi
         return SmootherOutput(
             self._z.copy(), self._speed.copy(), self._accel.copy(), clamped | (ok & ~inside), ~ok
         )
@@ -227,22 +218,20 @@ class BatchSetpointSmoother:
         result = self._planners[size].plan(state, band, accel, jerk)
         return None if result is None else tuple(x[:k] for x in result)
 
-    def _plan(self, goal_z: Array, goal_speed: Array) -> tuple[tuple[Array, Array, Array], BoolArray]:
-        """Planned (z, speed, accel) per env, and where Ruckig planned it (elsewhere: NaN).
-
-        Planned relative to a reference that passes goal_z at the end of this cycle at goal_speed, so an axis
-        that can reach its target within the cycle outputs exactly the target.
-        """
-        relative = (self._z - (goal_z - goal_speed * self._dt_s), self._speed - goal_speed, self._accel)
-        speed_band = (-self._max_speed - goal_speed, self._max_speed - goal_speed)
+    def _plan(self, relative: list[Array], speed_band: list[Array]) -> tuple[tuple[Array, Array, Array], BoolArray]:
+        """Ruckig's state after one cycle relative to the goal (see `_goal_form`) per env, and where it planned
+        (elsewhere: NaN)."""
         # An axis already at rest on its target stays there exactly; only the others need Ruckig (in the batched
         # env most axes of the retract and approach smoothers are parked like this every cycle).
         moving = np.flatnonzero((relative[0] != 0.0) | (relative[1] != 0.0) | (relative[2] != 0.0))
+        every = moving.size == self._n
+        pick = (relative, speed_band) if every else ([x[moving] for x in relative], [x[moving] for x in speed_band])
+        result = self._plan_rows(moving, *pick) if moving.size else None
+        if every and result is not None:  # one robot tracking, say: no rows to scatter
+            return result, np.ones(self._n, dtype=bool)
         planned = tuple(np.zeros(self._n) for _ in range(3))
         ok = np.ones(self._n, dtype=bool)
         if moving.size:
-            pick = [x[moving] for x in relative], [x[moving] for x in speed_band]
-            result = self._plan_rows(moving, *pick)
             if result is None:
                 ok[moving] = False
                 for out in planned:
@@ -258,8 +247,34 @@ class BatchSetpointSmoother:
             else:
                 for out, value in zip(planned, result):
                     out[moving] = value
-        z, speed, accel = planned
-        return (goal_z + z, goal_speed + speed, accel), ok
+        return planned, ok
+
+
+def _goal_form(ops, target_z, target_speed, z, speed, accel, z_min, z_max, max_speed, max_accel, max_jerk, dt_s):
+    """Layers 1 and 2 of the module docstring, and the state to plan from.
+
+    Returns the goal (z, speed), whether it differs from the target, the axis state relative to a reference that
+    passes the goal z at the end of this cycle at the goal speed (so an axis that can reach its target within the
+    cycle plans to exactly the target), and the speed band in that moving frame.
+    """
+    goal_z = ops.minimum(ops.maximum(target_z, z_min), z_max)
+    cruise = (1 - _CATCH_UP_FRACTION) * max_speed
+    up = ops.minimum(cruise, stoppable_form(ops, z_max - goal_z, max_accel, max_jerk))
+    down = ops.minimum(cruise, stoppable_form(ops, goal_z - z_min, max_accel, max_jerk))
+    goal_speed = ops.minimum(ops.maximum(target_speed, -down), up)
+    clamped = (goal_z != target_z) | (goal_speed != target_speed)
+    return (goal_z, goal_speed, clamped, z - (goal_z - goal_speed * dt_s), speed - goal_speed, accel,
+            -max_speed - goal_speed, max_speed - goal_speed)
+
+
+def _accept_form(ops, ok, z_rel, speed_rel, accel, goal_z, goal_speed, z_min, z_max, reach_lo, reach_hi, max_accel,
+                 max_jerk):
+    """Layer 3: the plan back in the base frame, whether its stop stays inside the bounds (or no further out than
+    stopping now does), and the stop's reach from it."""
+    z, speed = goal_z + z_rel, goal_speed + speed_rel
+    lo, hi = excursion_form(ops, speed, accel, max_accel, max_jerk)
+    inside = ok & (z + lo >= ops.minimum(z_min, reach_lo)) & (z + hi <= ops.maximum(z_max, reach_hi))
+    return z, speed, accel, inside, z + lo, z + hi
 
 
 class SetpointSmoother:

@@ -32,6 +32,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .braking import brake_step
+from .elementwise import per_element
 from .fault import CONTACT_NOT_RULED_OUT, Fault
 from .limits import SafetyLimits
 from .smoother import BatchSetpointSmoother, SmootherOutput
@@ -232,7 +233,7 @@ class Supervisor:
         self._last_now_s = now
         lim, n = self._lim, self._n
         received, raw, filtered, torque, z_meas = (
-            _per_robot(getattr(sample, name), n)
+            per_element(getattr(sample, name), n)
             for name in ("received_s", "force_raw_n", "force_filtered_n", "torque_n_m", "z_m")
         )
         # Written so that NaN compares as failing: a NaN age is stale, a NaN reading invalid.
@@ -250,10 +251,10 @@ class Supervisor:
         state = self._state
         watched = (state == _APPROACH) | (state == _TRACK) | (state == _HOLD)
         tracking = state == _TRACK
-        faults = np.zeros(n, dtype=np.int64)
+        raised: list[tuple[int, BoolArray]] = []
 
         def flag(fault: Fault, where: BoolArray) -> None:
-            faults[where] |= int(fault)
+            raised.append((int(fault), where))
 
         flag(Fault.SENSOR_STALE, watched & ~fresh)
         flag(Fault.SENSOR_INVALID, watched & ~finite)
@@ -292,8 +293,8 @@ class Supervisor:
             tracking & ((self._onset_z_m - self._z > too_deep) | (trusted & (self._onset_z_m - z_meas > too_deep))),
         )
 
-        dz = _per_robot(command.dz_m, n)
-        issued = _per_robot(command.issued_s, n)
+        dz = per_element(command.dz_m, n)
+        issued = per_element(command.issued_s, n)
         dz_finite = np.isfinite(dz)
         flag(
             Fault.CONTROLLER_STALE,
@@ -307,7 +308,9 @@ class Supervisor:
         flag(Fault.WORKSPACE, controlled & dz_finite & ((wanted < self._floor_m) | (wanted > self._top_m)))
         flag(Fault.INDENTATION, controlled & dz_finite & (self._onset_z_m - wanted > too_deep))
 
-        self._faults |= faults
+        # One masked OR for all the checks: a masked write per check cost ~3 µs each at N = 1.
+        bits = np.array([bit for bit, _ in raised], dtype=np.int64)[:, None]
+        self._faults |= np.bitwise_or.reduce(np.where(np.array([where for _, where in raised]), bits, 0), axis=0)
         self._respond(trusted & (raw < lim.approach.contact_detect_n) & (filtered < lim.approach.contact_detect_n))
         self._move(soft, dz)
         return SupervisorOutput(
@@ -340,14 +343,14 @@ class Supervisor:
     def _kinematic_faults(self, kin: KinematicSample) -> tuple[BoolArray, BoolArray]:
         """(joint-command check failed, flange outside the workspace's x/y extent) per robot; NaN fails both."""
         lim, n = self._lim.joint_command, self._n
-        q_cmd, q_prev, q_meas = (np.full((n, 6), q, dtype=float) for q in (kin.q_cmd_rad, kin.q_prev_cmd_rad, kin.q_meas_rad))
-        xy = np.full((n, 2), kin.xy_offset_m, dtype=float)
+        q_cmd, q_prev, q_meas = (per_element(q, n, 6) for q in (kin.q_cmd_rad, kin.q_prev_cmd_rad, kin.q_meas_rad))
+        xy = per_element(kin.xy_offset_m, n, 2)
         ok = (
             (np.abs(q_cmd - q_meas) <= lim.max_tracking_error_rad).all(axis=1)
             & (np.abs(q_cmd - q_prev) <= lim.max_step_rad).all(axis=1)
-            & (_per_robot(kin.manipulability, n) >= lim.min_manipulability)
+            & (per_element(kin.manipulability, n) >= lim.min_manipulability)
             & (np.hypot(xy[:, 0], xy[:, 1]) <= lim.max_xy_drift_m)
-            & (_per_robot(kin.orientation_error_rad, n) <= lim.max_orientation_drift_rad)
+            & (per_element(kin.orientation_error_rad, n) <= lim.max_orientation_drift_rad)
         )
         ws = self._lim.workspace
         inside = (np.abs(xy[:, 0]) <= ws.half_width_x_m) & (np.abs(xy[:, 1]) <= ws.half_width_y_m)
@@ -484,12 +487,6 @@ class Supervisor:
 
     def _mask(self, mask: ArrayLike) -> BoolArray:
         return np.broadcast_to(np.asarray(mask, dtype=bool), (self._n,)).copy()
-
-
-def _per_robot(values: ArrayLike, n: int) -> Array:
-    """values as (N,) floats (a copy when they broadcast: np.full is several times cheaper than broadcast_to)."""
-    array = np.asarray(values, dtype=float)
-    return array if array.shape == (n,) else np.full(n, array)
 
 
 def _clip(x: Array, low: Array, high: Array) -> Array:

@@ -1,0 +1,92 @@
+"""Small-N numerics: run an elementwise closed form on Python floats for one robot and on numpy arrays for a batch.
+
+The batched env calls the safety layer's closed forms on (N,) arrays; the robot calls the same ones at N = 1, where
+numpy's per-call dispatch (~1-2 µs a call on a 2-core machine, measured) is the whole cost: the ~80 operations of a
+stopping-distance formula took ~120 µs as (1,) arrays, a sizeable share of the 2 ms control cycle. A closed form is
+written once against an `ops` namespace (`where`, `maximum`, `minimum`, `abs`, `sqrt`, `cbrt`: numpy's names and
+semantics) plus plain arithmetic and comparisons; `evaluate` runs it on floats (and bools) when every input holds one
+value and on arrays otherwise. Float arithmetic that would raise where numpy returns inf or NaN (division by zero,
+overflow, the square root of a negative number) falls back to the array path, so results, NaN propagation and edge
+cases stay numpy's.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+
+class FloatOps:
+    """numpy's elementwise functions for Python floats: NaN propagates, and of two equal values (0.0 and -0.0) the
+    second is returned, as numpy does."""
+
+    @staticmethod
+    def where(condition: bool, a: float, b: float) -> float:
+        return a if condition else b
+
+    @staticmethod
+    def maximum(a: float, b: float) -> float:
+        return a if (a != a or a > b) else b  # a != a: a is NaN
+
+    @staticmethod
+    def minimum(a: float, b: float) -> float:
+        return a if (a != a or a < b) else b
+
+    abs = staticmethod(abs)
+    sqrt = staticmethod(math.sqrt)
+    cbrt = staticmethod(math.cbrt)
+
+
+def evaluate(closed_form: Callable[..., Any], *inputs: ArrayLike) -> Any:
+    """closed_form(ops, *inputs) with numpy's result shapes: an array, or a tuple of them, as the closed form returns.
+
+    Inputs are floats, except booleans, which stay booleans (for `&`, `|` and `~` in the closed form).
+    """
+    scalars, ndim = [], 0
+    for x in inputs:
+        if isinstance(x, np.ndarray):
+            if x.size != 1:
+                break
+            scalars.append(x.item() if x.dtype == np.bool_ else float(x.item()))
+            ndim = max(ndim, x.ndim)
+        elif isinstance(x, bool | np.bool_):
+            scalars.append(bool(x))
+        elif isinstance(x, float | int):
+            scalars.append(float(x))
+        else:
+            break
+    else:
+        try:
+            result = closed_form(FloatOps, *scalars)
+        except (ArithmeticError, ValueError):
+            pass
+        else:
+            if isinstance(result, tuple):
+                return tuple(_one_element(value, ndim) for value in result)
+            return _one_element(result, ndim)
+    return closed_form(np, *(_as_array(x) for x in inputs))
+
+
+def _as_array(x: ArrayLike) -> np.ndarray:
+    array = np.asarray(x)
+    return array if array.dtype in (np.bool_, np.float64) else array.astype(float)
+
+
+def _one_element(value: float | bool, ndim: int) -> np.ndarray:
+    """value as an array of shape (1,) * ndim (np.array of a list is ~3x cheaper than np.full at this size)."""
+    array = np.array([value]) if ndim else np.array(value)
+    return array.reshape((1,) * ndim) if ndim > 1 else array
+
+
+def per_element(values: ArrayLike, n: int, *width: int) -> np.ndarray:
+    """values as (N,) floats, or (N, width) rows: the array itself when it has that shape, else a broadcast copy
+    (np.full is several times cheaper than np.broadcast_to, and a reshape cheaper still for one value)."""
+    array = np.asarray(values, dtype=float)
+    shape = (n, *width)
+    if array.shape == shape:
+        return array
+    return array.reshape(shape) if array.size == 1 == n and not width else np.full(shape, array)
