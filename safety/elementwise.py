@@ -13,6 +13,7 @@ cases stay numpy's.
 from __future__ import annotations
 
 import math
+import operator
 from collections.abc import Callable
 from typing import Any
 
@@ -39,24 +40,29 @@ class FloatOps:
     abs = staticmethod(abs)
     sqrt = staticmethod(math.sqrt)
     cbrt = staticmethod(math.cbrt)
+    isfinite = staticmethod(math.isfinite)
+    isnan = staticmethod(math.isnan)
+    logical_not = staticmethod(operator.not_)  # a closed form never uses `~`: on a Python bool it is an int
 
 
 def evaluate(closed_form: Callable[..., Any], *inputs: ArrayLike) -> Any:
     """closed_form(ops, *inputs) with numpy's result shapes: an array, or a tuple of them, as the closed form returns.
 
-    Inputs are floats, except booleans, which stay booleans (for `&`, `|` and `~` in the closed form).
+    Booleans and integers keep their type (for `&`, `|` and counters in the closed form); anything else is a float.
     """
     scalars, ndim = [], 0
     for x in inputs:
-        if isinstance(x, np.ndarray):
+        kind = type(x)
+        if kind is np.ndarray:
             if x.size != 1:
                 break
-            scalars.append(x.item() if x.dtype == np.bool_ else float(x.item()))
-            ndim = max(ndim, x.ndim)
-        elif isinstance(x, bool | np.bool_):
-            scalars.append(bool(x))
-        elif isinstance(x, float | int):
-            scalars.append(float(x))
+            scalars.append(x.item())  # the Python float, int or bool of the array's kind
+            if x.ndim > ndim:
+                ndim = x.ndim
+        elif kind is float or kind is bool or kind is int:
+            scalars.append(x)
+        elif isinstance(x, np.generic | float | int):
+            scalars.append(np.asarray(x).item())  # np.float64 too: its arithmetic warns where a float's raises
         else:
             break
     else:
@@ -73,7 +79,7 @@ def evaluate(closed_form: Callable[..., Any], *inputs: ArrayLike) -> Any:
 
 def _as_array(x: ArrayLike) -> np.ndarray:
     array = np.asarray(x)
-    return array if array.dtype in (np.bool_, np.float64) else array.astype(float)
+    return array if array.dtype.kind in "biu" or array.dtype == np.float64 else array.astype(float)
 
 
 def _one_element(value: float | bool, ndim: int) -> np.ndarray:

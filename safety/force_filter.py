@@ -23,6 +23,8 @@ from filterpy.common import Q_continuous_white_noise
 from filterpy.kalman import KalmanFilter
 from numpy.typing import ArrayLike, NDArray
 
+from .elementwise import evaluate, per_element
+
 Array = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
@@ -154,25 +156,32 @@ class BatchForceKalmanFilter:
 
     def update(self, measured_force_n: ArrayLike) -> FilterOutput:
         """Filter one sample per env; NaN/inf entries predict only and re-initialise at their next finite sample."""
-        z = np.broadcast_to(np.asarray(measured_force_n, dtype=float), (self._n,))
-        valid = np.isfinite(z)
-        dt, q = self._dt_s, self._q
-        # Predict: x ← F x, P ← F P Fᵀ + Q.
-        force = self._force + dt * self._rate
-        rate = self._rate
-        p11 = self._p11 + dt * (2 * self._p12 + dt * self._p22) + q * dt**3 / 3
-        p12 = self._p12 + dt * self._p22 + q * dt**2 / 2
-        p22 = self._p22 + q * dt
-        # Update with H = [1, 0]: S = p11 + R, K = [p11, p12] / S, P ← (I − K H) P.
-        s = p11 + self._r
-        k1, k2 = p11 / s, p12 / s
-        innovation = np.where(valid, z, force) - force
-        update = valid & self._initialised
-        start = valid & ~self._initialised
-        self._force = np.where(update, force + k1 * innovation, np.where(start, z, force))
-        self._rate = np.where(update, rate + k2 * innovation, np.where(start, 0.0, rate))
-        self._p11 = np.where(update, k1 * self._r, np.where(start, self._r, p11))
-        self._p12 = np.where(update, k2 * self._r, np.where(start, 0.0, p12))
-        self._p22 = np.where(update, p22 - k2 * p12, np.where(start, self._p_rate0, p22))
+        z = per_element(measured_force_n, self._n)
+        *state, valid = evaluate(_kalman_step, z, self._force, self._rate, self._p11, self._p12, self._p22,
+                                 self._initialised, self._r, self._q, self._p_rate0, self._dt_s)
+        self._force, self._rate, self._p11, self._p12, self._p22 = state
         self._initialised = valid
         return FilterOutput(self._force.copy(), self._rate.copy(), valid.copy())
+
+
+def _kalman_step(ops, z, force, rate, p11, p12, p22, initialised, r, q, p_rate0, dt):
+    """One predict + update of the 2x2 filter in closed form (`elementwise.evaluate`): the new state and covariance,
+    and whether z was finite."""
+    valid = abs(z) < math.inf  # False for NaN and ±inf
+    # Predict: x ← F x, P ← F P Fᵀ + Q.
+    force = force + dt * rate
+    p11 = p11 + dt * (2 * p12 + dt * p22) + q * dt**3 / 3
+    p12 = p12 + dt * p22 + q * dt**2 / 2
+    p22 = p22 + q * dt
+    # Update with H = [1, 0]: S = p11 + R, K = [p11, p12] / S, P ← (I − K H) P.
+    s = p11 + r
+    k1, k2 = p11 / s, p12 / s
+    innovation = ops.where(valid, z, force) - force
+    update = valid & initialised
+    start = valid & (initialised == False)  # noqa: E712 (not `~`: on a Python bool it is an int)
+    return (ops.where(update, force + k1 * innovation, ops.where(start, z, force)),
+            ops.where(update, rate + k2 * innovation, ops.where(start, 0.0, rate)),
+            ops.where(update, k1 * r, ops.where(start, r, p11)),
+            ops.where(update, k2 * r, ops.where(start, 0.0, p12)),
+            ops.where(update, p22 - k2 * p12, ops.where(start, p_rate0, p22)),
+            valid)

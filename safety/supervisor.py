@@ -25,6 +25,7 @@ mode starts within the new mode's limits.
 from __future__ import annotations
 
 import enum
+import functools
 import math
 from dataclasses import dataclass
 
@@ -32,7 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .braking import brake_step
-from .elementwise import per_element
+from .elementwise import evaluate, per_element
 from .fault import CONTACT_NOT_RULED_OUT, Fault
 from .limits import SafetyLimits
 from .smoother import BatchSetpointSmoother, SmootherOutput
@@ -145,6 +146,7 @@ class Supervisor:
         if min(watchdog.sensor_timeout_s, watchdog.controller_timeout_s) < dt_s:
             raise ValueError(f"watchdog timeouts {watchdog} must be at least one control cycle ({dt_s} s)")
         self._n, self._dt_s, self._lim = n, dt_s, limits
+        self._sense, self._checks = functools.partial(_sense_form, limits), functools.partial(_checks_form, limits)
         self._floor_m, self._top_m = np.zeros(n), np.zeros(n)
         self._site_to_box(np.ones(n, dtype=bool), site_z_m)
         tracking = limits.tracking
@@ -231,87 +233,26 @@ class Supervisor:
                 f"tick() needs a finite, strictly increasing now_s; got {now_s!r} after {self._last_now_s!r}"
             )
         self._last_now_s = now
-        lim, n = self._lim, self._n
+        n = self._n
         received, raw, filtered, torque, z_meas = (
             per_element(getattr(sample, name), n)
             for name in ("received_s", "force_raw_n", "force_filtered_n", "torque_n_m", "z_m")
         )
-        # Written so that NaN compares as failing: a NaN age is stale, a NaN reading invalid.
-        fresh = (received <= now) & (now - received <= lim.watchdog.sensor_timeout_s)
-        finite = np.isfinite(raw) & np.isfinite(filtered) & np.isfinite(torque) & np.isfinite(z_meas)
-        trusted = fresh & finite
-        arrived = received > self._last_received_s
-        new = arrived & finite
-        self._z_measured = np.where(np.isfinite(z_meas), z_meas, self._z_measured)
-
-        controlled = self._state == _TRACK  # the controller's command counts only for these
-        contact = (self._state == _APPROACH) & trusted & (filtered >= lim.approach.contact_detect_n)
+        fresh, finite, trusted, arrived, self._z_measured, controlled, contact = evaluate(
+            self._sense, now, received, raw, filtered, torque, z_meas, self._last_received_s, self._z_measured,
+            self._state)
         self._begin_contact(contact, now, z_meas)
 
-        state = self._state
-        watched = (state == _APPROACH) | (state == _TRACK) | (state == _HOLD)
-        tracking = state == _TRACK
-        raised: list[tuple[int, BoolArray]] = []
-
-        def flag(fault: Fault, where: BoolArray) -> None:
-            raised.append((int(fault), where))
-
-        flag(Fault.SENSOR_STALE, watched & ~fresh)
-        flag(Fault.SENSOR_INVALID, watched & ~finite)
-        debounce = lim.force.hard_limit_debounce_samples
-        self._hard_count = np.where(
-            new, np.where(raw >= lim.force.hard_limit_n, self._hard_count + 1, 0), self._hard_count
-        )
-        self._torque_count = np.where(
-            new, np.where(torque >= lim.force.torque_limit_n_m, self._torque_count + 1, 0), self._torque_count
-        )
-        flag(Fault.FORCE_HARD, watched & (self._hard_count >= debounce))
-        flag(Fault.TORQUE, watched & (self._torque_count >= debounce))
-        flag(Fault.SENSOR_LIE, watched & new & self._prev_ok & self._force_step_unexplained(received, raw, z_meas))
-        self._remember_sample(arrived, new, received, raw, z_meas)
-        flag(Fault.STOP_REQUESTED, watched & self._stop_pending)
-        if kinematics is not None:
-            joint_bad, outside_xy = self._kinematic_faults(kinematics)
-            flag(Fault.JOINT_COMMAND, watched & joint_bad)
-            flag(Fault.WORKSPACE, watched & outside_xy)
-
-        flag(Fault.NO_CONTACT_FOUND, (state == _APPROACH) & self._at_rest(self._floor_m))
-
-        soft = tracking & trusted & (filtered >= lim.force.soft_limit_n)
-        self._soft_since_s = _since(soft, now, self._soft_since_s)
-        flag(Fault.FORCE_SOFT, soft & (now - self._soft_since_s >= lim.force.soft_limit_persist_s))
-        # Hysteresis: the lost-contact clock starts below lost_force_n and only a force back at the contact-detect
-        # level stops it, so filtered noise (~0.25 N at 0.3 N raw) crossing lost_force_n cannot keep it at zero.
-        regained = ~(tracking & trusted) | (filtered >= lim.approach.contact_detect_n)
-        lost = ~regained & ((filtered < lim.contact.lost_force_n) | ~np.isnan(self._lost_since_s))
-        self._lost_since_s = _since(lost, now, self._lost_since_s)
-        flag(Fault.LOST_CONTACT, lost & (now - self._lost_since_s >= lim.contact.lost_duration_s))
-        flag(Fault.CONTACT_TIMEOUT, tracking & (now - self._contact_since_s > lim.contact.max_duration_s))
-        too_deep = lim.indentation.max_depth_m
-        flag(
-            Fault.INDENTATION,
-            tracking & ((self._onset_z_m - self._z > too_deep) | (trusted & (self._onset_z_m - z_meas > too_deep))),
-        )
-
-        dz = per_element(command.dz_m, n)
-        issued = per_element(command.issued_s, n)
-        dz_finite = np.isfinite(dz)
-        flag(
-            Fault.CONTROLLER_STALE,
-            controlled & ~((issued <= now) & (now - issued <= lim.watchdog.controller_timeout_s)),
-        )
-        flag(Fault.CONTROLLER_INVALID, controlled & ~dz_finite)
-        flag(Fault.CONTROLLER_RANGE, controlled & dz_finite & (np.abs(dz) > lim.tracking.max_step_m))
-        # Robots handed over this tick take their first command next tick.
-        dz = np.where(controlled & dz_finite, dz, 0.0)
-        wanted = self._target_m + dz
-        flag(Fault.WORKSPACE, controlled & dz_finite & ((wanted < self._floor_m) | (wanted > self._top_m)))
-        flag(Fault.INDENTATION, controlled & dz_finite & (self._onset_z_m - wanted > too_deep))
-
-        # One masked OR for all the checks: a masked write per check cost ~3 µs each at N = 1.
-        bits = np.array([bit for bit, _ in raised], dtype=np.int64)[:, None]
-        self._faults |= np.bitwise_or.reduce(np.where(np.array([where for _, where in raised]), bits, 0), axis=0)
-        self._respond(trusted & (raw < lim.approach.contact_detect_n) & (filtered < lim.approach.contact_detect_n))
+        joint_bad, outside_xy = (False, False) if kinematics is None else self._kinematic_faults(kinematics)
+        (faults, self._hard_count, self._torque_count, self._last_received_s, self._prev_force_n, self._prev_z_m,
+         self._prev_s, self._prev_ok, self._soft_since_s, self._lost_since_s, soft, dz, shows_no_contact) = evaluate(
+            self._checks, now, self._state, controlled, fresh, finite, trusted, arrived, received, raw, filtered,
+            torque, z_meas, self._hard_count, self._torque_count, self._prev_force_n, self._prev_z_m, self._prev_s,
+            self._prev_ok, self._last_received_s, self._stop_pending, joint_bad, outside_xy, self._z, self._speed,
+            self._accel, self._floor_m, self._top_m, self._soft_since_s, self._lost_since_s, self._contact_since_s,
+            self._onset_z_m, self._target_m, per_element(command.dz_m, n), per_element(command.issued_s, n))
+        self._faults |= faults
+        self._respond(shows_no_contact)
         self._move(soft, dz)
         return SupervisorOutput(
             self._z.copy(),
@@ -324,22 +265,6 @@ class Supervisor:
         )
 
     # -- detection helpers -------------------------------------------------------------------------------------------
-    def _force_step_unexplained(self, received: Array, raw: Array, z: Array) -> BoolArray:
-        """The innovation test: a raw force step beyond what the stiffest chest could produce from the flange's
-        measured motion plus the chest's peak speed over the time between the samples."""
-        patient = self._lim.patient
-        explained_n = patient.max_stiffness_n_per_m * (
-            np.abs(z - self._prev_z_m) + patient.peak_speed_m_per_s * np.maximum(received - self._prev_s, 0.0)
-        )
-        return np.abs(raw - self._prev_force_n) - explained_n >= self._lim.sensor_check.max_force_step_n
-
-    def _remember_sample(self, arrived: BoolArray, new: BoolArray, received: Array, raw: Array, z: Array) -> None:
-        self._last_received_s = np.where(arrived, received, self._last_received_s)
-        self._prev_force_n = np.where(new, raw, self._prev_force_n)
-        self._prev_z_m = np.where(new, z, self._prev_z_m)
-        self._prev_s = np.where(new, received, self._prev_s)
-        self._prev_ok = np.where(arrived, new, self._prev_ok)
-
     def _kinematic_faults(self, kin: KinematicSample) -> tuple[BoolArray, BoolArray]:
         """(joint-command check failed, flange outside the workspace's x/y extent) per robot; NaN fails both."""
         lim, n = self._lim.joint_command, self._n
@@ -357,11 +282,7 @@ class Supervisor:
         return ~ok, ~inside
 
     def _at_rest(self, z_m: Array) -> BoolArray:
-        return (
-            (np.abs(self._z - z_m) <= _AT_REST_TOL)
-            & (np.abs(self._speed) <= _AT_REST_TOL)
-            & (np.abs(self._accel) <= _AT_REST_TOL)
-        )
+        return evaluate(_at_rest_form, self._z, self._speed, self._accel, z_m)
 
     # -- responses and motion ----------------------------------------------------------------------------------------
     def _respond(self, shows_no_contact: BoolArray) -> None:
@@ -494,6 +415,92 @@ def _clip(x: Array, low: Array, high: Array) -> Array:
     return np.minimum(np.maximum(x, low), high)
 
 
-def _since(active: BoolArray, now_s: float, since_s: Array) -> Array:
+# -- the tick's elementwise stages, written once for numpy arrays and one robot's floats (`elementwise.evaluate`) ---
+# Comparisons are written so that NaN compares as failing: a NaN age is stale, a NaN reading invalid.
+
+
+def _sense_form(lim: SafetyLimits, ops, now, received, raw, filtered, torque, z_meas, last_received, z_measured,
+                state):
+    """What the sample is worth (fresh, finite, trusted, newly arrived), the last finite height, which robots the
+    controller commands this tick, and which approaching robots touched the chest."""
+    fresh = (received <= now) & (now - received <= lim.watchdog.sensor_timeout_s)
+    finite = ops.isfinite(raw) & ops.isfinite(filtered) & ops.isfinite(torque) & ops.isfinite(z_meas)
+    trusted = fresh & finite
+    contact = (state == _APPROACH) & trusted & (filtered >= lim.approach.contact_detect_n)
+    return (fresh, finite, trusted, received > last_received, ops.where(ops.isfinite(z_meas), z_meas, z_measured),
+            state == _TRACK, contact)
+
+
+def _checks_form(lim: SafetyLimits, ops, now, state, controlled, fresh, finite, trusted, arrived, received, raw,
+                 filtered, torque, z_meas, hard_count, torque_count, prev_force, prev_z, prev_s, prev_ok,
+                 last_received, stop_pending, joint_bad, outside_xy, z, speed, accel, floor, top, soft_since,
+                 lost_since, contact_since, onset_z, target, dz, issued):
+    """Every fault check of one tick, after the contact hand-over: the raised fault bits, the sensor memory and
+    clocks carried to the next tick, the soft-limit restriction, the controller's usable Δz, and whether the sensor
+    positively shows no contact (what a HOLD needs)."""
+    not_ = ops.logical_not
+
+    def bit(condition, fault: Fault):
+        return ops.where(condition, int(fault), 0)
+
+    force, contact, detect_n = lim.force, lim.contact, lim.approach.contact_detect_n
+    watched = (state == _APPROACH) | (state == _TRACK) | (state == _HOLD)
+    tracking = state == _TRACK
+    new = arrived & finite
+    faults = bit(watched & not_(fresh), Fault.SENSOR_STALE) | bit(watched & not_(finite), Fault.SENSOR_INVALID)
+    hard_count = ops.where(new, ops.where(raw >= force.hard_limit_n, hard_count + 1, 0), hard_count)
+    torque_count = ops.where(new, ops.where(torque >= force.torque_limit_n_m, torque_count + 1, 0), torque_count)
+    faults |= bit(watched & (hard_count >= force.hard_limit_debounce_samples), Fault.FORCE_HARD)
+    faults |= bit(watched & (torque_count >= force.hard_limit_debounce_samples), Fault.TORQUE)
+    # The innovation test: a raw force step beyond what the stiffest chest could produce from the flange's measured
+    # motion plus the chest's peak speed over the time between the samples.
+    patient = lim.patient
+    explained_n = patient.max_stiffness_n_per_m * (
+        ops.abs(z_meas - prev_z) + patient.peak_speed_m_per_s * ops.maximum(received - prev_s, 0.0))
+    lying = ops.abs(raw - prev_force) - explained_n >= lim.sensor_check.max_force_step_n
+    faults |= bit(watched & new & prev_ok & lying, Fault.SENSOR_LIE)
+    # The last finite sample is the baseline of the next force-step test (SAFETY.md §8).
+    last_received = ops.where(arrived, received, last_received)
+    prev_force, prev_z, prev_s = (ops.where(new, x, prev) for x, prev in
+                                  ((raw, prev_force), (z_meas, prev_z), (received, prev_s)))
+    prev_ok = ops.where(arrived, new, prev_ok)
+    faults |= bit(watched & stop_pending, Fault.STOP_REQUESTED)
+    faults |= bit(watched & joint_bad, Fault.JOINT_COMMAND) | bit(watched & outside_xy, Fault.WORKSPACE)
+    faults |= bit((state == _APPROACH) & _at_rest_form(ops, z, speed, accel, floor), Fault.NO_CONTACT_FOUND)
+
+    soft = tracking & trusted & (filtered >= force.soft_limit_n)
+    soft_since = _since(ops, soft, now, soft_since)
+    faults |= bit(soft & (now - soft_since >= force.soft_limit_persist_s), Fault.FORCE_SOFT)
+    # Hysteresis: the lost-contact clock starts below lost_force_n and only a force back at the contact-detect
+    # level stops it, so filtered noise (~0.25 N at 0.3 N raw) crossing lost_force_n cannot keep it at zero.
+    regained = not_(tracking & trusted) | (filtered >= detect_n)
+    lost = not_(regained) & ((filtered < contact.lost_force_n) | not_(ops.isnan(lost_since)))
+    lost_since = _since(ops, lost, now, lost_since)
+    faults |= bit(lost & (now - lost_since >= contact.lost_duration_s), Fault.LOST_CONTACT)
+    faults |= bit(tracking & (now - contact_since > contact.max_duration_s), Fault.CONTACT_TIMEOUT)
+    too_deep = lim.indentation.max_depth_m
+    faults |= bit(tracking & ((onset_z - z > too_deep) | (trusted & (onset_z - z_meas > too_deep))),
+                  Fault.INDENTATION)
+
+    dz_finite = ops.isfinite(dz)
+    fresh_command = (issued <= now) & (now - issued <= lim.watchdog.controller_timeout_s)
+    faults |= bit(controlled & not_(fresh_command), Fault.CONTROLLER_STALE)
+    faults |= bit(controlled & not_(dz_finite), Fault.CONTROLLER_INVALID)
+    faults |= bit(controlled & dz_finite & (ops.abs(dz) > lim.tracking.max_step_m), Fault.CONTROLLER_RANGE)
+    # Robots handed over this tick take their first command next tick.
+    dz = ops.where(controlled & dz_finite, dz, 0.0)
+    wanted = target + dz
+    faults |= bit(controlled & dz_finite & ((wanted < floor) | (wanted > top)), Fault.WORKSPACE)
+    faults |= bit(controlled & dz_finite & (onset_z - wanted > too_deep), Fault.INDENTATION)
+    shows_no_contact = trusted & (raw < detect_n) & (filtered < detect_n)
+    return (faults, hard_count, torque_count, last_received, prev_force, prev_z, prev_s, prev_ok, soft_since,
+            lost_since, soft, dz, shows_no_contact)
+
+
+def _at_rest_form(ops, z, speed, accel, goal_z):
+    return (ops.abs(z - goal_z) <= _AT_REST_TOL) & (ops.abs(speed) <= _AT_REST_TOL) & (ops.abs(accel) <= _AT_REST_TOL)
+
+
+def _since(ops, active, now_s, since_s):
     """When each active condition began (kept while it lasts, NaN where it is not active)."""
-    return np.where(active, np.where(np.isnan(since_s), now_s, since_s), np.nan)
+    return ops.where(active, ops.where(ops.isnan(since_s), now_s, since_s), math.nan)

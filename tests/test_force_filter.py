@@ -110,8 +110,9 @@ def test_reset_rejects_non_finite():
         BatchForceKalmanFilter(2, DT_S, NOISE).reset([True, False], [math.nan, 0.0])
 
 
-def test_batch_matches_filterpy():
-    n, steps = 7, 600
+@pytest.mark.parametrize("n", [7, 1])  # 1: the robot's float path (auscult.safety.elementwise)
+def test_batch_matches_filterpy(n):
+    steps = 600
     rng = np.random.default_rng(3)
     noises = [
         KalmanNoise(rng.uniform(0.05, 1.0), rng.uniform(5.0, 200.0), rng.uniform(1.0, 80.0)) for _ in range(n)
