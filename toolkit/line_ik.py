@@ -33,8 +33,11 @@ class VerticalLineIK:
                              f"(IK residual {residual.max():.2e})")
         e_z = np.zeros(6)
         e_z[2] = 1.0
-        self._q = q
-        self._dqdz = np.linalg.solve(geometric_jacobian(q, dh), np.broadcast_to(e_z, (count, 6))[..., None])[..., 0]
+        dqdz = np.linalg.solve(geometric_jacobian(q, dh), np.broadcast_to(e_z, (count, 6))[..., None])[..., 0]
+        # Each segment's Hermite cubic in power form, q = c0 + t·(c1 + t·(c2 + t·c3)) for t ∈ [0, 1]: the lookup is
+        # then one row gather and a Horner evaluation, a third of the array operations of the Hermite basis.
+        p0, p1, m0, m1 = q[:-1], q[1:], self._h * dqdz[:-1], self._h * dqdz[1:]
+        self._coef = np.stack([p0, m0, 3 * (p1 - p0) - 2 * m0 - m1, 2 * (p0 - p1) + m0 + m1], axis=-2)
 
     def __call__(self, z_m: np.ndarray) -> np.ndarray:
         """Joint angles (..., 6) for flange heights z_m (...); heights outside the table are an error."""
@@ -44,8 +47,6 @@ class VerticalLineIK:
         s = (z - self.z_min_m) / self._h
         i = np.minimum(s.astype(np.int64), self._z.size - 2)
         t = (s - i)[..., None]
-        t2, t3 = t * t, t * t * t
-        h00, h10, h01, h11 = 2 * t3 - 3 * t2 + 1, t3 - 2 * t2 + t, -2 * t3 + 3 * t2, t3 - t2
-        return (h00 * self._q[i] + h10 * self._h * self._dqdz[i] + h01 * self._q[i + 1]
-                + h11 * self._h * self._dqdz[i + 1])
+        c = self._coef[i]
+        return c[..., 0, :] + t * (c[..., 1, :] + t * (c[..., 2, :] + t * c[..., 3, :]))
 

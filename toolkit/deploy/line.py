@@ -70,6 +70,7 @@ class DeployLine:
         """Flange height, vertical speed (from joint velocities, 0 without them), xy offset and tilt for joint angles."""
         pose, jac = flange_pose_and_jacobian(np.asarray(q_rad, dtype=float), self.dh)
         vz = 0.0 if qdot_rad_per_s is None else float(jac[2] @ np.asarray(qdot_rad_per_s, dtype=float))
-        relative = self.rotation.T @ pose[:3, :3]
-        angle = math.acos(min(max(0.5 * (float(np.trace(relative)) - 1.0), -1.0), 1.0))
+        # The angle of R_homeᵀ·R from its trace, which is the elementwise product's sum.
+        trace = float(np.vdot(self.rotation, pose[:3, :3]))
+        angle = math.acos(min(max(0.5 * (trace - 1.0), -1.0), 1.0))
         return FlangeState(float(pose[2, 3]), vz, pose[:2, 3] - self.xy_m, angle)
