@@ -77,7 +77,7 @@ class RunLog:
         self._entries: list[tuple[str, str, int, Any]] = []
 
     def add(self, topic: str, type_name: str, time_ns: int, message: Any) -> None:
-        """Keep one message (a ROS message object, or a float for the std_msgs/Float64 log streams)."""
+        """Keep one message: a ROS message object, its CDR bytes, or a float for the std_msgs/Float64 log streams."""
         self._entries.append((topic, type_name, time_ns, message))
 
     def __len__(self) -> int:
@@ -106,8 +106,9 @@ class RunLog:
                 if isinstance(message, float):
                     scalar.data = message
                     message = scalar
-                writer.add_message(channel_id=channels[topic], log_time=time_ns, publish_time=time_ns,
-                                   data=serialize_message(message), sequence=sequence)
+                data = message if isinstance(message, bytes) else serialize_message(message)
+                writer.add_message(channel_id=channels[topic], log_time=time_ns, publish_time=time_ns, data=data,
+                                   sequence=sequence)
             writer.finish()
         return len(self._entries)
 

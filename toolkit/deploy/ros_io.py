@@ -75,24 +75,30 @@ def qos(topic: RosTopic | None = None, depth: int = 10, transient_local: bool = 
 
 @dataclass
 class Polled:
-    """A subscription read by polling: `take()` returns every message waiting, oldest first, with receive times."""
+    """A subscription read by polling: `take()` returns every message waiting, oldest first, with receive times.
+
+    With `decode`, messages are taken serialized and returned as decode(bytes) (`auscult.deploy.cdr`).
+    """
 
     subscription: Any
     msg_type: type
+    decode: Callable[[bytes], Any] | None = None
 
     def take(self, clock: RosClock) -> list[tuple[Any, float]]:
         out = []
+        decode = self.decode
         while True:
-            got = self.subscription.handle.take_message(self.msg_type, False)
+            got = self.subscription.handle.take_message(self.msg_type, decode is not None)
             if got is None:
                 return out
             msg, info = got
-            out.append((msg, clock.monotonic_of(info.get("received_timestamp", 0))))
+            out.append((msg if decode is None else decode(msg), clock.monotonic_of(info.get("received_timestamp", 0))))
 
 
-def poll_subscription(node: Any, topic_name: str, msg_type: type, profile: Any) -> Polled:
+def poll_subscription(node: Any, topic_name: str, msg_type: type, profile: Any,
+                      decode: Callable[[bytes], Any] | None = None) -> Polled:
     """A subscription that is never spun (its callback never runs): read it with `Polled.take`."""
-    return Polled(node.create_subscription(msg_type, topic_name, lambda _msg: None, profile), msg_type)
+    return Polled(node.create_subscription(msg_type, topic_name, lambda _msg: None, profile), msg_type, decode)
 
 
 class RosClock:

@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from auscult.deploy import ros_io
+from auscult.deploy import cdr, ros_io
 from auscult.deploy.controllers import DeployController
 from auscult.deploy.joint_check import JointNameMap
 from auscult.deploy.line import DeployLine
@@ -118,10 +118,15 @@ class Runtime:
         self.node = rclpy.create_node("auscult_runtime")
         self.io_node = rclpy.create_node("auscult_runtime_io")
         wrench_type = ros_io.message_type(topics.wrench.type)
+        if wrench_type.__name__ != "WrenchStamped":
+            raise ConfigError(f"{robot.name}: the wrench topic must carry geometry_msgs/msg/WrenchStamped, the "
+                              f"description says {topics.wrench.type}")
+        # The two 500 Hz streams are decoded from their bytes (auscult.deploy.cdr): rclpy's objects cost ~10 % of
+        # the cycle.
         self.sub_joints = ros_io.poll_subscription(self.node, topics.joint_states.name, JointState,
-                                                   ros_io.qos(topics.joint_states))
+                                                   ros_io.qos(topics.joint_states), cdr.JointStateDecoder())
         self.sub_wrench = ros_io.poll_subscription(self.node, topics.wrench.name, wrench_type,
-                                                   ros_io.qos(topics.wrench))
+                                                   ros_io.qos(topics.wrench), cdr.wrench_sample)
         self.sub_scaling = ros_io.poll_subscription(self.node, topics.speed_scaling.name, Float64,
                                                     ros_io.qos(topics.speed_scaling))
         self.sub_program = ros_io.poll_subscription(self.node, topics.robot_program_running.name, Bool,
@@ -148,7 +153,7 @@ class Runtime:
         self.true_force_n = math.nan
         self.frame_id: str | None = None
         self.tcp_z_error_m: float | None = None
-        self._joint_msg: Any = None
+        self._joint_msg: tuple[cdr.JointSample, float] | None = None
         self._raw_force: list[tuple[float, float]] = []
         # One control period's worth of the driver's wrench samples (1 at 500 Hz, 2 at 250 Hz).
         self._wrench_window: deque[np.ndarray] = deque(
@@ -193,26 +198,23 @@ class Runtime:
         """
         clock, pipe = self.clock, self.pipeline
         latest_s: float | None = None
-        for msg, rx in self.sub_wrench.take(clock):
-            stamp = clock.monotonic_of(msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec)
-            received = min(rx, stamp)  # a sample is as old as the older of its stamp and its arrival
-            self.frame_id = msg.header.frame_id
-            w = msg.wrench
-            wrench = np.array([w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z])
-            self._raw_force.append((received, -wrench[2]))
-            self._wrench_window.append(wrench)
+        for sample, rx in self.sub_wrench.take(clock):
+            received = min(rx, clock.monotonic_of(sample.stamp_ns))  # as old as the older of stamp and arrival
+            self.frame_id = sample.frame_id
+            self._raw_force.append((received, -sample.wrench[2]))
+            self._wrench_window.append(sample.wrench)
             latest_s = received
             if self.log is not None:
                 self.log.add(self.opt.robot.ros2.topics.wrench.name, self.opt.robot.ros2.topics.wrench.type,
-                             _ns(received + clock.origin_s), msg)
+                             _ns(received + clock.origin_s), sample.data)
         if pipe is not None and latest_s is not None:
             pipe.on_wrench(latest_s, sum(self._wrench_window) / len(self._wrench_window))
         joints_arrived = False
-        for msg, rx in self.sub_joints.take(clock):
-            self._joint_msg, joints_arrived = (msg, rx), True
+        for sample, rx in self.sub_joints.take(clock):
+            self._joint_msg, joints_arrived = (sample, rx), True
             if self.log is not None:
                 self.log.add(self.opt.robot.ros2.topics.joint_states.name, "sensor_msgs/msg/JointState",
-                             _ns(rx + clock.origin_s), msg)
+                             _ns(rx + clock.origin_s), sample.data)
         if pipe is not None and joints_arrived:  # the cycle uses the newest joint state only (one FK per cycle)
             msg, rx = self._joint_msg
             pipe.on_joints(rx, self.names.to_controller(msg.name, msg.position),
