@@ -8,6 +8,7 @@ and the per-message cost stays a few tens of µs. Services run on a separate nod
 from __future__ import annotations
 
 import fcntl
+import gc
 import importlib
 import os
 import random
@@ -133,6 +134,17 @@ def set_realtime(role: str) -> bool:
     except (OSError, AttributeError):
         return False
     return True
+
+
+def freeze_heap() -> None:
+    """Collect once, then exempt everything alive from later collections, before a loop starts ticking.
+
+    A full collection of a twin's heap (rclpy, MuJoCo, numpy: ~100 000 objects) took 33-73 ms on a 2-core machine
+    (measured), many cycles of silence at 500 Hz, which the runtime rightly reads as a stale sensor; after the freeze
+    a collection scans only what the loop allocated since (µs).
+    """
+    gc.collect()
+    gc.freeze()
 
 
 def sleep_until(clock: RosClock, deadline_s: float) -> None:

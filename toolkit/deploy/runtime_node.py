@@ -411,9 +411,8 @@ class Runtime:
             self.connect()
             self.preflight()
             self.pipeline = self._new_pipeline()
-            gc.collect()
-            gc.freeze()  # what exists now is never scanned again
-            gc.disable()  # no collector pause inside the 2 ms cycle (the loop allocates no reference cycles)
+            ros_io.freeze_heap()
+            gc.disable()  # no collector pause at all inside the 2 ms cycle (the loop allocates no reference cycles)
             self.zero_sensor()
             self._seed_pipeline()
             self._stream()

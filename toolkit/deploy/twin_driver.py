@@ -273,6 +273,7 @@ class TwinDriver:
         k, sim_t = 0, 0.0
         for sig in (signal.SIGINT, signal.SIGTERM):
             signal.signal(sig, self._on_signal)
+        ros_io.freeze_heap()  # a robot does not fall silent for a garbage collection
         try:
             while not self._stop:
                 k += 1

@@ -94,6 +94,7 @@ class Watchdog:
             return replace(outcome, first_command_s=first_command_s, ended_s=clock.now() - started,
                            last_heartbeat_s=None if math.isnan(last_hb) else last_hb - started, max_poll_gap_s=max_gap_s)
 
+        ros_io.freeze_heap()
         while True:
             next_tick += 1.0 / POLL_HZ
             ros_io.sleep_until(clock, next_tick)
