@@ -98,9 +98,11 @@ class ServoStream:
         period_s = self.substeps * self.substep_dt_s
         reached = (self._step * self.substeps + self._substep_index[None, :] + 1 - delay[:, None]) / self.substeps
         # The segment (older, newer] that contains `reached`, so a command is reached at the END of its segment.
-        older = np.clip(np.ceil(reached).astype(np.int64) - 1, self._step - self._capacity + 2, self._step)
+        # np.minimum/np.maximum rather than np.clip, whose Python dispatch costs more than the clipping at N = 1.
+        older = np.minimum(np.maximum(np.ceil(reached).astype(np.int64) - 1, self._step - self._capacity + 2),
+                           self._step)
         newer = np.minimum(older + 1, self._step)
-        frac = np.clip(reached - older, 0.0, 1.0)[..., None]
+        frac = np.minimum(np.maximum(reached - older, 0.0), 1.0)[..., None]
         rows = self._rows[:, None]
         q_old = self._received[older % self._capacity, rows]
         q_new = self._received[newer % self._capacity, rows]

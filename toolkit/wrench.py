@@ -25,7 +25,8 @@ def gravity_in_frame(quat_wxyz: np.ndarray) -> np.ndarray:
 
     Only the world-z row of R matters since g is vertical, which keeps this cheap in the batched step.
     """
-    w, x, y, z = np.moveaxis(np.asarray(quat_wxyz, dtype=float), -1, 0)
+    quat = np.asarray(quat_wxyz, dtype=float)
+    w, x, y, z = (quat[..., k] for k in range(4))
     world_z_row = np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], axis=-1)
     return GRAVITY_W[2] * world_z_row
 

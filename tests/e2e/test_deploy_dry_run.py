@@ -98,9 +98,9 @@ def _assert_safe_end(tmp_path: Path, retracted: bool) -> None:
 
 
 RATE_NOT_HELD = pytest.mark.xfail(reason=(
-    "on these 2 cores the runtime (pipeline compute p50 1.2–1.5 ms, most of it the vectorised supervisor at N = 1) "
-    "plus the twin do not hold the control rate reliably: a sample goes stale (> 8 ms) and the approach can retract "
-    "before contact (issue #6 gap, measured by `auscult bench loop`)"), strict=False)
+    "on these 2 cores the runtime (pipeline compute p50 ~1.0 ms, plus ~0.6 ms of ROS I/O) and the twin beside it do "
+    "not hold the control rate every run: a sample can go stale (> 8 ms) and end the run early (issue #6 gap, "
+    "measured by `auscult bench loop`)"), strict=False)
 
 
 @RATE_NOT_HELD
@@ -184,7 +184,9 @@ def test_fault_in_contact_retracts(tmp_path, serial, fault, expect):
 
 @RATE_NOT_HELD
 def test_fault_out_of_contact_holds(tmp_path, serial):
-    summary, twin = _deploy(tmp_path, 3.0, "--twin-fault", "speed_scaling@0.2:1.0=0.5")
+    # 0.1 s into a 10 mm/s approach that starts 2 mm above the chest's top: the stop ends above the chest (at 0.2 s it
+    # ended 0.08 mm below the top, at a breath's low point and out of contact).
+    summary, twin = _deploy(tmp_path, 3.0, "--twin-fault", "speed_scaling@0.1:1.0=0.5")
     assert twin["first_contact_s"] is None
     assert "HOLD" in summary["states_visited"]
     first_response = next(e for e in summary["events"] if "fault:" in e)

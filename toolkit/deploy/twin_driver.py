@@ -265,6 +265,7 @@ class TwinDriver:
 
     # -- the loop ----------------------------------------------------------------------------------------------------
     def run(self) -> TwinReport:
+        ros_io.freeze_heap()  # a robot does not fall silent for a garbage collection (before its clock starts)
         service_thread = ros_io.ServiceThread(self.rclpy, self.io_node)
         clock = ros_io.RosClock()
         dt = self.plant.dt_s
@@ -273,7 +274,6 @@ class TwinDriver:
         k, sim_t = 0, 0.0
         for sig in (signal.SIGINT, signal.SIGTERM):
             signal.signal(sig, self._on_signal)
-        ros_io.freeze_heap()  # a robot does not fall silent for a garbage collection
         try:
             while not self._stop:
                 k += 1

@@ -82,6 +82,7 @@ class Watchdog:
 
     def run(self) -> WatchdogResult:
         """Watch until the runtime finishes (exit quietly) or its heartbeat stops (retract)."""
+        ros_io.freeze_heap()  # before the first poll: a collection's pause is no gap in the watch
         clock = self.clock
         last_hb = math.nan
         commands: list[np.ndarray] = []
@@ -94,7 +95,6 @@ class Watchdog:
             return replace(outcome, first_command_s=first_command_s, ended_s=clock.now() - started,
                            last_heartbeat_s=None if math.isnan(last_hb) else last_hb - started, max_poll_gap_s=max_gap_s)
 
-        ros_io.freeze_heap()
         while True:
             next_tick += 1.0 / POLL_HZ
             ros_io.sleep_until(clock, next_tick)
