@@ -11,9 +11,11 @@ setpoint state (SAFETY.md §5), so its first jerk-limited step is that tick's ou
 - RETRACT: a jerk-limited rise with the retract limits to `retract.distance_m` above the setpoint at the fault
   (capped at the workspace top, which the limits check clears the chest). It runs on position alone; no sensor is
   read again until `reset` (SAFETY.md §1).
-- HOLD: a jerk-limited stop with the tracking limits, only while the robot is approaching and the force sensor
-  positively shows no contact (fresh, finite, believed, below the contact threshold). A held robot that loses that
-  proof (contact, or a sensor fault) retracts. In TRACK every fault retracts.
+- HOLD: a jerk-limited stop with the tracking limits, only while the robot is approaching, the force sensor
+  positively shows no contact (fresh, finite, believed, below the contact threshold) and the stop ends above the
+  patient envelope's highest chest (2·`patient.max_amplitude_m` above the site), so that no breath reaches the held
+  arm after the runtime has gone. A held robot that loses that proof (contact, or a sensor fault) retracts; below
+  that height a fault out of contact retracts too. In TRACK every fault retracts.
 The soft limit is not a fault at first: while the filtered force is at or above it the target may not descend (the
 controller may only lift); held for `force.soft_limit_persist_s` it becomes FORCE_SOFT and retracts.
 
@@ -32,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .braking import brake_step
+from .braking import brake_step, stopping_excursion_m
 from .elementwise import evaluate, per_element
 from .fault import CONTACT_NOT_RULED_OUT, Fault
 from .limits import SafetyLimits
@@ -147,7 +149,7 @@ class Supervisor:
             raise ValueError(f"watchdog timeouts {watchdog} must be at least one control cycle ({dt_s} s)")
         self._n, self._dt_s, self._lim = n, dt_s, limits
         self._sense, self._checks = functools.partial(_sense_form, limits), functools.partial(_checks_form, limits)
-        self._floor_m, self._top_m = np.zeros(n), np.zeros(n)
+        self._floor_m, self._top_m, self._hold_above_m = np.zeros(n), np.zeros(n), np.zeros(n)
         self._site_to_box(np.ones(n, dtype=bool), site_z_m)
         tracking = limits.tracking
         self._approach = BatchSetpointSmoother(
@@ -288,7 +290,12 @@ class Supervisor:
     def _respond(self, shows_no_contact: BoolArray) -> None:
         """Start the response of every faulted robot still approaching, tracking or holding."""
         state, faulted = self._state, self._faults != 0
-        hold_ok = shows_no_contact & ((self._faults & int(CONTACT_NOT_RULED_OUT)) == 0)
+        # A hold is a frozen setpoint: only where no breath can reach it (SAFETY.md §1), judged by where the stop ends.
+        tracking = self._lim.tracking
+        stop_low, _ = stopping_excursion_m(self._speed, self._accel, tracking.max_accel_m_per_s2,
+                                           tracking.max_jerk_m_per_s3)
+        out_of_reach = self._z + stop_low >= self._hold_above_m
+        hold_ok = shows_no_contact & out_of_reach & ((self._faults & int(CONTACT_NOT_RULED_OUT)) == 0)
         approaching = faulted & (state == _APPROACH)
         to_hold = approaching & hold_ok
         to_retract = faulted & ((state == _TRACK) | (approaching & ~hold_ok) | ((state == _HOLD) & ~hold_ok))
@@ -405,6 +412,8 @@ class Supervisor:
             raise ValueError("site_z_m must be finite")
         ws = self._lim.workspace
         self._floor_m[mask], self._top_m[mask] = site[mask] + ws.z_min_m, site[mask] + ws.z_max_m
+        # The highest chest of the patient envelope: 2·α_max above the resting chest's contact height.
+        self._hold_above_m[mask] = site[mask] + 2 * self._lim.patient.max_amplitude_m
 
     def _mask(self, mask: ArrayLike) -> BoolArray:
         return np.broadcast_to(np.asarray(mask, dtype=bool), (self._n,)).copy()

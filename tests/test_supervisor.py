@@ -378,12 +378,14 @@ def test_each_fault_in_contact_starts_a_retract_in_the_cycle_it_is_detected(
 
 
 HOLDS = ["stop request", "flange outside the x extent"] + [c[0] for c in CASES if c[4] == Fault.JOINT_COMMAND]
+ABOVE_REACH_M = SITE_Z_M + 2 * LIMITS.patient.max_amplitude_m + 0.01
+"""An approach 10 mm above the patient envelope's highest chest: where a hold is allowed."""
 
 
 @pytest.mark.parametrize("case", [c for c in CASES if c[0] in HOLDS], ids=HOLDS)
 def test_out_of_contact_a_fault_holds_with_a_jerk_limited_stop(case: tuple) -> None:
     _, _, before, inject, fault = case
-    bench = Bench().approach(SITE_Z_M + 0.02)
+    bench = Bench().approach(ABOVE_REACH_M)
     bench.run(100, force_n=0.0)
     prev = bench.out
     if before:
@@ -401,7 +403,7 @@ def test_out_of_contact_a_fault_holds_with_a_jerk_limited_stop(case: tuple) -> N
     ids=["stale", "NaN", "hard spike", "contact"],
 )
 def test_a_held_robot_retracts_once_the_sensor_no_longer_proves_it_is_out_of_contact(inject: dict) -> None:
-    bench = Bench().approach(SITE_Z_M + 0.02)
+    bench = Bench().approach(ABOVE_REACH_M)
     bench.run(10, force_n=0.0)
     bench.sup.request_stop(True)
     held = bench.run(100, force_n=0.0)
@@ -417,11 +419,23 @@ def test_a_held_robot_retracts_once_the_sensor_no_longer_proves_it_is_out_of_con
     ids=["stale", "inf", "hard spike"],
 )
 def test_out_of_contact_a_sensor_fault_retracts_because_contact_is_not_ruled_out(inject: dict) -> None:
-    bench = Bench().approach(SITE_Z_M + 0.02)
+    bench = Bench().approach(ABOVE_REACH_M)
     bench.run(10, force_n=0.0)
     outs = bench.run(3, **inject)
     k = next(k for k, out in enumerate(outs) if out.state[0] != State.APPROACH)
     assert outs[k].state[0] == State.RETRACT
+
+
+@pytest.mark.parametrize("depth_below_m", [0.0, 0.015, 0.03])
+def test_out_of_contact_within_a_breath_s_reach_a_fault_retracts(depth_below_m: float) -> None:
+    """A hold there is a frozen setpoint the next inhale presses into, after the runtime has gone (SAFETY.md §1-2)."""
+    top = SITE_Z_M + 2 * LIMITS.patient.max_amplitude_m
+    bench = Bench().approach(top - depth_below_m)
+    bench.run(10, force_n=0.0)
+    bench.sup.request_stop(True)
+    outs = bench.run(600, force_n=0.0)
+    assert outs[0].state[0] == State.RETRACT and outs[0].accel_m_per_s2[0] > 0
+    assert outs[-1].state[0] == State.DONE and outs[-1].z_m[0] > top
 
 
 def test_a_planner_failure_is_latched_and_retracts_on_the_next_cycle(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -473,7 +487,7 @@ def test_a_fault_latches_until_reset_and_start_requires_reset() -> None:
 def test_a_stop_requested_before_start_applies_on_the_first_tick() -> None:
     bench = Bench()
     bench.sup.request_stop(True)
-    bench.approach()
+    bench.approach(ABOVE_REACH_M)
     out = bench.tick(force_n=0.0)
     assert out.state[0] == State.HOLD and fault_of(out) == Fault.STOP_REQUESTED
 

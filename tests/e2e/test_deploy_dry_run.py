@@ -32,6 +32,8 @@ DRIVER_RATE_HZ = 500.0
 PAPER_STIFFNESS_N_PER_M = 3800.0
 LATENCY_S = 0.035 + 0.002 + 0.008  # servo delay, one cycle, sensing (the twin's `paper` patient)
 CHEST_TOP_M = LINE.reference_z_m + 0.01  # ±1 cm breathing around the reference
+REACH_TOP_M = LINE.reference_z_m + 2 * LIMITS.patient.max_amplitude_m
+"""The patient envelope's highest chest: a hold (a fault out of contact) ends above it, or the supervisor retracts."""
 FORCE_BOUND_N = float(force_bound_n(LIMITS.force.hard_limit_n, PAPER_STIFFNESS_N_PER_M,
                                     LIMITS.tracking.max_speed_m_per_s + 2 * math.pi * 0.01 / 4.0,
                                     LIMITS.watchdog.sensor_timeout_s + 0.01, LATENCY_S))
@@ -47,9 +49,9 @@ def serial(tmp_path_factory):
 
 
 def _args(tmp_path: Path, duration_s: float, *extra: str, rate_hz: float = RATE_HZ,
-          controller: str = CONTROLLER) -> list[str]:
+          controller: str = CONTROLLER, start_z_m: float = START_Z_M) -> list[str]:
     return [sys.executable, "-m", "auscult.cli.main", "deploy", "--dry-run", "--controller", controller,
-            "--rate-hz", str(rate_hz), "--duration", str(duration_s), "--twin-start-z", str(START_Z_M),
+            "--rate-hz", str(rate_hz), "--duration", str(duration_s), "--twin-start-z", str(start_z_m),
             "--summary-json", str(tmp_path / "summary.json"), "--twin-report", str(tmp_path / "twin.json"),
             "--log-dir", str(tmp_path / "logs"), *extra]
 
@@ -61,10 +63,9 @@ def _xfail_if_refused(returncode: int, stderr: str) -> None:
 
 
 def _deploy(tmp_path: Path, duration_s: float, *extra: str, timeout_s: float = 90.0,
-            rate_hz: float = RATE_HZ, controller: str = CONTROLLER) -> tuple[dict, dict]:
-    out = subprocess.run(_args(tmp_path, duration_s, "--quiet", *extra, rate_hz=rate_hz, controller=controller),
-                         capture_output=True,
-                         text=True, timeout=timeout_s, check=False)
+            rate_hz: float = RATE_HZ, controller: str = CONTROLLER, start_z_m: float = START_Z_M) -> tuple[dict, dict]:
+    out = subprocess.run(_args(tmp_path, duration_s, "--quiet", *extra, rate_hz=rate_hz, controller=controller,
+                               start_z_m=start_z_m), capture_output=True, text=True, timeout=timeout_s, check=False)
     _xfail_if_refused(out.returncode, out.stderr)
     assert out.returncode == 0, out.stderr[-2000:]
     summary = json.loads((tmp_path / "summary.json").read_text())
@@ -97,18 +98,23 @@ def _assert_safe_end(tmp_path: Path, retracted: bool) -> None:
     assert twin["max_command_step_rad"] <= LIMITS.joint_command.max_step_rad, why
 
 
-RATE_NOT_HELD = pytest.mark.xfail(reason=(
-    "on these 2 cores the runtime (pipeline compute p50 ~1.0 ms, plus ~0.6 ms of ROS I/O) and the twin beside it do "
-    "not hold the control rate every run: a sample can go stale (> 8 ms) and end the run early (issue #6 gap, "
-    "measured by `auscult bench loop`)"), strict=False)
+RATE_GAP = "on these 2 cores a sample can go stale (> 8 ms) and end a run early (issue #6 gap)"
+"""Why a run that a stale sample ended early is an expected failure: the runtime (pipeline p50 ~1.0 ms plus ~0.6 ms
+of ROS I/O, `auscult bench loop`) and the twin beside it do not hold 500 Hz every run. Safety is asserted first."""
 
 
-@RATE_NOT_HELD
+def _xfail_if_stale_ended(summary: dict, before: str) -> None:
+    _xfail_unless("SENSOR_STALE" not in summary["faults"], f"{RATE_GAP}: it ended before {before}", summary)
+
+
 def test_dry_run_tracks_logs_and_ends_retracted(tmp_path, serial):
     summary, twin = _deploy(tmp_path, 12.0, "--record", str(tmp_path / "run.mcap"), rate_hz=DRIVER_RATE_HZ,
                             controller="policy")  # the shipped policy, at its trained 500 Hz
     from auscult.deploy.recorder import read_topics
 
+    _assert_safe_end(tmp_path, retracted=True)
+    assert summary["true_force_max_n"] < LIMITS.force.hard_limit_n or "FORCE_HARD" in summary["faults"]
+    _xfail_if_stale_ended(summary, "its 12 s")
     topics = read_topics(tmp_path / "run.mcap")
     for topic in ("/joint_states", "/force_torque_sensor_broadcaster/wrench", "/forward_position_controller/commands",
                   "/auscult/log/filtered_force_n", "/auscult/log/action_dz_m", "/auscult/log/setpoint_z_m",
@@ -116,8 +122,6 @@ def test_dry_run_tracks_logs_and_ends_retracted(tmp_path, serial):
         assert topics.get(topic, 0) > 100, topic
     assert summary["ft_zeroed"] is True and twin["zeroed"] == 1
     assert "TRACK" in summary["states_visited"]
-    assert summary["true_force_max_n"] < LIMITS.force.hard_limit_n or "FORCE_HARD" in summary["faults"]
-    _assert_safe_end(tmp_path, retracted=True)
     true = summary["true_force"]
     print(f"settled {summary['settled_steps']} steps: true force {true['within_band_pct']:.1f} % in band, "
           f"RMSE {true['rmse_n']:.2f} N; loop {summary['loop']['achieved_hz']:.1f} Hz")
@@ -154,7 +158,7 @@ def _ended_safely(tmp_path: Path, summary: dict) -> None:
     """Whatever path the run took: nothing pressing, and clear of the chest (retracted) or above it (held)."""
     _assert_safe_end(tmp_path, retracted="RETRACT" in summary["states_visited"])
     if "RETRACT" not in summary["states_visited"]:
-        assert summary["twin"]["last_command_flange_z_m"] > CHEST_TOP_M
+        assert summary["twin"]["last_command_flange_z_m"] > REACH_TOP_M
 
 
 def _xfail_unless(reached: bool, what: str, summary: dict) -> None:
@@ -182,27 +186,30 @@ def test_fault_in_contact_retracts(tmp_path, serial, fault, expect):
     assert "RETRACT" in summary["states_visited"] and "DONE" in summary["states_visited"]
 
 
-@RATE_NOT_HELD
 def test_fault_out_of_contact_holds(tmp_path, serial):
-    # 0.1 s into a 10 mm/s approach that starts 2 mm above the chest's top: the stop ends above the chest (at 0.2 s it
-    # ended 0.08 mm below the top, at a breath's low point and out of contact).
-    summary, twin = _deploy(tmp_path, 3.0, "--twin-fault", "speed_scaling@0.1:1.0=0.5")
+    # Where a hold is allowed (REACH_TOP_M); below it a fault out of contact retracts (tests/test_supervisor.py).
+    summary, twin = _deploy(tmp_path, 3.0, "--twin-fault", "speed_scaling@0.1:1.0=0.5", start_z_m=REACH_TOP_M + 0.01)
+    _ended_safely(tmp_path, summary)
     assert twin["first_contact_s"] is None
-    assert "HOLD" in summary["states_visited"]
     first_response = next(e for e in summary["events"] if "fault:" in e)
-    if "STOP_REQUESTED" in first_response:  # a stale sample first (a loaded machine) rightly retracts instead
-        assert "→ HOLD" in first_response  # later a held arm that loses its no-contact proof may still retract
-    _assert_safe_end(tmp_path, retracted=False)
-    assert twin["last_command_flange_z_m"] > CHEST_TOP_M
+    # A stale sample first rightly retracts instead (contact is not ruled out); so may a held arm that loses its
+    # no-contact proof later.
+    _xfail_unless("STOP_REQUESTED" in first_response, f"{RATE_GAP}: one came before the fault", summary)
+    assert "→ HOLD" in first_response
+    assert twin["last_command_flange_z_m"] > REACH_TOP_M
 
 
-@RATE_NOT_HELD
 def test_resume_after_program_stop_does_not_snap(tmp_path, serial):
     summary, twin = _deploy(tmp_path, 5.0, "--twin-fault", "stop_program@c1.0:0.5")
+    _ended_safely(tmp_path, summary)
+    if summary["paused_s"] == 0.0:
+        _xfail_if_stale_ended(summary, "the program stop")
     assert summary["paused_s"] > 0.3
     assert len(twin["resume_jump_rad"]) == 1
     assert twin["resume_jump_rad"][0] <= LIMITS.joint_command.max_step_rad  # the held command was the measured one
-    assert "RETRACT" in summary["states_visited"]  # in contact on resume: retract from measurement, await re-arm
+    # In contact on resume, or out of it at an exhale but within a breath's reach: retract from measurement, await
+    # re-arm (a hold there was how the last command could end inside the breathing chest's path).
+    assert "RETRACT" in summary["states_visited"]
     _assert_safe_end(tmp_path, retracted=True)
 
 
