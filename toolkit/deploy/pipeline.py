@@ -115,7 +115,7 @@ class DeployPipeline:
         self._pending_first = True
 
     def request_stop(self) -> None:
-        """Stop: retract in contact, hold out of contact (the supervisor decides next tick)."""
+        """Stop: retract in contact or within a breath's reach, else hold (the supervisor decides next tick)."""
         self.supervisor.request_stop([True])
 
     # -- the cycle -----------------------------------------------------------------------------------------------------

@@ -178,7 +178,7 @@ class Runtime:
         name = signal.Signals(signum).name
         if self._stop_reason is None:
             self._stop_reason = name
-            self._event(f"{name}: stopping (retract in contact, hold out of contact)")
+            self._event(f"{name}: stopping (retract in contact or within a breath's reach, else hold)")
         else:
             self._event(f"{name} again: ignored until the arm is at rest")
 
@@ -477,7 +477,7 @@ class Runtime:
                     if not (self.opt.auto_rearm and self._stop_reason is None):
                         pipe.request_stop()
                         self._event("program running again: restarting from measurement with a stop "
-                                    "(retract in contact, hold out of contact); re-arm to track again")
+                                    "(retract in contact or within a breath's reach, else hold); re-arm to track again")
                     else:
                         self._event("program running again: re-armed (--auto-rearm), approaching from measurement")
                 self._heartbeat("PAUSED")
