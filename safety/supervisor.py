@@ -290,6 +290,8 @@ class Supervisor:
     def _respond(self, shows_no_contact: BoolArray) -> None:
         """Start the response of every faulted robot still approaching, tracking or holding."""
         state, faulted = self._state, self._faults != 0
+        if not faulted.any():
+            return
         # A hold is a frozen setpoint: only where no breath can reach it (SAFETY.md §1), judged by where the stop ends.
         tracking = self._lim.tracking
         stop_low, _ = stopping_excursion_m(self._speed, self._accel, tracking.max_accel_m_per_s2,
