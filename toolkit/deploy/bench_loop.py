@@ -26,6 +26,11 @@ TARGET_P99_MS = 0.3
 START_ABOVE_REFERENCE_M = 0.012
 
 
+STAGES = ("filter", "kinematics", "cycle")
+"""The three calls timed per cycle: `on_wrench` (the Kalman filter), `on_joints` (the flange from the joint state) and
+`tick` (observation, controller, supervisor with its smoother, IK, joint-command gate)."""
+
+
 @dataclass
 class ComputeResult:
     cycles: int
@@ -35,6 +40,8 @@ class ComputeResult:
     max_ms: float
     track_p99_ms: float
     track_cycles: int
+    stage_p50_ms: dict[str, float]
+    """p50 of each of `STAGES`, so a user sees where the cycle goes."""
 
 
 def pipeline_compute(controller_name: str = "policy", cycles: int = 3000, seed: int = 0) -> ComputeResult:
@@ -54,6 +61,7 @@ def pipeline_compute(controller_name: str = "policy", cycles: int = 3000, seed: 
     pipe.on_wrench(0.0, plant.wrench())
     pipe.start()
     times, states = np.zeros(cycles), np.zeros(cycles, dtype=int)
+    stage_s = np.zeros((cycles, len(STAGES)))
     q = plant.q_target
     driver_steps = max(1, round(1.0 / (rate * plant.dt_s)))  # the twin's 500 Hz steps per control cycle
     for k in range(cycles):
@@ -62,19 +70,24 @@ def pipeline_compute(controller_name: str = "policy", cycles: int = 3000, seed: 
         for _ in range(driver_steps):
             plant.step(q)
             wrenches.append(plant.wrench())
+        wrench = np.mean(wrenches, axis=0)  # as the runtime averages a period's samples
         t0 = time.perf_counter()
-        pipe.on_wrench(now, np.mean(wrenches, axis=0))  # as the runtime averages a period's samples
+        pipe.on_wrench(now, wrench)
+        t1 = time.perf_counter()
         pipe.on_joints(now, plant.core.joint_positions_rad[0], plant.core.joint_velocities_rad_per_s[0])
+        t2 = time.perf_counter()
         cycle = pipe.tick(now)
-        times[k] = time.perf_counter() - t0
+        t3 = time.perf_counter()
+        times[k], stage_s[k] = t3 - t0, (t1 - t0, t2 - t1, t3 - t2)
         states[k] = cycle.state
         if cycle.q_cmd is not None:
             q = cycle.q_cmd
     ms = 1e3 * times
     track = ms[states == State.TRACK]
+    stage_p50 = {name: float(1e3 * np.percentile(stage_s[:, i], 50)) for i, name in enumerate(STAGES)}
     return ComputeResult(cycles, 1e3 / rate, float(np.percentile(ms, 50)), float(np.percentile(ms, 99)),
                          float(ms.max()), float(np.percentile(track, 99)) if track.size else float("nan"),
-                         int(track.size))
+                         int(track.size), stage_p50)
 
 
 def run_loop_benchmark(controller_name: str = "policy", seconds: float = 6.0) -> dict[str, Any]:
@@ -94,7 +107,8 @@ def format_loop_benchmark(result: dict[str, Any]) -> str:
     lines = [(f"pipeline compute ({result['controller']}, {c['cycles']} cycles, {c['track_cycles']} tracking): "
               f"p50 {c['p50_ms']:.3f} ms, p99 {c['p99_ms']:.3f} ms (tracking {c['track_p99_ms']:.3f} ms), max "
               f"{c['max_ms']:.3f} ms of a {c['budget_ms']:.1f} ms budget (target p99 ≤ {result['target_p99_ms']} "
-              f"ms: {'met' if result['compute_within_target'] else 'missed'})")]
+              f"ms: {'met' if result['compute_within_target'] else 'missed'}); p50 by stage: "
+              + ", ".join(f"{name} {ms:.3f} ms" for name, ms in c["stage_p50_ms"].items()))]
     if d:
         lines.append(f"over DDS with the twin: {d['achieved_hz']:.1f} Hz of {d['target_hz']:g} Hz "
                      f"({'within' if d['rate_held'] else 'outside'} 2 %), period jitter std {d['jitter_std_ms']:.3f} "
