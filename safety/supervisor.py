@@ -292,15 +292,12 @@ class Supervisor:
         state, faulted = self._state, self._faults != 0
         if not faulted.any():
             return
-        # A hold is a frozen setpoint: only where no breath can reach it (SAFETY.md §1), judged by where the stop ends.
-        tracking = self._lim.tracking
-        stop_low, _ = stopping_excursion_m(self._speed, self._accel, tracking.max_accel_m_per_s2,
-                                           tracking.max_jerk_m_per_s3)
-        out_of_reach = self._z + stop_low >= self._hold_above_m
-        hold_ok = shows_no_contact & out_of_reach & ((self._faults & int(CONTACT_NOT_RULED_OUT)) == 0)
-        approaching = faulted & (state == _APPROACH)
+        approaching, holding = faulted & (state == _APPROACH), faulted & (state == _HOLD)
+        # Only robots approaching or held may hold; in the batched env they are rare, so the test is skipped there.
+        hold_ok = (self._hold_allowed(shows_no_contact) if (approaching | holding).any()
+                   else np.zeros(self._n, dtype=bool))
         to_hold = approaching & hold_ok
-        to_retract = faulted & ((state == _TRACK) | (approaching & ~hold_ok) | ((state == _HOLD) & ~hold_ok))
+        to_retract = faulted & ((state == _TRACK) | (approaching & ~hold_ok) | (holding & ~hold_ok))
         self._interventions += to_hold | to_retract
         self._state[to_hold] = _HOLD
         if to_retract.any():
@@ -308,6 +305,15 @@ class Supervisor:
             goal = np.minimum(self._z + self._lim.retract.distance_m, self._top_m)
             self._retract_goal_m = np.where(to_retract, goal, self._retract_goal_m)
             self._retract.reset(to_retract, self._z, self._speed, self._accel)
+
+    def _hold_allowed(self, shows_no_contact: BoolArray) -> BoolArray:
+        """Where a hold may respond to the latched faults: the sensor proves no contact, no latched fault leaves
+        contact possible, and the stop ends out of every breath's reach (a hold is a frozen setpoint, SAFETY.md §1)."""
+        tracking = self._lim.tracking
+        stop_low, _ = stopping_excursion_m(self._speed, self._accel, tracking.max_accel_m_per_s2,
+                                           tracking.max_jerk_m_per_s3)
+        out_of_reach = self._z + stop_low >= self._hold_above_m
+        return shows_no_contact & out_of_reach & ((self._faults & int(CONTACT_NOT_RULED_OUT)) == 0)
 
     def _move(self, soft: BoolArray, dz: Array) -> None:
         """Advance every robot's setpoint one cycle in its mode."""

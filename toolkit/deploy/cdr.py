@@ -11,6 +11,7 @@ MCAP log, which stores CDR as it is.
 
 from __future__ import annotations
 
+import importlib
 import struct
 from dataclasses import dataclass
 from typing import Any
@@ -148,9 +149,7 @@ class JointStateDecoder:
 
 
 def _deserialize(data: bytes, module: str, name: str) -> Any:
-    import importlib
-
-    from rclpy.serialization import deserialize_message
+    from rclpy.serialization import deserialize_message  # only on the fallback path
 
     return deserialize_message(data, getattr(importlib.import_module(module), name))
 
