@@ -69,6 +69,9 @@ def test_runner_config_builds_rsl_rl_ppo_with_the_configured_networks(tiny_cfg):
 
 
 def test_untrained_policy_commands_almost_nothing_and_its_noise_has_a_floor(tiny_cfg):
+    # Its own seed: the initial weights otherwise come from whatever torch state earlier tests left (one clean-clone
+    # run drew 0.057; seeds 0-39 give 0.011-0.030).
+    torch.manual_seed(0)
     env = AuscultationVecEnv(4, randomize="paper", num_threads=1)
     runner = OnPolicyRunner(env, runner_config(tiny_cfg), log_dir=None, device="cpu")
     actor = runner.alg.actor
