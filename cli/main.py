@@ -409,9 +409,8 @@ def tune_baselines(
 ) -> None:
     """Tune the classical baselines with equal budgets on the paper scenarios (35 ms latency, 0.3 N F/T noise) and
     write the chosen values with how they were obtained."""
-    from tqdm import tqdm
-
     from auscult.controllers.registry import BASELINES
+    from auscult.evaluation.evaluate import scenario_bar
     from auscult.evaluation.tuning import tuning_scenarios, write_baselines_file
     from auscult.evaluation.tuning import tune_baselines as tune
 
@@ -422,7 +421,7 @@ def tune_baselines(
     if budget < 2:
         raise ConfigError(f"--budget: need at least 2 parameter sets (two rounds), got {budget}")
     scenarios = tuning_scenarios()
-    with tqdm(total=2 * (len(scenarios) + 1), unit="scenario", desc="tuning", mininterval=1.0) as bar:  # + still
+    with scenario_bar(2 * (len(scenarios) + 1), "tuning") as bar:  # + still
         results = tune(budget=budget, seed=seed, names=names, progress=bar, scenarios=scenarios,
                        command=shlex.join(["auscult", *sys.argv[1:]]))
     write_baselines_file(out, results)

@@ -61,10 +61,17 @@ def _env_config(env_file: Path | None, manifest: BundleManifest) -> EnvConfig:
     return env.model_copy(update=fixed)
 
 
-def run_evaluation(request: EvalRequest, progress: bool = False) -> dict:
-    """Run the request; write results.json, report.md and report.html into request.out_dir; return the results."""
+def scenario_bar(total: int, desc: str, enabled: bool = True):
+    """A progress bar over scenarios. `run_scenarios` advances it by each scenario's share of its batch's steps, so
+    it shows whole scenarios done, not the fraction."""
     from tqdm import tqdm
 
+    return tqdm(total=total, desc=desc, disable=not enabled, mininterval=1.0,
+                bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.0f}/{total_fmt} scenarios [{elapsed}<{remaining}]")
+
+
+def run_evaluation(request: EvalRequest, progress: bool = False) -> dict:
+    """Run the request; write results.json, report.md and report.html into request.out_dir; return the results."""
     from auscult.training.bundle import DEFAULT_BUNDLE_DIR, load_bundle
 
     start = time.monotonic()
@@ -92,7 +99,7 @@ def run_evaluation(request: EvalRequest, progress: bool = False) -> dict:
             bundle.require_trained_desired_force(desired.min, desired.max,
                                                  f"grid {grid.name}, scenario '{scenario.name}',")
     total = len(grid.scenarios) + len(band_scenarios)
-    with tqdm(total=total, unit="scenario", desc=f"eval {grid.name}", disable=not progress, mininterval=1.0) as bar:
+    with scenario_bar(total, f"eval {grid.name}", enabled=progress) as bar:
         results = run_scenarios(grid.scenarios, grid.seeds, factories, env_config, traces=grid.traces, progress=bar)
         band = (run_scenarios(band_scenarios, achievable_band.BAND_SEEDS, factories, env_config, progress=bar)
                 if request.band else None)
