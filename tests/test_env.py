@@ -134,3 +134,20 @@ def test_vec_env_follows_the_rsl_rl_contract():
     assert dones.all() and extras["time_outs"].all()  # truncated at max_episode_length, flagged as time-outs
     assert torch.all(vec.episode_length_buf == 0)  # and reset by the env itself
     assert {"force/abs_error_n", "force/within_band"} <= set(extras["log"])
+
+
+def test_an_observed_command_latency_is_each_worlds_drawn_latency_without_its_jitter():
+    from auscult.env_config import EnvConfig
+
+    vec = AuscultationVecEnv(6, randomize="wide", config=EnvConfig(observe_command_latency=True), seed=5,
+                             num_threads=1)
+    plain = AuscultationVecEnv(6, randomize="wide", seed=5, num_threads=1)
+    obs, base = vec.get_observations()["policy"].numpy(), plain.get_observations()["policy"].numpy()
+    assert obs.shape[1] == base.shape[1] + 1 == vec.core.observations.size
+    latency = vec.core.params["command_latency_s"]
+    assert np.ptp(latency) > 0.01 and np.all((latency >= 0.02) & (latency <= 0.06))  # wide: 20-60 ms
+    np.testing.assert_allclose(obs[:, -1], latency, rtol=1e-6)
+    np.testing.assert_array_equal(obs[:, :-1], base)  # the same worlds: the term only appends
+    for _ in range(3):
+        obs = vec.step(torch.zeros(6, 1))[0]["policy"].numpy()
+        np.testing.assert_allclose(obs[:, -1], latency, rtol=1e-6)

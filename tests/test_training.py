@@ -338,3 +338,27 @@ def test_export_writes_a_chosen_checkpoint_as_a_bundle_that_names_it(run, tmp_pa
     assert again.exit_code == 1 and "already holds a bundle" in again.stderr
     missing = CliRunner().invoke(app, ["export", str(run.run_dir), "--iteration", "99", "--out", str(tmp_path / "x")])
     assert missing.exit_code == 1 and "model_99.pt: no such checkpoint" in missing.stderr
+
+
+def test_a_policy_that_observes_the_latency_gets_the_robots_figure_and_refuses_one_it_never_trained_on(
+        tmp_path, run):
+    from auscult.deploy.controllers import load_controller
+    from auscult.deploy.line import DeployLine
+    from auscult.deploy.pipeline import DeployPipeline
+    from auscult.robots import load_robot
+    from auscult.safety.limits import load_safety_limits, shipped_limits_path
+
+    cfg = TrainConfig.model_validate({**TINY, "max_iterations": 1, "env": {"observe_command_latency": True}})
+    bundle_dir = train(cfg, tmp_path / "lat", command="pytest lat", show_progress=False).bundle_dir
+    bundle = load_bundle(bundle_dir)
+    assert bundle.manifest.observes_command_latency and bundle.manifest.observation[-1].name == "command_latency_s"
+    assert bundle.obs_size == load_bundle(run.bundle_dir).obs_size + 1
+    robot, limits = load_robot("ur5e"), load_safety_limits(shipped_limits_path("ur5e"))
+    ctl = load_controller("policy", bundle_dir, robot, 500.0, limits.force.desired_n)
+    assert ctl.command_latency_s == robot.control.command_latency_s == pytest.approx(0.035)
+    assert DeployPipeline(DeployLine(robot, limits), limits, ctl, 0.002).observations.size == bundle.obs_size
+    assert load_controller("policy", run.bundle_dir, robot, 500.0, limits.force.desired_n).command_latency_s is None
+
+    slow = robot.model_copy(update={"control": robot.control.model_copy(update={"command_latency_s": 0.1})})
+    with pytest.raises(ConfigError, match=r"command latency of 100 ms, but this policy was trained at 20–60 ms only"):
+        load_controller("policy", bundle_dir, slow, 500.0, limits.force.desired_n)

@@ -155,7 +155,8 @@ class AuscultationCore:
         self.hooks = FaultHooks.neutral(n)
         self._stiffness_applied = np.ones(n)
         self.supervisor_output = None
-        self.observations = ObservationBuilder(n, config.history_len, config.history_stride)
+        self.observations = ObservationBuilder(n, config.history_len, config.history_stride,
+                                               command_latency=config.observe_command_latency)
 
         self.params: dict[str, np.ndarray] = {name: np.zeros(n) for name in RandomizationConfig.model_fields}
         self._tilt_azimuth = np.zeros(n)
@@ -475,7 +476,8 @@ class AuscultationCore:
         return self.observations.actor(
             pz_m=self.flange_z_m - self.z_onset, vz_m_per_s=self.flange_vz_m_per_s, wrench=self.measured_wrench,
             filtered_force_n=self.filtered_force_n, filtered_rate_n_per_s=self.filtered_rate_n_per_s,
-            desired_force_n=self.params["desired_force_n"])
+            desired_force_n=self.params["desired_force_n"],
+            command_latency_s=self.params["command_latency_s"] if self.config.observe_command_latency else None)
 
     def critic_observation(self) -> np.ndarray:
         """(N, D + 6) privileged critic observation: actor observation plus simulation ground truth."""

@@ -58,6 +58,8 @@ class EnvConfig(_Strict):
     safety_limits: str = Field("ur5e", description="shipped safety-limit name or a YAML path (auscult.safety)")
     history_len: int = Field(25, ge=0, description="number of past samples of force error and Δz observed [-]")
     history_stride: int = Field(4, ge=1, description="control steps between history samples [-]")
+    observe_command_latency: bool = Field(False, description=(
+        "append the arm's nominal command latency to the actor observation (auscult.observations.LATENCY_TERM)"))
     max_latency_s: float = Field(0.08, gt=0, description="longest command latency + jitter supported [s]")
     spring_mount: bool | None = Field(None, description="fit the spring mount; None uses the robot description")
     reward: RewardConfig = RewardConfig()

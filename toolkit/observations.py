@@ -21,8 +21,18 @@ class ObservationTerm:
     description: str
 
 
-def actor_terms(history_len: int, history_stride: int, control_dt_s: float = 0.002) -> tuple[ObservationTerm, ...]:
-    """The actor observation layout for a given history length (index order)."""
+LATENCY_TERM = ObservationTerm(
+    "command_latency_s", 1, "s", "the arm's nominal command-to-motion latency (training: each world's drawn latency, "
+    "without its jitter; deploy: the robot description's control.command_latency_s)")
+"""Optional last term: a known property of the arm, like the desired force a task input. Without it one policy
+must hedge across every latency it trained on (trained at 20-60 ms it lost the 20 and 35 ms cases it held when
+trained at 35 ms alone)."""
+
+
+def actor_terms(history_len: int, history_stride: int, control_dt_s: float = 0.002,
+                command_latency: bool = False) -> tuple[ObservationTerm, ...]:
+    """The actor observation layout for a given history length (index order); `command_latency` appends
+    LATENCY_TERM."""
     span_ms = history_len * history_stride * control_dt_s * 1000.0
     return (
         ObservationTerm("pz_m", 1, "m", "flange z relative to the height where contact began (paper's Pz)"),
@@ -39,21 +49,22 @@ def actor_terms(history_len: int, history_stride: int, control_dt_s: float = 0.0
         ObservationTerm("dz_history_m", history_len, "m",
                         f"commanded Δz summed over each {history_stride}-step window, newest first (what is still "
                         f"in flight through the servo delay)"),
-    )
+    ) + ((LATENCY_TERM,) if command_latency else ())
 
 
 class ObservationBuilder:
     """Keeps the force-error and Δz histories of N worlds and assembles the actor observation."""
 
-    def __init__(self, num_worlds: int, history_len: int, history_stride: int):
+    def __init__(self, num_worlds: int, history_len: int, history_stride: int, command_latency: bool = False):
         self.history_len = history_len
+        self.command_latency = command_latency
         self.history_stride = history_stride
         span = max(history_len * history_stride, 1)
         self._span = span
         self._error = np.zeros((num_worlds, span))
         self._dz = np.zeros((num_worlds, span))
         self._head = 0
-        self.size = sum(t.size for t in actor_terms(history_len, history_stride))
+        self.size = sum(t.size for t in actor_terms(history_len, history_stride, command_latency=command_latency))
 
     def reset(self, mask: np.ndarray, force_error_n: np.ndarray) -> None:
         """Fill the masked worlds' history with the current error and no motion."""
@@ -66,13 +77,17 @@ class ObservationBuilder:
         self._error[:, self._head] = force_error_n
         self._dz[:, self._head] = dz_m
 
-    def actor(self, pz_m, vz_m_per_s, wrench, filtered_force_n, filtered_rate_n_per_s, desired_force_n) -> np.ndarray:
-        """(N, size) actor observation in the order of `actor_terms`."""
+    def actor(self, pz_m, vz_m_per_s, wrench, filtered_force_n, filtered_rate_n_per_s, desired_force_n,
+              command_latency_s=None) -> np.ndarray:
+        """(N, size) actor observation in the order of `actor_terms`; `command_latency_s` is required exactly when
+        the builder observes it."""
+        if (command_latency_s is not None) != self.command_latency:
+            raise ValueError("command_latency_s must be given exactly when the observation includes it")
         h, s = self.history_len, self.history_stride
         newest_first = (self._head - np.arange(h * s)) % self._span
         error_hist = self._error[:, newest_first[::s]]
         dz_hist = self._dz[:, newest_first].reshape(-1, h, s).sum(axis=2) if h else self._dz[:, :0]
         return np.column_stack([
             pz_m, vz_m_per_s, wrench[:, :2], -filtered_force_n, wrench[:, 3:6], desired_force_n,
-            filtered_rate_n_per_s, error_hist, dz_hist,
+            filtered_rate_n_per_s, error_hist, dz_hist, *(() if command_latency_s is None else (command_latency_s,)),
         ])

@@ -30,6 +30,8 @@ class DeployController:
     history_stride: int
     action_bound_m: float
     label: str
+    command_latency_s: float | None = None
+    """The arm's latency, fed to a policy that observes it (None: not observed)."""
 
 
 def load_controller(name: str, policy_dir: Path | None, robot: RobotDescription, rate_hz: float,
@@ -43,14 +45,19 @@ def load_controller(name: str, policy_dir: Path | None, robot: RobotDescription,
         bundle_dir = policy_dir or DEFAULT_BUNDLE_DIR
         bundle = load_bundle(bundle_dir)
         m = bundle.manifest
-        expected = [(t.name, t.size) for t in actor_terms(m.history.history_len, m.history.history_stride)]
+        expected = [(t.name, t.size) for t in actor_terms(m.history.history_len, m.history.history_stride,
+                                                          command_latency=m.observes_command_latency)]
         if [(t.name, t.size) for t in m.observation] != expected:
             raise ConfigError(f"{bundle_dir}: the bundle's observation layout is not the one this runtime builds "
                               f"({expected}); re-export it with this auscult")
         bundle.require_trained_desired_force(desired_force_n, desired_force_n,
                                              f"the safety file (force.desired_n) for policy {bundle_dir}")
+        latency_s = robot.control.command_latency_s
+        bundle.require_trained_command_latency(
+            latency_s, f"the robot description ({robot.name}: control.command_latency_s) for policy {bundle_dir}")
         return DeployController(PolicyController(bundle), m.control_rate_hz, m.history.history_len,
-                                m.history.history_stride, m.action.bound_m, f"policy {bundle_dir}")
+                                m.history.history_stride, m.action.bound_m, f"policy {bundle_dir}",
+                                latency_s if m.observes_command_latency else None)
     if policy_dir is not None:
         raise ConfigError(f"--policy: only the 'policy' controller takes a bundle, not {name!r}")
     from auscult.controllers.context import ControllerContext

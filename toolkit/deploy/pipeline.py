@@ -63,7 +63,10 @@ class DeployPipeline:
         self.filter = ForceKalmanFilter(dt_s, KalmanNoise(noise.filter_measurement_noise_n,
                                                           noise.filter_force_rate_noise_n_per_s2,
                                                           INITIAL_RATE_STD_N_PER_S))
-        self.observations = ObservationBuilder(1, controller.history_len, controller.history_stride)
+        latency_s = controller.command_latency_s
+        self.observations = ObservationBuilder(1, controller.history_len, controller.history_stride,
+                                               command_latency=latency_s is not None)
+        self._latency_obs = None if latency_s is None else np.array([latency_s])
         self.supervisor = Supervisor(1, limits, dt_s, site_z_m=line.reference_z_m)
         self.gate = JointCommandGate(line.robot, limits, dt_s)
         self.wrench = np.full(6, np.nan)
@@ -135,7 +138,7 @@ class DeployPipeline:
                 pz_m=np.array([z_meas - self._onset_z_m]), vz_m_per_s=np.array([flange.vz_m_per_s]),
                 wrench=self.wrench[None], filtered_force_n=np.array([self.filtered_force_n]),
                 filtered_rate_n_per_s=np.array([self.force_rate_n_per_s]),
-                desired_force_n=np.array([self.desired_force_n]))
+                desired_force_n=np.array([self.desired_force_n]), command_latency_s=self._latency_obs)
             dz = float(np.asarray(self.controller.controller.act(obs), dtype=float).reshape(-1)[0])
         kinematics = None
         if self.last_sent is not None and flange is not None:

@@ -23,7 +23,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from auscult.config_io import read_json, validation_problems
 from auscult.env_config import EnvConfig
 from auscult.errors import ConfigError
-from auscult.observations import actor_terms
+from auscult.observations import LATENCY_TERM, actor_terms
 from auscult.randomization import RandomizationConfig
 
 if TYPE_CHECKING:
@@ -123,6 +123,11 @@ class BundleManifest(_Strict):
     randomization: RandomizationRecord
     training: TrainingRecord
 
+    @property
+    def observes_command_latency(self) -> bool:
+        """Whether the policy takes the arm's nominal command latency as an input (LATENCY_TERM)."""
+        return any(term.name == LATENCY_TERM.name for term in self.observation)
+
     @model_validator(mode="after")
     def _layout_matches_size(self) -> BundleManifest:
         total = sum(term.size for term in self.observation)
@@ -155,13 +160,16 @@ class PolicyBundle:
         """Refuse a desired force outside the training range: the normaliser scales the term by its training spread,
         so an untrained value is extrapolated wildly (a 5 N-only policy asked for 6.3 N hit the hard force limit in
         0.1 s)."""
-        lo, hi = self.manifest.desired_force.training_range_n
-        tol_n = 1e-9 * max(1.0, abs(hi))
-        if not (lo - tol_n <= low_n <= high_n <= hi + tol_n):
-            asked = f"{low_n:g} N" if low_n == high_n else f"{low_n:g}–{high_n:g} N"
-            trained = f"{lo:g} N" if lo == hi else f"{lo:g}–{hi:g} N"
-            raise ConfigError(f"{asked_by} asks a desired force of {asked}, but this policy was trained at {trained} "
-                              "only; use a policy trained on that range or a desired force inside it")
+        _require_inside(self.manifest.desired_force.training_range_n, low_n, high_n, 1.0, "N",
+                        f"{asked_by} asks a desired force of", "a desired force")
+
+    def require_trained_command_latency(self, latency_s: float, asked_by: str) -> None:
+        """Refuse an arm whose latency the policy never trained on, for the desired force's reason; a policy that
+        does not observe the latency is not asked."""
+        if self.manifest.observes_command_latency:
+            r = self.manifest.randomization.values["command_latency_s"]
+            _require_inside((r["min"], r["max"]), latency_s * 1e3, latency_s * 1e3, 1e3, "ms",
+                            f"{asked_by} gives a command latency of", "an arm's latency")
 
     def act(self, obs: np.ndarray) -> float | np.ndarray:
         """Δz [m] clipped to the trained bound, before the stateful action filter (`PolicyController` applies it):
@@ -231,7 +239,8 @@ def export_bundle(policy: MLPModel, bundle_dir: Path, env_config: EnvConfig, ran
 def build_manifest(policy: MLPModel, env_config: EnvConfig, randomization: RandomizationConfig,
                    randomization_name: str, training: TrainingRecord) -> BundleManifest:
     """The manifest describing `policy` trained on `env_config` and `randomization`."""
-    terms = actor_terms(env_config.history_len, env_config.history_stride, env_config.control_dt_s)
+    terms = actor_terms(env_config.history_len, env_config.history_stride, env_config.control_dt_s,
+                        env_config.observe_command_latency)
     if policy.obs_normalization:
         norm = policy.obs_normalizer
         normalization = Normalization(folded_into_onnx=True, mean=norm.mean.tolist(), std=norm.std.tolist(),
@@ -254,6 +263,18 @@ def build_manifest(policy: MLPModel, env_config: EnvConfig, randomization: Rando
         randomization=RandomizationRecord(preset=randomization_name, values=randomization.model_dump(mode="json")),
         training=training,
     )
+
+
+def _require_inside(trained: tuple[float, float], low: float, high: float, scale: float, unit: str, asks: str,
+                    what: str) -> None:
+    """ConfigError unless [low, high] (in `unit`) lies inside the trained range (SI, × scale gives `unit`)."""
+    lo, hi = trained[0] * scale, trained[1] * scale
+    tol = 1e-9 * max(1.0, abs(hi))
+    if not (lo - tol <= low <= high <= hi + tol):
+        asked = f"{low:g} {unit}" if low == high else f"{low:g}–{high:g} {unit}"
+        span = f"{lo:g} {unit}" if lo == hi else f"{lo:g}–{hi:g} {unit}"
+        raise ConfigError(f"{asks} {asked}, but this policy was trained at {span} only; use a policy trained on "
+                          f"that range or {what} inside it")
 
 
 def write_atomic(path: Path, text: str) -> None:
