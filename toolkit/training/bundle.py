@@ -168,7 +168,7 @@ class PolicyBundle:
         does not observe the latency is not asked."""
         if self.manifest.observes_command_latency:
             r = self.manifest.randomization.values["command_latency_s"]
-            _require_inside((r["min"], r["max"]), latency_s * 1e3, latency_s * 1e3, 1e3, "ms",
+            _require_inside((r["min"], r["max"]), latency_s, latency_s, 1e3, "ms",
                             f"{asked_by} gives a command latency of", "an arm's latency")
 
     def act(self, obs: np.ndarray) -> float | np.ndarray:
@@ -267,8 +267,9 @@ def build_manifest(policy: MLPModel, env_config: EnvConfig, randomization: Rando
 
 def _require_inside(trained: tuple[float, float], low: float, high: float, scale: float, unit: str, asks: str,
                     what: str) -> None:
-    """ConfigError unless [low, high] (in `unit`) lies inside the trained range (SI, × scale gives `unit`)."""
-    lo, hi = trained[0] * scale, trained[1] * scale
+    """ConfigError unless [low, high] lies inside the trained range, all in SI; `scale` converts to the `unit` the
+    message shows."""
+    lo, hi, low, high = trained[0] * scale, trained[1] * scale, low * scale, high * scale
     tol = 1e-9 * max(1.0, abs(hi))
     if not (lo - tol <= low <= high <= hi + tol):
         asked = f"{low:g} {unit}" if low == high else f"{low:g}–{high:g} {unit}"
