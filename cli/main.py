@@ -350,11 +350,14 @@ def bench_loop(
     json_out: Annotated[bool, typer.Option("--json", help="Print JSON instead of text.")] = False,
     controller: Annotated[str, typer.Option(help="policy | pi | pi_feedforward.")] = "policy",
     seconds: Annotated[float, typer.Option(help="Seconds of the dry run over DDS.")] = 6.0,
+    host_seconds: Annotated[float, typer.Option(min=1.0, help="Seconds of the bare host wake-up "
+                                                "measurement.")] = 20.0,
 ) -> None:
-    """Per-cycle compute of the deploy pipeline vs the 2 ms budget, and the loop rate and jitter over DDS."""
+    """How late this host wakes a loop, per-cycle compute of the deploy pipeline vs the 2 ms budget, and the loop
+    rate and jitter over DDS."""
     from auscult.deploy.bench_loop import format_loop_benchmark, run_loop_benchmark
 
-    result = run_loop_benchmark(controller, seconds)
+    result = run_loop_benchmark(controller, seconds, host_seconds)
     typer.echo(json.dumps(result, indent=2) if json_out else format_loop_benchmark(result))
 
 

@@ -2,6 +2,7 @@
 pipeline's start from measurement, MCAP schemas, and the CLI's one-line refusals."""
 
 import math
+import os
 import subprocess
 import sys
 
@@ -145,3 +146,16 @@ def test_a_desired_force_the_policy_never_trained_at_is_refused_before_anything_
     assert out.returncode == 1 and "Traceback" not in out.stderr
     assert out.stderr.strip().count("\n") == 0
     assert "asks a desired force of 8 N, but this policy was trained at" in out.stderr, out.stderr
+
+
+def test_the_host_wake_up_probe_counts_every_tick_and_gives_the_scheduler_back():
+    from auscult.deploy.host_timing import wake_lateness
+
+    before = os.sched_getscheduler(0), os.sched_getparam(0)
+    result = wake_lateness(0.2, 500.0, (0.0, 2.0, 8.0))
+    assert (os.sched_getscheduler(0), os.sched_getparam(0)) == before
+    assert result.ticks == 100
+    assert 0.0 <= result.p50_ms <= result.p99_ms <= result.p999_ms <= result.max_ms
+    counts = list(result.late_over_ms.values())
+    assert counts == sorted(counts, reverse=True) and counts[0] == 100  # every wake-up is after its deadline
+    assert result.steal_pct is None or 0.0 <= result.steal_pct <= 100.0

@@ -1,5 +1,7 @@
 """`auscult bench loop`: what one control cycle costs and what rate the loop holds over DDS.
 
+0. Host: how late a bare periodic sleeper at the runtime's priority wakes on this machine (`host_timing`), the floor
+   under the loop figures below, beside the sensor timeout that a late cycle trips.
 1. Compute: the full pipeline (filter → observation → controller → supervisor → IK → joint check) for one robot,
    timed per cycle in this process while it drives the twin's physics directly (no ROS), from the approach through
    tracking, against the control period's budget.
@@ -16,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from auscult.deploy.controllers import load_controller
+from auscult.deploy.host_timing import wake_lateness
 from auscult.deploy.pipeline import DeployPipeline
 from auscult.deploy.twin_driver import TwinPlant
 from auscult.robots import load_robot
@@ -90,21 +93,33 @@ def pipeline_compute(controller_name: str = "policy", cycles: int = 3000, seed: 
                          int(track.size), stage_p50)
 
 
-def run_loop_benchmark(controller_name: str = "policy", seconds: float = 6.0) -> dict[str, Any]:
+def run_loop_benchmark(controller_name: str = "policy", seconds: float = 6.0, host_seconds: float = 20.0
+                       ) -> dict[str, Any]:
     from auscult.deploy.dry_run import DeployRequest, run_deploy
 
+    robot = load_robot("ur5e")
+    limits = load_safety_limits(shipped_limits_path(robot.name))
+    host = wake_lateness(host_seconds, robot.control.rate_hz, (1e3 / robot.control.rate_hz,
+                                                              1e3 * limits.watchdog.sensor_timeout_s))
     compute = pipeline_compute(controller_name)
     summary = run_deploy(DeployRequest(dry_run=True, controller=controller_name, duration_s=seconds, status=False,
                                        twin_start_z_m=None))
     loop = summary.get("loop", {})
-    return {"compute": compute.__dict__, "target_p99_ms": TARGET_P99_MS,
+    return {"host": host.__dict__, "sensor_timeout_ms": 1e3 * limits.watchdog.sensor_timeout_s,
+            "compute": compute.__dict__, "target_p99_ms": TARGET_P99_MS,
             "compute_within_target": compute.p99_ms <= TARGET_P99_MS, "dds": loop,
             "realtime": summary.get("realtime"), "controller": summary.get("controller")}
 
 
 def format_loop_benchmark(result: dict[str, Any]) -> str:
-    c, d = result["compute"], result["dds"]
-    lines = [(f"pipeline compute ({result['controller']}, {c['cycles']} cycles, {c['track_cycles']} tracking): "
+    h, c, d = result["host"], result["compute"], result["dds"]
+    steal = "n/a" if h["steal_pct"] is None else f"{h['steal_pct']:.1f} %"
+    over = ", ".join(f"{n} over {t} ms" for t, n in h["late_over_ms"].items())
+    lines = [(f"host wake-up lateness (a bare {h['rate_hz']:g} Hz sleeper, realtime "
+              f"{'on' if h['realtime'] else 'off'}, {h['ticks']} ticks): p50 {h['p50_ms']:.3f} ms, p99 "
+              f"{h['p99_ms']:.3f} ms, p99.9 {h['p999_ms']:.3f} ms, max {h['max_ms']:.2f} ms; {over} (the sensor "
+              f"timeout is {result['sensor_timeout_ms']:g} ms); steal time {steal}"),
+             (f"pipeline compute ({result['controller']}, {c['cycles']} cycles, {c['track_cycles']} tracking): "
               f"p50 {c['p50_ms']:.3f} ms, p99 {c['p99_ms']:.3f} ms (tracking {c['track_p99_ms']:.3f} ms), max "
               f"{c['max_ms']:.3f} ms of a {c['budget_ms']:.1f} ms budget (target p99 ≤ {result['target_p99_ms']} "
               f"ms: {'met' if result['compute_within_target'] else 'missed'}); p50 by stage: "
