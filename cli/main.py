@@ -51,8 +51,9 @@ def main() -> None:
 @app.command("check-config")
 @user_errors
 def check_config(
-    files: Annotated[list[Path], typer.Argument(help="YAML files: randomisation presets, env configs or safety-limit files.")],
-    kind: Annotated[str, typer.Option(help="auto | randomization | env | safety")] = "auto",
+    files: Annotated[list[Path], typer.Argument(help="YAML files: randomisation presets, env configs, "
+                                                        "safety-limit files or training configs.")],
+    kind: Annotated[str, typer.Option(help="auto | randomization | env | safety | train")] = "auto",
 ) -> None:
     """Validate configuration files without running anything; report every problem at once."""
     from auscult.config_files import check_file

@@ -85,3 +85,20 @@ def test_all_problems_reported_at_once(tmp_path: Path) -> None:
     fields = sorted(line.split(": ")[1] for line in problems)
     assert fields == ["colour", "force.extra", "force.high_n", "force.low_n", "name"]
     assert all(line.startswith(f"{path}: ") and "\n" not in line for line in problems)
+
+
+def test_check_config_knows_a_training_config_and_checks_every_stages_randomisation(tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from auscult.cli.main import app
+    from auscult.training.config import DEFAULT_CONFIG_PATH
+
+    shipped = CliRunner().invoke(app, ["check-config", str(DEFAULT_CONFIG_PATH)])
+    assert shipped.exit_code == 0 and shipped.stdout.strip() == f"{DEFAULT_CONFIG_PATH}: ok (train)"
+    path = tmp_path / "train.yaml"
+    path.write_text("randomize: wide\nnum_envs: 8\ncurriculum:\n  - {randomize: paper, iterations: 3}\n"
+                    f"  - {{randomize: {tmp_path / 'gone.yaml'}, iterations: 3}}\n")
+    result = CliRunner().invoke(app, ["check-config", str(path)])
+    assert result.exit_code == 1 and "Traceback" not in result.output
+    [line] = result.stderr.splitlines()
+    assert line.startswith(f"error: {path}: curriculum[1].randomize: {tmp_path / 'gone.yaml'}: ")

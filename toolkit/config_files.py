@@ -7,15 +7,18 @@ from pathlib import Path
 import yaml
 from pydantic import BaseModel
 
-from auscult.config_io import validate_yaml_model
+from auscult.config_io import load_yaml_model, validate_yaml_model
 from auscult.env_config import EnvConfig
-from auscult.randomization import RandomizationConfig
+from auscult.errors import ConfigError
+from auscult.randomization import RandomizationConfig, load_randomization
 from auscult.safety.limits import SafetyLimits
+from auscult.training.config import TrainConfig
 
 SCHEMAS: dict[str, type[BaseModel]] = {
     "randomization": RandomizationConfig,
     "env": EnvConfig,
     "safety": SafetyLimits,
+    "train": TrainConfig,
 }
 
 
@@ -35,4 +38,20 @@ def check_file(path: Path, kind: str = "auto") -> tuple[list[str], str]:
     if kind != "auto" and kind not in SCHEMAS:
         return [f"--kind: unknown kind {kind!r}; choose auto or one of {', '.join(SCHEMAS)}"], kind
     chosen = detect_kind(path) if kind == "auto" else kind
-    return validate_yaml_model(path, SCHEMAS[chosen]), chosen
+    problems = validate_yaml_model(path, SCHEMAS[chosen])
+    if chosen == "train" and not problems:
+        problems = _stage_problems(path)
+    return problems, chosen
+
+
+def _stage_problems(path: Path) -> list[str]:
+    """A training config is only usable if every stage's randomisation (a preset or a file) loads, as `train` needs."""
+    cfg = load_yaml_model(path, TrainConfig)
+    problems: list[str] = []
+    fields = [(f"curriculum[{i}].randomize", stage.randomize) for i, stage in enumerate(cfg.curriculum)]
+    for field, name in [*fields, ("randomize", cfg.randomize)]:
+        try:
+            load_randomization(name)
+        except ConfigError as exc:
+            problems += [f"{path}: {field}: {line}" for line in exc.problems]
+    return problems
