@@ -234,15 +234,20 @@ class RandomizationConfig(BaseModel):
 
     def pinned(self, **overrides: float) -> RandomizationConfig:
         """A copy with the named parameters pinned to the given values (validated against physical bounds)."""
+        return self.with_ranges(overrides, "pinned()")
+
+    def with_ranges(self, ranges: Mapping[str, ParamRange | float], source: str) -> RandomizationConfig:
+        """A copy with the named parameters' ranges (a number pins) replaced, validated against physical bounds;
+        problems raise ConfigError naming `source`."""
         names = type(self).model_fields
-        unknown = sorted(set(overrides) - set(names))
+        unknown = sorted(set(ranges) - set(names))
         if unknown:
-            raise ConfigError(f"pinned(): unknown parameter(s) {', '.join(unknown)}; valid names: {', '.join(names)}")
-        data = {name: getattr(self, name) for name in names} | overrides
+            raise ConfigError(f"{source}: unknown parameter(s) {', '.join(unknown)}; valid names: {', '.join(names)}")
+        data = {name: getattr(self, name) for name in names} | dict(ranges)
         try:
             return type(self).model_validate(data)
         except ValidationError as exc:
-            raise ConfigError(validation_problems(exc, "pinned()")) from None
+            raise ConfigError(validation_problems(exc, source)) from None
 
     def randomized_fields(self) -> list[str]:
         """Names of the parameters that actually vary."""

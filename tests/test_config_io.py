@@ -101,4 +101,4 @@ def test_check_config_knows_a_training_config_and_checks_every_stages_randomisat
     result = CliRunner().invoke(app, ["check-config", str(path)])
     assert result.exit_code == 1 and "Traceback" not in result.output
     [line] = result.stderr.splitlines()
-    assert line.startswith(f"error: {path}: curriculum[1].randomize: {tmp_path / 'gone.yaml'}: ")
+    assert line.startswith(f"error: {path}: curriculum[1]: {tmp_path / 'gone.yaml'}: ")

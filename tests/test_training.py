@@ -145,6 +145,25 @@ def test_a_curriculum_trains_its_stages_in_order_and_a_resume_picks_up_the_stage
     assert yaml.safe_load((tmp_path / "cur" / "curriculum.yaml").read_text())["stages"][0]["end_iteration"] == 2
 
 
+def test_a_stage_can_widen_a_presets_range_and_an_unknown_parameter_is_refused(tiny_cfg, tmp_path):
+    """An observed input must vary from the first stage on (a constant one gives the normaliser no spread)."""
+    stage = {"randomize": "paper_forces", "iterations": 1, "ranges": {"command_latency_s": {"min": 0.02, "max": 0.06}}}
+    cfg = tiny_cfg.with_overrides(max_iterations=1, curriculum=[stage])
+    assert load_randomization("paper_forces").command_latency_s.is_pinned
+    done = train(cfg, tmp_path / "ranged", show_progress=False)
+    [frozen] = yaml.safe_load((tmp_path / "ranged" / "curriculum.yaml").read_text())["stages"]
+    assert frozen["randomize"] == "paper_forces with command_latency_s"
+    assert (frozen["values"]["command_latency_s"]["min"], frozen["values"]["command_latency_s"]["max"]) == (0.02, 0.06)
+    assert frozen["values"]["desired_force_n"] == load_randomization("paper_forces").desired_force_n.model_dump()
+    assert load_bundle(done.bundle_dir).manifest.randomization.preset == "paper_forces with command_latency_s"
+    with pytest.raises(ConfigError, match=r"curriculum.0.ranges: .*unknown parameter\(s\) latency_s"):
+        tiny_cfg.with_overrides(curriculum=[{**stage, "ranges": {"latency_s": 0.03}}])
+    with pytest.raises(ConfigError, match="command_latency_s: min -0.01 .* outside the physical bounds"):
+        train(tiny_cfg.with_overrides(curriculum=[{**stage, "ranges": {"command_latency_s": {"min": -0.01, "max": 0}}}]),
+              tmp_path / "bad", show_progress=False)
+    assert not (tmp_path / "bad").exists()
+
+
 def test_resume_from_a_corrupt_checkpoint_is_refused_and_changes_nothing(run, tmp_path):
     d = tmp_path / "corrupt"
     shutil.copytree(run.run_dir, d)

@@ -48,10 +48,10 @@ def _stage_problems(path: Path) -> list[str]:
     """A training config is only usable if every stage's randomisation (a preset or a file) loads, as `train` needs."""
     cfg = load_yaml_model(path, TrainConfig)
     problems: list[str] = []
-    fields = [(f"curriculum[{i}].randomize", stage.randomize) for i, stage in enumerate(cfg.curriculum)]
-    for field, name in [*fields, ("randomize", cfg.randomize)]:
+    loads = [(f"curriculum[{i}]", stage.randomization) for i, stage in enumerate(cfg.curriculum)]
+    for field, load in [*loads, ("randomize", lambda: load_randomization(cfg.randomize))]:
         try:
-            load_randomization(name)
+            load()
         except ConfigError as exc:
             problems += [f"{path}: {field}: {line}" for line in exc.problems]
     return problems

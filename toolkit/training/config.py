@@ -9,11 +9,12 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from auscult.config_io import load_yaml_model, validation_problems
 from auscult.env_config import EnvConfig
 from auscult.errors import ConfigError
+from auscult.randomization import ParamRange, RandomizationConfig, load_randomization
 
 DEFAULT_CONFIG_PATH = Path(__file__).resolve().parent / "configs" / "default.yaml"
 
@@ -70,6 +71,26 @@ class CurriculumStage(_Strict):
 
     randomize: str = Field(min_length=1, description="randomisation preset name or YAML path")
     iterations: int = Field(ge=1, description="PPO iterations of this stage [-]")
+    ranges: dict[str, ParamRange] = Field({}, description="parameter ranges replacing the preset's in this stage, "
+                                          "by preset field name, in the parameter's unit (a number pins), e.g. "
+                                          "`command_latency_s: {min: 0.02, max: 0.06}`")
+
+    @field_validator("ranges")
+    @classmethod
+    def _known_parameters(cls, ranges: dict[str, ParamRange]) -> dict[str, ParamRange]:
+        unknown = sorted(set(ranges) - set(RandomizationConfig.model_fields))
+        if unknown:
+            raise ValueError(f"unknown parameter(s) {', '.join(unknown)}")
+        return ranges
+
+    @property
+    def label(self) -> str:
+        """The stage's name in the progress bar, the run's files and a bundle's manifest."""
+        return f"{self.randomize} with {', '.join(self.ranges)}" if self.ranges else self.randomize
+
+    def randomization(self) -> RandomizationConfig:
+        """The stage's values: the preset or file, with `ranges` replaced (ConfigError if either is unusable)."""
+        return load_randomization(self.randomize).with_ranges(self.ranges, f"curriculum stage {self.label}")
 
 
 class TrainConfig(_Strict):

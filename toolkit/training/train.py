@@ -86,7 +86,7 @@ def train(cfg: TrainConfig, run_dir: str | Path, *, command: str | None = None,
           show_progress: bool = True) -> TrainResult:
     """Start a new run of `cfg.max_iterations` iterations in `run_dir`, which must not exist or be empty."""
     run_dir = Path(run_dir)
-    stages = _stages(cfg, load_randomization(cfg.randomize), [load_randomization(s.randomize) for s in cfg.curriculum])
+    stages = _stages(cfg, load_randomization(cfg.randomize), [s.randomization() for s in cfg.curriculum])
     dist = Distributed.from_env()
     device = resolve_device(cfg.device, dist)
     if dist.is_main:
@@ -202,7 +202,7 @@ def _stages(cfg: TrainConfig, target: RandomizationConfig, curriculum: list[Rand
     stages, end = [], 0
     for stage, values in zip(cfg.curriculum, curriculum, strict=True):
         end += stage.iterations
-        stages.append(Stage(stage.randomize, values, end))
+        stages.append(Stage(stage.label, values, end))
     return [*stages, Stage(cfg.randomize, target, max(end, cfg.max_iterations) + 10**9)]
 
 
