@@ -206,6 +206,9 @@ def train(
     run_dir: Annotated[Path | None, typer.Option(
         help="New run directory (default: runs/<timestamp>-<randomize>).")] = None,
     resume: Annotated[Path | None, typer.Option(help="Continue this run from its latest checkpoint.")] = None,
+    init_from: Annotated[Path | None, typer.Option(
+        help="Start a new run's networks from this run's latest checkpoint (or a model_N.pt); observation terms "
+             "it lacks are added with zero weights.")] = None,
     device: Annotated[str | None, typer.Option(help="cpu | cuda | cuda:N (default: the config's).")] = None,
 ) -> None:
     """Train a PPO policy (rsl-rl) into a run directory: checkpoints, TensorBoard logs and a policy bundle.
@@ -219,7 +222,8 @@ def train(
     try:
         if resume is not None:
             clash = [flag for flag, value in (("--config", config), ("--randomize", randomize), ("--seed", seed),
-                                              ("--run-dir", run_dir)) if value is not None]
+                                              ("--run-dir", run_dir), ("--init-from", init_from))
+                     if value is not None]
             if clash:
                 raise ConfigError(f"{', '.join(clash)}: cannot be combined with --resume, which continues {resume} "
                                   "with its own config.yaml and randomization.yaml")
@@ -236,7 +240,8 @@ def train(
             if randomize is not None:
                 cfg = cfg.retargeted(randomize)
             cfg = cfg.with_overrides(num_envs=num_envs, max_iterations=iterations, seed=seed, device=device)
-            result = training.train(cfg, run_dir or training.default_run_dir(cfg.randomize), command=command)
+            result = training.train(cfg, run_dir or training.default_run_dir(cfg.randomize), command=command,
+                                    init_from=init_from)
     except KeyboardInterrupt:
         typer.echo("error: interrupted twice: stopped without saving this session's last iteration; earlier "
                    "checkpoints are intact", err=True)

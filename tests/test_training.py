@@ -1,6 +1,8 @@
 """Training runs, resume, Ctrl-C, the policy bundle and the train CLI, on tiny configs (8 worlds × 8 steps)."""
 
+import contextlib
 import hashlib
+import io
 import json
 import os
 import shutil
@@ -162,6 +164,46 @@ def test_a_stage_can_widen_a_presets_range_and_an_unknown_parameter_is_refused(t
         train(tiny_cfg.with_overrides(curriculum=[{**stage, "ranges": {"command_latency_s": {"min": -0.01, "max": 0}}}]),
               tmp_path / "bad", show_progress=False)
     assert not (tmp_path / "bad").exists()
+
+
+def test_a_warm_start_adds_the_latency_input_without_changing_what_either_network_computes(run, tiny_cfg):
+    from auscult.training.warm_start import warm_start
+
+    target = tiny_cfg.with_overrides(env={"observe_command_latency": True})
+    env = AuscultationVecEnv(16, load_randomization("wide"), target.env, seed=3, device="cpu")
+    with contextlib.redirect_stdout(io.StringIO()):
+        runner = OnPolicyRunner(env, runner_config(target), log_dir=None, device="cpu")
+    obs = env.get_observations()
+    assert warm_start(runner, run.checkpoint, tiny_cfg.env, target.env, obs) == ["command_latency_s"]
+    width = obs["policy"].shape[1] - 1  # the latency is the last actor term
+    source = torch.load(run.checkpoint, weights_only=False)
+    actor = _actor_from_checkpoint(tiny_cfg, run.checkpoint, width)
+    with torch.no_grad():
+        before = actor(TensorDict({"policy": obs["policy"][:, :width]}, batch_size=[16]))
+        after = runner.alg.get_policy().eval()(obs)
+    torch.testing.assert_close(after, before, rtol=0, atol=1e-6)
+    critic = runner.alg.critic.state_dict()
+    keep = [i for i in range(obs["critic"].shape[1]) if i != width]
+    torch.testing.assert_close(critic["mlp.0.weight"][:, keep], source["critic_state_dict"]["mlp.0.weight"])
+    assert not critic["mlp.0.weight"][:, width].any()
+    latency = obs["policy"][:, width]
+    stats = runner.alg.get_policy().state_dict()
+    assert float(stats["obs_normalizer._mean"][0, width]) == pytest.approx(float(latency.mean()), rel=1e-6)
+    assert float(stats["obs_normalizer._std"][0, width]) == pytest.approx(float(latency.std(unbiased=False)), rel=1e-5)
+    assert 0.005 < float(stats["obs_normalizer._std"][0, width]) < 0.02  # 16 draws of wide's 20-60 ms
+
+
+def test_a_warm_started_run_records_its_source_and_a_changed_history_is_refused(run, tiny_cfg, tmp_path):
+    done = train(tiny_cfg.with_overrides(max_iterations=1, env={"observe_command_latency": True}), tmp_path / "warm",
+                 show_progress=False, init_from=run.run_dir)
+    session = json.loads((tmp_path / "warm" / "run.json").read_text())["sessions"][0]
+    assert session["init_added_terms"] == ["command_latency_s"] and str(run.checkpoint) in session["init_from"]
+    manifest = load_bundle(done.bundle_dir).manifest
+    assert manifest.observes_command_latency and "pytest tiny" in manifest.training.warm_started_from
+    with pytest.raises(ConfigError, match="force_error_history_n has 25 values in the source run and 10") as info:
+        train(tiny_cfg.with_overrides(env={"history_len": 10}), tmp_path / "other", show_progress=False,
+              init_from=run.run_dir)
+    assert len(info.value.problems) == 1 and not (tmp_path / "other").exists()
 
 
 def test_resume_from_a_corrupt_checkpoint_is_refused_and_changes_nothing(run, tmp_path):

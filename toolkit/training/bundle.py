@@ -100,6 +100,9 @@ class TrainingRecord(_Strict):
     metrics: dict[str, float]
     exported_from: str | None = None
     """For a bundle exported from a chosen checkpoint (`auscult export`): that checkpoint and the export command."""
+    warm_started_from: str | None = None
+    """For a run whose networks started from another run's checkpoint (`--init-from`): that checkpoint and the
+    source run's first command, so the chain can be reproduced."""
 
 
 class RandomizationRecord(_Strict):

@@ -35,12 +35,14 @@ from tqdm import tqdm
 
 import auscult
 from auscult.config_io import load_yaml_model, read_json
+from auscult.env_config import EnvConfig
 from auscult.envs.vec_env import AuscultationVecEnv
 from auscult.errors import ConfigError
 from auscult.randomization import RandomizationConfig, load_randomization
 from auscult.training.bundle import TrainingRecord, export_bundle, write_atomic
 from auscult.training.config import TrainConfig, runner_config
 from auscult.training.progress import GracefulStop, StopTraining, TrainingMonitor
+from auscult.training.warm_start import added_terms, warm_start
 
 CONFIG_FILE = "config.yaml"
 RANDOMIZATION_FILE = "randomization.yaml"
@@ -82,11 +84,43 @@ class TrainResult:
     metrics: dict[str, float]
 
 
-def train(cfg: TrainConfig, run_dir: str | Path, *, command: str | None = None,
-          show_progress: bool = True) -> TrainResult:
-    """Start a new run of `cfg.max_iterations` iterations in `run_dir`, which must not exist or be empty."""
+@dataclass(frozen=True)
+class WarmSource:
+    """The checkpoint a new run starts its networks from (`--init-from`), with what it needs to widen them."""
+
+    checkpoint: Path
+    env: EnvConfig
+    """The source run's env config: its observation layout."""
+    description: str
+    """The checkpoint and the source run's first command, recorded in run.json and every bundle of the run."""
+
+    @classmethod
+    def find(cls, source: str | Path) -> WarmSource:
+        """A run directory (its latest checkpoint) or one of its model_<iteration>.pt files."""
+        source = Path(source)
+        run_dir = source.parent if source.is_file() else source
+        if source.is_file():
+            if not CHECKPOINT_PATTERN.fullmatch(source.name):
+                raise ConfigError(f"{source}: --init-from takes a run directory or a model_<iteration>.pt file")
+            checkpoint = source
+        elif source.is_dir():
+            checkpoint = latest_checkpoint(source)[0]
+        else:
+            raise ConfigError(f"{source}: --init-from: no such run directory or checkpoint")
+        env = load_yaml_model(run_dir / CONFIG_FILE, TrainConfig).env
+        first = _read_run(run_dir / RUN_FILE)["sessions"][0]["command"]
+        return cls(checkpoint, env, f"{checkpoint} (that run's first command: {first})")
+
+
+def train(cfg: TrainConfig, run_dir: str | Path, *, command: str | None = None, show_progress: bool = True,
+          init_from: str | Path | None = None) -> TrainResult:
+    """Start a new run of `cfg.max_iterations` iterations in `run_dir`, which must not exist or be empty; with
+    `init_from`, its networks start from that run's checkpoint (`auscult.training.warm_start`)."""
     run_dir = Path(run_dir)
     stages = _stages(cfg, load_randomization(cfg.randomize), [s.randomization() for s in cfg.curriculum])
+    warm = WarmSource.find(init_from) if init_from is not None else None
+    if warm is not None:
+        added_terms(warm.env, cfg.env)  # an incompatible observation fails before the run directory is made
     dist = Distributed.from_env()
     device = resolve_device(cfg.device, dist)
     if dist.is_main:
@@ -100,7 +134,7 @@ def train(cfg: TrainConfig, run_dir: str | Path, *, command: str | None = None,
             write_atomic(run_dir / CURRICULUM_FILE, _yaml({"stages": [
                 {"randomize": st.name, "end_iteration": st.end, "values": st.randomization.model_dump(mode="json")}
                 for st in stages[:-1]]}))
-    return _session(cfg, stages, run_dir, dist, device, cfg.max_iterations, None, command, show_progress)
+    return _session(cfg, stages, run_dir, dist, device, cfg.max_iterations, None, command, show_progress, warm)
 
 
 def resume(run_dir: str | Path, *, iterations: int | None = None, num_envs: int | None = None,
@@ -148,7 +182,8 @@ def export_checkpoint(run_dir: str | Path, iteration: int | None, out_dir: str |
     _load(runner, checkpoint, "cpu")
     record = TrainingRecord(command=run["sessions"][0]["command"], seed=cfg.seed, iterations=iteration + 1,
                             code_version=code_version(), metrics=metrics or {},
-                            exported_from=f"{checkpoint.name} of {run_dir} by: {command}")
+                            exported_from=f"{checkpoint.name} of {run_dir} by: {command}",
+                            warm_started_from=run["sessions"][0].get("init_from"))
     return export_bundle(runner.alg.get_policy(), out_dir, cfg.env, stage.randomization, stage.name, record)
 
 
@@ -222,7 +257,8 @@ def _read_curriculum(run_dir: Path, cfg: TrainConfig) -> list[RandomizationConfi
 
 
 def _session(cfg: TrainConfig, stages: list[Stage], run_dir: Path, dist: Distributed, device: str,
-             iterations: int, checkpoint: Path | None, command: str | None, show_progress: bool) -> TrainResult:
+             iterations: int, checkpoint: Path | None, command: str | None, show_progress: bool,
+             warm: WarmSource | None = None) -> TrainResult:
     start_it = 0 if checkpoint is None else int(CHECKPOINT_PATTERN.fullmatch(checkpoint.name).group(1)) + 1
     # A resumed session must not replay the worlds of the first one; each rank samples its own.
     seed = cfg.seed + start_it + SEED_STRIDE_PER_RANK * dist.rank
@@ -240,6 +276,10 @@ def _session(cfg: TrainConfig, stages: list[Stage], run_dir: Path, dist: Distrib
         if checkpoint is not None:
             _load(runner, checkpoint, device)
             runner.current_learning_iteration = start_it  # rsl-rl would redo (and overwrite) the loaded iteration
+        if warm is not None:
+            added = warm_start(runner, warm.checkpoint, warm.env, cfg.env, env.get_observations())
+            record["init_from"] = warm.description
+            record["init_added_terms"] = added
         if dist.is_main:
             _append_session(run_dir, cfg.seed, record)
         bar = tqdm(total=start_it + iterations, initial=start_it, unit="it", dynamic_ncols=True,
@@ -253,7 +293,8 @@ def _session(cfg: TrainConfig, stages: list[Stage], run_dir: Path, dist: Distrib
     if not dist.is_main:
         return TrainResult(run_dir, None, None, last_it + 1, interrupted, monitor.metrics)
     training = TrainingRecord(command=command, seed=cfg.seed, iterations=last_it + 1,
-                              code_version=record["code_version"], metrics=monitor.metrics)
+                              code_version=record["code_version"], metrics=monitor.metrics,
+                              warm_started_from=_read_run(run_dir / RUN_FILE)["sessions"][0].get("init_from"))
     bundle_dir = export_bundle(runner.alg.get_policy(), run_dir / BUNDLE_DIR, cfg.env, stage.randomization,
                                stage.name, training)
     _update_last_session(run_dir, {"end_time": _now(), "last_iteration": last_it, "interrupted": interrupted,

@@ -1,0 +1,106 @@
+"""Warm start: a new run's actor and critic from another run's checkpoint, with new observation inputs added.
+
+Why: the recipe that learns the paper's patient best (many small batches) is not the one that learns `wide` best
+(more worlds per iteration), and `wide` is learnt better with an input the first stages need not have (the arm's
+command latency). Resuming cannot change a run's observation; a warm start can, without retraining what the first
+run learnt. Each input the source lacks enters with zero weights into the first layers, so the policy starts out
+acting exactly as the source's, and its normaliser statistics are seeded from the new run's first observation across
+its worlds (a constant seed would leave the input a zero spread, and a later change in it would reach the network
+as thousands of standard deviations). The optimiser state is not carried over: the new run starts its own.
+"""
+
+from __future__ import annotations
+
+import pickle
+from pathlib import Path
+from typing import Any
+
+import torch
+
+from auscult.env_config import EnvConfig
+from auscult.errors import ConfigError
+from auscult.observations import ObservationTerm, actor_terms
+
+FIRST_LAYER = "mlp.0.weight"
+NORMALIZER = ("obs_normalizer._mean", "obs_normalizer._var", "obs_normalizer._std")
+
+
+def column_sources(source: tuple[ObservationTerm, ...], target: tuple[ObservationTerm, ...]) -> list[int | None]:
+    """For each column of the target observation, the source column it continues, or None for a new input.
+
+    The target must hold every source term, unchanged in size and in the same order; anything else (a different
+    history length, a removed term) is a different policy, not an extended one.
+    """
+    starts, index = {}, 0
+    for term in source:
+        starts[term.name] = (index, term.size)
+        index += term.size
+    columns: list[int | None] = []
+    kept = []
+    for term in target:
+        if term.name in starts:
+            start, size = starts[term.name]
+            if size != term.size:
+                raise ConfigError(f"--init-from: observation term {term.name} has {size} values in the source run and "
+                                  f"{term.size} in this one; only new terms can be added")
+            columns += list(range(start, start + size))
+            kept.append(term.name)
+        else:
+            columns += [None] * term.size
+    if kept != [term.name for term in source]:
+        missing = [term.name for term in source if term.name not in kept]
+        raise ConfigError(f"--init-from: this run's observation drops or reorders the source's terms "
+                          f"({', '.join(missing) or 'order'}); only new terms can be added")
+    return columns
+
+
+def _widened(state: dict[str, torch.Tensor], columns: list[int | None], first_obs: torch.Tensor) -> dict:
+    """`state` with its input widened to `columns`: zero weights and batch statistics for the new inputs."""
+    new = [i for i, c in enumerate(columns) if c is None]
+    old = [i for i, c in enumerate(columns) if c is not None]
+    src = [c for c in columns if c is not None]
+    out = dict(state)
+    weight = state[FIRST_LAYER]
+    widened = weight.new_zeros((weight.shape[0], len(columns)))
+    widened[:, old] = weight[:, src]
+    out[FIRST_LAYER] = widened
+    if NORMALIZER[0] in state:
+        mean = first_obs[:, new].mean(dim=0)
+        var = first_obs[:, new].var(dim=0, unbiased=False)
+        for key, fresh in zip(NORMALIZER, (mean, var, var.sqrt()), strict=True):
+            stat = state[key].new_zeros((1, len(columns)))
+            stat[:, old] = state[key][:, src]
+            stat[:, new] = fresh.to(stat.dtype)
+            out[key] = stat
+    return out
+
+
+def _terms(env: EnvConfig) -> tuple[ObservationTerm, ...]:
+    return actor_terms(env.history_len, env.history_stride, env.control_dt_s, env.observe_command_latency)
+
+
+def added_terms(source_env: EnvConfig, target_env: EnvConfig) -> list[str]:
+    """The observation terms a warm start from `source_env` to `target_env` adds; ConfigError if it cannot."""
+    source, target = _terms(source_env), _terms(target_env)
+    column_sources(source, target)
+    return [t.name for t in target if t.name not in {s.name for s in source}]
+
+
+def warm_start(runner: Any, checkpoint: Path, source_env: EnvConfig, target_env: EnvConfig,
+               first_obs: dict[str, torch.Tensor]) -> list[str]:
+    """Load `checkpoint`'s actor and critic into `runner`, widened to this run's observation; the added terms."""
+    terms = _terms(source_env), _terms(target_env)
+    actor_columns = column_sources(*terms)
+    source_width = sum(t.size for t in terms[0])
+    privileged = first_obs["critic"].shape[1] - len(actor_columns)
+    critic_columns = actor_columns + list(range(source_width, source_width + privileged))
+    try:
+        loaded = torch.load(checkpoint, weights_only=False, map_location="cpu")
+        states = {"actor_state_dict": _widened(loaded["actor_state_dict"], actor_columns, first_obs["policy"].cpu()),
+                  "critic_state_dict": _widened(loaded["critic_state_dict"], critic_columns,
+                                                first_obs["critic"].cpu())}
+        runner.alg.load(states, {"actor": True, "critic": True}, strict=True)
+    except (OSError, RuntimeError, KeyError, EOFError, IndexError, pickle.UnpicklingError) as exc:
+        raise ConfigError(f"{checkpoint}: cannot warm-start from this checkpoint ({str(exc).splitlines()[0]})") from None
+    return added_terms(source_env, target_env)
+
