@@ -6,7 +6,9 @@ command latency). Resuming cannot change a run's observation; a warm start can, 
 run learnt. Each input the source lacks enters with zero weights into the first layers, so the policy starts out
 acting exactly as the source's, and its normaliser statistics are seeded from the new run's first observation across
 its worlds (a constant seed would leave the input a zero spread, and a later change in it would reach the network
-as thousands of standard deviations). The optimiser state is not carried over: the new run starts its own.
+as thousands of standard deviations). The optimiser's state (Adam's moments, the adaptive learning rate) continues
+too, widened with zeros: a fresh Adam at the config's initial learning rate takes its first steps at full size on
+a policy that is already good.
 """
 
 from __future__ import annotations
@@ -54,16 +56,21 @@ def column_sources(source: tuple[ObservationTerm, ...], target: tuple[Observatio
     return columns
 
 
+def _widen_columns(matrix: torch.Tensor, columns: list[int | None]) -> torch.Tensor:
+    """`matrix` (rows × source inputs) as rows × target inputs: the source's columns moved, zeros for new ones."""
+    old = [i for i, c in enumerate(columns) if c is not None]
+    widened = matrix.new_zeros((matrix.shape[0], len(columns)))
+    widened[:, old] = matrix[:, [c for c in columns if c is not None]]
+    return widened
+
+
 def _widened(state: dict[str, torch.Tensor], columns: list[int | None], first_obs: torch.Tensor) -> dict:
     """`state` with its input widened to `columns`: zero weights and batch statistics for the new inputs."""
     new = [i for i, c in enumerate(columns) if c is None]
     old = [i for i, c in enumerate(columns) if c is not None]
     src = [c for c in columns if c is not None]
     out = dict(state)
-    weight = state[FIRST_LAYER]
-    widened = weight.new_zeros((weight.shape[0], len(columns)))
-    widened[:, old] = weight[:, src]
-    out[FIRST_LAYER] = widened
+    out[FIRST_LAYER] = _widen_columns(state[FIRST_LAYER], columns)
     if NORMALIZER[0] in state:
         mean = first_obs[:, new].mean(dim=0)
         var = first_obs[:, new].var(dim=0, unbiased=False)
@@ -86,6 +93,21 @@ def added_terms(source_env: EnvConfig, target_env: EnvConfig) -> list[str]:
     return [t.name for t in target if t.name not in {s.name for s in source}]
 
 
+def _widened_optimizer(runner: Any, state: dict, actor_columns: list[int | None],
+                       critic_columns: list[int | None]) -> dict:
+    """The source's optimiser state for this run's parameters (actor's, then critic's, as rsl-rl's PPO orders them):
+    the moments of each first-layer weight widened like the weight itself."""
+    params = runner.alg.optimizer.param_groups[0]["params"]
+    first = {id(runner.alg.get_policy().state_dict(keep_vars=True)[FIRST_LAYER]): actor_columns,
+             id(runner.alg.critic.state_dict(keep_vars=True)[FIRST_LAYER]): critic_columns}
+    moments = {}
+    for index, values in state["state"].items():
+        columns = first.get(id(params[index]))
+        moments[index] = values if columns is None else {
+            key: _widen_columns(v, columns) if key in ("exp_avg", "exp_avg_sq") else v for key, v in values.items()}
+    return {**state, "state": moments}
+
+
 def warm_start(runner: Any, checkpoint: Path, source_env: EnvConfig, target_env: EnvConfig,
                first_obs: dict[str, torch.Tensor]) -> list[str]:
     """Load `checkpoint`'s actor and critic into `runner`, widened to this run's observation; the added terms."""
@@ -98,8 +120,10 @@ def warm_start(runner: Any, checkpoint: Path, source_env: EnvConfig, target_env:
         loaded = torch.load(checkpoint, weights_only=False, map_location="cpu")
         states = {"actor_state_dict": _widened(loaded["actor_state_dict"], actor_columns, first_obs["policy"].cpu()),
                   "critic_state_dict": _widened(loaded["critic_state_dict"], critic_columns,
-                                                first_obs["critic"].cpu())}
-        runner.alg.load(states, {"actor": True, "critic": True}, strict=True)
+                                                first_obs["critic"].cpu()),
+                  "optimizer_state_dict": _widened_optimizer(runner, loaded["optimizer_state_dict"],
+                                                             actor_columns, critic_columns)}
+        runner.alg.load(states, {"actor": True, "critic": True, "optimizer": True}, strict=True)
     except (OSError, RuntimeError, KeyError, EOFError, IndexError, pickle.UnpicklingError) as exc:
         raise ConfigError(f"{checkpoint}: cannot warm-start from this checkpoint ({str(exc).splitlines()[0]})") from None
     return added_terms(source_env, target_env)
