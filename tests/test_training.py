@@ -191,6 +191,12 @@ def test_a_warm_start_adds_the_latency_input_without_changing_what_either_networ
     assert float(stats["obs_normalizer._mean"][0, width]) == pytest.approx(float(latency.mean()), rel=1e-6)
     assert float(stats["obs_normalizer._std"][0, width]) == pytest.approx(float(latency.std(unbiased=False)), rel=1e-5)
     assert 0.005 < float(stats["obs_normalizer._std"][0, width]) < 0.02  # 16 draws of wide's 20-60 ms
+    # The optimiser continues: the adaptive learning rate, and Adam's moments widened like the weights.
+    assert runner.alg.learning_rate == source["optimizer_state_dict"]["param_groups"][0]["lr"]
+    first = runner.alg.get_policy().mlp[0].weight
+    moments = runner.alg.optimizer.state[first]
+    assert moments["exp_avg_sq"].shape == first.shape and moments["exp_avg_sq"][:, :width].any()
+    assert not moments["exp_avg"][:, width].any() and not moments["exp_avg_sq"][:, width].any()
 
 
 def test_a_warm_started_run_records_its_source_and_a_changed_history_is_refused(run, tiny_cfg, tmp_path):
