@@ -206,6 +206,10 @@ def test_a_warm_started_run_records_its_source_and_a_changed_history_is_refused(
     assert session["init_added_terms"] == ["command_latency_s"] and str(run.checkpoint) in session["init_from"]
     manifest = load_bundle(done.bundle_dir).manifest
     assert manifest.observes_command_latency and "pytest tiny" in manifest.training.warm_started_from
+    from auscult.training.criterion import score  # what `auscult export` scores with: it must feed the latency
+
+    [scored] = score(load_bundle(done.bundle_dir), "paper", ({"stiffness": 3800.0},), seeds=1, breaths=0.2)
+    assert 0.0 <= scored.in_band <= 1.0
     with pytest.raises(ConfigError, match="force_error_history_n has 25 values in the source run and 10") as info:
         train(tiny_cfg.with_overrides(env={"history_len": 10}), tmp_path / "other", show_progress=False,
               init_from=run.run_dir)

@@ -48,9 +48,7 @@ class EvalRequest:
 def _env_config(env_file: Path | None, manifest: BundleManifest) -> EnvConfig:
     """The env every controller runs in: defaults, the --env file's changes, and the policy's own history and rate,
     which its observation layout and training fix (a file that sets them otherwise is refused)."""
-    fixed = {"history_len": manifest.history.history_len, "history_stride": manifest.history.history_stride,
-             "control_dt_s": 1.0 / manifest.control_rate_hz,
-             "observe_command_latency": manifest.observes_command_latency}
+    fixed = manifest.fixed_env()
     if env_file is None:
         return EnvConfig(**fixed)
     env = load_yaml_model(env_file, EnvConfig)

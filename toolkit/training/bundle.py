@@ -131,6 +131,12 @@ class BundleManifest(_Strict):
         """Whether the policy takes the arm's nominal command latency as an input (LATENCY_TERM)."""
         return any(term.name == LATENCY_TERM.name for term in self.observation)
 
+    def fixed_env(self) -> dict[str, Any]:
+        """The EnvConfig fields the policy's observation layout and training fix: history, control period, inputs.
+        Every env that runs the policy (evaluation, scoring) takes these."""
+        return {"history_len": self.history.history_len, "history_stride": self.history.history_stride,
+                "control_dt_s": 1.0 / self.control_rate_hz, "observe_command_latency": self.observes_command_latency}
+
     @model_validator(mode="after")
     def _layout_matches_size(self) -> BundleManifest:
         total = sum(term.size for term in self.observation)

@@ -69,8 +69,7 @@ def score(bundle: PolicyBundle, regime: str, scenarios: tuple[dict[str, float], 
     periods = np.array([c.period_s.max for c in configs])
     manifest = bundle.manifest
     env = EnvConfig(episode_length_s=float((1.0 + breaths) * periods.max()) + 1.0,
-                    control_dt_s=1.0 / manifest.control_rate_hz, action_bound_m=manifest.action.bound_m,
-                    history_len=manifest.history.history_len, history_stride=manifest.history.history_stride)
+                    action_bound_m=manifest.action.bound_m, **manifest.fixed_env())
     core = AuscultationCore(load_robot("ur5e"), configs, env, n, seed=seed)
     controller = PolicyController(bundle)
     lengths = np.round((1.0 + breaths) * periods / env.control_dt_s).astype(int)  # episodes start in contact
