@@ -99,8 +99,10 @@ def _assert_safe_end(tmp_path: Path, retracted: bool) -> None:
 
 
 RATE_GAP = "on these 2 cores a sample can go stale (> 8 ms) and end a run early (issue #6 gap)"
-"""Why a run that a stale sample ended early is an expected failure: the runtime (pipeline p50 ~1.0 ms plus ~0.6 ms
-of ROS I/O, `auscult bench loop`) and the twin beside it do not hold 500 Hz every run. Safety is asserted first."""
+"""Why a run that a stale sample ended early is an expected failure: on this VM a bare SCHED_FIFO sleeper with no
+ROS and no pipeline wakes > 8 ms late about once in 20-30 s (`auscult bench loop`'s host line: 16-17 ms), longer
+than the sensor timeout, so a few-second run cannot be kept free of a stale sample by the code. Safety is asserted
+first."""
 
 
 def _xfail_if_stale_ended(summary: dict, before: str) -> None:
