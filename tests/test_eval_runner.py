@@ -60,3 +60,40 @@ class _Bar:
     def update(self, k):
         self.n += k
         self.peak = max(self.peak, self.n)
+
+
+def _scenarios_for_workers():
+    return [_scenario(f"k{k:g}", stiffness=k, latency=lat) for k, lat in ((1500.0, 0.02), (3800.0, 0.035),
+                                                                         (5000.0, 0.05))]
+
+
+def test_worker_processes_give_exactly_the_numbers_of_one_batch():
+    one = run_scenarios(_scenarios_for_workers(), seeds=(3, 4), controllers={"pi": _pi}, env_config=EnvConfig(),
+                        traces=("k3800",), workers=1)
+    bar = _Bar(total=3)
+    two = run_scenarios(_scenarios_for_workers(), seeds=(3, 4), controllers={"pi": _pi}, env_config=EnvConfig(),
+                        traces=("k3800",), workers=2, progress=bar)
+    assert [r.episodes for r in two] == [r.episodes for r in one]
+    assert two[1].traces == one[1].traces and two[1].traces["pi"]["force_n"]
+    assert bar.n == pytest.approx(3.0) and bar.peak <= bar.total
+
+
+class _Dies(_Broken):
+    """A controller whose process dies outright (as a segfault would) at 50 ms latency."""
+
+    def act(self, obs):
+        if self.slow:
+            import os
+
+            os._exit(3)
+        return np.zeros(obs.shape[0])
+
+
+def test_a_worker_that_dies_loses_only_its_own_scenarios():
+    scenarios = [_scenario("fine", latency=0.02), _scenario("dies", latency=0.05)]
+    bar = _Bar(total=2)
+    fine, died = run_scenarios(scenarios, seeds=(7,), controllers={"dies": _Dies}, env_config=EnvConfig(),
+                               workers=2, progress=bar)
+    assert died.error == "evaluation worker died (exit code 3)" and not died.episodes
+    assert fine.error is None and fine.episodes["dies"][0]["seed"] == 7
+    assert bar.n == pytest.approx(2.0)

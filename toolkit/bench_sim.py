@@ -18,7 +18,7 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from auscult.core import CONTROL_SPEC, AuscultationCore, _available_cores
+from auscult.core import CONTROL_SPEC, AuscultationCore, available_cores
 from auscult.env_config import EnvConfig
 from auscult.randomization import load_randomization
 from auscult.robots import load_robot
@@ -118,7 +118,7 @@ def run_sim_benchmark(env_counts: tuple[int, ...] = (16, 64, 256, 1024), seconds
     robot = load_robot("ur5e")
     randomization = load_randomization(randomize)
     config = EnvConfig()
-    threads = len(_available_cores())
+    threads = len(available_cores())
     rng = np.random.default_rng(0)
     single = AuscultationCore(robot, randomization, config, num_worlds=1, seed=0, num_threads=1)
     _env_window(single, 1.0, rng)  # into steady contact

@@ -105,7 +105,7 @@ class AuscultationCore:
             raise ValueError(f"control_dt_s={config.control_dt_s} is not a multiple of the physics step "
                              f"{self.physics_dt_s}")
         self.models = [copy.copy(self.nominal_model) for _ in range(n)]
-        threads = num_threads if num_threads is not None else min(n, max(1, len(_available_cores())))
+        threads = num_threads if num_threads is not None else min(n, max(1, len(available_cores())))
         self._runner = rollout.Rollout(nthread=threads if threads > 1 else 0)
         self._datas = [mujoco.MjData(self.nominal_model) for _ in range(max(threads, 1))]
         self._scratch = mujoco.MjData(self.nominal_model)
@@ -495,7 +495,8 @@ def _load_limits(name_or_path: str) -> SafetyLimits:
     return load_safety_limits(path)
 
 
-def _available_cores() -> set[int]:
+def available_cores() -> set[int]:
+    """The CPUs this process may run on (its affinity: a container may allow fewer than the machine has)."""
     import os
 
     try:

@@ -41,7 +41,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from auscult.breathing import BreathingParams, peak_speed_m_per_s
-from auscult.core import AuscultationCore, _available_cores
+from auscult.core import AuscultationCore, available_cores
 from auscult.env_config import EnvConfig
 from auscult.errors import ConfigError
 from auscult.randomization import load_randomization
@@ -823,7 +823,7 @@ def run_safety_benchmark(episodes: int = 100, kinds: Sequence[str] | None = None
         results = run_kind(name, episodes, seed, config, controller)
         figures.append(summarize(name, results))
         all_results += results
-    bench = SafetyBenchmark(episodes, seed, config.randomize, len(_available_cores()), time.perf_counter() - start,
+    bench = SafetyBenchmark(episodes, seed, config.randomize, len(available_cores()), time.perf_counter() - start,
                             figures)
     return bench, all_results
 

@@ -10,11 +10,19 @@ supervisor → Ruckig smoother → IK → delayed servo → MuJoCo.
 
 Crash isolation: a batch that raises is rerun scenario by scenario, so an error loses only the scenario that caused
 it; that scenario's result carries the error text instead of metrics.
+
+Both cores: the per-step Python of the pipeline (observation, controllers, supervisor, smoother) runs on one thread
+whatever the batch size, so one process with two physics threads kept ~1.3 cores busy. With `workers` > 1 every
+batch is dealt round-robin into one piece per worker, and each worker, a forked process with one physics thread,
+runs its pieces; measured on 2 cores, two halves of 136 worlds took 0.71× the wall of one batch with two threads.
+Worlds do not interact, so the pieces give the same numbers as one batch.
 """
 
 from __future__ import annotations
 
 import itertools
+import multiprocessing
+import queue
 from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -22,7 +30,7 @@ import numpy as np
 
 from auscult.controllers.base import Controller
 from auscult.controllers.context import ControllerContext, series_stiffness_n_per_m
-from auscult.core import AuscultationCore
+from auscult.core import AuscultationCore, available_cores
 from auscult.env_config import EnvConfig
 from auscult.evaluation.metrics import EpisodeTrace, episode_metrics
 from auscult.evaluation.scenarios import Scenario
@@ -61,26 +69,92 @@ class _Job:
 
 def run_scenarios(scenarios: Sequence[Scenario], seeds: Sequence[int], controllers: Mapping[str, ControllerFactory],
                   env_config: EnvConfig, traces: Collection[str] = (), progress=None, robot: str = "ur5e",
-                  max_batch_worlds: int = 512) -> list[ScenarioResult]:
+                  max_batch_worlds: int = 512, workers: int | None = None) -> list[ScenarioResult]:
     """Every controller × scenario × seed; results in scenario order. `progress` is a tqdm-like bar (or None)
-    advanced by one per scenario."""
+    advanced by one per scenario. `workers`: processes (default: one per available core; 1 runs in this one)."""
     results = [ScenarioResult(s) for s in scenarios]
     groups: dict[bool, list[int]] = {}
     for i in sorted(range(len(scenarios)), key=lambda i: _steps(scenarios[i], env_config)):
         groups.setdefault(scenarios[i].spring_mount, []).append(i)
     per_scenario = len(controllers) * len(seeds)
     chunk = max(1, max_batch_worlds // max(per_scenario, 1))
-    for indices in groups.values():
-        for start in range(0, len(indices), chunk):
-            _run_isolated(indices[start:start + chunk], scenarios, seeds, controllers, env_config, traces, progress,
-                          robot, results)
+    batches = [indices[start:start + chunk] for indices in groups.values() for start in range(0, len(indices), chunk)]
+    workers = min(workers if workers is not None else len(available_cores()), len(scenarios))
+    run = (scenarios, seeds, controllers, env_config, traces)
+    if workers <= 1:
+        for indices in batches:
+            _run_isolated(indices, *run, progress, robot, results, None)
+        return results
+    pieces = [[batch[w::workers] for batch in batches if batch[w::workers]] for w in range(workers)]
+    _run_in_workers(pieces, run, progress, robot, results)
     return results
 
 
-def _run_isolated(indices, scenarios, seeds, controllers, env_config, traces, progress, robot, results) -> None:
+def _run_in_workers(pieces: list[list[list[int]]], run: tuple, progress, robot: str,
+                    results: list[ScenarioResult]) -> None:
+    """Run each worker's batches in a forked process with one physics thread; gather results and progress here.
+
+    Fork, not spawn: the controller factories are closures (a policy bundle, tuned gains) that need not pickle. A
+    worker that dies without reporting loses only its own scenarios, which carry the exit code as their error.
+    """
+    context = multiprocessing.get_context("fork")
+    inbox = context.Queue()
+    procs = [context.Process(target=_worker, args=(w, batches, run, robot, inbox), daemon=True)
+             for w, batches in enumerate(pieces)]
+    for proc in procs:
+        proc.start()
+    pending = set(range(len(procs)))
+    shown = [0.0] * len(procs)  # each worker's progress so far, in scenarios
+    while pending:
+        try:
+            kind, worker, payload = inbox.get(timeout=1.0)
+        except queue.Empty:
+            for w in [w for w in pending if not procs[w].is_alive() and inbox.empty()]:
+                pending.discard(w)
+                lost = list(itertools.chain.from_iterable(pieces[w]))
+                for index in lost:
+                    results[index].error = f"evaluation worker died (exit code {procs[w].exitcode})"
+                if progress is not None:
+                    progress.update(len(lost) - shown[w])
+            continue
+        if kind == "progress":
+            shown[worker] += payload
+            if progress is not None:
+                total = getattr(progress, "total", None)
+                progress.update(payload if total is None or payload < 0 else min(payload, total - progress.n))
+        elif kind == "done":
+            pending.discard(worker)
+            for index, result in payload.items():
+                results[index] = result
+    for proc in procs:
+        proc.join()
+
+
+class _ProgressToParent:
+    """A worker's stand-in for the bar: forwards each update to the parent process."""
+
+    def __init__(self, worker: int, outbox):
+        self.worker, self.outbox = worker, outbox
+
+    def update(self, k: float) -> None:
+        self.outbox.put(("progress", self.worker, k))
+
+
+def _worker(worker: int, batches: list[list[int]], run: tuple, robot: str, outbox) -> None:
+    scenarios = run[0]
+    results = [ScenarioResult(s) for s in scenarios]
+    progress = _ProgressToParent(worker, outbox)
+    for indices in batches:
+        _run_isolated(indices, *run, progress, robot, results, 1)
+    outbox.put(("done", worker, {i: results[i] for i in itertools.chain.from_iterable(batches)}))
+
+
+def _run_isolated(indices, scenarios, seeds, controllers, env_config, traces, progress, robot, results,
+                  threads) -> None:
     done = [0.0]
     try:
-        _run_batch(indices, scenarios, seeds, controllers, env_config, traces, progress, robot, results, done)
+        _run_batch(indices, scenarios, seeds, controllers, env_config, traces, progress, robot, results, done,
+                   threads)
     except Exception as exc:  # noqa: BLE001 — the isolation boundary: record and go on with the other scenarios
         if progress is not None:
             progress.update(-done[0])
@@ -94,7 +168,7 @@ def _run_isolated(indices, scenarios, seeds, controllers, env_config, traces, pr
         for i in indices:
             results[i].episodes.clear()
             results[i].traces.clear()
-            _run_isolated([i], scenarios, seeds, controllers, env_config, traces, progress, robot, results)
+            _run_isolated([i], scenarios, seeds, controllers, env_config, traces, progress, robot, results, threads)
 
 
 def _steps(scenario: Scenario, env_config: EnvConfig) -> int:
@@ -113,7 +187,8 @@ def controller_context(rows_scenarios: Sequence[Scenario], env_config: EnvConfig
         latency_s=np.array([s.latency_s for s in rows_scenarios]))
 
 
-def _run_batch(indices, scenarios, seeds, controllers, env_config, traces, progress, robot, results, done) -> None:
+def _run_batch(indices, scenarios, seeds, controllers, env_config, traces, progress, robot, results, done,
+               threads) -> None:
     jobs = [_Job(i, c, s) for i, c, s in itertools.product(indices, controllers, seeds)]
     n = len(jobs)
     first = scenarios[indices[0]]
@@ -123,7 +198,7 @@ def _run_batch(indices, scenarios, seeds, controllers, env_config, traces, progr
                                         "episode_length_s": max(scenarios[i].duration_s for i in indices) + 1.0,
                                         "max_latency_s": max(env_config.max_latency_s, slowest_s + 0.01)})
     core = AuscultationCore(load_robot(robot), [scenarios[j.scenario].randomization for j in jobs], cfg,
-                            num_worlds=n)
+                            num_worlds=n, num_threads=threads)
     everyone = np.ones(n, dtype=bool)
     core.reset(everyone, world_seeds=[[j.seed, EVAL_STREAM] for j in jobs])
     drivers = []
