@@ -350,6 +350,23 @@ def watchdog(
     typer.echo(outcome.reason)
 
 
+@bench_app.command("eval")
+@user_errors
+def bench_eval(
+    json_out: Annotated[bool, typer.Option("--json", help="Print JSON instead of text.")] = False,
+    grid: Annotated[str, typer.Option(help="paper | wide | sensitivity | a grid YAML file.")] = "paper",
+    repeats: Annotated[int, typer.Option(min=1, help="Runs of each worker count, alternated.")] = 2,
+) -> None:
+    """An evaluation grid with one worker process and with one per core, side by side: wall times, their ratio, and
+    whether the results are identical. Exit 1 if they are not."""
+    from auscult.evaluation.bench_eval import format_eval_benchmark, run_eval_benchmark
+
+    result = run_eval_benchmark(grid, repeats)
+    typer.echo(json.dumps(result, indent=2) if json_out else format_eval_benchmark(result))
+    if not result["identical_results"]:
+        raise typer.Exit(1)
+
+
 @bench_app.command("loop")
 @user_errors
 def bench_loop(

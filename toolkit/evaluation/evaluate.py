@@ -24,6 +24,7 @@ from auscult.errors import ConfigError
 from auscult.evaluation import achievable_band
 from auscult.evaluation.baselines import BASELINES_FILE, POLICY_NAME, baseline_factory, load_baselines, policy_factory
 from auscult.evaluation.metrics import BAND_N, METRICS, summarize
+from auscult.core import available_cores
 from auscult.evaluation.runner import EVAL_STREAM, ScenarioResult, controller_context, run_scenarios
 from auscult.evaluation.report import RESULTS_SCHEMA, grid_means, write_report
 from auscult.evaluation.scenarios import load_grid
@@ -43,6 +44,8 @@ class EvalRequest:
     command: str = "auscult eval"
     env_file: Path | None = None
     """EnvConfig fields to change (YAML, as a training config's `env:`), e.g. the servo model for a sensitivity study."""
+    workers: int | None = None
+    """Evaluation processes (default: one per available core, `auscult.evaluation.runner`)."""
 
 
 def _env_config(env_file: Path | None, manifest: BundleManifest) -> EnvConfig:
@@ -98,10 +101,12 @@ def run_evaluation(request: EvalRequest, progress: bool = False) -> dict:
             bundle.require_trained_desired_force(desired.min, desired.max,
                                                  f"grid {grid.name}, scenario '{scenario.name}',")
     total = len(grid.scenarios) + len(band_scenarios)
+    workers = request.workers if request.workers is not None else len(available_cores())
     with scenario_bar(total, f"eval {grid.name}", enabled=progress) as bar:
-        results = run_scenarios(grid.scenarios, grid.seeds, factories, env_config, traces=grid.traces, progress=bar)
-        band = (run_scenarios(band_scenarios, achievable_band.BAND_SEEDS, factories, env_config, progress=bar)
-                if request.band else None)
+        results = run_scenarios(grid.scenarios, grid.seeds, factories, env_config, traces=grid.traces, progress=bar,
+                                workers=workers)
+        band = (run_scenarios(band_scenarios, achievable_band.BAND_SEEDS, factories, env_config, progress=bar,
+                              workers=workers) if request.band else None)
     doc = {
         "schema": RESULTS_SCHEMA,
         "created": time.strftime("%Y-%m-%d %H:%M:%S %Z"),

@@ -23,6 +23,7 @@ from __future__ import annotations
 import itertools
 import multiprocessing
 import queue
+import signal
 from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -30,7 +31,7 @@ import numpy as np
 
 from auscult.controllers.base import Controller
 from auscult.controllers.context import ControllerContext, series_stiffness_n_per_m
-from auscult.core import AuscultationCore, available_cores
+from auscult.core import AuscultationCore
 from auscult.env_config import EnvConfig
 from auscult.evaluation.metrics import EpisodeTrace, episode_metrics
 from auscult.evaluation.scenarios import Scenario
@@ -69,9 +70,9 @@ class _Job:
 
 def run_scenarios(scenarios: Sequence[Scenario], seeds: Sequence[int], controllers: Mapping[str, ControllerFactory],
                   env_config: EnvConfig, traces: Collection[str] = (), progress=None, robot: str = "ur5e",
-                  max_batch_worlds: int = 512, workers: int | None = None) -> list[ScenarioResult]:
+                  max_batch_worlds: int = 512, workers: int = 1) -> list[ScenarioResult]:
     """Every controller × scenario × seed; results in scenario order. `progress` is a tqdm-like bar (or None)
-    advanced by one per scenario. `workers`: processes (default: one per available core; 1 runs in this one)."""
+    advanced by one per scenario. `workers`: processes (1 runs in this one; `auscult eval` uses one per core)."""
     results = [ScenarioResult(s) for s in scenarios]
     groups: dict[bool, list[int]] = {}
     for i in sorted(range(len(scenarios)), key=lambda i: _steps(scenarios[i], env_config)):
@@ -79,7 +80,7 @@ def run_scenarios(scenarios: Sequence[Scenario], seeds: Sequence[int], controlle
     per_scenario = len(controllers) * len(seeds)
     chunk = max(1, max_batch_worlds // max(per_scenario, 1))
     batches = [indices[start:start + chunk] for indices in groups.values() for start in range(0, len(indices), chunk)]
-    workers = min(workers if workers is not None else len(available_cores()), len(scenarios))
+    workers = min(workers, len(scenarios))
     run = (scenarios, seeds, controllers, env_config, traces)
     if workers <= 1:
         for indices in batches:
@@ -114,20 +115,24 @@ def _run_in_workers(pieces: list[list[list[int]]], run: tuple, progress, robot: 
                 lost = list(itertools.chain.from_iterable(pieces[w]))
                 for index in lost:
                     results[index].error = f"evaluation worker died (exit code {procs[w].exitcode})"
-                if progress is not None:
-                    progress.update(len(lost) - shown[w])
+                _advance(progress, len(lost) - shown[w])
             continue
         if kind == "progress":
             shown[worker] += payload
-            if progress is not None:
-                total = getattr(progress, "total", None)
-                progress.update(payload if total is None or payload < 0 else min(payload, total - progress.n))
+            _advance(progress, payload)
         elif kind == "done":
             pending.discard(worker)
             for index, result in payload.items():
                 results[index] = result
     for proc in procs:
         proc.join()
+
+
+def _advance(progress, k: float) -> None:
+    """Move the bar by k scenarios, never past its total (float shares of a batch's steps overshoot by ~1e-12)."""
+    if progress is not None:
+        total = getattr(progress, "total", None)
+        progress.update(k if total is None or k < 0 else min(k, total - progress.n))
 
 
 class _ProgressToParent:
@@ -141,6 +146,8 @@ class _ProgressToParent:
 
 
 def _worker(worker: int, batches: list[list[int]], run: tuple, robot: str, outbox) -> None:
+    # Ctrl-C is the parent's to handle: it exits, and daemonic workers are terminated with it, without tracebacks.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     scenarios = run[0]
     results = [ScenarioResult(s) for s in scenarios]
     progress = _ProgressToParent(worker, outbox)
