@@ -82,7 +82,8 @@ def _diagnosis(twin: dict, logs: Path) -> str:
         peak = "; ".join(f"{trace['t_s'][j]:.2f}s {trace['contact_force_n'][j]:.1f}N z={trace['flange_z_m'][j]:.4f} "
                          f"cmd={trace['command_z_m'][j]:.4f}" for j in rows)
     keys = ("commands_received", "first_command_s", "first_contact_s", "last_command_s", "faults_injected",
-            "program_events", "sim_stalls", "realtime", "final_flange_z_m", "last_command_flange_z_m")
+            "program_events", "sim_stalls", "unobserved_command_gaps", "max_command_step_at_s", "realtime",
+            "final_flange_z_m", "last_command_flange_z_m")
     logs_text = {f.name: f.read_text(errors="replace")[-1500:] for f in sorted(logs.glob("*")) if f.is_file()}
     return f"twin: {({k: twin.get(k) for k in keys})}\npeak: {peak}\nlogs: {logs_text}"
 

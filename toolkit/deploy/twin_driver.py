@@ -56,6 +56,9 @@ ZERO_AVERAGE_SAMPLES = 100
 """zero_ftsensor zeroes on the mean of this many latest samples (200 ms at 500 Hz)."""
 MAX_CATCH_UP_STEPS = 5
 """A late tick steps the physics up to this many periods to keep simulated time on the wall clock."""
+COMMAND_QUEUE_DEPTH = 10
+"""The command subscription's history depth (`ros_io.qos`'s default): commands at the driver's 500 Hz that the
+twin does not take within this many of its periods may be dropped."""
 
 
 @dataclass(frozen=True)
@@ -168,7 +171,12 @@ class TwinReport:
     program_events: list[dict] = field(default_factory=list)
     """Each start or stop of the robot program: {"running", "at_s"} (sim time; a dashboard call lands between ticks)."""
     max_command_step_rad: float = 0.0
+    """Largest max-over-joints step between consecutive commands the twin saw arrive (SAFETY.md §6)."""
     max_command_step_at_s: float | None = None
+    unobserved_command_gaps: int = 0
+    """Takes after the twin itself was away longer than its command queue covers (the host stalled it): the pair
+    spanning such a gap is not compared, since commands in between may have been dropped. A real controller does not
+    stall; a step the runtime sent is still caught whenever the twin was running."""
     zeroed: int = 0
     sim_stalls: int = 0
     realtime: bool = False
@@ -201,7 +209,7 @@ class TwinDriver:
         self.pub_program = self.io_node.create_publisher(Bool, topics.robot_program_running.name,
                                                          q(topics.robot_program_running))
         self.sub_cmd = ros_io.poll_subscription(self.node, topics.position_commands.name, Float64MultiArray,
-                                                q(topics.position_commands))
+                                                q(topics.position_commands, depth=COMMAND_QUEUE_DEPTH))
         for service, handler in ((services.zero_ftsensor, self._srv_zero), (services.play, self._srv_play),
                                  (services.stop, self._srv_stop), (services.power_on, self._srv_ok),
                                  (services.brake_release, self._srv_ok)):
@@ -272,6 +280,7 @@ class TwinDriver:
         slow_every = max(1, round(1.0 / (SLOW_RATE_HZ * dt)))
         trace_every = max(1, round(1.0 / (TRACE_RATE_HZ * dt)))
         k, sim_t = 0, 0.0
+        last_take_s = clock.now()
         for sig in (signal.SIGINT, signal.SIGTERM):
             signal.signal(sig, self._on_signal)
         try:
@@ -284,7 +293,8 @@ class TwinDriver:
                     steps = min(int(late / dt) + 1, MAX_CATCH_UP_STEPS)
                     self.report.sim_stalls += int(late / dt) + 1 > MAX_CATCH_UP_STEPS
                     k = int(clock.now() / dt)
-                self._take_commands(sim_t)
+                self._take_commands(sim_t, away_s=clock.now() - last_take_s)
+                last_take_s = clock.now()
                 for _ in range(steps):  # a late tick catches up, publishing every sample as the robot would
                     sim_t += dt
                     self._sim_t = sim_t
@@ -312,16 +322,19 @@ class TwinDriver:
             # The parent (the dry run) died: give the watchdog time to retract, then end.
             self.parent_pid, self.duration_s = None, sim_t + 3.0
 
-    def _take_commands(self, sim_t: float) -> None:
+    def _take_commands(self, sim_t: float, away_s: float) -> None:
+        compare = away_s <= COMMAND_QUEUE_DEPTH * self.plant.dt_s  # nothing can have been dropped since the last take
         for msg, _rx in self.sub_cmd.take(self._clock):
             q = np.asarray(msg.data, dtype=float)
             if q.shape != (6,) or not np.all(np.isfinite(q)):
                 continue  # the real controller refuses a wrong-sized or non-finite command
-            if self._q_cmd is not None:
+            if self._q_cmd is not None and not compare:
+                self.report.unobserved_command_gaps += 1
+            elif self._q_cmd is not None:
                 step = float(np.max(np.abs(q - self._q_cmd)))
                 if step > self.report.max_command_step_rad:
                     self.report.max_command_step_rad, self.report.max_command_step_at_s = step, sim_t
-            self._q_cmd = q
+            self._q_cmd, compare = q, True
             self.report.commands_received += 1
             self.report.last_command_s = sim_t
             if self.report.first_command_s is None:

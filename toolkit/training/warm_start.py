@@ -125,6 +125,7 @@ def warm_start(runner: Any, checkpoint: Path, source_env: EnvConfig, target_env:
                                                              actor_columns, critic_columns)}
         runner.alg.load(states, {"actor": True, "critic": True, "optimizer": True}, strict=True)
     except (OSError, RuntimeError, KeyError, EOFError, IndexError, pickle.UnpicklingError) as exc:
-        raise ConfigError(f"{checkpoint}: cannot warm-start from this checkpoint ({str(exc).splitlines()[0]})") from None
+        why = str(exc).splitlines()[0]
+        raise ConfigError(f"{checkpoint}: cannot warm-start from this checkpoint ({why})") from None
     return added_terms(source_env, target_env)
 
