@@ -86,6 +86,11 @@ class Polled:
     decode: Callable[[bytes], Any] | None = None
 
     def take(self, clock: RosClock) -> list[tuple[Any, float]]:
+        return [(msg, rx) for msg, rx, _seq in self.take_numbered(clock)]
+
+    def take_numbered(self, clock: RosClock) -> list[tuple[Any, float, int | None]]:
+        """As `take`, with each message's publication sequence number (per publisher; None where the middleware
+        does not give one): a gap in it is a message lost on the way."""
         out = []
         decode = self.decode
         while True:
@@ -93,7 +98,8 @@ class Polled:
             if got is None:
                 return out
             msg, info = got
-            out.append((msg if decode is None else decode(msg), clock.monotonic_of(info.get("received_timestamp", 0))))
+            out.append((msg if decode is None else decode(msg), clock.monotonic_of(info.get("received_timestamp", 0)),
+                        info.get("publication_sequence_number")))
 
 
 def poll_subscription(node: Any, topic_name: str, msg_type: type, profile: Any,

@@ -56,9 +56,6 @@ ZERO_AVERAGE_SAMPLES = 100
 """zero_ftsensor zeroes on the mean of this many latest samples (200 ms at 500 Hz)."""
 MAX_CATCH_UP_STEPS = 5
 """A late tick steps the physics up to this many periods to keep simulated time on the wall clock."""
-COMMAND_QUEUE_DEPTH = 10
-"""The command subscription's history depth (`ros_io.qos`'s default): commands at the driver's 500 Hz that the
-twin does not take within this many of its periods may be dropped."""
 
 
 @dataclass(frozen=True)
@@ -174,9 +171,9 @@ class TwinReport:
     """Largest max-over-joints step between consecutive commands the twin saw arrive (SAFETY.md §6)."""
     max_command_step_at_s: float | None = None
     unobserved_command_gaps: int = 0
-    """Takes after the twin itself was away longer than its command queue covers (the host stalled it): the pair
-    spanning such a gap is not compared, since commands in between may have been dropped. A real controller does not
-    stall; a step the runtime sent is still caught whenever the twin was running."""
+    """Command pairs not compared: the second is not the next one its publisher sent (its publication sequence
+    number skips), because commands were lost on the way while the host stalled the twin or its middleware threads,
+    or because another publisher (the watchdog) took over. The runtime's own gate bounds every step it sends."""
     zeroed: int = 0
     sim_stalls: int = 0
     realtime: bool = False
@@ -209,7 +206,7 @@ class TwinDriver:
         self.pub_program = self.io_node.create_publisher(Bool, topics.robot_program_running.name,
                                                          q(topics.robot_program_running))
         self.sub_cmd = ros_io.poll_subscription(self.node, topics.position_commands.name, Float64MultiArray,
-                                                q(topics.position_commands, depth=COMMAND_QUEUE_DEPTH))
+                                                q(topics.position_commands))
         for service, handler in ((services.zero_ftsensor, self._srv_zero), (services.play, self._srv_play),
                                  (services.stop, self._srv_stop), (services.power_on, self._srv_ok),
                                  (services.brake_release, self._srv_ok)):
@@ -224,6 +221,11 @@ class TwinDriver:
         self.speed_scaling = 1.0
         self.report = TwinReport(realtime=realtime)
         self._q_cmd: np.ndarray | None = None
+        """The command the servo is executing (the driver holds the last one for ever)."""
+        self._received: list[np.ndarray] = []
+        """Commands taken this tick, not yet executed: a catch-up tick replays them across its physics steps."""
+        self._last_received: np.ndarray | None = None
+        self._last_seq: int | None = None
         self._pending_zero = False
         self._delayed: deque = deque()
         self._active: dict[str, FaultSpec] = {}
@@ -280,7 +282,6 @@ class TwinDriver:
         slow_every = max(1, round(1.0 / (SLOW_RATE_HZ * dt)))
         trace_every = max(1, round(1.0 / (TRACE_RATE_HZ * dt)))
         k, sim_t = 0, 0.0
-        last_take_s = clock.now()
         for sig in (signal.SIGINT, signal.SIGTERM):
             signal.signal(sig, self._on_signal)
         try:
@@ -293,9 +294,9 @@ class TwinDriver:
                     steps = min(int(late / dt) + 1, MAX_CATCH_UP_STEPS)
                     self.report.sim_stalls += int(late / dt) + 1 > MAX_CATCH_UP_STEPS
                     k = int(clock.now() / dt)
-                self._take_commands(sim_t, away_s=clock.now() - last_take_s)
-                last_take_s = clock.now()
-                for _ in range(steps):  # a late tick catches up, publishing every sample as the robot would
+                self._take_commands(sim_t)
+                for step in range(steps):  # a late tick catches up, publishing every sample as the robot would
+                    self._next_command(steps - step)
                     sim_t += dt
                     self._sim_t = sim_t
                     self._apply_faults(sim_t)
@@ -322,23 +323,33 @@ class TwinDriver:
             # The parent (the dry run) died: give the watchdog time to retract, then end.
             self.parent_pid, self.duration_s = None, sim_t + 3.0
 
-    def _take_commands(self, sim_t: float, away_s: float) -> None:
-        compare = away_s <= COMMAND_QUEUE_DEPTH * self.plant.dt_s  # nothing can have been dropped since the last take
-        for msg, _rx in self.sub_cmd.take(self._clock):
+    def _take_commands(self, sim_t: float) -> None:
+        for msg, _rx, seq in self.sub_cmd.take_numbered(self._clock):
             q = np.asarray(msg.data, dtype=float)
+            consecutive = seq is not None and self._last_seq is not None and seq == self._last_seq + 1
+            self._last_seq = seq
             if q.shape != (6,) or not np.all(np.isfinite(q)):
                 continue  # the real controller refuses a wrong-sized or non-finite command
-            if self._q_cmd is not None and not compare:
+            if self._last_received is not None and not consecutive:
                 self.report.unobserved_command_gaps += 1
-            elif self._q_cmd is not None:
-                step = float(np.max(np.abs(q - self._q_cmd)))
+            elif self._last_received is not None:
+                step = float(np.max(np.abs(q - self._last_received)))
                 if step > self.report.max_command_step_rad:
                     self.report.max_command_step_rad, self.report.max_command_step_at_s = step, sim_t
-            self._q_cmd, compare = q, True
+            self._last_received = q
+            self._received.append(q)
             self.report.commands_received += 1
             self.report.last_command_s = sim_t
             if self.report.first_command_s is None:
                 self.report.first_command_s = sim_t
+
+    def _next_command(self, steps_left: int) -> None:
+        """Execute this tick's commands in order, spread over its remaining physics steps (all by the last): after a
+        stall of the twin the servo follows the stream it missed instead of jumping to its newest command."""
+        if self._received:
+            take = -(-len(self._received) // steps_left)
+            self._q_cmd = self._received[take - 1]
+            del self._received[:take]
 
     def _executed_command(self) -> np.ndarray:
         plant = self.plant
