@@ -67,18 +67,14 @@ def _widen_columns(matrix: torch.Tensor, columns: list[int | None]) -> torch.Ten
 def _widened(state: dict[str, torch.Tensor], columns: list[int | None], first_obs: torch.Tensor) -> dict:
     """`state` with its input widened to `columns`: zero weights and batch statistics for the new inputs."""
     new = [i for i, c in enumerate(columns) if c is None]
-    old = [i for i, c in enumerate(columns) if c is not None]
-    src = [c for c in columns if c is not None]
     out = dict(state)
     out[FIRST_LAYER] = _widen_columns(state[FIRST_LAYER], columns)
     if NORMALIZER[0] in state:
         mean = first_obs[:, new].mean(dim=0)
         var = first_obs[:, new].var(dim=0, unbiased=False)
         for key, fresh in zip(NORMALIZER, (mean, var, var.sqrt()), strict=True):
-            stat = state[key].new_zeros((1, len(columns)))
-            stat[:, old] = state[key][:, src]
-            stat[:, new] = fresh.to(stat.dtype)
-            out[key] = stat
+            out[key] = _widen_columns(state[key], columns)  # (1, inputs): one row, widened like the weights
+            out[key][:, new] = fresh.to(out[key].dtype)
     return out
 
 
