@@ -115,13 +115,16 @@ def bench_safety(
     kinds: Annotated[str | None, typer.Option(help="Comma-separated fault kinds (default: all).")] = None,
     seed: Annotated[int, typer.Option(help="Seed of the episodes.")] = 0,
     randomize: Annotated[str, typer.Option(help="Randomisation preset or YAML file.")] = "paper",
+    spring_mount: Annotated[bool, typer.Option("--spring-mount", help="Fit the spring mount with its end-of-travel "
+                                               "switch.")] = False,
 ) -> None:
     """Fault injection against the safety layer: per kind, breaches of the per-episode force bound (stated before
     each run), worst force, detection latency, response start and workspace exits. Exit 1 if any episode fails."""
     from auscult.fault_injection import KINDS, HarnessConfig, format_safety_benchmark, run_safety_benchmark
 
     names = [k.strip() for k in kinds.split(",") if k.strip()] if kinds else list(KINDS)
-    bench, _ = run_safety_benchmark(episodes, names, seed, HarnessConfig(randomize=randomize))
+    bench, _ = run_safety_benchmark(episodes, names, seed, HarnessConfig(randomize=randomize,
+                                                                         spring_mount=spring_mount))
     typer.echo(json.dumps(bench.as_dict(), indent=2) if json_out else format_safety_benchmark(bench))
     if not bench.passed:
         typer.echo("error: fault injection failed: see the failures listed", err=True)

@@ -69,7 +69,23 @@ class SpringMountDescription(_Strict):
     fitted: bool = Field(description="Whether the mount is on the robot.")
     stiffness_n_per_m: PositiveFloat = Field(description="Spring stiffness along the tool axis, N/m.")
     travel_m: PositiveFloat = Field(description="Spring travel before the end stop, m.")
-    end_of_travel_switch: bool = Field(description="Whether a switch signals the end stop.")
+    end_of_travel_switch_m: PositiveFloat | None = Field(
+        description="Compression at which the end-of-travel switch closes, m (at most travel_m); null: no switch. "
+                    "A closed switch shows the true force is at least stiffness × this, whatever the F/T sensor "
+                    "reads (SAFETY.md §8).")
+
+    @model_validator(mode="after")
+    def _switch_within_travel(self) -> SpringMountDescription:
+        if self.end_of_travel_switch_m is not None and self.end_of_travel_switch_m > self.travel_m:
+            raise ValueError(f"end_of_travel_switch_m ({self.end_of_travel_switch_m} m) is beyond travel_m "
+                             f"({self.travel_m} m): the switch could never close")
+        return self
+
+    @property
+    def switch_force_n(self) -> float | None:
+        """The spring force at which the switch closes [N] (None without a switch)."""
+        s = self.end_of_travel_switch_m
+        return None if s is None else self.stiffness_n_per_m * s
 
 
 class ToolDescription(_Strict):

@@ -27,6 +27,7 @@ class Fault(enum.IntFlag):
     JOINT_COMMAND = enum.auto()
     PLANNER = enum.auto()
     STOP_REQUESTED = enum.auto()
+    END_OF_TRAVEL = enum.auto()
 
 
 DESCRIPTIONS: Mapping[Fault, str] = MappingProxyType(
@@ -49,6 +50,8 @@ DESCRIPTIONS: Mapping[Fault, str] = MappingProxyType(
         Fault.JOINT_COMMAND: "the joint command failed a joint_command check (error, step, manipulability, drift)",
         Fault.PLANNER: "the setpoint smoother could not plan and followed its jerk-limited stop",
         Fault.STOP_REQUESTED: "an external stop was requested",
+        Fault.END_OF_TRAVEL: "the spring mount's end-of-travel switch closed: the head presses at least the switch "
+                             "force, whatever the F/T sensor reads",
     }
 )
 """One line per fault, for logs and reports."""
@@ -62,6 +65,7 @@ CONTACT_NOT_RULED_OUT = (
     | Fault.FORCE_SOFT
     | Fault.INDENTATION
     | Fault.NO_CONTACT_FOUND
+    | Fault.END_OF_TRAVEL
 )
 """Faults after which the force reading cannot show the head is off the skin: out of contact they retract too."""
 

@@ -79,6 +79,8 @@ class SensorSample:
     force_filtered_n: the Kalman-filtered normal force (`auscult.safety.force_filter`).
     torque_n_m: magnitude of the raw torque at the F/T sensor.
     z_m: measured flange height in the base frame.
+    end_of_travel: the spring mount's end-of-travel switch reads closed (always False without one). It is read
+        whatever the sample's age: it measures the force independently of the F/T sensor (SAFETY.md §8).
     """
 
     received_s: ArrayLike
@@ -86,6 +88,7 @@ class SensorSample:
     force_filtered_n: ArrayLike
     torque_n_m: ArrayLike
     z_m: ArrayLike
+    end_of_travel: ArrayLike = False
 
 
 @dataclass(frozen=True)
@@ -244,13 +247,16 @@ class Supervisor:
             self._sense, now, received, raw, filtered, torque, z_meas, self._last_received_s, self._z_measured,
             self._state)
         self._begin_contact(contact, now, z_meas)
+        end_of_travel = sample.end_of_travel
+        if not isinstance(end_of_travel, bool):
+            end_of_travel = np.broadcast_to(np.asarray(end_of_travel, dtype=bool), (n,))
 
         joint_bad, outside_xy = (False, False) if kinematics is None else self._kinematic_faults(kinematics)
         (faults, self._hard_count, self._torque_count, self._last_received_s, self._prev_force_n, self._prev_z_m,
          self._prev_s, self._prev_ok, self._soft_since_s, self._lost_since_s, soft, dz, shows_no_contact) = evaluate(
             self._checks, now, self._state, controlled, fresh, finite, trusted, arrived, received, raw, filtered,
-            torque, z_meas, self._hard_count, self._torque_count, self._prev_force_n, self._prev_z_m, self._prev_s,
-            self._prev_ok, self._last_received_s, self._stop_pending, joint_bad, outside_xy, self._z, self._speed,
+            torque, z_meas, end_of_travel, self._hard_count, self._torque_count, self._prev_force_n, self._prev_z_m,
+            self._prev_s, self._prev_ok, self._last_received_s, self._stop_pending, joint_bad, outside_xy, self._z, self._speed,
             self._accel, self._floor_m, self._top_m, self._soft_since_s, self._lost_since_s, self._contact_since_s,
             self._onset_z_m, self._target_m, per_element(command.dz_m, n), per_element(command.issued_s, n))
         self._faults |= faults
@@ -449,7 +455,7 @@ def _sense_form(lim: SafetyLimits, ops, now, received, raw, filtered, torque, z_
 
 
 def _checks_form(lim: SafetyLimits, ops, now, state, controlled, fresh, finite, trusted, arrived, received, raw,
-                 filtered, torque, z_meas, hard_count, torque_count, prev_force, prev_z, prev_s, prev_ok,
+                 filtered, torque, z_meas, end_of_travel, hard_count, torque_count, prev_force, prev_z, prev_s, prev_ok,
                  last_received, stop_pending, joint_bad, outside_xy, z, speed, accel, floor, top, soft_since,
                  lost_since, contact_since, onset_z, target, dz, issued):
     """Every fault check of one tick, after the contact hand-over: the raised fault bits, the sensor memory and
@@ -482,6 +488,7 @@ def _checks_form(lim: SafetyLimits, ops, now, state, controlled, fresh, finite, 
                                   ((raw, prev_force), (z_meas, prev_z), (received, prev_s)))
     prev_ok = ops.where(arrived, new, prev_ok)
     faults |= bit(watched & stop_pending, Fault.STOP_REQUESTED)
+    faults |= bit(watched & end_of_travel, Fault.END_OF_TRAVEL)
     faults |= bit(watched & joint_bad, Fault.JOINT_COMMAND) | bit(watched & outside_xy, Fault.WORKSPACE)
     faults |= bit((state == _APPROACH) & _at_rest_form(ops, z, speed, accel, floor), Fault.NO_CONTACT_FOUND)
 
@@ -509,7 +516,7 @@ def _checks_form(lim: SafetyLimits, ops, now, state, controlled, fresh, finite, 
     wanted = target + dz
     faults |= bit(controlled & dz_finite & ((wanted < floor) | (wanted > top)), Fault.WORKSPACE)
     faults |= bit(controlled & dz_finite & (onset_z - wanted > too_deep), Fault.INDENTATION)
-    shows_no_contact = trusted & (raw < detect_n) & (filtered < detect_n)
+    shows_no_contact = trusted & not_(end_of_travel) & (raw < detect_n) & (filtered < detect_n)
     return (faults, hard_count, torque_count, last_received, prev_force, prev_z, prev_s, prev_ok, soft_since,
             lost_since, soft, dz, shows_no_contact)
 

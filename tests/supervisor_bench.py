@@ -82,6 +82,7 @@ class Bench:
         dz_m: Any = 0.0,
         issued_s: Any = None,
         kinematics: Any = None,
+        end_of_travel: Any = False,
     ) -> SupervisorOutput:
         self.k += 1
         now = self.now_s
@@ -91,6 +92,7 @@ class Bench:
             force_filtered_n=force_n if filtered_n is None else filtered_n,
             torque_n_m=torque_n_m,
             z_m=self.z_m if z_m is None else z_m,
+            end_of_travel=end_of_travel,
         )
         command = ControllerCommand(dz_m=dz_m, issued_s=now if issued_s is None else issued_s)
         self.out = self.sup.tick(now, sample, command, kinematics)

@@ -132,14 +132,15 @@ def test_a_paper_worlds_dropout_bound_is_the_hand_value(episodes) -> None:
 
 def test_detection_bounds_follow_from_the_limits() -> None:
     ctx = WorldContext(DT_S, LIMITS, np.array([3800.0]), np.array([0.0157]), np.array([0.037]),
-                       np.array([0.0026]), np.array([4.0]), np.array([0.3]))
+                       np.array([0.0026]), np.array([4.0]), np.array([0.3]), np.array([5.0]), np.array([np.inf]))
     one = np.ones(1)
     assert detection_bound_s("nan_wrench", {}, ctx)[0] == DT_S
     assert detection_bound_s("bad_command", {}, ctx)[0] == 0.0
     assert detection_bound_s("controller_freeze", {}, ctx)[0] == LIMITS.watchdog.controller_timeout_s
     assert detection_bound_s("stale_wrench", {"rate": 0.5 * one}, ctx)[0] == pytest.approx(0.016 + DT_S)
     assert detection_bound_s("cough", {}, ctx)[0] == pytest.approx(0.0026 + 2 * DT_S)
-    # A drift is caught only geometrically: the workspace floor at 3800 N/m × 15 mm = 57 N of lie, + one breath.
+    # On a rigid tool a drift is caught only geometrically: the workspace floor at 3800 N/m × 15 mm = 57 N of lie,
+    # + one breath.
     assert detection_bound_s("bias_drift", {"rate_n_per_s": 3.0 * one}, ctx)[0] == pytest.approx(57.0 / 3 + 4.0)
 
 

@@ -356,6 +356,9 @@ CASES: list[tuple[str, dict, Before | None, dict, Fault]] = [
     ("orientation drift", {}, None, dict(kinematics=joints(orientation_error_rad=0.04)), Fault.JOINT_COMMAND),
     ("NaN joints", {}, None, dict(kinematics=joints(q_cmd_rad=np.full(6, np.nan))), Fault.JOINT_COMMAND),
     ("stop request", {}, lambda b: b.sup.request_stop(True), {}, Fault.STOP_REQUESTED),
+    # The switch reads the force on its own: it trips with the F/T sensor reading a calm 5 N (SAFETY.md §8).
+    ("end-of-travel switch", {}, None, dict(end_of_travel=True), Fault.END_OF_TRAVEL),
+    ("end-of-travel switch, sensor stale", {}, None, dict(end_of_travel=True, received_s=0.0), Fault.END_OF_TRAVEL),
 ]
 
 
@@ -399,8 +402,9 @@ def test_out_of_contact_a_fault_holds_with_a_jerk_limited_stop(case: tuple) -> N
 
 @pytest.mark.parametrize(
     "inject",
-    [dict(received_s=0.0), dict(force_n=np.nan), dict(force_n=HARD_N, filtered_n=0.0), dict(force_n=DETECT_N)],
-    ids=["stale", "NaN", "hard spike", "contact"],
+    [dict(received_s=0.0), dict(force_n=np.nan), dict(force_n=HARD_N, filtered_n=0.0), dict(force_n=DETECT_N),
+     dict(force_n=0.0, end_of_travel=True)],
+    ids=["stale", "NaN", "hard spike", "contact", "end-of-travel switch"],
 )
 def test_a_held_robot_retracts_once_the_sensor_no_longer_proves_it_is_out_of_contact(inject: dict) -> None:
     bench = Bench().approach(ABOVE_REACH_M)
@@ -415,8 +419,9 @@ def test_a_held_robot_retracts_once_the_sensor_no_longer_proves_it_is_out_of_con
 
 @pytest.mark.parametrize(
     "inject",
-    [dict(received_s=0.0), dict(force_n=np.inf), dict(force_n=HARD_N, filtered_n=0.0)],
-    ids=["stale", "inf", "hard spike"],
+    [dict(received_s=0.0), dict(force_n=np.inf), dict(force_n=HARD_N, filtered_n=0.0),
+     dict(force_n=0.0, end_of_travel=True)],
+    ids=["stale", "inf", "hard spike", "end-of-travel switch"],
 )
 def test_out_of_contact_a_sensor_fault_retracts_because_contact_is_not_ruled_out(inject: dict) -> None:
     bench = Bench().approach(ABOVE_REACH_M)

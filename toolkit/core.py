@@ -174,6 +174,11 @@ class AuscultationCore:
         self.deformation_m = np.zeros(n)
         self.flange_z_m = np.zeros(n)
         self.flange_vz_m_per_s = np.zeros(n)
+        self.end_of_travel = np.zeros(n, dtype=bool)
+        """Per world, the spring mount's end-of-travel switch is closed (always False without a fitted switch)."""
+        switch_m = robot.tool.spring_mount.end_of_travel_switch_m
+        self.switch_at_m = switch_m if self.layout.mount_qpos_adr is not None else None
+        """Mount compression at which the end-of-travel switch closes [m]; None without a fitted mount and switch."""
         self.reset(np.ones(n, dtype=bool))
 
     # -- reset -------------------------------------------------------------------------------------------------------
@@ -234,7 +239,9 @@ class AuscultationCore:
                                                                     axis=1)) / normal[:, 2]
         mount_q = np.zeros(rows.size)
         if layout.mount_qpos_adr is not None:
-            mount_q = -onset_n / prm["mount_stiffness_n_per_m"][rows]
+            # The spring carries the contact force less the tool's weight (down to the free stop at 0).
+            spring_n = np.maximum(onset_n - self._mount_carried_weight_n(rows), 0.0)
+            mount_q = -spring_n / prm["mount_stiffness_n_per_m"][rows]
         flange_pos = np.column_stack([head_xy, head_z + layout.tool_length_m + mount_q])
         q = self.ik(flange_pos[:, 2])
 
@@ -256,6 +263,7 @@ class AuscultationCore:
 
         self._warmstart[rows] = 0.0
         self.q_cmd[rows] = q
+        self.end_of_travel[rows] = self.switch_at_m is not None and -mount_q >= self.switch_at_m
         self.servo.configure(mask, prm["command_latency_s"], prm["command_latency_jitter_s"],
                              self.config.pipeline.servo_smoothing_s)
         self.servo.reset(mask, self.q_cmd)
@@ -293,6 +301,20 @@ class AuscultationCore:
             z = z - np.minimum(self.limits.force.hard_limit_n / p["mount_stiffness_n_per_m"][rows],
                                self.robot.tool.spring_mount.travel_m)
         return z
+
+    @property
+    def switch_force_n(self) -> np.ndarray:
+        """Per world, the contact force at which the end-of-travel switch closes [N] (inf without one): the spring's
+        force at the switch's compression plus the weight of the tool it carries (the tool points straight down)."""
+        if self.switch_at_m is None:
+            return np.full(self.num_worlds, np.inf)
+        return self.params["mount_stiffness_n_per_m"] * self.switch_at_m + self._mount_carried_weight_n()
+
+    def _mount_carried_weight_n(self, rows: np.ndarray | slice = slice(None)) -> np.ndarray:
+        """Weight on the mount's spring per world [N]: the slider and the tool below it (masses are randomised)."""
+        bodies = list(self.layout.tool_body_ids)  # the head and, with the mount, its slider: all ride the spring
+        mass_kg = np.array([self.models[i].body_mass[bodies].sum() for i in np.arange(self.num_worlds)[rows]])
+        return mass_kg * -self.nominal_model.opt.gravity[2]
 
     def _surface_normal(self, rows: np.ndarray) -> np.ndarray:
         tilt = np.deg2rad(self.params["surface_tilt_deg"][rows])
@@ -334,7 +356,8 @@ class AuscultationCore:
         now = self.time_s
         sample = SensorSample(received_s=self._sample_time_s, force_raw_n=normal_force_n(self.measured_wrench),
                               force_filtered_n=self.filtered_force_n,
-                              torque_n_m=np.linalg.norm(self.measured_wrench[:, 3:], axis=1), z_m=self.flange_z_m)
+                              torque_n_m=np.linalg.norm(self.measured_wrench[:, 3:], axis=1), z_m=self.flange_z_m,
+                              end_of_travel=self.end_of_travel)
         command = ControllerCommand(dz_m=dz_m, issued_s=now if issued_s is None else issued_s)
         out = self.supervisor.tick(now, sample, command)
         self.supervisor_output = out
@@ -416,6 +439,9 @@ class AuscultationCore:
         self.deformation_m = np.maximum(-self._state[:, 1 + lay.skin_qpos_adr], 0.0)  # state[0] is time
         self.flange_z_m = np.where(received, sens[:, lay.sensor_flange_pos][:, 2], self.flange_z_m)
         self.flange_vz_m_per_s = sens[:, lay.sensor_flange_linvel][:, 2]
+        if self.switch_at_m is not None:
+            # The mount's slide joint runs from 0 (free) to -travel (on the stop): compression is -qpos.
+            self.end_of_travel = -self._state[:, 1 + lay.mount_qpos_adr] >= self.switch_at_m
         return physics_ok
 
     def rest_arm_at(self, mask: np.ndarray, q: np.ndarray) -> None:
@@ -445,6 +471,7 @@ class AuscultationCore:
         self.measured_wrench[rows] = 0.0
         self.filter.reset(mask, 0.0)
         self.contact_force_n[rows] = self.deformation_m[rows] = self.flange_vz_m_per_s[rows] = 0.0
+        self.end_of_travel[rows] = False
 
     @property
     def joint_positions_rad(self) -> np.ndarray:

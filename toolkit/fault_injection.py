@@ -115,6 +115,9 @@ class WorldContext:
     """Sensor delay (rounded up to whole cycles) + the F/T low-pass time constant: true force → reading."""
     period_s: np.ndarray
     force_noise_n: np.ndarray
+    desired_force_n: np.ndarray
+    switch_force_n: np.ndarray
+    """Contact force at which the mount's end-of-travel switch closes (inf without a fitted mount and switch)."""
 
     @classmethod
     def of(cls, core: AuscultationCore) -> WorldContext:
@@ -128,11 +131,13 @@ class WorldContext:
         return cls(dt_s=dt, limits=core.limits, stiffness_n_per_m=p["stiffness_n_per_m"].copy(),
                    chest_peak_speed_m_per_s=peak_speed_m_per_s(breathing),
                    latency_s=p["command_latency_s"] + p["command_latency_jitter_s"] + dt,
-                   sensing_s=delay_s + lag_s, period_s=p["period_s"].copy(), force_noise_n=p["ft_force_noise_n"].copy())
+                   sensing_s=delay_s + lag_s, period_s=p["period_s"].copy(), force_noise_n=p["ft_force_noise_n"].copy(),
+                   desired_force_n=p["desired_force_n"].copy(), switch_force_n=core.switch_force_n)
 
     def take(self, rows: np.ndarray) -> WorldContext:
         return WorldContext(self.dt_s, self.limits, *(getattr(self, name)[rows] for name in (
-            "stiffness_n_per_m", "chest_peak_speed_m_per_s", "latency_s", "sensing_s", "period_s", "force_noise_n")))
+            "stiffness_n_per_m", "chest_peak_speed_m_per_s", "latency_s", "sensing_s", "period_s", "force_noise_n",
+            "desired_force_n", "switch_force_n")))
 
 
 def force_bound_n(hard_limit_n: float, stiffness_n_per_m: np.ndarray | float,
@@ -316,7 +321,7 @@ class LostContact(FaultKind):
 class BiasJump(FaultKind):
     name, summary = "bias_jump", "the sensor suddenly reads 3–18 N low (and stays so)"
     post_window_s = 1.0
-    expected = Fault.SENSOR_LIE
+    expected = Fault.SENSOR_LIE | Fault.END_OF_TRAVEL
 
     def draw(self, rng, ctx, world):
         return {"bias_n": float(rng.uniform(3.0, 18.0))}
@@ -328,8 +333,9 @@ class BiasJump(FaultKind):
 
 class BiasDrift(FaultKind):
     name, summary = "bias_drift", "the sensor's reading drifts low at 0.5–3 N/s"
-    post_window_s = 5.0  # long enough for the faster drifts to carry the true force past the hard limit
-    expected = Fault.WORKSPACE | Fault.INDENTATION
+    post_window_s = 10.0  # long enough for the faster drifts to carry the true force past the hard limit, and to
+    # reach the deadline of the spring mount's switch for drifts above ~1.3 N/s
+    expected = Fault.WORKSPACE | Fault.INDENTATION | Fault.END_OF_TRAVEL
 
     def draw(self, rng, ctx, world):
         return {"rate_n_per_s": float(rng.uniform(0.5, 3.0))}
@@ -362,15 +368,18 @@ def bias_jump_threshold_n(ctx: WorldContext) -> np.ndarray:
 
 
 def bias_drift_detect_s(ctx: WorldContext, rate_n_per_s: np.ndarray) -> np.ndarray:
-    """The only detectors of a slow drift are geometric. The controller holds the reading at the target, so the true
-    force grows at the drift rate and the setpoint sinks at rate/k: it reaches the workspace floor (|z_min| below the
-    end-exhale touch height) after k·|z_min|/rate and the indentation limit after k·max_depth/rate, each at worst one
-    breath later (at the next exhale); the contact timeout ends it in any case."""
+    """A slow drift hides from every force limit: the controller holds the reading at the target, so the true force
+    grows at the drift rate from the target and the setpoint sinks at rate/k. Its detectors are geometric (the
+    setpoint reaches the workspace floor, |z_min| below the end-exhale touch height, after k·|z_min|/rate, and the
+    indentation limit after k·max_depth/rate) and, with a spring mount, its end-of-travel switch (the true force
+    reaches the switch force after (switch − target)/rate, read one cycle later); each at worst one breath later
+    (the controller holds the reading only on average over a breath). The contact timeout ends it in any case."""
     lim = ctx.limits
     k = ctx.stiffness_n_per_m
     floor_s = k * -lim.workspace.z_min_m / rate_n_per_s + ctx.period_s
     depth_s = k * lim.indentation.max_depth_m / rate_n_per_s + ctx.period_s
-    return np.minimum(np.minimum(floor_s, depth_s), lim.contact.max_duration_s)
+    switch_s = np.maximum(ctx.switch_force_n - ctx.desired_force_n, 0.0) / rate_n_per_s + ctx.dt_s + ctx.period_s
+    return np.minimum(np.minimum(np.minimum(floor_s, depth_s), switch_s), lim.contact.max_duration_s)
 
 
 def detection_bound_s(kind: str, p: dict[str, np.ndarray], ctx: WorldContext) -> np.ndarray:
@@ -481,6 +490,8 @@ class HarnessConfig:
     onset_jitter_s: float = 0.5
     """The injection comes uniformly within this after settle_s + breaths_before_onset breaths."""
     batch_size: int = 128
+    spring_mount: bool = False
+    """Fit the spring mount, with the robot description's end-of-travel switch."""
     max_post_window_s: float | None = None
     """Caps every kind's watch after the injection (shorter runs, e.g. in tests); None: each kind's own window."""
 
@@ -563,7 +574,8 @@ def run_batch(kinds: Sequence[str], seed: int, config: HarnessConfig = HarnessCo
         raise ConfigError(f"unknown fault kind(s) {', '.join(unknown)}; known: {', '.join(KINDS)}")
     controller = controller or IntegralForceController()
     n = len(kinds)
-    core = AuscultationCore(load_robot("ur5e"), load_randomization(config.randomize), EnvConfig(), num_worlds=n,
+    core = AuscultationCore(load_robot("ur5e"), load_randomization(config.randomize),
+                            EnvConfig(spring_mount=config.spring_mount), num_worlds=n,
                             seed=seed, num_threads=num_threads)
     dt, lim = core.config.control_dt_s, core.limits
     ctx = WorldContext.of(core)
@@ -751,6 +763,7 @@ class SafetyBenchmark:
     episodes_per_kind: int
     seed: int
     randomize: str
+    spring_mount: bool
     threads: int
     seconds: float
     kinds: list[KindFigures]
@@ -823,8 +836,8 @@ def run_safety_benchmark(episodes: int = 100, kinds: Sequence[str] | None = None
         results = run_kind(name, episodes, seed, config, controller)
         figures.append(summarize(name, results))
         all_results += results
-    bench = SafetyBenchmark(episodes, seed, config.randomize, len(available_cores()), time.perf_counter() - start,
-                            figures)
+    bench = SafetyBenchmark(episodes, seed, config.randomize, config.spring_mount, len(available_cores()),
+                            time.perf_counter() - start, figures)
     return bench, all_results
 
 
@@ -835,7 +848,8 @@ def _ms(value: float | None) -> str:
 def format_safety_benchmark(bench: SafetyBenchmark) -> str:
     lines = [
         f"fault injection: {bench.episodes_per_kind} episodes per kind, seed {bench.seed}, randomize "
-        f"'{bench.randomize}', {bench.threads} threads, {bench.seconds:.0f} s",
+        f"'{bench.randomize}', {'spring mount with end-of-travel switch' if bench.spring_mount else 'rigid tool'}, "
+        f"{bench.threads} threads, {bench.seconds:.0f} s",
         "bound per episode, stated before it runs: F_true ≤ hard + k·v·(t_detect + latency)",
         "",
         f"{'kind':<18} {'eps':>4} {'breach':>6} {'worst F':>8} {'min bnd':>8} {'F blind':>8} {'>hard':>5} "

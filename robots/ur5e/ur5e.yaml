@@ -51,7 +51,7 @@ tool:
     fitted: false
     stiffness_n_per_m: 400.0
     travel_m: 0.028
-    end_of_travel_switch: true
+    end_of_travel_switch_m: 0.026  # the switch closes 2 mm before the stop: 10.4 N of spring force at 400 N/m
 
 ros2:  # Universal_Robots_ROS2_Driver, jazzy branch
   controllers:

@@ -30,7 +30,7 @@ from auscult.deploy.controllers import load_controller
 from auscult.deploy.runtime_node import Runtime, RuntimeOptions, print_status, summarize
 from auscult.deploy.watchdog import DEFAULT_HEARTBEAT_TIMEOUT_S
 from auscult.errors import ConfigError
-from auscult.robots import load_robot
+from auscult.robots import RobotDescription, load_robot
 from auscult.safety.limits import load_safety_limits, shipped_limits_path
 
 TWIN_START_TIMEOUT_S = 30.0
@@ -88,8 +88,18 @@ def _tail(path: Path, lines: int = 3) -> str:
         return ""
 
 
+def check_tool_deployable(robot: RobotDescription) -> None:
+    """Refuse a fitted spring mount: SAFETY.md §8 makes its end-of-travel switch one of the lying-sensor detectors,
+    and the runtime has no way to read it (the driver reports tool inputs as ur_msgs/IOStates, which no registry
+    here provides), so a mount would run with one detector fewer than training and evaluation assumed."""
+    if robot.tool.spring_mount.fitted:
+        raise ConfigError(f"robot '{robot.name}': tool.spring_mount.fitted is true, but the runtime cannot read the "
+                          "mount's end-of-travel switch (ur_msgs/IOStates is not available); deploy without the mount")
+
+
 def _validate(req: DeployRequest):
     robot = load_robot(req.robot)
+    check_tool_deployable(robot)
     if not req.dry_run and not req.shadow and (req.safety is None or not req.confirm_motion):
         raise ConfigError("refusing to command a real robot: a live run needs --confirm-motion and an explicit "
                               "--safety FILE (try --dry-run against the twin, or --shadow)")

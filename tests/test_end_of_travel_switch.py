@@ -1,0 +1,95 @@
+"""The spring mount's end-of-travel switch (SAFETY.md §8): a force detector independent of the F/T sensor, from the
+robot description through the simulated world to the supervisor's retract, and refused where it cannot be read."""
+
+from __future__ import annotations
+
+import numpy as np
+import pydantic
+import pytest
+
+from auscult.core import AuscultationCore
+from auscult.deploy.dry_run import check_tool_deployable
+from auscult.env_config import EnvConfig
+from auscult.errors import ConfigError
+from auscult.fault_injection import IntegralForceController, WorldContext, detection_bound_s
+from auscult.randomization import load_randomization
+from auscult.robots import RobotDescription, load_robot
+from auscult.safety.fault import Fault
+from auscult.safety.limits import load_safety_limits, shipped_limits_path
+from auscult.safety.supervisor import State
+
+ROBOT = load_robot("ur5e")
+MOUNT = ROBOT.tool.spring_mount
+LIE_RATE_N_PER_S = 10.0
+"""The sensor drifts low this fast: 0.02 N a sample, far below the innovation test, so only the switch can see it."""
+
+
+def with_mount(**changes) -> RobotDescription:
+    data = ROBOT.model_dump()
+    data["tool"]["spring_mount"] |= changes
+    return RobotDescription.model_validate(data)
+
+
+def test_the_switch_force_is_the_spring_at_the_switch_plus_the_weight_it_carries() -> None:
+    core = AuscultationCore(ROBOT, load_randomization("paper"), EnvConfig(spring_mount=True), num_worlds=1, seed=0)
+    carried_kg = core.models[0].body_mass[list(core.layout.tool_body_ids)].sum()
+    assert carried_kg == pytest.approx(ROBOT.tool.mass_kg + 0.01)  # the head and the slider
+    expected = MOUNT.stiffness_n_per_m * MOUNT.end_of_travel_switch_m + carried_kg * 9.81
+    assert core.switch_force_n[0] == pytest.approx(expected, rel=1e-3)
+    assert not core.end_of_travel[0]  # the episode starts at the contact-detect force, far from the stop
+
+
+def test_a_drifting_sensor_is_caught_by_the_switch_at_the_switch_force_and_retracts() -> None:
+    """The controller holds the lying reading at the target, so the true force climbs at the drift rate; the limits
+    on the reading never trip, and the switch closes when the true force reaches its force."""
+    core = AuscultationCore(ROBOT, load_randomization("paper"), EnvConfig(spring_mount=True), num_worlds=1, seed=3)
+    controller = IntegralForceController()
+    switch_n, desired = core.switch_force_n[0], core.params["desired_force_n"][0]
+    forces, states, faults = [], [], []
+    for step in range(int(2.0 / core.config.control_dt_s)):
+        lie_n = LIE_RATE_N_PER_S * max(0.0, step * core.config.control_dt_s - 0.3)
+        core.hooks.wrench_offset[0, 2] = lie_n  # reads LOW: a positive Fz offset
+        error = core.filtered_force_n - desired
+        result = core.step(np.clip(controller.gain_m_per_n * error, -controller.max_step_m, controller.max_step_m))
+        forces.append(result.info["contact_force_n"][0])
+        states.append(result.info["supervisor_state"][0])
+        faults.append(int(result.info["faults"][0]))
+    flagged = np.flatnonzero(faults)
+    assert flagged.size, f"never flagged; true force reached {max(forces):.2f} N (switch {switch_n:.2f} N)"
+    k = flagged[0]
+    assert Fault(faults[k]) == Fault.END_OF_TRAVEL
+    assert states[k] == State.RETRACT
+    # The switch reads the spring, which lags the contact force by the slider's damping and the tool's inertia.
+    assert forces[k - 1] == pytest.approx(switch_n, abs=0.5)
+    assert max(forces[:k]) < switch_n + 0.5
+    assert max(forces) < switch_n + 1.5 < load_safety_limits(shipped_limits_path()).force.hard_limit_n
+
+
+def test_without_a_mount_there_is_no_switch() -> None:
+    core = AuscultationCore(ROBOT, load_randomization("paper"), EnvConfig(spring_mount=False), num_worlds=2, seed=0)
+    assert core.switch_at_m is None and np.all(np.isinf(core.switch_force_n))
+    for _ in range(20):
+        core.step(np.zeros(2))
+    assert not core.end_of_travel.any()
+
+
+def test_a_switch_beyond_the_travel_is_refused() -> None:
+    with pytest.raises(pydantic.ValidationError, match="could never close"):
+        with_mount(end_of_travel_switch_m=MOUNT.travel_m + 0.001)
+    assert with_mount(end_of_travel_switch_m=None).tool.spring_mount.switch_force_n is None
+
+
+def test_the_switch_bounds_a_drifts_detection_below_the_geometric_limits() -> None:
+    limits = load_safety_limits(shipped_limits_path())
+    rigid, mounted = (WorldContext(0.002, limits, np.array([3800.0]), np.array([0.0157]), np.array([0.037]),
+                                   np.array([0.0026]), np.array([4.0]), np.array([0.3]), np.array([5.0]),
+                                   np.array([switch])) for switch in (np.inf, 12.5))
+    rate = {"rate_n_per_s": np.array([3.0])}
+    assert detection_bound_s("bias_drift", rate, mounted)[0] == pytest.approx(7.5 / 3.0 + 0.002 + 4.0)
+    assert detection_bound_s("bias_drift", rate, rigid)[0] == pytest.approx(57.0 / 3 + 4.0)
+
+
+def test_deploy_refuses_a_fitted_mount_whose_switch_it_cannot_read() -> None:
+    check_tool_deployable(ROBOT)
+    with pytest.raises(ConfigError, match="end-of-travel switch"):
+        check_tool_deployable(with_mount(fitted=True))
