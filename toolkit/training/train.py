@@ -191,7 +191,7 @@ def latest_checkpoint(run_dir: Path) -> tuple[Path, int]:
     """The newest `model_<iteration>.pt` in `run_dir` and its iteration; ConfigError when there is none."""
     found = [(int(m.group(1)), p) for p in run_dir.iterdir() if (m := CHECKPOINT_PATTERN.fullmatch(p.name))]
     if not found:
-        raise ConfigError(f"{run_dir}: no checkpoints (model_<iteration>.pt) to resume from")
+        raise ConfigError(f"{run_dir}: no checkpoints (model_<iteration>.pt) in this folder; is it a run directory?")
     it, path = max(found)
     return path, it
 
