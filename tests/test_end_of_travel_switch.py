@@ -3,6 +3,8 @@ robot description through the simulated world to the supervisor's retract, and r
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pydantic
 import pytest
@@ -11,7 +13,7 @@ from auscult.core import AuscultationCore
 from auscult.deploy.dry_run import check_tool_deployable
 from auscult.env_config import EnvConfig
 from auscult.errors import ConfigError
-from auscult.fault_injection import IntegralForceController, WorldContext, detection_bound_s
+from auscult.fault_injection import HarnessConfig, IntegralForceController, WorldContext, detection_bound_s, run_batch
 from auscult.randomization import load_randomization
 from auscult.robots import RobotDescription, load_robot
 from auscult.safety.fault import Fault
@@ -31,12 +33,14 @@ def with_mount(**changes) -> RobotDescription:
 
 
 def test_the_switch_force_is_the_spring_at_the_switch_plus_the_weight_it_carries() -> None:
-    core = AuscultationCore(ROBOT, load_randomization("paper"), EnvConfig(spring_mount=True), num_worlds=1, seed=0)
-    carried_kg = core.models[0].body_mass[list(core.layout.tool_body_ids)].sum()
-    assert carried_kg == pytest.approx(ROBOT.tool.mass_kg + 0.01)  # the head and the slider
-    expected = MOUNT.stiffness_n_per_m * MOUNT.end_of_travel_switch_m + carried_kg * 9.81
-    assert core.switch_force_n[0] == pytest.approx(expected, rel=1e-3)
-    assert not core.end_of_travel[0]  # the episode starts at the contact-detect force, far from the stop
+    """By hand: 400 N/m × 26 mm = 10.4 N, plus 0.21 kg (0.2 kg head, 0.01 kg slider) × 9.81 m/s² = 2.06 N; on a chest
+    tilted by 20° the spring carries cos 20° of the normal force."""
+    level = AuscultationCore(ROBOT, load_randomization("paper"), EnvConfig(spring_mount=True), num_worlds=1, seed=0)
+    assert level.switch_force_n[0] == pytest.approx(10.4 + 0.21 * 9.81, rel=1e-3)
+    assert not level.end_of_travel[0]  # the episode starts at the contact-detect force, far from the stop
+    tilted = AuscultationCore(ROBOT, load_randomization("paper").pinned(surface_tilt_deg=20.0),
+                              EnvConfig(spring_mount=True), num_worlds=1, seed=0)
+    assert tilted.switch_force_n[0] == pytest.approx((10.4 + 0.21 * 9.81) / math.cos(math.radians(20.0)), rel=1e-3)
 
 
 def test_a_drifting_sensor_is_caught_by_the_switch_at_the_switch_force_and_retracts() -> None:
@@ -89,7 +93,19 @@ def test_the_switch_bounds_a_drifts_detection_below_the_geometric_limits() -> No
     assert detection_bound_s("bias_drift", rate, rigid)[0] == pytest.approx(57.0 / 3 + 4.0)
 
 
-def test_deploy_refuses_a_fitted_mount_whose_switch_it_cannot_read() -> None:
+def test_deploy_refuses_a_fitted_mount_with_or_without_a_switch() -> None:
     check_tool_deployable(ROBOT)
-    with pytest.raises(ConfigError, match="end-of-travel switch"):
+    with pytest.raises(ConfigError, match="cannot read the mount's end-of-travel switch"):
         check_tool_deployable(with_mount(fitted=True))
+    with pytest.raises(ConfigError, match="without an end-of-travel switch"):
+        check_tool_deployable(with_mount(fitted=True, end_of_travel_switch_m=None))
+
+
+def test_the_fault_harness_with_the_mount_catches_fast_drifts_at_the_switch() -> None:
+    """Seed 1 draws drifts of 2.5–2.7 N/s: each carries the true force from ~5 N to the switch's 12.46 N within 5 s."""
+    results = run_batch(["bias_drift"] * 4, 1, HarnessConfig(spring_mount=True, max_post_window_s=5.0))
+    for r in results:
+        assert r.pre_injection_faults == [] and not r.breach, (r.world, r.pre_injection_faults, r.worst_force_n)
+        assert r.detection == "detected" and r.detected_by == ["END_OF_TRAVEL"], (r.world, r.detection, r.detected_by)
+        assert r.worst_force_undetected_n <= 10.4 + 0.21 * 9.81 + 0.3
+        assert r.response_cycles == 0 and r.retract_moved_away is not False

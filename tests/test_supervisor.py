@@ -358,7 +358,7 @@ CASES: list[tuple[str, dict, Before | None, dict, Fault]] = [
     ("stop request", {}, lambda b: b.sup.request_stop(True), {}, Fault.STOP_REQUESTED),
     # The switch reads the force on its own: it trips with the F/T sensor reading a calm 5 N (SAFETY.md §8).
     ("end-of-travel switch", {}, None, dict(end_of_travel=True), Fault.END_OF_TRAVEL),
-    ("end-of-travel switch, sensor stale", {}, None, dict(end_of_travel=True, received_s=0.0), Fault.END_OF_TRAVEL),
+    ("end-of-travel switch, sensor stale", {}, None, dict(end_of_travel=True, received_s=-1.0), Fault.END_OF_TRAVEL),
 ]
 
 
@@ -535,7 +535,7 @@ def test_every_fault_has_a_description() -> None:
 
 # -- vectorised --------------------------------------------------------------------------------------------------------
 def test_n_robots_in_one_supervisor_equal_n_independent_supervisors() -> None:
-    n, ticks = 5, 400
+    n, ticks = 6, 400
     rng = np.random.default_rng(7)
     force = 5.0 + rng.normal(0.0, 0.3, (ticks, n))
     force[100, 1] = np.nan  # robot 1: invalid sample
@@ -545,8 +545,10 @@ def test_n_robots_in_one_supervisor_equal_n_independent_supervisors() -> None:
     dz[150, 3] = np.inf  # robot 3: invalid command
     received = np.tile(np.arange(1, ticks + 1)[:, None] * DT_S, (1, n))
     received[250:, 0] = received[249, 0]  # robot 0: samples stop
-    tracking = np.array([True, True, True, True, False])
-    z0 = SITE_Z_M + np.array([0.0, -0.002, 0.003, 0.001, 0.002])
+    switch = np.zeros((ticks, n), dtype=bool)
+    switch[120:, 5] = True  # robot 5: the mount's end-of-travel switch closes, the F/T sensor reads a calm 5 N
+    tracking = np.array([True, True, True, True, False, True])
+    z0 = SITE_Z_M + np.array([0.0, -0.002, 0.003, 0.001, 0.002, -0.001])
 
     def run(sup: Supervisor, cols: slice) -> list[SupervisorOutput]:
         sup.start_tracking(tracking[cols], 0.0, z0[cols], 5.0)
@@ -555,7 +557,7 @@ def test_n_robots_in_one_supervisor_equal_n_independent_supervisors() -> None:
         outs = []
         for k in range(ticks):
             now = (k + 1) * DT_S
-            sample = SensorSample(received[k, cols], force[k, cols], force[k, cols], 0.0, z)
+            sample = SensorSample(received[k, cols], force[k, cols], force[k, cols], 0.0, z, switch[k, cols])
             outs.append(sup.tick(now, sample, ControllerCommand(dz[k, cols], now)))
             z = outs[-1].z_m
         return outs
@@ -573,6 +575,7 @@ def test_n_robots_in_one_supervisor_equal_n_independent_supervisors() -> None:
         Fault.FORCE_HARD,
         Fault.CONTROLLER_INVALID,
         Fault(0),
+        Fault.END_OF_TRAVEL,
     ]
     assert together[-1].state[4] == State.TRACK
 

@@ -304,11 +304,13 @@ class AuscultationCore:
 
     @property
     def switch_force_n(self) -> np.ndarray:
-        """Per world, the contact force at which the end-of-travel switch closes [N] (inf without one): the spring's
-        force at the switch's compression plus the weight of the tool it carries (the tool points straight down)."""
+        """Per world, the normal contact force at which the end-of-travel switch closes [N] (inf without one). The
+        vertical spring carries the tool's weight and the vertical share of the contact force, cos(tilt) of it on a
+        tilted chest (friction on the skin shifts this by a few per cent either way)."""
         if self.switch_at_m is None:
             return np.full(self.num_worlds, np.inf)
-        return self.params["mount_stiffness_n_per_m"] * self.switch_at_m + self._mount_carried_weight_n()
+        axial_n = self.params["mount_stiffness_n_per_m"] * self.switch_at_m + self._mount_carried_weight_n()
+        return axial_n / np.cos(np.deg2rad(self.params["surface_tilt_deg"]))
 
     def _mount_carried_weight_n(self, rows: np.ndarray | slice = slice(None)) -> np.ndarray:
         """Weight on the mount's spring per world [N]: the slider and the tool below it (masses are randomised)."""

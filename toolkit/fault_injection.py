@@ -373,7 +373,8 @@ def bias_drift_detect_s(ctx: WorldContext, rate_n_per_s: np.ndarray) -> np.ndarr
     setpoint reaches the workspace floor, |z_min| below the end-exhale touch height, after k·|z_min|/rate, and the
     indentation limit after k·max_depth/rate) and, with a spring mount, its end-of-travel switch (the true force
     reaches the switch force after (switch − target)/rate, read one cycle later); each at worst one breath later
-    (the controller holds the reading only on average over a breath). The contact timeout ends it in any case."""
+    (the controller holds the reading only on average over a breath; the breath also covers the few per cent by which
+    skin friction shifts the switch force on a tilted chest). The contact timeout ends it in any case."""
     lim = ctx.limits
     k = ctx.stiffness_n_per_m
     floor_s = k * -lim.workspace.z_min_m / rate_n_per_s + ctx.period_s

@@ -89,10 +89,14 @@ def _tail(path: Path, lines: int = 3) -> str:
 
 
 def check_tool_deployable(robot: RobotDescription) -> None:
-    """Refuse a fitted spring mount: SAFETY.md §8 makes its end-of-travel switch one of the lying-sensor detectors,
-    and the runtime has no way to read it (the driver reports tool inputs as ur_msgs/IOStates, which no registry
-    here provides), so a mount would run with one detector fewer than training and evaluation assumed."""
-    if robot.tool.spring_mount.fitted:
+    """Refuse a fitted spring mount: with a mount, SAFETY.md §8 makes its end-of-travel switch one of the
+    lying-sensor detectors, and the runtime has no way to read it (the driver reports tool inputs as
+    ur_msgs/IOStates, which no registry here provides)."""
+    mount = robot.tool.spring_mount
+    if mount.fitted and mount.end_of_travel_switch_m is None:
+        raise ConfigError(f"robot '{robot.name}': tool.spring_mount is fitted without an end-of-travel switch, which "
+                          "SAFETY.md §8 requires with a spring mount; deploy without the mount")
+    if mount.fitted:
         raise ConfigError(f"robot '{robot.name}': tool.spring_mount.fitted is true, but the runtime cannot read the "
                           "mount's end-of-travel switch (ur_msgs/IOStates is not available); deploy without the mount")
 
