@@ -95,6 +95,8 @@ def bench_sim(
     json_out: Annotated[bool, typer.Option("--json", help="Print JSON instead of a table.")] = False,
     envs: Annotated[str, typer.Option(help="Comma-separated env counts.")] = "16,64,256,1024",
     seconds: Annotated[float, typer.Option(help="Seconds measured per env count.")] = 2.0,
+    vs_pool: Annotated[bool, typer.Option("--vs-pool", help="Also time the env on mujoco's own thread pool, "
+                                          "alternately, and print the speed-up.")] = False,
 ) -> None:
     """Raw MuJoCo step rate, batched env throughput for several N, and the ratio to the raw ceiling."""
     from auscult.bench_sim import format_sim_benchmark, run_sim_benchmark
@@ -103,7 +105,7 @@ def bench_sim(
         counts = tuple(int(v) for v in envs.split(","))
     except ValueError:
         raise ConfigError(f"--envs: expected comma-separated integers, got {envs!r}") from None
-    bench = run_sim_benchmark(counts, seconds)
+    bench = run_sim_benchmark(counts, seconds, vs_pool=vs_pool)
     typer.echo(json.dumps(bench.as_dict(), indent=2) if json_out else format_sim_benchmark(bench))
 
 

@@ -4,7 +4,9 @@ All figures come from one run, side by side, on the same scene in contact:
 - raw single-world rate: one world's recorded env controls replayed by mujoco.rollout on the calling thread;
 - raw ceiling: N worlds' recorded env controls replayed in one long mujoco.rollout on all cores — the same
   physics (motion, contacts, solver work) with no env logic and no per-control-step calls;
-- the batched env (full pipeline, 2 ms control steps) for several N, its physics steps/s and the ratio to the ceiling.
+- the batched env (full pipeline, 2 ms control steps) for several N, its physics steps/s and the ratio to the ceiling;
+- with `vs_pool`, the same env on mujoco.rollout's own thread pool (`auscult.world_stepper.PoolStepper`, what the env
+  used before) in windows alternating with the env's, and the speed-up of the env's stepper over it.
 Machines are noisy: every figure is the best of `REPEATS` timed windows, taken the same way for the raw runs and the
 env, and the ratios are what to read, not the absolute numbers.
 """
@@ -22,6 +24,7 @@ from auscult.core import CONTROL_SPEC, AuscultationCore, available_cores
 from auscult.env_config import EnvConfig
 from auscult.randomization import load_randomization
 from auscult.robots import load_robot
+from auscult.world_stepper import PoolStepper
 
 REPEATS = 3
 
@@ -32,6 +35,8 @@ class BatchFigure:
     control_steps_per_s: float
     physics_steps_per_s: float
     ratio_to_ceiling: float
+    speedup_vs_pool: float | None = None
+    """Median over rounds of the env's control steps/s over the pool baseline's in the next window (vs_pool only)."""
 
 
 @dataclass
@@ -107,7 +112,7 @@ def _record(core: AuscultationCore, steps: int, rng: np.random.Generator) -> tup
 
 
 def run_sim_benchmark(env_counts: tuple[int, ...] = (16, 64, 256, 1024), seconds_per_n: float = 2.0,
-                      randomize: str = "wide") -> SimBenchmark:
+                      randomize: str = "wide", vs_pool: bool = False) -> SimBenchmark:
     """Measure raw and batched physics throughput; see the module docstring.
 
     The ceiling for N worlds replays, in one long open-loop rollout on all cores, the very controls the env produced
@@ -127,16 +132,24 @@ def run_sim_benchmark(env_counts: tuple[int, ...] = (16, 64, 256, 1024), seconds
     for n in env_counts:
         core = AuscultationCore(robot, randomization, config, num_worlds=n, seed=1)
         _env_window(core, 0.5, rng)  # into contact, past start-up transients
+        pool = pool_rng = None
+        if vs_pool:
+            pool = AuscultationCore(robot, randomization, config, num_worlds=n, seed=1, stepper=PoolStepper)
+            pool_rng = np.random.default_rng(0)
+            _env_window(pool, 0.5, pool_rng)
         record_steps = max(25, 25_600 // n)
-        ratios, rates, ceiling_rates = [], [], []
+        ratios, rates, ceiling_rates, speedups = [], [], [], []
         for _ in range(REPEATS):
             ceiling = _replay_rate(core, *_record(core, record_steps, rng), nthread=threads)
             control_rate = _env_window(core, seconds_per_n / REPEATS, rng)
             ratios.append(control_rate * n * core.substeps / ceiling)
             rates.append(control_rate)
             ceiling_rates.append(ceiling)
+            if pool is not None:
+                speedups.append(control_rate / _env_window(pool, seconds_per_n / REPEATS, pool_rng))
         control_rate = float(np.median(rates))
-        figures.append(BatchFigure(n, control_rate, control_rate * n * core.substeps, float(np.median(ratios))))
+        figures.append(BatchFigure(n, control_rate, control_rate * n * core.substeps, float(np.median(ratios)),
+                                   float(np.median(speedups)) if speedups else None))
         ceilings.append(float(np.median(ceiling_rates)))
     return SimBenchmark(threads, single.substeps, raw_single, max(ceilings), figures)
 
@@ -148,11 +161,15 @@ def format_sim_benchmark(bench: SimBenchmark) -> str:
         f"raw ceiling, all cores (rollout)   : {bench.raw_ceiling_steps_per_s:12,.0f} physics steps/s "
         f"({bench.raw_ceiling_steps_per_s / bench.raw_single_world_steps_per_s:.2f}x one world)",
         "",
-        f"{'envs':>6} {'control steps/s':>16} {'env steps/s':>12} {'physics steps/s':>16} {'of ceiling':>11}",
+        f"{'envs':>6} {'control steps/s':>16} {'env steps/s':>12} {'physics steps/s':>16} {'of ceiling':>11}"
+        + (f" {'vs pool':>8}" if any(f.speedup_vs_pool is not None for f in bench.batched) else ""),
     ]
     for f in bench.batched:
         lines.append(f"{f.num_envs:>6} {f.control_steps_per_s:>16,.1f} {f.control_steps_per_s * f.num_envs:>12,.0f} "
-                     f"{f.physics_steps_per_s:>16,.0f} {f.ratio_to_ceiling:>10.0%}")
+                     f"{f.physics_steps_per_s:>16,.0f} {f.ratio_to_ceiling:>10.0%}"
+                     + (f" {f.speedup_vs_pool:>7.2f}x" if f.speedup_vs_pool is not None else ""))
     lines.append("ceiling: the env's own per-substep controls replayed open-loop in one long rollout (same physics, "
-                 "no env logic); 'of ceiling': median of per-round ratios, measured alternately")
+                 "no env logic); 'of ceiling': median of per-round ratios, measured alternately"
+                 + ("; 'vs pool': the env's control rate over the same env on mujoco's thread pool, alternate windows"
+                    if any(f.speedup_vs_pool is not None for f in bench.batched) else ""))
     return "\n".join(lines)

@@ -2,8 +2,9 @@
 
 Every control step runs the pipeline of ARCHITECTURE.md on all worlds at once:
 Δz → safety supervisor (limits, faults, Ruckig jerk-limited setpoint) → IK along the vertical line → servoj delay
-line → MuJoCo (mujoco.rollout, threaded, one model per world) → zeroed wrench → sensor model → Kalman filter →
-observation, reward, termination (the supervisor overriding the controller ends an episode).
+line → MuJoCo (mujoco.rollout in chunks on all cores, `auscult.world_stepper`, one model per world) → zeroed
+wrench → sensor model → Kalman filter → observation, reward, termination (the supervisor overriding the controller
+ends an episode).
 Both envs are thin adapters over this class, so they cannot drift apart.
 
 Each world draws its randomisation, patient phase and noise from its own generator seeded by (seed, world index), so
@@ -18,7 +19,6 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
-from mujoco import rollout
 
 from auscult.breathing import BatchBreathing, BreathingParams
 from auscult.env_config import EnvConfig
@@ -36,6 +36,7 @@ from auscult.scene import build_scene
 from auscult.sensor_model import BatchSensorModel, SensorParams
 from auscult.servo_stream import ServoStream
 from auscult.world_params import apply_world_params
+from auscult.world_stepper import PoolStepper, WorldStepper
 from auscult.wrench import external_wrench_tool, normal_force_n
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
@@ -81,9 +82,11 @@ class AuscultationCore:
     """N auscultation worlds stepped together; see the module docstring for the pipeline."""
 
     def __init__(self, robot: RobotDescription, randomization: RandomizationConfig | Sequence[RandomizationConfig],
-                 config: EnvConfig, num_worlds: int, seed: int = 0, num_threads: int | None = None):
+                 config: EnvConfig, num_worlds: int, seed: int = 0, num_threads: int | None = None,
+                 stepper: type[WorldStepper] | type[PoolStepper] = WorldStepper):
         """randomization: one config for every world, or one per world (evaluation grids pin each world to its own
-        scenario); `self.randomization` is then the first world's."""
+        scenario); `self.randomization` is then the first world's. stepper: what steps the worlds' physics
+        (`auscult.world_stepper`; `auscult bench sim --vs-pool` passes the pool baseline)."""
         self.robot = robot
         if isinstance(randomization, RandomizationConfig):
             self.world_randomizations = [randomization] * num_worlds
@@ -106,8 +109,7 @@ class AuscultationCore:
                              f"{self.physics_dt_s}")
         self.models = [copy.copy(self.nominal_model) for _ in range(n)]
         threads = num_threads if num_threads is not None else min(n, max(1, len(available_cores())))
-        self._runner = rollout.Rollout(nthread=threads if threads > 1 else 0)
-        self._datas = [mujoco.MjData(self.nominal_model) for _ in range(max(threads, 1))]
+        self._stepper = stepper(self.models, self.nominal_model, threads, CONTROL_SPEC)
         self._scratch = mujoco.MjData(self.nominal_model)
         nstate = mujoco.mj_stateSize(self.nominal_model, STATE_SPEC)
         self._state = np.zeros((n, nstate))
@@ -116,7 +118,6 @@ class AuscultationCore:
         nq, nv = self.nominal_model.nq, self.nominal_model.nv
         self._qvel_cols = slice(1 + nq, 1 + nq + nv)  # FULLPHYSICS state: time, qpos, qvel, ...
         self._warmstart = np.zeros((n, nv))
-        self._chunk_size = max(1, -(-n // max(threads, 1)))
         nu = self.nominal_model.nu
         self._control = np.zeros((n, self.substeps, nu + 3 * self.nominal_model.nmocap))
         self._mocap_cols = slice(nu + 3 * self.layout.chest_mocap_id, nu + 3 * self.layout.chest_mocap_id + 3)
@@ -412,10 +413,8 @@ class AuscultationCore:
         self._control[:, :, self._mocap_cols] = mocap
         self._apply_stiffness_scale()
 
-        self._runner.rollout(self.models, self._datas, self._state, self._control, control_spec=CONTROL_SPEC,
-                             skip_checks=True, nstep=self.substeps, state=self._out_state,
-                             sensordata=self._out_sensor, initial_warmstart=self._warmstart,
-                             chunk_size=self._chunk_size)
+        self._stepper.step(self._state, self._control, self._warmstart, self.substeps, self._out_state,
+                           self._out_sensor)
         self._state[:] = self._out_state[:, -1]
         # rollout does not return qacc_warmstart; the last substep's velocity change is a close, deterministic
         # stand-in, and warm-starting the contact solver this way saves ~15 % of the physics time.

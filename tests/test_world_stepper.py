@@ -1,0 +1,118 @@
+"""The chunked, caller-shared physics stepper: the numbers of one plain rollout call on any thread count, errors from
+a helper reach the caller, a forked child steps with its own helpers, and a dropped stepper stops its threads."""
+
+from __future__ import annotations
+
+import gc
+import multiprocessing
+import threading
+
+import mujoco
+import numpy as np
+import pytest
+from mujoco import rollout
+
+from auscult.core import CONTROL_SPEC, AuscultationCore
+from auscult.env_config import EnvConfig
+from auscult.randomization import load_randomization
+from auscult.robots import load_robot
+from auscult.world_stepper import WorldStepper
+
+WORLDS = 13  # not a multiple of any chunk count
+
+
+@pytest.fixture(scope="module")
+def worlds():
+    """13 randomised worlds in contact, and one control period's inputs recorded from the env."""
+    core = AuscultationCore(load_robot("ur5e"), load_randomization("wide"), EnvConfig(), num_worlds=WORLDS, seed=5,
+                            num_threads=1)
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        core.step(rng.normal(0.0, 5e-5, WORLDS))
+    return core, core._state.copy(), core._control.copy(), core._warmstart.copy()
+
+
+def outputs(core: AuscultationCore) -> tuple[np.ndarray, np.ndarray]:
+    return np.zeros_like(core._out_state), np.zeros_like(core._out_sensor)
+
+
+def reference(core, state, control, warmstart):
+    out_state, out_sensor = outputs(core)
+    rollout.Rollout(nthread=0).rollout(core.models, [mujoco.MjData(core.nominal_model)], state, control,
+                                       control_spec=CONTROL_SPEC, nstep=core.substeps, state=out_state,
+                                       sensordata=out_sensor, initial_warmstart=warmstart)
+    return out_state, out_sensor
+
+
+def stepped(stepper: WorldStepper, core, state, control, warmstart):
+    out_state, out_sensor = outputs(core)
+    stepper.step(state, control, warmstart, core.substeps, out_state, out_sensor)
+    return out_state, out_sensor
+
+
+@pytest.mark.parametrize("threads", [1, 2, 3])
+def test_any_thread_count_gives_the_numbers_of_one_rollout_call(worlds, threads: int) -> None:
+    core, *inputs = worlds
+    expected = reference(core, *inputs)
+    stepper = WorldStepper(core.models, core.nominal_model, threads, CONTROL_SPEC)
+    for _ in range(3):  # the helpers are reused from call to call
+        got = stepped(stepper, core, *inputs)
+        for a, b in zip(got, expected):
+            np.testing.assert_array_equal(a, b)
+    assert np.abs(expected[0][:, -1] - inputs[0]).max() > 0  # the worlds did move
+
+
+def test_an_error_in_a_helper_reaches_the_caller_and_the_stepper_recovers(worlds) -> None:
+    core, *inputs = worlds
+    stepper = WorldStepper(core.models, core.nominal_model, 2, CONTROL_SPEC)
+    stepped(stepper, core, *inputs)
+    crew = stepper._crew
+    runner, data = crew.workers[1]
+
+    class Broken:
+        def rollout(self, *args, **kwargs):
+            raise RuntimeError("helper failed")
+
+    crew.workers[1] = (Broken(), data)
+    # The caller may take every chunk before the helper wakes: try until the helper has taken one.
+    with pytest.raises(RuntimeError, match="helper failed"):
+        for _ in range(200):
+            stepped(stepper, core, *inputs)
+    crew.workers[1] = (runner, data)
+    for a, b in zip(stepped(stepper, core, *inputs), reference(core, *inputs)):
+        np.testing.assert_array_equal(a, b)
+
+
+def _child_digest(stepper, core, inputs, queue) -> None:
+    out_state, _ = stepped(stepper, core, *inputs)
+    queue.put((float(out_state.sum()), [t.name for t in threading.enumerate()]))
+
+
+def test_a_forked_child_steps_with_its_own_helpers(worlds) -> None:
+    core, *inputs = worlds
+    stepper = WorldStepper(core.models, core.nominal_model, 2, CONTROL_SPEC)
+    expected = float(stepped(stepper, core, *inputs)[0].sum())  # the parent's helper exists before the fork
+    context = multiprocessing.get_context("fork")
+    queue = context.Queue()
+    child = context.Process(target=_child_digest, args=(stepper, core, inputs, queue))
+    child.start()
+    digest, threads = queue.get(timeout=60)
+    child.join(timeout=30)
+    assert child.exitcode == 0
+    assert digest == expected
+    assert "auscult-physics-1" in threads
+
+
+def test_a_dropped_stepper_stops_its_helper_threads(worlds) -> None:
+    core, *inputs = worlds
+
+    def helpers() -> int:
+        return sum(t.name.startswith("auscult-physics") and t.is_alive() for t in threading.enumerate())
+
+    before = helpers()
+    stepper = WorldStepper(core.models, core.nominal_model, 3, CONTROL_SPEC)
+    stepped(stepper, core, *inputs)
+    assert helpers() == before + 2
+    del stepper
+    gc.collect()
+    assert helpers() == before
