@@ -6,6 +6,7 @@ from __future__ import annotations
 import gc
 import multiprocessing
 import threading
+import time
 
 import mujoco
 import numpy as np
@@ -83,6 +84,51 @@ def test_an_error_in_a_helper_reaches_the_caller_and_the_stepper_recovers(worlds
         np.testing.assert_array_equal(a, b)
 
 
+class Slow:
+    """A runner that sleeps, then does the real work: makes the caller or a helper late on purpose."""
+
+    def __init__(self, runner, delay_s: float):
+        self.runner, self.delay_s = runner, delay_s
+
+    def rollout(self, *args, **kwargs):
+        time.sleep(self.delay_s)
+        self.runner.rollout(*args, **kwargs)
+
+
+def test_the_caller_waits_for_a_late_helper_s_chunks(worlds) -> None:
+    """The caller takes a chunk every 20 ms, so the helper gets some, and each of them lands 100 ms later."""
+    core, *inputs = worlds
+    stepper = WorldStepper(core.models, core.nominal_model, 2, CONTROL_SPEC)
+    stepped(stepper, core, *inputs)
+    crew = stepper._crew
+    (caller, caller_data), (helper, helper_data) = crew.workers
+    crew.workers[0] = (Slow(caller, 0.02), caller_data)
+    crew.workers[1] = (Slow(helper, 0.1), helper_data)
+    for a, b in zip(stepped(stepper, core, *inputs), reference(core, *inputs)):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_after_a_stop_the_caller_steps_alone(worlds) -> None:
+    """At exit the finalizer stops the helpers; a step that comes later (an atexit hook) must not wait for them."""
+    core, *inputs = worlds
+    stepper = WorldStepper(core.models, core.nominal_model, 2, CONTROL_SPEC)
+    stepped(stepper, core, *inputs)
+    stepper._crew.stop()
+    assert not any(t.is_alive() for t in stepper._crew.threads)
+    for a, b in zip(stepped(stepper, core, *inputs), reference(core, *inputs)):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_outputs_that_rollout_would_copy_are_refused(worlds) -> None:
+    core, state, control, warmstart = worlds
+    out_state, out_sensor = outputs(core)
+    stepper = WorldStepper(core.models, core.nominal_model, 2, CONTROL_SPEC)
+    with pytest.raises(ValueError, match="C-contiguous"):
+        stepper.step(state, control, warmstart, core.substeps, np.asfortranarray(out_state), out_sensor)
+    with pytest.raises(ValueError, match="at least one world"):
+        WorldStepper([], core.nominal_model, 2, CONTROL_SPEC)
+
+
 def _child_digest(stepper, core, inputs, queue) -> None:
     out_state, _ = stepped(stepper, core, *inputs)
     queue.put((float(out_state.sum()), [t.name for t in threading.enumerate()]))
@@ -94,10 +140,14 @@ def test_a_forked_child_steps_with_its_own_helpers(worlds) -> None:
     expected = float(stepped(stepper, core, *inputs)[0].sum())  # the parent's helper exists before the fork
     context = multiprocessing.get_context("fork")
     queue = context.Queue()
-    child = context.Process(target=_child_digest, args=(stepper, core, inputs, queue))
+    child = context.Process(target=_child_digest, args=(stepper, core, inputs, queue), daemon=True)
     child.start()
-    digest, threads = queue.get(timeout=60)
-    child.join(timeout=30)
+    try:
+        digest, threads = queue.get(timeout=30)
+        child.join(timeout=10)
+    finally:
+        if child.is_alive():
+            child.kill()
     assert child.exitcode == 0
     assert digest == expected
     assert "auscult-physics-1" in threads

@@ -45,7 +45,12 @@ class _Crew:
             thread.start()
 
     def run(self, job: tuple) -> None:
-        self.job, self.next, self.error, self.pending = job, 0, None, len(self.go)
+        with self.lock:  # against a concurrent stop(): either the helpers take this job, or none is posted
+            stopping = self.stopping
+            self.job, self.next, self.error, self.pending = job, 0, None, 0 if stopping else len(self.go)
+        if stopping:  # the helpers are gone (a finalizer ran, at exit say): the caller does every chunk
+            self.work(0)
+            return
         for go in self.go:
             go.set()
         try:
@@ -74,23 +79,28 @@ class _Crew:
         while True:
             go.wait()
             go.clear()
-            if self.stopping:
-                return
-            try:
-                self.work(index)
-            except BaseException as error:  # re-raised in the calling thread
-                self.error = error
+            stopping = self.stopping
+            if not stopping:
+                try:
+                    self.work(index)
+                except BaseException as error:  # re-raised in the calling thread
+                    self.error = error
+            # A stop may share this wake-up with a posted job, whose chunks the caller then does: release it.
             with self.finished:
-                self.pending -= 1
+                self.pending = max(0, self.pending - 1)
                 self.finished.notify()
+            if stopping:
+                return
 
     def stop(self) -> None:
-        self.stopping = True
+        with self.lock:
+            self.stopping = True
         for go in self.go:
             go.set()
         if self.pid == os.getpid():  # a forked child has none of these threads
             for thread in self.threads:
-                thread.join(timeout=1.0)
+                if thread is not threading.current_thread():  # a finalizer may run on a helper (its GC)
+                    thread.join(timeout=1.0)
 
 
 class WorldStepper:
@@ -100,6 +110,8 @@ class WorldStepper:
     def __init__(self, models: Sequence[mujoco.MjModel], nominal_model: mujoco.MjModel, num_threads: int,
                  control_spec: int):
         n = len(models)
+        if n == 0:
+            raise ValueError("WorldStepper needs at least one world")
         self._threads = max(1, min(num_threads, n))
         size = n if self._threads == 1 else max(1, -(-n // (self._threads * CHUNKS_PER_THREAD)))
         self._chunks = [(slice(a, min(n, a + size)), list(models[a:a + size])) for a in range(0, n, size)]
@@ -109,7 +121,11 @@ class WorldStepper:
     def step(self, state: np.ndarray, control: np.ndarray, warmstart: np.ndarray, nstep: int,
              state_out: np.ndarray, sensor_out: np.ndarray) -> None:
         """state (N, nstate), control (N, nstep, ncontrol), warmstart (N, nv) in; state_out (N, nstep, nstate) and
-        sensor_out (N, nstep, nsensordata) written in place."""
+        sensor_out (N, nstep, nsensordata) written in place (C-contiguous float64: rollout would silently write any
+        other array into a copy)."""
+        for out in (state_out, sensor_out):
+            if out.dtype != np.float64 or not out.flags.c_contiguous:
+                raise ValueError("WorldStepper.step: outputs must be C-contiguous float64 arrays")
         crew = self._crew
         if crew is None or crew.pid != os.getpid():  # first call, or in a forked child, where no helper survived
             crew = self._crew = _Crew(self._chunks, self._nominal, self._threads, self._control_spec)
