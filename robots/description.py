@@ -81,12 +81,6 @@ class SpringMountDescription(_Strict):
                              f"({self.travel_m} m): the switch could never close")
         return self
 
-    @property
-    def switch_force_n(self) -> float | None:
-        """The spring force at which the switch closes [N] (None without a switch)."""
-        s = self.end_of_travel_switch_m
-        return None if s is None else self.stiffness_n_per_m * s
-
 
 class ToolDescription(_Strict):
     """The stethoscope tool on the flange; it points along tool0 z."""

@@ -80,7 +80,7 @@ def test_without_a_mount_there_is_no_switch() -> None:
 def test_a_switch_beyond_the_travel_is_refused() -> None:
     with pytest.raises(pydantic.ValidationError, match="could never close"):
         with_mount(end_of_travel_switch_m=MOUNT.travel_m + 0.001)
-    assert with_mount(end_of_travel_switch_m=None).tool.spring_mount.switch_force_n is None
+    assert with_mount(end_of_travel_switch_m=None).tool.spring_mount.end_of_travel_switch_m is None
 
 
 def test_the_switch_bounds_a_drifts_detection_below_the_geometric_limits() -> None:

@@ -155,6 +155,7 @@ def run_sim_benchmark(env_counts: tuple[int, ...] = (16, 64, 256, 1024), seconds
 
 
 def format_sim_benchmark(bench: SimBenchmark) -> str:
+    compared = any(f.speedup_vs_pool is not None for f in bench.batched)
     lines = [
         f"threads: {bench.threads}   physics substeps per 2 ms control step: {bench.substeps_per_control_step}",
         f"raw mj_step, one world, one thread : {bench.raw_single_world_steps_per_s:12,.0f} physics steps/s",
@@ -162,7 +163,7 @@ def format_sim_benchmark(bench: SimBenchmark) -> str:
         f"({bench.raw_ceiling_steps_per_s / bench.raw_single_world_steps_per_s:.2f}x one world)",
         "",
         f"{'envs':>6} {'control steps/s':>16} {'env steps/s':>12} {'physics steps/s':>16} {'of ceiling':>11}"
-        + (f" {'vs pool':>8}" if any(f.speedup_vs_pool is not None for f in bench.batched) else ""),
+        + (f" {'vs pool':>8}" if compared else ""),
     ]
     for f in bench.batched:
         lines.append(f"{f.num_envs:>6} {f.control_steps_per_s:>16,.1f} {f.control_steps_per_s * f.num_envs:>12,.0f} "
@@ -171,5 +172,5 @@ def format_sim_benchmark(bench: SimBenchmark) -> str:
     lines.append("ceiling: the env's own per-substep controls replayed open-loop in one long rollout (same physics, "
                  "no env logic); 'of ceiling': median of per-round ratios, measured alternately"
                  + ("; 'vs pool': the env's control rate over the same env on mujoco's thread pool, alternate windows"
-                    if any(f.speedup_vs_pool is not None for f in bench.batched) else ""))
+                    if compared else ""))
     return "\n".join(lines)

@@ -380,7 +380,7 @@ def bias_drift_detect_s(ctx: WorldContext, rate_n_per_s: np.ndarray) -> np.ndarr
     floor_s = k * -lim.workspace.z_min_m / rate_n_per_s + ctx.period_s
     depth_s = k * lim.indentation.max_depth_m / rate_n_per_s + ctx.period_s
     switch_s = np.maximum(ctx.switch_force_n - ctx.desired_force_n, 0.0) / rate_n_per_s + ctx.dt_s + ctx.period_s
-    return np.minimum(np.minimum(np.minimum(floor_s, depth_s), switch_s), lim.contact.max_duration_s)
+    return np.minimum.reduce([floor_s, depth_s, switch_s, np.full_like(floor_s, lim.contact.max_duration_s)])
 
 
 def detection_bound_s(kind: str, p: dict[str, np.ndarray], ctx: WorldContext) -> np.ndarray:
