@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from auscult.evaluation.metrics import EpisodeTrace, chatter_rms_n, episode_metrics, summarize, t_quantile_975
+from auscult.evaluation.metrics import (EpisodeTrace, chatter_rms_n, episode_metrics, offset_ceiling_pct, summarize,
+                                       t_quantile_975)
 
 DT = 0.01
 PERIOD = 1.0  # settled window starts 100 samples after first contact
@@ -32,6 +33,17 @@ def test_metrics_of_a_full_episode_match_hand_computed_values():
     assert m["max_deformation_m"] == pytest.approx(0.01)
     assert m["interventions"] == 3
     assert m["ended_by_supervisor"] is False and m["ended_at_s"] is None
+
+
+def test_offset_ceiling_is_the_settled_share_where_bias_plus_drift_stays_in_band():
+    trace = _trace()  # settled window: samples 110..399 (290); sample k carries (k + 1)·10 ms of drift
+    assert offset_ceiling_pct(trace, 0.0, 0.0) == 100.0
+    assert offset_ceiling_pct(trace, 0.2505, 0.1) == pytest.approx(100 * 139 / 290)  # out from k + 1 = 250 on
+    assert offset_ceiling_pct(trace, -0.8995, 0.1) == pytest.approx(100 * 1 / 290)  # back in at k + 1 = 400
+    assert offset_ceiling_pct(trace, 0.6, 0.0) == 0.0
+    no_contact = EpisodeTrace(force_n=np.zeros(50), desired_n=5.0, deformation_m=np.zeros(50), dt_s=DT,
+                              period_s=PERIOD)
+    assert offset_ceiling_pct(no_contact, 0.0, 0.0) is None
 
 
 def test_an_early_end_counts_the_rest_as_out_of_band():

@@ -10,7 +10,7 @@ from typer.testing import CliRunner
 from auscult.cli.main import app
 from auscult.evaluation.achievable_band import band_points
 from auscult.evaluation.evaluate import EvalRequest, run_evaluation
-from auscult.evaluation.report import load_results
+from auscult.evaluation.report import load_results, verdict
 
 TINY_GRID = """\
 description: two short scenarios for the tests
@@ -66,6 +66,17 @@ def test_results_hold_every_controller_scenario_metric_and_what_it_used(evaluate
             assert s["controllers"][c]["episodes"][0]["seed"] == 11
     assert {t["controller"] for t in on_disk["traces"]} == set(on_disk["controllers"])
     assert on_disk["baselines"]["pi"]["tuning"]["budget_parameter_sets"] >= 1
+
+
+def test_the_verdict_states_the_cap_that_sensor_bias_and_drift_set(evaluated):
+    doc, _ = evaluated
+    assert all(s["controllers"]["ppo"]["summary"]["offset_ceiling_pct"]["mean"] == 100.0 for s in doc["scenarios"])
+    assert not any("cap this grid" in line for line in verdict(doc))  # the paper preset has no bias or drift
+    capped = copy.deepcopy(doc)
+    for s, mean in zip(capped["scenarios"], (70.0, 90.0)):
+        for c in s["controllers"].values():
+            c["summary"]["offset_ceiling_pct"]["mean"] = mean
+    assert any("cap this grid at 80.0 % within ±0.5 N" in line for line in verdict(capped))
 
 
 def test_report_html_is_self_contained_with_images(evaluated):

@@ -1,5 +1,7 @@
 """The evaluation runner: identical episodes for every controller, and a crash loses only its own scenario."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -7,7 +9,7 @@ from auscult.controllers.context import ControllerContext
 from auscult.controllers.pi import PIConfig, PIController
 from auscult.env_config import EnvConfig
 from auscult.evaluation.runner import run_scenarios
-from auscult.evaluation.scenarios import ScenarioEntry, resolve_scenario
+from auscult.evaluation.scenarios import ScenarioEntry, resolve_scenario, scenario_salt
 from auscult.randomization import load_randomization
 
 
@@ -51,6 +53,25 @@ def test_every_controller_meets_the_same_episode_and_a_crash_is_isolated():
     assert a["seed"] == 7 and a["rmse_n"] == b["rmse_n"] and a["within_band_pct"] == b["within_band_pct"]
     assert fine.traces["a"]["force_n"] == fine.traces["b"]["force_n"]
     assert progress.n == pytest.approx(2.0) and progress.peak <= progress.total  # the bar never shows over 100 %
+
+
+def test_per_scenario_draws_differ_between_scenarios_and_match_between_controllers():
+    def on_wide(name, salt):
+        entry = ScenarioEntry(name=name, values={"amplitude": 0.002, "period": 1.0})
+        return dataclasses.replace(resolve_scenario(entry, load_randomization("wide"), "wide", cycles=2),
+                                   draw_salt=salt)
+
+    def drawn(scenarios):
+        results = run_scenarios(scenarios, seeds=(7,), controllers={"a": _pi, "b": _pi}, env_config=EnvConfig())
+        return [{c: r.episodes[c][0]["drawn"] for c in ("a", "b")} for r in results]
+
+    shared = drawn([on_wide("x", None), on_wide("y", None)])
+    salted = drawn([on_wide("x", scenario_salt("x")), on_wide("y", scenario_salt("y"))])
+    for per_controller in shared + salted:
+        assert per_controller["a"] == per_controller["b"]  # every controller meets the same patient
+    assert shared[0]["a"] == shared[1]["a"]  # one draw per seed, whatever the scenario
+    assert salted[0]["a"]["desired_force_n"] != salted[1]["a"]["desired_force_n"]
+    assert salted[0]["a"]["surface_tilt_deg"] != salted[1]["a"]["surface_tilt_deg"]
 
 
 class _Bar:

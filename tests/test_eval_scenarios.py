@@ -28,6 +28,9 @@ def test_wide_grid_spans_the_wide_preset_and_has_the_events():
     step = next(s for s in grid.scenarios if s.name == "stiffness step")
     assert step.stiffness_step.scale == 1.5
     assert "surface_tilt_deg" in step.randomization.randomized_fields()  # the rest of `wide` stays random
+    salts = {s.draw_salt for s in grid.scenarios}  # `draws: per_scenario`: every scenario its own draws
+    assert None not in salts and len(salts) == len(grid.scenarios)
+    assert all(s.draw_salt is None for s in load_grid("paper").scenarios)  # the default: one draw per seed
 
 
 def test_sensitivity_grid_moves_one_wide_term_at_a_time_to_a_wide_end():
@@ -61,6 +64,7 @@ def test_band_sweeps_share_the_nominal_point():
     ("seeds: [1, 1]\naxes: {period: [3]}\n", "seeds: repeated seed(s)"),
     ("seeds: [1]\nbase: nowhere.yaml\naxes: {period: [3]}\n", "base: 'nowhere.yaml' is neither"),
     ("seeds: [1\n", "invalid YAML at line"),
+    ("seeds: [1]\ndraws: per_world\naxes: {period: [3]}\n", "draws: Input should be 'per_seed' or 'per_scenario' (got 'per_world')"),
 ])
 def test_a_bad_grid_file_is_one_clear_line(tmp_path, text, expected):
     path = tmp_path / "grid.yaml"

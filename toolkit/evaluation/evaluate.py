@@ -124,7 +124,10 @@ def run_evaluation(request: EvalRequest, progress: bool = False) -> dict:
         "controllers": list(factories),
         "env": env_config.model_dump(mode="json"),
         "band_n": BAND_N,
-        "seed_stream": f"each episode seeded with [seed, {EVAL_STREAM}] (the same for every controller)",
+        "seed_stream": (f"each episode seeded with [seed, {EVAL_STREAM}]"
+                        + (", plus the scenario's draw_salt (one draw per seed and scenario)"
+                           if any(s.draw_salt is not None for s in grid.scenarios) else
+                           " (one draw per seed, shared by every scenario)") + " (the same for every controller)"),
         "grid": {"name": grid.name, "source": grid.source, "description": grid.description,
                  "seeds": list(grid.seeds), "traces": list(grid.traces)},
         "scenarios": [_scenario_record(r, factories) for r in results],
@@ -158,6 +161,10 @@ def format_summary(doc: dict) -> str:
     for name, m in grid_means(doc["scenarios"], doc["controllers"]).items():
         lines.append(f"  {name:<15} {m['within_band_pct']:5.1f} % within ±{doc['band_n']} N   RMSE "
                      f"{m['rmse_n']:.2f} N   ended by supervisor {m['ended']}/{m['episodes']}")
+    ceiling = next(iter(grid_means(doc["scenarios"], doc["controllers"]).values()), {}).get("offset_ceiling_pct")
+    if ceiling is not None and ceiling < 99.95:
+        lines.append(f"  (F/T bias and drift alone cap this grid at {ceiling:.1f} %: the score of a controller holding "
+                     "the sensed force exactly on target)")
     failed = [s["name"] for s in doc["scenarios"] if s["error"]]
     if failed:
         lines.append(f"  failed scenarios (see results.json): {', '.join(failed)}")

@@ -17,6 +17,10 @@ supervisor took over (None: it never did).
   square root of the force energy above 5 Hz per unit time).
 - interventions: the supervisor's count (soft-limit restrictions, smoother clamps, fault responses).
 - ended_by_supervisor, ended_at_s.
+- offset_ceiling_pct (`offset_ceiling_pct`): the share of the settled window in which the F/T read-out's bias and
+  drift alone leave the true force within the band, for a controller that held the sensed force exactly on target.
+  No controller sees either (both sit in the reading it regulates), so no controller that regulates the sensor can
+  score above it; the same for every controller of an episode.
 """
 
 from __future__ import annotations
@@ -32,10 +36,11 @@ BAND_N = 0.5
 CHATTER_CUTOFF_HZ = 5.0
 
 METRICS = ("within_band_pct", "rmse_n", "max_abs_error_n", "mean_force_n", "settling_time_s", "max_deformation_m",
-           "chatter_rms_n", "interventions", "ended_by_supervisor")
+           "chatter_rms_n", "interventions", "ended_by_supervisor", "offset_ceiling_pct")
 """The per-episode metrics aggregated over seeds, in report order."""
 UNITS = {"within_band_pct": "%", "rmse_n": "N", "max_abs_error_n": "N", "mean_force_n": "N", "settling_time_s": "s",
-         "max_deformation_m": "m", "chatter_rms_n": "N", "interventions": "", "ended_by_supervisor": "fraction"}
+         "max_deformation_m": "m", "chatter_rms_n": "N", "interventions": "", "ended_by_supervisor": "fraction",
+         "offset_ceiling_pct": "%"}
 
 _T_975 = (12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160, 2.145, 2.131,
           2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042)
@@ -92,6 +97,22 @@ def episode_metrics(trace: EpisodeTrace, band_n: float = BAND_N,
         "ended_at_s": None if trace.ended_step is None else float(trace.ended_step) * trace.dt_s,
     }
     return out
+
+
+def offset_ceiling_pct(trace: EpisodeTrace, bias_n: float, drift_n_per_s: float,
+                       band_n: float = BAND_N) -> float | None:
+    """% of the settled window with |bias + drift·t| ≤ band (see the module docstring); None without a window.
+
+    t of sample k is (k + 1)·dt: the sensor model's clock starts at the hand-over and its k-th reading carries
+    (k + 1) steps of drift (auscult.sensor_model).
+    """
+    n = np.asarray(trace.force_n).size
+    start = settle_start(trace)
+    start = n if start is None else min(start, n)
+    if start >= n:
+        return None
+    t_s = (np.arange(start, n) + 1) * trace.dt_s
+    return 100.0 * float(np.mean(np.abs(bias_n + drift_n_per_s * t_s) <= band_n))
 
 
 def _settling_time_s(inside: np.ndarray, first: int, end: int, n: int, dt_s: float) -> float | None:

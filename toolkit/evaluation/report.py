@@ -49,9 +49,11 @@ def label(name: str) -> str:
 
 
 def mean_of(record: dict, controller: str, metric: str) -> float | None:
-    """A scenario's mean over seeds of one metric (None when missing or failed)."""
+    """A scenario's mean over seeds of one metric (None when missing or failed, or from a results.json older than
+    the metric)."""
     entry = record.get("controllers", {}).get(controller)
-    return None if entry is None else entry["summary"][metric]["mean"]
+    summary = None if entry is None else entry["summary"].get(metric)
+    return None if summary is None else summary["mean"]
 
 
 def grid_means(scenarios: Sequence[dict], controllers: Sequence[str]) -> dict[str, dict]:
@@ -64,7 +66,9 @@ def grid_means(scenarios: Sequence[dict], controllers: Sequence[str]) -> dict[st
         episodes = [e for s in scenarios if not s["error"] for e in s["controllers"].get(c, {}).get("episodes", [])]
         band = [0.0 if b is None else b for b in band]
         rmse = [r for r in rmse if r is not None]
+        ceiling = [v for s in scenarios if not s["error"] and (v := mean_of(s, c, "offset_ceiling_pct")) is not None]
         out[c] = {"within_band_pct": float(np.mean(band)) if band else math.nan,
+                  "offset_ceiling_pct": float(np.mean(ceiling)) if ceiling else None,
                   "worst_within_band_pct": float(np.min(band)) if band else math.nan,
                   "rmse_n": float(np.mean(rmse)) if rmse else math.nan,
                   "ended": sum(bool(e["ended_by_supervisor"]) for e in episodes), "episodes": len(episodes)}
@@ -402,6 +406,11 @@ def verdict(doc: dict) -> list[str]:
     held = [s["name"] for s in scenarios if (mean_of(s, "ppo", "within_band_pct") or 0.0) >= 95.0]
     lines.append(f"The policy holds ≥ 95 % of settled steps within ±{doc['band_n']} N in {len(held)} of "
                  f"{len(doc['scenarios'])} scenarios.")
+    ceiling = grid_means(scenarios, ["ppo"])["ppo"]["offset_ceiling_pct"]
+    if ceiling is not None and ceiling < 99.95:
+        lines.append(f"The F/T read-out's bias and drift alone cap this grid at {ceiling:.1f} % within "
+                     f"±{doc['band_n']} N: a controller holding the sensed force exactly on target would score that, "
+                     "and none that regulates the sensor can score more (no controller sees either term).")
     for c in controllers:
         if c == "ppo":
             continue

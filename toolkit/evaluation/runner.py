@@ -3,7 +3,8 @@
 Worlds are jobs (scenario, controller, seed). Scenarios with the same mount share one core (its worlds stepped
 together by mujoco.rollout on all cores: one large batch costs far less per world-step than several small ones, so
 shorter episodes simply stop being recorded while the longest runs on), each world pinned to its own scenario and
-seeded with its episode seed alone, so every controller meets the same patient, breathing phase and sensor noise. Each controller
+seeded with its episode seed (`episode_seed`: salted per scenario where the grid draws per scenario), so every
+controller meets the same patient, breathing phase and sensor noise. Each controller
 object drives the rows of its worlds with the actor observation only, plus the robot facts of `ControllerContext`.
 The pipeline is the one training and deploy use: sensor model → Kalman filter → observation → controller →
 supervisor → Ruckig smoother → IK → delayed servo → MuJoCo.
@@ -33,7 +34,7 @@ from auscult.controllers.base import Controller
 from auscult.controllers.context import ControllerContext, series_stiffness_n_per_m
 from auscult.core import AuscultationCore
 from auscult.env_config import EnvConfig
-from auscult.evaluation.metrics import EpisodeTrace, episode_metrics
+from auscult.evaluation.metrics import EpisodeTrace, episode_metrics, offset_ceiling_pct
 from auscult.evaluation.scenarios import Scenario
 from auscult.observations import actor_terms
 from auscult.randomization import RandomizationConfig
@@ -59,6 +60,11 @@ class ScenarioResult:
     episodes: dict[str, list[dict]] = field(default_factory=dict)
     traces: dict[str, dict] = field(default_factory=dict)
     error: str | None = None
+
+
+def episode_seed(scenario: Scenario, seed: int) -> list[int]:
+    """The world seed of one episode: [seed, EVAL_STREAM], plus the scenario's salt where it has one."""
+    return [seed, EVAL_STREAM] + ([] if scenario.draw_salt is None else [scenario.draw_salt])
 
 
 @dataclass(frozen=True)
@@ -207,7 +213,7 @@ def _run_batch(indices, scenarios, seeds, controllers, env_config, traces, progr
     core = AuscultationCore(load_robot(robot), [scenarios[j.scenario].randomization for j in jobs], cfg,
                             num_worlds=n, num_threads=threads)
     everyone = np.ones(n, dtype=bool)
-    core.reset(everyone, world_seeds=[[j.seed, EVAL_STREAM] for j in jobs])
+    core.reset(everyone, world_seeds=[episode_seed(scenarios[j.scenario], j.seed) for j in jobs])
     drivers = []
     for key in controllers:
         rows = np.array([r for r, j in enumerate(jobs) if j.controller == key])
@@ -269,6 +275,8 @@ def _run_batch(indices, scenarios, seeds, controllers, env_config, traces, progr
                              deformation_m=deformation[r, :length], dt_s=dt, period_s=scenario.period_s,
                              ended_step=None if ended[r] < 0 else int(ended[r]), interventions=int(interventions[r]))
         record = {"seed": j.seed, **episode_metrics(trace),
+                  "offset_ceiling_pct": offset_ceiling_pct(trace, float(core.params["ft_bias_n"][r]),
+                                                           float(core.params["ft_drift_n_per_s"][r])),
                   "faults": describe_faults(int(faults[r])), "physics_error": bool(physics_error[r]),
                   "desired_force_n": trace.desired_n,
                   "drawn": {name: float(core.params[name][r]) for name in scenario.randomization.randomized_fields()}}

@@ -4,18 +4,22 @@ A grid file (YAML; shipped: grids/paper.yaml, grids/wide.yaml) names a base rand
 relative paths from the grid file), pins parameters per scenario — the cartesian product of `axes` plus the explicit
 `scenarios` — and lists the held-out seeds. Parameter names are RandomizationConfig fields or the short aliases of
 auscult.envs.overrides (`stiffness`, `period`, `amplitude`, `noise`, `latency`, ...). Anything the base leaves
-randomised stays randomised, drawn per seed (the same draw for every controller). A file that cannot be used raises
-ConfigError naming the file, the field and the problem.
+randomised stays randomised, the same draw for every controller: with `draws: per_seed` (the default) one draw per
+seed shared by every scenario, so scenarios differ by their pinned values alone; with `draws: per_scenario` a draw
+per seed and scenario (salted with the scenario's name), so a grid of many scenarios covers many draws of the
+terms it leaves random. A file that cannot be used raises ConfigError naming the file, the field and the problem.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import itertools
 import math
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -57,6 +61,9 @@ class GridFile(_Strict):
     base: str = Field("paper", description="randomisation preset or YAML file the scenarios pin values on")
     cycles: Annotated[int, Field(ge=2, description="breathing cycles per episode; the first settles [-]")] = 3
     seeds: list[int] = Field(min_length=1, description="held-out episode seeds (each runs every controller)")
+    draws: Literal["per_seed", "per_scenario"] = Field(
+        "per_seed", description="the randomised terms: one draw per seed for every scenario, or one per seed and "
+                                "scenario")
     axes: dict[str, list[float]] = Field(default_factory=dict, description="cartesian product of pinned values")
     scenarios: list[ScenarioEntry] = Field(default_factory=list)
     spring_mount: bool = Field(False, description="fit the spring mount in the axes' scenarios")
@@ -75,6 +82,8 @@ class Scenario:
     spring_mount: bool = False
     stiffness_step: StiffnessStep | None = None
     cycles: int = 3
+    draw_salt: int | None = None
+    """Mixed into every episode seed of this scenario (`draws: per_scenario`); None: the seed alone."""
 
     @property
     def period_s(self) -> float:
@@ -104,7 +113,7 @@ class Scenario:
                 "stiffness_step": self.stiffness_step.model_dump() if self.stiffness_step else None,
                 "cycles": self.cycles, "period_s": self.period_s, "latency_s": self.latency_s,
                 "ft_force_noise_n": self.value("ft_force_noise_n"),
-                "randomized_terms": self.randomization.randomized_fields()}
+                "randomized_terms": self.randomization.randomized_fields(), "draw_salt": self.draw_salt}
 
 
 @dataclass(frozen=True)
@@ -157,9 +166,16 @@ def load_grid(name_or_path: str | Path) -> Grid:
         problems.append(f"{source}: seeds: repeated seed(s) in {spec.seeds}")
     if problems:
         raise ConfigError(problems)
+    if spec.draws == "per_scenario":
+        scenarios = [dataclasses.replace(s, draw_salt=scenario_salt(s.name)) for s in scenarios]
     traces = tuple(spec.traces) or (names[0],)
     name = path.stem if path.parent != GRID_DIR else str(name_or_path)
     return Grid(name, source, spec.description, tuple(scenarios), tuple(spec.seeds), traces)
+
+
+def scenario_salt(name: str) -> int:
+    """A scenario's seed salt: stable across runs, machines and the order of the grid's scenarios."""
+    return zlib.crc32(name.encode())
 
 
 def resolve_scenario(entry: ScenarioEntry, base: RandomizationConfig, base_name: str, cycles: int) -> Scenario:

@@ -1,11 +1,13 @@
 # wide: stiffness × period × amplitude × F/T noise × latency across the `wide` randomisation preset's ranges, every
-# other wide term (tilt, friction, bias, drift, tool mass, servo gains, desired force, ...) drawn per seed, plus
+# other wide term (tilt, friction, bias, drift, tool mass, servo gains, desired force, ...) drawn per seed and
+# scenario (156 draws; with one draw per seed every scenario met the same two patients' other terms), plus
 # realism the sinusoid lacks: asymmetric breathing, heartbeat ripple, breath-to-breath variability, a stiffness step
 # mid-episode and the spring mount.
 description: "wide preset: stiffness × period × amplitude × noise × latency, plus waveform and stiffness events"
 base: wide
 cycles: 3
 seeds: [2000, 2001]
+draws: per_scenario              # each scenario its own draws of the terms it leaves random
 axes:
   stiffness: [1500, 3800, 8000]   # N/m, the wide preset's ends and the paper's nominal
   period: [2, 4, 6]               # s, 10–30 breaths/min
