@@ -124,10 +124,10 @@ def run_evaluation(request: EvalRequest, progress: bool = False) -> dict:
         "controllers": list(factories),
         "env": env_config.model_dump(mode="json"),
         "band_n": BAND_N,
-        "seed_stream": (f"each episode seeded with [seed, {EVAL_STREAM}]"
-                        + (", plus the scenario's draw_salt (one draw per seed and scenario)"
-                           if any(s.draw_salt is not None for s in grid.scenarios) else
-                           " (one draw per seed, shared by every scenario)") + " (the same for every controller)"),
+        "seed_stream": (f"each episode seeded with [seed, {EVAL_STREAM}, the scenario's draw_salt]: one draw per seed "
+                        "and scenario" if any(s.draw_salt is not None for s in grid.scenarios) else
+                        f"each episode seeded with [seed, {EVAL_STREAM}]: one draw per seed, shared by every scenario")
+                       + ", the same for every controller",
         "grid": {"name": grid.name, "source": grid.source, "description": grid.description,
                  "seeds": list(grid.seeds), "traces": list(grid.traces)},
         "scenarios": [_scenario_record(r, factories) for r in results],
