@@ -437,12 +437,16 @@ def tune_baselines(
     budget: Annotated[int, typer.Option(help="Parameter sets evaluated per baseline (the same for each).")] = 16,
     seed: Annotated[int, typer.Option(help="Seed of the candidate sampling.")] = 0,
     only: Annotated[str | None, typer.Option(help="Comma-separated baselines to tune (default: all).")] = None,
+    randomize: Annotated[str | None, typer.Option(
+        help="Tune on random draws of this randomisation (a preset or YAML file: the one the policy compared with "
+             "was trained on) instead of the paper scenarios.")] = None,
+    episodes: Annotated[int, typer.Option(help="Draws of --randomize, each its own episode.")] = 24,
 ) -> None:
-    """Tune the classical baselines with equal budgets on the paper scenarios (35 ms latency, 0.3 N F/T noise) and
-    write the chosen values with how they were obtained."""
+    """Tune the classical baselines with equal budgets on the paper scenarios (35 ms latency, 0.3 N F/T noise), or
+    on random draws of a randomisation, and write the chosen values with how they were obtained."""
     from auscult.controllers.registry import BASELINES
     from auscult.evaluation.evaluate import scenario_bar
-    from auscult.evaluation.tuning import tuning_scenarios, write_baselines_file
+    from auscult.evaluation.tuning import random_draw_scenarios, tuning_scenarios, write_baselines_file
     from auscult.evaluation.tuning import tune_baselines as tune
 
     names = tuple(n.strip() for n in only.split(",")) if only else tuple(BASELINES)
@@ -451,10 +455,14 @@ def tune_baselines(
         raise ConfigError(f"--only: unknown baseline(s) {', '.join(unknown)}; known: {', '.join(BASELINES)}")
     if budget < 2:
         raise ConfigError(f"--budget: need at least 2 parameter sets (two rounds), got {budget}")
-    scenarios = tuning_scenarios()
+    if episodes < 1:
+        raise ConfigError(f"--episodes: need at least 1 draw, got {episodes}")
+    scenarios = random_draw_scenarios(randomize, episodes) if randomize else tuning_scenarios()
+    description = (f"{episodes} random draws of `{randomize}` (every randomised term, each episode its own draw), "
+                   "rigid tool" if randomize else None)
     with scenario_bar(2 * (len(scenarios) + 1), "tuning") as bar:  # + still
         results = tune(budget=budget, seed=seed, names=names, progress=bar, scenarios=scenarios,
-                       command=shlex.join(["auscult", *sys.argv[1:]]))
+                       command=shlex.join(["auscult", *sys.argv[1:]]), scenarios_description=description)
     write_baselines_file(out, results)
     for r in results:
         d, c = r.record.designed, r.record.chosen

@@ -12,7 +12,8 @@ from auscult.errors import ConfigError
 from auscult.evaluation.baselines import baseline_factory, load_baselines
 from auscult.evaluation.runner import run_scenarios
 from auscult.evaluation.scenarios import ScenarioEntry, resolve_scenario
-from auscult.evaluation.tuning import STILL_SURFACE_MAX_RMSE_N, still_scenario, tune_baselines, write_baselines_file
+from auscult.evaluation.tuning import (STILL_SURFACE_MAX_RMSE_N, random_draw_scenarios, still_scenario, tune_baselines,
+                                      write_baselines_file)
 from auscult.randomization import load_randomization
 
 @pytest.fixture(scope="module")
@@ -80,3 +81,11 @@ def test_tuning_gives_each_baseline_the_same_budget_and_writes_a_readable_file(t
         cfg, record = loaded[r.name]
         assert cfg.model_dump() == pytest.approx(r.chosen.model_dump(), rel=1e-5)  # the file keeps 6 digits
         assert record == r.record
+
+
+def test_random_draws_are_the_whole_randomisation_each_its_own_draw():
+    draws = random_draw_scenarios("wide", 3)
+    assert [d.pinned for d in draws] == [{}, {}, {}]
+    assert all(d.randomization == load_randomization("wide") for d in draws)
+    assert len({d.draw_salt for d in draws}) == 3 and None not in {d.draw_salt for d in draws}
+

@@ -116,6 +116,8 @@ def test_auscult_report_rerenders_the_achievable_band_and_failed_scenarios(evalu
     (["eval", "--grid", "HARDGRID"], "asks a desired force of 9 N, but this policy was trained at"),
     (["eval", "--env", "ENVHISTORY"], "history_len = 3 (the policy's is 25): the policy bundle fixes"),
     (["eval", "--env", "ENVTYPO"], "pipeline.servo_smoothing: unknown key; did you mean 'servo_smoothing_s'"),
+    (["tune-baselines", "--randomize", "NOWHERE"], "neither a preset"),
+    (["tune-baselines", "--randomize", "wide", "--episodes", "0"], "--episodes: need at least 1 draw"),
 ])
 def test_cli_errors_are_one_line_without_traceback(tmp_path, args, message):
     grid = tmp_path / "grid.yaml"

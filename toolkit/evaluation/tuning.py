@@ -4,7 +4,8 @@ Budget: `budget` evaluated parameter sets per baseline, in two equal rounds. Rou
 Latin-hypercube sample of the baseline's search space (`BaselineConfig.search_space`, log-uniform where the range is
 log); round 2 perturbs round 1's best in the unit cube (Gaussian, σ = 0.1 of each range). Every set runs every
 scenario of the `paper` grid (stiffness 1500/3800/5000 N/m × period 3/4/5 s, ±1 cm, 5 N) at the UR5e's 35 ms latency
-with the paper preset's 0.3 N sensor noise, on tuning seeds disjoint from the evaluation grids' held-out seeds, all
+with the paper preset's 0.3 N sensor noise, or `random_draw_scenarios` of a randomisation (the distribution a policy
+was trained on: each episode its own draw), on tuning seeds disjoint from the evaluation grids' held-out seeds, all
 baselines' candidates batched in the same core. Objective: the mean % of settled steps within ±0.5 N over the
 scenarios (steps after an early end count as out of band), ties broken by the lower mean RMSE, among the sets that
 also hold the paper's patient at rest (RMSE ≤ STILL_SURFACE_MAX_RMSE_N): a gain set that chatters on a still chest is
@@ -28,7 +29,7 @@ from auscult.controllers.registry import BASELINES
 from auscult.env_config import EnvConfig
 from auscult.evaluation.baselines import BaselinesFile, Candidate, Score, TuningRecord, baseline_factory
 from auscult.evaluation.runner import ScenarioResult, run_scenarios
-from auscult.evaluation.scenarios import Scenario, ScenarioEntry, load_grid, resolve_scenario
+from auscult.evaluation.scenarios import Scenario, ScenarioEntry, load_grid, resolve_scenario, scenario_salt
 from auscult.randomization import load_randomization
 
 TUNING_SEEDS = (0,)
@@ -43,6 +44,9 @@ STILL_SURFACE_MAX_RMSE_N = 0.6
 chosen (without the check a retune picked a PI that held 1.13 N there, chattering at its stability limit)."""
 
 
+PAPER_TUNING_SCENARIOS = "paper grid: {n} scenarios (stiffness × period), ±1 cm, 5 N, 35 ms latency, 0.3 N F/T noise"
+
+
 @dataclass(frozen=True)
 class TuneResult:
     name: str
@@ -55,6 +59,14 @@ def tuning_scenarios(cycles: int = TUNING_CYCLES) -> list[Scenario]:
     from dataclasses import replace
 
     return [replace(s, cycles=cycles) for s in load_grid("paper").scenarios]
+
+
+def random_draw_scenarios(randomize: str, episodes: int, cycles: int = TUNING_CYCLES) -> list[Scenario]:
+    """`episodes` draws of a randomisation (a preset or YAML file), each its own patient, sensor and servo: the
+    distribution a policy trained `--randomize` on meets, for tuning the baselines on the same one."""
+    base = load_randomization(randomize)
+    names = [f"{randomize} draw {i}" for i in range(episodes)]
+    return [Scenario(name, {}, base, randomize, cycles=cycles, draw_salt=scenario_salt(name)) for name in names]
 
 
 def still_scenario() -> Scenario:
@@ -86,8 +98,10 @@ def latin_hypercube(rng: np.random.Generator, n: int, dims: int) -> np.ndarray:
 def tune_baselines(budget: int = 16, seed: int = 0, env_config: EnvConfig | None = None, progress=None,
                    names: tuple[str, ...] = tuple(BASELINES), command: str = "auscult tune-baselines",
                    scenarios: list[Scenario] | None = None, seeds: tuple[int, ...] = TUNING_SEEDS,
-                   log: Callable[[str], None] = lambda line: None) -> list[TuneResult]:
-    """Tune each named baseline with `budget` parameter sets (see the module docstring)."""
+                   log: Callable[[str], None] = lambda line: None, scenarios_description: str | None = None
+                   ) -> list[TuneResult]:
+    """Tune each named baseline with `budget` parameter sets (see the module docstring). `scenarios` replace the
+    paper grid's (say what they are in `scenarios_description`, which the record keeps)."""
     if budget < 2:
         raise ValueError(f"budget must be at least 2 (two rounds), got {budget}")
     env_config = env_config or EnvConfig()
@@ -130,8 +144,8 @@ def tune_baselines(budget: int = 16, seed: int = 0, env_config: EnvConfig | None
             command=command, date=date, budget_parameter_sets=budget,
             objective=(f"max mean % of settled steps within ±0.5 N (early ends count as out), ties: min mean RMSE, "
                        f"among sets holding the still paper chest within {STILL_SURFACE_MAX_RMSE_N} N RMSE"),
-            scenarios=(f"paper grid: {len(scenarios)} scenarios (stiffness × period), ±1 cm, 5 N, 35 ms latency, "
-                       f"0.3 N F/T noise; {scenarios[0].cycles} breaths per episode, the first not scored"),
+            scenarios=(f"{scenarios_description or PAPER_TUNING_SCENARIOS.format(n=len(scenarios))}; "
+                       f"{scenarios[0].cycles} breaths per episode, the first not scored"),
             seeds=list(seeds), cycles=scenarios[0].cycles, wall_s=round(wall, 1),
             designed=history[name][0][1], chosen=best_score,
             candidates=[Candidate(params=_params(cfg), score=score) for cfg, score in history[name]])
