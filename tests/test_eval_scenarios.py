@@ -3,6 +3,7 @@
 import pytest
 
 from auscult.errors import ConfigError
+from auscult.evaluation.baselines import load_baselines
 from auscult.evaluation.achievable_band import band_points, band_scenarios
 from auscult.evaluation.scenarios import load_grid
 from auscult.randomization import RandomizationConfig, load_randomization
@@ -31,6 +32,9 @@ def test_wide_grid_spans_the_wide_preset_and_has_the_events():
     salts = {s.draw_salt for s in grid.scenarios}  # `draws: per_scenario`: every scenario its own draws
     assert None not in salts and len(salts) == len(grid.scenarios)
     assert all(s.draw_salt is None for s in load_grid("paper").scenarios)  # the default: one draw per seed
+    # its baselines are tuned on random draws of `wide` (the paper grid's default: the paper-tuned file)
+    assert grid.baselines.name == "baselines_wide.yaml" and load_grid("paper").baselines is None
+    assert "random draws of `wide`" in load_baselines(grid.baselines)["pi"][1].scenarios
 
 
 def test_sensitivity_grid_moves_one_wide_term_at_a_time_to_a_wide_end():
@@ -64,6 +68,7 @@ def test_band_sweeps_share_the_nominal_point():
     ("seeds: [1, 1]\naxes: {period: [3]}\n", "seeds: repeated seed(s)"),
     ("seeds: [1]\nbase: nowhere.yaml\naxes: {period: [3]}\n", "base: 'nowhere.yaml' is neither"),
     ("seeds: [1\n", "invalid YAML at line"),
+    ("seeds: [1]\nbaselines: none.yaml\naxes: {period: [3]}\n", "baselines: 'none.yaml' is not a file (relative paths start at the grid's folder)"),
     ("seeds: [1]\ndraws: per_world\naxes: {period: [3]}\n", "draws: Input should be 'per_seed' or 'per_scenario' (got 'per_world')"),
 ])
 def test_a_bad_grid_file_is_one_clear_line(tmp_path, text, expected):

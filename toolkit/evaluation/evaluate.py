@@ -80,7 +80,8 @@ def run_evaluation(request: EvalRequest, progress: bool = False) -> dict:
     policy_dir = Path(request.policy_dir) if request.policy_dir is not None else DEFAULT_BUNDLE_DIR
     bundle = load_bundle(policy_dir)
     grid = load_grid(request.grid)
-    baselines = load_baselines(request.baselines_file)
+    baselines_file = request.baselines_file or grid.baselines or BASELINES_FILE  # --baselines, the grid's, or paper's
+    baselines = load_baselines(baselines_file)
     env_config = _env_config(request.env_file, bundle.manifest)
     factories = {POLICY_NAME: policy_factory(bundle, str(policy_dir))}
     factories.update({name: baseline_factory(name, cfg) for name, (cfg, _) in baselines.items()})
@@ -118,7 +119,7 @@ def run_evaluation(request: EvalRequest, progress: bool = False) -> dict:
                    "trained_on": bundle.manifest.randomization.preset,
                    "training": bundle.manifest.training.model_dump(mode="json"),
                    "history_s": bundle.manifest.history.span_s},
-        "baselines": {"file": str(request.baselines_file or BASELINES_FILE),
+        "baselines": {"file": str(baselines_file),
                       **{name: {"params": cfg.model_dump(), "tuning": rec.model_dump(mode="json") if rec else None}
                          for name, (cfg, rec) in baselines.items() if name in factories}},
         "controllers": list(factories),

@@ -68,6 +68,8 @@ class GridFile(_Strict):
     scenarios: list[ScenarioEntry] = Field(default_factory=list)
     spring_mount: bool = Field(False, description="fit the spring mount in the axes' scenarios")
     traces: list[str] = Field(default_factory=list, description="scenarios whose first seed's traces are kept")
+    baselines: str | None = Field(None, description="the baselines' tuned parameters for this grid (a file, relative "
+                                                    "to the grid's folder; default: the paper-tuned shipped file)")
 
 
 @dataclass(frozen=True)
@@ -126,6 +128,8 @@ class Grid:
     scenarios: tuple[Scenario, ...]
     seeds: tuple[int, ...]
     traces: tuple[str, ...]
+    baselines: Path | None = None
+    """The baselines file tuned for this grid's distribution (None: the shipped paper-tuned one)."""
 
 
 def grid_path(name_or_path: str | Path) -> Path:
@@ -164,13 +168,19 @@ def load_grid(name_or_path: str | Path) -> Grid:
                         f"{', '.join(map(repr, names[:6]))}{', ...' if len(names) > 6 else ''}")
     if len(set(spec.seeds)) != len(spec.seeds):
         problems.append(f"{source}: seeds: repeated seed(s) in {spec.seeds}")
+    baselines = None
+    if spec.baselines is not None:
+        baselines = Path(spec.baselines) if Path(spec.baselines).is_absolute() else path.parent / spec.baselines
+        if not baselines.is_file():
+            problems.append(f"{source}: baselines: {spec.baselines!r} is not a file (relative paths start at the grid's "
+                            "folder)")
     if problems:
         raise ConfigError(problems)
     if spec.draws == "per_scenario":
         scenarios = [dataclasses.replace(s, draw_salt=scenario_salt(s.name)) for s in scenarios]
     traces = tuple(spec.traces) or (names[0],)
     name = path.stem if path.parent != GRID_DIR else str(name_or_path)
-    return Grid(name, source, spec.description, tuple(scenarios), tuple(spec.seeds), traces)
+    return Grid(name, source, spec.description, tuple(scenarios), tuple(spec.seeds), traces, baselines)
 
 
 def scenario_salt(name: str) -> int:

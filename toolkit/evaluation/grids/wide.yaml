@@ -8,6 +8,7 @@ base: wide
 cycles: 3
 seeds: [2000, 2001]
 draws: per_scenario              # each scenario its own draws of the terms it leaves random
+baselines: ../configs/baselines_wide.yaml  # tuned on 24 random draws of `wide`, the shipped policy's last stage
 axes:
   stiffness: [1500, 3800, 8000]   # N/m, the wide preset's ends and the paper's nominal
   period: [2, 4, 6]               # s, 10–30 breaths/min
