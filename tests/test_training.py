@@ -27,6 +27,7 @@ from auscult.randomization import RandomizationConfig, load_randomization
 from auscult.training.bundle import MANIFEST_FILE, POLICY_FILE, load_bundle
 from auscult.training.config import TrainConfig, load_train_config, runner_config
 from auscult.training.train import Distributed, resolve_device, resume, train
+from auscult.training import train as train_module
 
 TINY = {"randomize": "wide", "curriculum": [], "num_envs": 8, "num_steps_per_env": 8, "max_iterations": 3,
         "save_interval": 1,
@@ -393,13 +394,16 @@ def test_train_cli_rejects_bad_input_with_one_line_and_touches_nothing(tmp_path,
     assert (tmp_path / "existing" / "model_0.pt").read_bytes() == b"precious"
 
 
-def test_export_writes_a_chosen_checkpoint_as_a_bundle_that_names_it(run, tmp_path):
+def test_export_writes_a_chosen_checkpoint_as_a_bundle_that_names_it(run, tmp_path, monkeypatch):
     out = tmp_path / "chosen"
+    monkeypatch.setattr(train_module, "code_version", lambda: "edited since")  # the tree changed after training
     result = CliRunner().invoke(app, ["export", str(run.run_dir), "--iteration", "1", "--out", str(out), "--no-score"])
     assert result.exit_code == 0, result.output
     bundle = load_bundle(out)
     record = bundle.manifest.training
     assert record.iterations == 2 and record.exported_from.startswith(f"model_1.pt of {run.run_dir}")
+    trained = json.loads((run.run_dir / "run.json").read_text())["sessions"][0]["code_version"]
+    assert record.code_version == trained != "edited since"  # the code that trained it, not the exporting tree
     assert record.command == "pytest tiny" and bundle.manifest.randomization.preset == "wide"
     actor = _actor_from_checkpoint(TrainConfig.model_validate(TINY), run.run_dir / "model_1.pt", bundle.obs_size)
     obs = torch.randn(4, bundle.obs_size)

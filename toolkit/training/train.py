@@ -180,8 +180,10 @@ def export_checkpoint(run_dir: str | Path, iteration: int | None, out_dir: str |
         env = AuscultationVecEnv(1, stage.randomization, cfg.env, seed=0, device="cpu", num_threads=1)
         runner = OnPolicyRunner(env, runner_config(cfg), log_dir=None, device="cpu")
     _load(runner, checkpoint, "cpu")
+    # The code that trained the checkpoint: the last session that started at or before it (not today's tree).
+    trained_by = [s for s in run["sessions"] if s["start_iteration"] <= iteration][-1]
     record = TrainingRecord(command=run["sessions"][0]["command"], seed=cfg.seed, iterations=iteration + 1,
-                            code_version=code_version(), metrics=metrics or {},
+                            code_version=trained_by["code_version"], metrics=metrics or {},
                             exported_from=f"{checkpoint.name} of {run_dir} by: {command}",
                             warm_started_from=run["sessions"][0].get("init_from"))
     return export_bundle(runner.alg.get_policy(), out_dir, cfg.env, stage.randomization, stage.name, record)
