@@ -13,9 +13,9 @@ Crash isolation: a batch that raises is rerun scenario by scenario, so an error 
 it; that scenario's result carries the error text instead of metrics.
 
 Both cores: the per-step Python of the pipeline (observation, controllers, supervisor, smoother) runs on one thread
-whatever the batch size, so one process with two physics threads kept ~1.3 cores busy. With `workers` > 1 every
-batch is dealt round-robin into one piece per worker, and each worker, a forked process with one physics thread,
-runs its pieces; measured on 2 cores, two halves of 136 worlds took 0.71× the wall of one batch with two threads.
+whatever the batch size, so a second core helps one process only with the physics. With `workers` > 1 every batch
+is dealt round-robin into one piece per worker, and each worker, a forked process with one physics thread, runs its
+pieces (`auscult bench eval` measures both ways: 0.91× the wall of one worker with two physics threads on 2 cores).
 Worlds do not interact, so the pieces give the same numbers as one batch.
 """
 
