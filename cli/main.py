@@ -433,15 +433,17 @@ def report(
 @app.command("tune-baselines")
 @user_errors
 def tune_baselines(
-    out: Annotated[Path, typer.Option(help="Baseline parameter file to write (the shipped one is "
-                                      "toolkit/evaluation/configs/baselines.yaml).")] = Path("baselines.yaml"),
+    out: Annotated[Path, typer.Option(help="Baseline parameter file to write (the shipped ones are "
+                                      "toolkit/evaluation/configs/baselines.yaml, tuned on the paper scenarios, and "
+                                      "baselines_wide.yaml, tuned with --randomize wide).")] = Path("baselines.yaml"),
     budget: Annotated[int, typer.Option(help="Parameter sets evaluated per baseline (the same for each).")] = 16,
     seed: Annotated[int, typer.Option(help="Seed of the candidate sampling.")] = 0,
     only: Annotated[str | None, typer.Option(help="Comma-separated baselines to tune (default: all).")] = None,
     randomize: Annotated[str | None, typer.Option(
         help="Tune on random draws of this randomisation (a preset or YAML file: the one the policy compared with "
              "was trained on) instead of the paper scenarios.")] = None,
-    episodes: Annotated[int, typer.Option(help="Draws of --randomize, each its own episode.")] = 24,
+    episodes: Annotated[int | None, typer.Option(help="Draws of --randomize, each its own episode (default 24).")
+                        ] = None,
 ) -> None:
     """Tune the classical baselines with equal budgets on the paper scenarios (35 ms latency, 0.3 N F/T noise), or
     on random draws of a randomisation, and write the chosen values with how they were obtained."""
@@ -456,11 +458,15 @@ def tune_baselines(
         raise ConfigError(f"--only: unknown baseline(s) {', '.join(unknown)}; known: {', '.join(BASELINES)}")
     if budget < 2:
         raise ConfigError(f"--budget: need at least 2 parameter sets (two rounds), got {budget}")
+    if episodes is not None and not randomize:
+        raise ConfigError("--episodes: counts the draws of --randomize, which was not given")
+    episodes = 24 if episodes is None else episodes
     if episodes < 1:
         raise ConfigError(f"--episodes: need at least 1 draw, got {episodes}")
     scenarios = random_draw_scenarios(randomize, episodes) if randomize else tuning_scenarios()
-    description = (f"{episodes} random draws of `{randomize}` (every randomised term, each episode its own draw), "
-                   "rigid tool" if randomize else None)
+    description = (f"{episodes} random draws of `{randomize}` (each episode its own draw of every randomised term; "
+                   "its period and command latency pinned, so its breaths are its own and the baselines are told "
+                   "its latency), rigid tool" if randomize else None)
     with scenario_bar(2 * (len(scenarios) + 1), "tuning") as bar:  # + still
         results = tune(budget=budget, seed=seed, names=names, progress=bar, scenarios=scenarios,
                        command=shlex.join(["auscult", *sys.argv[1:]]), scenarios_description=description)

@@ -83,9 +83,13 @@ def test_tuning_gives_each_baseline_the_same_budget_and_writes_a_readable_file(t
         assert record == r.record
 
 
-def test_random_draws_are_the_whole_randomisation_each_its_own_draw():
+def test_random_draws_pin_their_period_and_latency_and_draw_the_rest_each_its_own():
+    wide = load_randomization("wide")
     draws = random_draw_scenarios("wide", 3)
-    assert [d.pinned for d in draws] == [{}, {}, {}]
-    assert all(d.randomization == load_randomization("wide") for d in draws)
     assert len({d.draw_salt for d in draws}) == 3 and None not in {d.draw_salt for d in draws}
-
+    for d in draws:
+        assert set(d.pinned) == {"period_s", "command_latency_s"}
+        assert wide.period_s.min <= d.period_s <= wide.period_s.max and d.duration_s == pytest.approx(2 * d.period_s)
+        assert wide.command_latency_s.min <= d.latency_s <= wide.command_latency_s.max  # what the baselines are told
+        assert set(d.randomization.randomized_fields()) == set(wide.randomized_fields()) - set(d.pinned)
+    assert len({d.period_s for d in draws}) == 3

@@ -9,8 +9,8 @@ from typer.testing import CliRunner
 
 from auscult.cli.main import app
 from auscult.evaluation.achievable_band import band_points
-from auscult.evaluation.evaluate import EvalRequest, run_evaluation
-from auscult.evaluation.report import load_results, verdict
+from auscult.evaluation.evaluate import EvalRequest, format_summary, run_evaluation
+from auscult.evaluation.report import load_results, offset_ceiling_line, write_report
 
 TINY_GRID = """\
 description: two short scenarios for the tests
@@ -68,15 +68,19 @@ def test_results_hold_every_controller_scenario_metric_and_what_it_used(evaluate
     assert on_disk["baselines"]["pi"]["tuning"]["budget_parameter_sets"] >= 1
 
 
-def test_the_verdict_states_the_cap_that_sensor_bias_and_drift_set(evaluated):
+def test_the_report_states_what_sensor_bias_and_drift_leave_of_the_grid(evaluated, tmp_path):
     doc, _ = evaluated
     assert all(s["controllers"]["ppo"]["summary"]["offset_ceiling_pct"]["mean"] == 100.0 for s in doc["scenarios"])
-    assert not any("cap this grid" in line for line in verdict(doc))  # the paper preset has no bias or drift
+    assert offset_ceiling_line(doc) is None  # the paper preset has no bias or drift
     capped = copy.deepcopy(doc)
+    capped["controllers"] = ["ppo"]  # a policy-only report states it too
     for s, mean in zip(capped["scenarios"], (70.0, 90.0)):
         for c in s["controllers"].values():
             c["summary"]["offset_ceiling_pct"]["mean"] = mean
-    assert any("cap this grid at 80.0 % within ±0.5 N" in line for line in verdict(capped))
+    assert "hold this grid to 80.0 % within ±0.5 N" in offset_ceiling_line(capped)
+    write_report(capped, tmp_path)
+    assert "hold this grid to 80.0 %" in (tmp_path / "report.md").read_text()
+    assert "(F/T bias and drift alone hold this grid to 80.0 %" in format_summary(capped)
 
 
 def test_report_html_is_self_contained_with_images(evaluated):

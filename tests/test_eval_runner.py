@@ -74,6 +74,14 @@ def test_per_scenario_draws_differ_between_scenarios_and_match_between_controlle
     assert salted[0]["a"]["surface_tilt_deg"] != salted[1]["a"]["surface_tilt_deg"]
 
 
+def test_each_episode_records_the_ceiling_its_own_bias_and_drift_set():
+    biased, drifting = _scenario("biased", ft_bias_n=0.6), _scenario("drifting", ft_drift_n_per_s=0.3)
+    results = run_scenarios([biased, drifting], seeds=(7,), controllers={"pi": _pi}, env_config=EnvConfig())
+    # 2 s episodes of 1000 steps, settled from step 500; sample k reads (k + 1)·2 ms of drift: in band to k = 832
+    assert results[0].episodes["pi"][0]["offset_ceiling_pct"] == 0.0
+    assert results[1].episodes["pi"][0]["offset_ceiling_pct"] == pytest.approx(100 * 333 / 500)
+
+
 class _Bar:
     def __init__(self, total):
         self.n, self.peak, self.total = 0.0, 0.0, total

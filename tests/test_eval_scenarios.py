@@ -68,8 +68,9 @@ def test_band_sweeps_share_the_nominal_point():
     ("seeds: [1, 1]\naxes: {period: [3]}\n", "seeds: repeated seed(s)"),
     ("seeds: [1]\nbase: nowhere.yaml\naxes: {period: [3]}\n", "base: 'nowhere.yaml' is neither"),
     ("seeds: [1\n", "invalid YAML at line"),
-    ("seeds: [1]\nbaselines: none.yaml\naxes: {period: [3]}\n", "baselines: 'none.yaml' is not a file (relative paths start at the grid's folder)"),
-    ("seeds: [1]\ndraws: per_world\naxes: {period: [3]}\n", "draws: Input should be 'per_seed' or 'per_scenario' (got 'per_world')"),
+    ("seeds: [1]\nbaselines: none.yaml\naxes: {period: [3]}\n", "baselines: 'none.yaml' is not a file ("),
+    ("seeds: [1]\ndraws: per_world\naxes: {period: [3]}\n",
+     "draws: Input should be 'per_seed' or 'per_scenario' (got 'per_world')"),
 ])
 def test_a_bad_grid_file_is_one_clear_line(tmp_path, text, expected):
     path = tmp_path / "grid.yaml"
@@ -83,3 +84,11 @@ def test_a_bad_grid_file_is_one_clear_line(tmp_path, text, expected):
 def test_missing_grid_names_the_shipped_ones(tmp_path):
     with pytest.raises(ConfigError, match="neither a shipped grid"):
         load_grid(tmp_path / "absent.yaml")
+
+
+def test_a_grid_names_its_baselines_file_relative_to_its_own_folder(tmp_path, monkeypatch):
+    (tmp_path / "grids").mkdir()
+    (tmp_path / "tuned.yaml").write_text("baselines: {}\n")
+    (tmp_path / "grids" / "mine.yaml").write_text("seeds: [1]\nbaselines: ../tuned.yaml\naxes: {period: [3]}\n")
+    monkeypatch.chdir(tmp_path / "grids")  # wherever it is run from
+    assert load_grid(tmp_path / "grids" / "mine.yaml").baselines.resolve() == (tmp_path / "tuned.yaml").resolve()

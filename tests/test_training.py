@@ -112,10 +112,11 @@ def test_run_folder_holds_config_randomization_record_checkpoints_events_and_bun
     assert {"mean_step_reward", "force_abs_error_n", "force_within_band"} <= set(manifest["training"]["metrics"])
 
 
-def test_resume_continues_after_the_latest_checkpoint_without_touching_old_ones(run, tmp_path):
+def test_resume_continues_after_the_latest_checkpoint_without_touching_old_ones(run, tmp_path, monkeypatch):
     d = tmp_path / "resumed"
     shutil.copytree(run.run_dir, d)
     before = {p.name: _digest(p) for p in d.glob("model_*.pt")}
+    monkeypatch.setattr(train_module, "code_version", lambda: "resumed code")  # the code changed between sessions
     result = resume(d, iterations=2, command="pytest resume", show_progress=False)
     assert {p.name: _digest(p) for p in d.glob("model_*.pt") if p.name in before} == before
     assert sorted(p.name for p in d.glob("model_*.pt")) == [f"model_{i}.pt" for i in range(5)]
@@ -124,6 +125,11 @@ def test_resume_continues_after_the_latest_checkpoint_without_touching_old_ones(
     assert [s["start_iteration"] for s in sessions] == [0, 3] and sessions[1]["env_seed"] != sessions[0]["env_seed"]
     with pytest.raises(ConfigError, match="already trained 5 of max_iterations 3"):
         resume(d, show_progress=False)
+    # an exported checkpoint names the code of the session that trained it
+    for iteration, version in ((2, sessions[0]["code_version"]), (4, "resumed code")):
+        train_module.export_checkpoint(d, iteration, tmp_path / f"bundle{iteration}", command="pytest export")
+        assert load_bundle(tmp_path / f"bundle{iteration}").manifest.training.code_version == version
+    assert sessions[0]["code_version"] != "resumed code"
 
 
 def test_a_curriculum_trains_its_stages_in_order_and_a_resume_picks_up_the_stage(tiny_cfg, tmp_path, monkeypatch):

@@ -26,7 +26,7 @@ from auscult.evaluation.baselines import BASELINES_FILE, POLICY_NAME, baseline_f
 from auscult.evaluation.metrics import BAND_N, METRICS, summarize
 from auscult.core import available_cores
 from auscult.evaluation.runner import EVAL_STREAM, ScenarioResult, controller_context, run_scenarios
-from auscult.evaluation.report import RESULTS_SCHEMA, grid_means, write_report
+from auscult.evaluation.report import RESULTS_SCHEMA, grid_means, offset_ceiling_line, write_report
 from auscult.evaluation.scenarios import load_grid
 
 if TYPE_CHECKING:
@@ -72,6 +72,19 @@ def scenario_bar(total: int, desc: str, enabled: bool = True):
                 bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.0f}/{total_fmt} scenarios [{elapsed}<{remaining}]")
 
 
+def _factories(bundle, policy_dir: Path, baselines: dict, controllers: tuple[str, ...] | None) -> dict:
+    """The policy and every baseline by name, or the requested subset (an unknown name is a one-line error)."""
+    factories = {POLICY_NAME: policy_factory(bundle, str(policy_dir))}
+    factories.update({name: baseline_factory(name, cfg) for name, (cfg, _) in baselines.items()})
+    if controllers is None:
+        return factories
+    unknown = [c for c in controllers if c not in factories]
+    if unknown or not controllers:
+        raise ConfigError(f"--controllers: unknown controller(s) {', '.join(unknown) or '(none given)'}; "
+                          f"choose from {', '.join(factories)}")
+    return {name: factories[name] for name in controllers}
+
+
 def run_evaluation(request: EvalRequest, progress: bool = False) -> dict:
     """Run the request; write results.json, report.md and report.html into request.out_dir; return the results."""
     from auscult.training.bundle import DEFAULT_BUNDLE_DIR, load_bundle
@@ -80,17 +93,15 @@ def run_evaluation(request: EvalRequest, progress: bool = False) -> dict:
     policy_dir = Path(request.policy_dir) if request.policy_dir is not None else DEFAULT_BUNDLE_DIR
     bundle = load_bundle(policy_dir)
     grid = load_grid(request.grid)
-    baselines_file = request.baselines_file or grid.baselines or BASELINES_FILE  # --baselines, the grid's, or paper's
+    # --baselines, else the file tuned for the grid's distribution; the band's sweeps are the paper's patient, so
+    # they take --baselines or the paper-tuned file whatever the grid.
+    baselines_file = Path(request.baselines_file or grid.baselines or BASELINES_FILE).resolve()
+    band_baselines_file = Path(request.baselines_file or BASELINES_FILE).resolve()
     baselines = load_baselines(baselines_file)
     env_config = _env_config(request.env_file, bundle.manifest)
-    factories = {POLICY_NAME: policy_factory(bundle, str(policy_dir))}
-    factories.update({name: baseline_factory(name, cfg) for name, (cfg, _) in baselines.items()})
-    if request.controllers is not None:
-        unknown = [c for c in request.controllers if c not in factories]
-        if unknown or not request.controllers:
-            raise ConfigError(f"--controllers: unknown controller(s) {', '.join(unknown) or '(none given)'}; "
-                              f"choose from {', '.join(factories)}")
-        factories = {name: factories[name] for name in request.controllers}
+    factories = _factories(bundle, policy_dir, baselines, request.controllers)
+    band_factories = (factories if band_baselines_file == baselines_file else
+                      _factories(bundle, policy_dir, load_baselines(band_baselines_file), request.controllers))
     # A policy that cannot drive this env fails here, in one line, before any simulation.
     for build in factories.values():
         build(controller_context(grid.scenarios[:1], env_config))
@@ -106,7 +117,7 @@ def run_evaluation(request: EvalRequest, progress: bool = False) -> dict:
     with scenario_bar(total, f"eval {grid.name}", enabled=progress) as bar:
         results = run_scenarios(grid.scenarios, grid.seeds, factories, env_config, traces=grid.traces, progress=bar,
                                 workers=workers)
-        band = (run_scenarios(band_scenarios, achievable_band.BAND_SEEDS, factories, env_config, progress=bar,
+        band = (run_scenarios(band_scenarios, achievable_band.BAND_SEEDS, band_factories, env_config, progress=bar,
                               workers=workers) if request.band else None)
     doc = {
         "schema": RESULTS_SCHEMA,
@@ -138,6 +149,7 @@ def run_evaluation(request: EvalRequest, progress: bool = False) -> dict:
             "ur5e_noise_n": list(achievable_band.UR5E_NOISE_N), "latencies_s": list(achievable_band.LATENCIES_S),
             "nominal_latency_s": achievable_band.NOMINAL_LATENCY_S,
             "nominal_noise_n": achievable_band.NOMINAL_NOISE_N, "points": achievable_band.band_points(),
+            "baselines_file": str(band_baselines_file),
             "scenarios": [_scenario_record(r, factories) for r in band]},
     }
     doc["wall_s"] = round(time.monotonic() - start, 1)
@@ -162,10 +174,9 @@ def format_summary(doc: dict) -> str:
     for name, m in grid_means(doc["scenarios"], doc["controllers"]).items():
         lines.append(f"  {name:<15} {m['within_band_pct']:5.1f} % within ±{doc['band_n']} N   RMSE "
                      f"{m['rmse_n']:.2f} N   ended by supervisor {m['ended']}/{m['episodes']}")
-    ceiling = next(iter(grid_means(doc["scenarios"], doc["controllers"]).values()), {}).get("offset_ceiling_pct")
-    if ceiling is not None and ceiling < 99.95:
-        lines.append(f"  (F/T bias and drift alone cap this grid at {ceiling:.1f} %: the score of a controller holding "
-                     "the sensed force exactly on target)")
+    ceiling = offset_ceiling_line(doc)
+    if ceiling:
+        lines.append(f"  ({ceiling})")
     failed = [s["name"] for s in doc["scenarios"] if s["error"]]
     if failed:
         lines.append(f"  failed scenarios (see results.json): {', '.join(failed)}")

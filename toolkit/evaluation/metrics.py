@@ -2,7 +2,7 @@
 
 Pure functions of arrays: no simulator here, so every definition is tested on synthetic traces.
 
-Sample k of a trace is taken k·dt after the hand-over to tracking. First contact is the first sample with a positive
+Sample k of a trace is the state after the (k + 1)-th control step from the hand-over to tracking. First contact is the first sample with a positive
 force. The settled window starts one breathing period after first contact (the first full breath is for settling)
 and ends with the episode. The controller is in charge of the samples before `ended_step`, the step in which the
 supervisor took over (None: it never did).
@@ -18,9 +18,9 @@ supervisor took over (None: it never did).
 - interventions: the supervisor's count (soft-limit restrictions, smoother clamps, fault responses).
 - ended_by_supervisor, ended_at_s.
 - offset_ceiling_pct (`offset_ceiling_pct`): the share of the settled window in which the F/T read-out's bias and
-  drift alone leave the true force within the band, for a controller that held the sensed force exactly on target.
-  No controller sees either (both sit in the reading it regulates), so no controller that regulates the sensor can
-  score above it; the same for every controller of an episode.
+  drift alone leave the true force within the band: what a controller that held the sensed force exactly on target
+  would score. Both sit in the reading it regulates; a controller scores above it only by luck (an offset of its
+  own, or a tilt, that happens to cancel them). The same for every controller of an episode.
 """
 
 from __future__ import annotations

@@ -396,6 +396,22 @@ def fig_band(doc: dict) -> bytes | None:
 
 
 # -- the report --------------------------------------------------------------------------------------------------------
+def offset_ceiling_line(doc: dict) -> str | None:
+    """What the F/T read-out's bias and drift alone leave of the grid (`offset_ceiling_pct`), when they cost anything.
+
+    Every controller of an episode meets the same draw, so the first controller's records say it for all.
+    """
+    if not doc["controllers"]:
+        return None
+    ceiling = grid_means([s for s in doc["scenarios"] if not s["error"]], doc["controllers"][:1])
+    value = next(iter(ceiling.values()))["offset_ceiling_pct"]
+    if value is None or value >= 100.0 - 0.05:
+        return None
+    return (f"F/T bias and drift alone hold this grid to {value:.1f} % within ±{doc['band_n']} N for a controller "
+            "that keeps the sensed force exactly on target: they sit in the reading it regulates, so perfect "
+            "tracking of the sensor scores that.")
+
+
 def verdict(doc: dict) -> list[str]:
     """Plain statements about the policy against the baselines (the issue's quality bar), not tuned to please."""
     controllers = doc["controllers"]
@@ -406,11 +422,6 @@ def verdict(doc: dict) -> list[str]:
     held = [s["name"] for s in scenarios if (mean_of(s, "ppo", "within_band_pct") or 0.0) >= 95.0]
     lines.append(f"The policy holds ≥ 95 % of settled steps within ±{doc['band_n']} N in {len(held)} of "
                  f"{len(doc['scenarios'])} scenarios.")
-    ceiling = grid_means(scenarios, ["ppo"])["ppo"]["offset_ceiling_pct"]
-    if ceiling is not None and ceiling < 99.95:
-        lines.append(f"The F/T read-out's bias and drift alone cap this grid at {ceiling:.1f} % within "
-                     f"±{doc['band_n']} N: a controller holding the sensed force exactly on target would score that, "
-                     "and none that regulates the sensor can score more (no controller sees either term).")
     for c in controllers:
         if c == "ppo":
             continue
@@ -450,7 +461,7 @@ def write_report(doc: dict, out_dir: str | Path) -> list[Path]:
                         "early end counted as out of band. RMSE and the other force metrics: settled steps under "
                         "the controller's charge. ± values are 95 % confidence intervals over seeds (Student's t).")),
                  ("h", 2, "Ranking"), ("table", ranking_table(doc))]
-    sections += [("p", line) for line in verdict(doc)]
+    sections += [("p", line) for line in (*verdict(doc), offset_ceiling_line(doc)) if line]
     sections += [("h", 2, "% of settled steps within ±0.5 N"), ("table", scenario_table(doc, doc["scenarios"],
                                                                                       "within_band_pct", 1)),
                  ("h", 2, "RMSE of the force error [N]"), ("table", scenario_table(doc, doc["scenarios"], "rmse_n", 3)),

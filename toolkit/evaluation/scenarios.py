@@ -7,7 +7,9 @@ auscult.envs.overrides (`stiffness`, `period`, `amplitude`, `noise`, `latency`, 
 randomised stays randomised, the same draw for every controller: with `draws: per_seed` (the default) one draw per
 seed shared by every scenario, so scenarios differ by their pinned values alone; with `draws: per_scenario` a draw
 per seed and scenario (salted with the scenario's name), so a grid of many scenarios covers many draws of the
-terms it leaves random. A file that cannot be used raises ConfigError naming the file, the field and the problem.
+terms it leaves random. `baselines:` names the baselines file tuned for the grid's distribution (relative paths
+start at the grid's folder; default: the paper-tuned shipped file). A file that cannot be used raises ConfigError
+naming the file, the field and the problem.
 """
 
 from __future__ import annotations
@@ -172,8 +174,8 @@ def load_grid(name_or_path: str | Path) -> Grid:
     if spec.baselines is not None:
         baselines = Path(spec.baselines) if Path(spec.baselines).is_absolute() else path.parent / spec.baselines
         if not baselines.is_file():
-            problems.append(f"{source}: baselines: {spec.baselines!r} is not a file (relative paths start at the grid's "
-                            "folder)")
+            problems.append(f"{source}: baselines: {spec.baselines!r} is not a file ({baselines}: relative paths start "
+                            "at the grid's folder)")
     if problems:
         raise ConfigError(problems)
     if spec.draws == "per_scenario":
@@ -184,8 +186,9 @@ def load_grid(name_or_path: str | Path) -> Grid:
 
 
 def scenario_salt(name: str) -> int:
-    """A scenario's seed salt: stable across runs, machines and the order of the grid's scenarios."""
-    return zlib.crc32(name.encode())
+    """A scenario's seed salt: stable across runs, machines and the order of the grid's scenarios. Never 0: numpy's
+    SeedSequence reads a trailing 0 as absent, which would give the scenario the unsalted draw."""
+    return zlib.crc32(name.encode()) or 1
 
 
 def resolve_scenario(entry: ScenarioEntry, base: RandomizationConfig, base_name: str, cycles: int) -> Scenario:

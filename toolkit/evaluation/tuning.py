@@ -15,6 +15,7 @@ own budget is its training run).
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -37,6 +38,8 @@ TUNING_SEEDS = (0,)
 TUNING_CYCLES = 2
 """Breaths per tuning episode: one to settle, one scored."""
 PERTURBATION_SIGMA = 0.1
+DRAW_STREAM = 0x7D4A
+"""First word of the seed of `random_draw_scenarios`' pinned period and latency."""
 NO_FORCE_RMSE_N = 5.0
 """RMSE charged to an episode with nothing scored (ended before its settled window)."""
 STILL_SURFACE_MAX_RMSE_N = 0.6
@@ -56,17 +59,26 @@ class TuneResult:
 
 def tuning_scenarios(cycles: int = TUNING_CYCLES) -> list[Scenario]:
     """The paper grid's scenarios with the tuning episode length."""
-    from dataclasses import replace
-
-    return [replace(s, cycles=cycles) for s in load_grid("paper").scenarios]
+    return [dataclasses.replace(s, cycles=cycles) for s in load_grid("paper").scenarios]
 
 
 def random_draw_scenarios(randomize: str, episodes: int, cycles: int = TUNING_CYCLES) -> list[Scenario]:
     """`episodes` draws of a randomisation (a preset or YAML file), each its own patient, sensor and servo: the
-    distribution a policy trained `--randomize` on meets, for tuning the baselines on the same one."""
+    distribution a policy trained `--randomize` on meets, for tuning the baselines on the same one.
+
+    Each draw pins its breathing period and command latency, drawn here, as a grid's scenario does: its episode is
+    `cycles` of its own breaths with the first unscored, and the baselines are told its latency. Every other term
+    is drawn per episode (`draws: per_scenario`). The draws depend on the index alone, not on how `randomize` is
+    spelled.
+    """
     base = load_randomization(randomize)
-    names = [f"{randomize} draw {i}" for i in range(episodes)]
-    return [Scenario(name, {}, base, randomize, cycles=cycles, draw_salt=scenario_salt(name)) for name in names]
+    out = []
+    for i in range(episodes):
+        drawn = base.sample(np.random.default_rng([DRAW_STREAM, i]), 1)
+        values = {name: float(drawn[name][0]) for name in ("period_s", "command_latency_s")}
+        scenario = resolve_scenario(ScenarioEntry(name=f"draw {i}", values=values), base, randomize, cycles)
+        out.append(dataclasses.replace(scenario, draw_salt=scenario_salt(f"draw {i}")))
+    return out
 
 
 def still_scenario() -> Scenario:

@@ -6,36 +6,37 @@ description: Classical baselines' parameters for auscult eval, tuned by `auscult
 baselines:
   pi_feedforward:
     params:
-      fit_window_s: 0.274232
+      fit_window_s: 0.309029
       fit_degree: 1
-      lowpass_s: 0.000479492
-      stiffness_scale: 0.5
-      horizon_extra_s: 0.00498632
-      feedforward_gain: 0.696231
-      force_pole_rad_per_s: 14.8531
+      lowpass_s: 0.00440477
+      stiffness_scale: 0.60005
+      horizon_extra_s: 0.0137188
+      feedforward_gain: 0.832879
+      force_pole_rad_per_s: 8.70809
       kp_stiffness_ratio: 0.001
     tuning:
       method: 'two-round random search, seed 0: the designed defaults + 7 Latin-hypercube samples of the search
         space, then 8 Gaussian perturbations (σ = 0.1 of each range) of round 1''s best'
       command: auscult tune-baselines --randomize wide --out toolkit/evaluation/configs/baselines_wide.yaml
-      date: 2026-12-14 05:54 UTC
+      date: 2026-12-14 06:37 UTC
       budget_parameter_sets: 16
       objective: 'max mean % of settled steps within ±0.5 N (early ends count as out), ties: min mean RMSE, among
         sets holding the still paper chest within 0.6 N RMSE'
-      scenarios: 24 random draws of `wide` (every randomised term, each episode its own draw), rigid tool; 2 breaths
+      scenarios: 24 random draws of `wide` (each episode its own draw of every randomised term; its period and command
+        latency pinned, so its breaths are its own and the baselines are told its latency), rigid tool; 2 breaths
         per episode, the first not scored
       seeds:
       - 0
       cycles: 2
-      wall_s: 535.5
+      wall_s: 381.1
       designed:
-        within_band_pct: 12.227
-        rmse_n: 3.4057
+        within_band_pct: 16.102
+        rmse_n: 3.1847
         still_rmse_n: 0.1016
       chosen:
-        within_band_pct: 27.705
-        rmse_n: 1.8538
-        still_rmse_n: 0.0755
+        within_band_pct: 24.34
+        rmse_n: 1.75
+        still_rmse_n: 0.0604
       candidates:
       - params:
           fit_window_s: 0.25
@@ -47,8 +48,8 @@ baselines:
           force_pole_rad_per_s: 5.0
           kp_stiffness_ratio: 0.01
         score:
-          within_band_pct: 12.227
-          rmse_n: 3.4057
+          within_band_pct: 16.102
+          rmse_n: 3.1847
           still_rmse_n: 0.1016
       - params:
           fit_window_s: 0.235319
@@ -60,8 +61,8 @@ baselines:
           force_pole_rad_per_s: 28.1222
           kp_stiffness_ratio: 0.00356931
         score:
-          within_band_pct: 16.077
-          rmse_n: 3.6388
+          within_band_pct: 20.026
+          rmse_n: 3.5832
           still_rmse_n: 0.1289
       - params:
           fit_window_s: 0.305636
@@ -73,8 +74,8 @@ baselines:
           force_pole_rad_per_s: 8.73384
           kp_stiffness_ratio: 0.00116119
         score:
-          within_band_pct: 23.068
-          rmse_n: 1.902
+          within_band_pct: 20.406
+          rmse_n: 1.9857
           still_rmse_n: 0.0604
       - params:
           fit_window_s: 0.2794
@@ -86,8 +87,8 @@ baselines:
           force_pole_rad_per_s: 0.928687
           kp_stiffness_ratio: 0.0173337
         score:
-          within_band_pct: 0.94
-          rmse_n: 4.9871
+          within_band_pct: 0.917
+          rmse_n: 4.8436
           still_rmse_n: 0.0895
       - params:
           fit_window_s: 0.369653
@@ -99,8 +100,8 @@ baselines:
           force_pole_rad_per_s: 1.80901
           kp_stiffness_ratio: 0.00395693
         score:
-          within_band_pct: 1.178
-          rmse_n: 4.7345
+          within_band_pct: 2.65
+          rmse_n: 4.5778
           still_rmse_n: 0.1848
       - params:
           fit_window_s: 0.349298
@@ -112,8 +113,8 @@ baselines:
           force_pole_rad_per_s: 3.07491
           kp_stiffness_ratio: 0.0108865
         score:
-          within_band_pct: 9.769
-          rmse_n: 3.6492
+          within_band_pct: 13.412
+          rmse_n: 2.7078
           still_rmse_n: 0.0638
       - params:
           fit_window_s: 0.183113
@@ -125,8 +126,8 @@ baselines:
           force_pole_rad_per_s: 16.6669
           kp_stiffness_ratio: 0.0500839
         score:
-          within_band_pct: 20.243
-          rmse_n: 2.2542
+          within_band_pct: 18.004
+          rmse_n: 2.6853
           still_rmse_n: 0.1112
       - params:
           fit_window_s: 0.202144
@@ -138,8 +139,8 @@ baselines:
           force_pole_rad_per_s: 0.768325
           kp_stiffness_ratio: 0.0826931
         score:
-          within_band_pct: 0.41
-          rmse_n: 5.0512
+          within_band_pct: 1.646
+          rmse_n: 4.3502
           still_rmse_n: 0.2467
       - params:
           fit_window_s: 0.257262
@@ -151,8 +152,8 @@ baselines:
           force_pole_rad_per_s: 7.30337
           kp_stiffness_ratio: 0.00147527
         score:
-          within_band_pct: 20.405
-          rmse_n: 2.0575
+          within_band_pct: 19.714
+          rmse_n: 2.1417
           still_rmse_n: 0.0735
       - params:
           fit_window_s: 0.293721
@@ -164,8 +165,8 @@ baselines:
           force_pole_rad_per_s: 13.6289
           kp_stiffness_ratio: 0.00113444
         score:
-          within_band_pct: 24.077
-          rmse_n: 1.9624
+          within_band_pct: 21.232
+          rmse_n: 2.057
           still_rmse_n: 0.0588
       - params:
           fit_window_s: 0.298557
@@ -177,8 +178,8 @@ baselines:
           force_pole_rad_per_s: 6.65608
           kp_stiffness_ratio: 0.001
         score:
-          within_band_pct: 24.796
-          rmse_n: 1.8212
+          within_band_pct: 21.687
+          rmse_n: 1.8993
           still_rmse_n: 0.0542
       - params:
           fit_window_s: 0.265507
@@ -190,8 +191,8 @@ baselines:
           force_pole_rad_per_s: 7.19962
           kp_stiffness_ratio: 0.00219024
         score:
-          within_band_pct: 15.718
-          rmse_n: 2.2788
+          within_band_pct: 15.93
+          rmse_n: 2.4336
           still_rmse_n: 0.0568
       - params:
           fit_window_s: 0.309029
@@ -203,8 +204,8 @@ baselines:
           force_pole_rad_per_s: 8.70809
           kp_stiffness_ratio: 0.001
         score:
-          within_band_pct: 25.436
-          rmse_n: 1.8599
+          within_band_pct: 24.34
+          rmse_n: 1.75
           still_rmse_n: 0.0604
       - params:
           fit_window_s: 0.283945
@@ -216,8 +217,8 @@ baselines:
           force_pole_rad_per_s: 7.11699
           kp_stiffness_ratio: 0.00217266
         score:
-          within_band_pct: 26.325
-          rmse_n: 1.8864
+          within_band_pct: 21.743
+          rmse_n: 2.0433
           still_rmse_n: 0.0609
       - params:
           fit_window_s: 0.330695
@@ -229,8 +230,8 @@ baselines:
           force_pole_rad_per_s: 14.301
           kp_stiffness_ratio: 0.0024157
         score:
-          within_band_pct: 24.001
-          rmse_n: 1.9622
+          within_band_pct: 21.913
+          rmse_n: 2.1395
           still_rmse_n: 0.0697
       - params:
           fit_window_s: 0.274232
@@ -242,148 +243,149 @@ baselines:
           force_pole_rad_per_s: 14.8531
           kp_stiffness_ratio: 0.001
         score:
-          within_band_pct: 27.705
-          rmse_n: 1.8538
+          within_band_pct: 23.634
+          rmse_n: 2.0811
           still_rmse_n: 0.0755
   pi:
     params:
-      force_pole_rad_per_s: 49.1619
-      kp_stiffness_ratio: 0.119171
+      force_pole_rad_per_s: 40.4412
+      kp_stiffness_ratio: 0.0662544
     tuning:
       method: 'two-round random search, seed 0: the designed defaults + 7 Latin-hypercube samples of the search
         space, then 8 Gaussian perturbations (σ = 0.1 of each range) of round 1''s best'
       command: auscult tune-baselines --randomize wide --out toolkit/evaluation/configs/baselines_wide.yaml
-      date: 2026-12-14 05:54 UTC
+      date: 2026-12-14 06:37 UTC
       budget_parameter_sets: 16
       objective: 'max mean % of settled steps within ±0.5 N (early ends count as out), ties: min mean RMSE, among
         sets holding the still paper chest within 0.6 N RMSE'
-      scenarios: 24 random draws of `wide` (every randomised term, each episode its own draw), rigid tool; 2 breaths
+      scenarios: 24 random draws of `wide` (each episode its own draw of every randomised term; its period and command
+        latency pinned, so its breaths are its own and the baselines are told its latency), rigid tool; 2 breaths
         per episode, the first not scored
       seeds:
       - 0
       cycles: 2
-      wall_s: 535.5
+      wall_s: 381.1
       designed:
-        within_band_pct: 9.465
-        rmse_n: 3.2776
+        within_band_pct: 16.554
+        rmse_n: 2.6832
         still_rmse_n: 0.0439
       chosen:
-        within_band_pct: 30.228
-        rmse_n: 1.8132
-        still_rmse_n: 0.1226
+        within_band_pct: 32.194
+        rmse_n: 1.4333
+        still_rmse_n: 0.0753
       candidates:
       - params:
           force_pole_rad_per_s: 18.0
           kp_stiffness_ratio: 0.03
         score:
-          within_band_pct: 9.465
-          rmse_n: 3.2776
+          within_band_pct: 16.554
+          rmse_n: 2.6832
           still_rmse_n: 0.0439
       - params:
           force_pole_rad_per_s: 25.2891
           kp_stiffness_ratio: 0.069515
         score:
-          within_band_pct: 15.801
-          rmse_n: 2.2335
+          within_band_pct: 25.236
+          rmse_n: 1.7623
           still_rmse_n: 0.0615
       - params:
           force_pole_rad_per_s: 11.544
           kp_stiffness_ratio: 0.00820846
         score:
-          within_band_pct: 4.007
-          rmse_n: 4.0388
+          within_band_pct: 8.862
+          rmse_n: 3.6761
           still_rmse_n: 0.034
       - params:
           force_pole_rad_per_s: 10.3335
           kp_stiffness_ratio: 0.00360314
         score:
-          within_band_pct: 2.342
-          rmse_n: 4.2117
+          within_band_pct: 7.922
+          rmse_n: 3.9129
           still_rmse_n: 0.0319
       - params:
           force_pole_rad_per_s: 31.3069
           kp_stiffness_ratio: 0.0846484
         score:
-          within_band_pct: 20.261
-          rmse_n: 1.8259
+          within_band_pct: 29.851
+          rmse_n: 1.4034
           still_rmse_n: 0.0705
       - params:
           force_pole_rad_per_s: 55.1224
           kp_stiffness_ratio: 0.0331695
         score:
-          within_band_pct: 28.036
-          rmse_n: 2.1166
+          within_band_pct: 27.364
+          rmse_n: 2.2493
           still_rmse_n: 0.0992
       - params:
           force_pole_rad_per_s: 5.15758
           kp_stiffness_ratio: 0.21567
         score:
-          within_band_pct: 1.717
-          rmse_n: 4.7174
+          within_band_pct: 4.432
+          rmse_n: 4.0814
           still_rmse_n: 0.0947
       - params:
           force_pole_rad_per_s: 3.62587
           kp_stiffness_ratio: 0.0163003
         score:
-          within_band_pct: 0.314
-          rmse_n: 4.9316
+          within_band_pct: 1.623
+          rmse_n: 4.6935
           still_rmse_n: 0.029
       - params:
-          force_pole_rad_per_s: 60.0
-          kp_stiffness_ratio: 0.0259618
+          force_pole_rad_per_s: 40.4412
+          kp_stiffness_ratio: 0.0662544
         score:
-          within_band_pct: 27.636
-          rmse_n: 2.2659
-          still_rmse_n: 0.0925
+          within_band_pct: 32.194
+          rmse_n: 1.4333
+          still_rmse_n: 0.0753
       - params:
-          force_pole_rad_per_s: 60.0
-          kp_stiffness_ratio: 0.0366514
+          force_pole_rad_per_s: 53.0527
+          kp_stiffness_ratio: 0.0935342
         score:
-          within_band_pct: 27.64
-          rmse_n: 2.2625
-          still_rmse_n: 0.1122
+          within_band_pct: 27.169
+          rmse_n: 2.336
+          still_rmse_n: 0.1185
       - params:
-          force_pole_rad_per_s: 49.1619
-          kp_stiffness_ratio: 0.119171
+          force_pole_rad_per_s: 27.9216
+          kp_stiffness_ratio: 0.3
         score:
-          within_band_pct: 30.228
-          rmse_n: 1.8132
-          still_rmse_n: 0.1226
+          within_band_pct: 28.247
+          rmse_n: 1.6323
+          still_rmse_n: 0.1803
       - params:
-          force_pole_rad_per_s: 50.0165
-          kp_stiffness_ratio: 0.0179883
+          force_pole_rad_per_s: 28.407
+          kp_stiffness_ratio: 0.045906
         score:
-          within_band_pct: 29.842
-          rmse_n: 1.707
-          still_rmse_n: 0.0883
+          within_band_pct: 27.065
+          rmse_n: 1.6484
+          still_rmse_n: 0.0615
       - params:
-          force_pole_rad_per_s: 58.5595
-          kp_stiffness_ratio: 0.0325303
+          force_pole_rad_per_s: 33.259
+          kp_stiffness_ratio: 0.0830172
         score:
-          within_band_pct: 27.189
-          rmse_n: 2.2742
-          still_rmse_n: 0.0972
+          within_band_pct: 31.237
+          rmse_n: 1.3435
+          still_rmse_n: 0.0664
       - params:
-          force_pole_rad_per_s: 60.0
-          kp_stiffness_ratio: 0.0209017
+          force_pole_rad_per_s: 43.0895
+          kp_stiffness_ratio: 0.0533412
         score:
-          within_band_pct: 27.378
-          rmse_n: 2.2665
-          still_rmse_n: 0.0998
+          within_band_pct: 30.591
+          rmse_n: 1.577
+          still_rmse_n: 0.0856
       - params:
-          force_pole_rad_per_s: 60.0
-          kp_stiffness_ratio: 0.0508516
+          force_pole_rad_per_s: 39.8415
+          kp_stiffness_ratio: 0.129773
         score:
-          within_band_pct: 27.969
-          rmse_n: 2.259
-          still_rmse_n: 0.098
+          within_band_pct: 30.532
+          rmse_n: 1.601
+          still_rmse_n: 0.1159
       - params:
-          force_pole_rad_per_s: 45.1295
-          kp_stiffness_ratio: 0.0359966
+          force_pole_rad_per_s: 25.6314
+          kp_stiffness_ratio: 0.0918633
         score:
-          within_band_pct: 28.739
-          rmse_n: 1.6185
-          still_rmse_n: 0.0784
+          within_band_pct: 25.804
+          rmse_n: 1.7202
+          still_rmse_n: 0.0701
   avic:
     params:
       mass_kg: 0.118566
@@ -393,23 +395,24 @@ baselines:
       method: 'two-round random search, seed 0: the designed defaults + 7 Latin-hypercube samples of the search
         space, then 8 Gaussian perturbations (σ = 0.1 of each range) of round 1''s best'
       command: auscult tune-baselines --randomize wide --out toolkit/evaluation/configs/baselines_wide.yaml
-      date: 2026-12-14 05:54 UTC
+      date: 2026-12-14 06:37 UTC
       budget_parameter_sets: 16
       objective: 'max mean % of settled steps within ±0.5 N (early ends count as out), ties: min mean RMSE, among
         sets holding the still paper chest within 0.6 N RMSE'
-      scenarios: 24 random draws of `wide` (every randomised term, each episode its own draw), rigid tool; 2 breaths
+      scenarios: 24 random draws of `wide` (each episode its own draw of every randomised term; its period and command
+        latency pinned, so its breaths are its own and the baselines are told its latency), rigid tool; 2 breaths
         per episode, the first not scored
       seeds:
       - 0
       cycles: 2
-      wall_s: 535.5
+      wall_s: 381.1
       designed:
-        within_band_pct: 14.018
-        rmse_n: 2.5644
+        within_band_pct: 20.098
+        rmse_n: 1.9736
         still_rmse_n: 0.0466
       chosen:
-        within_band_pct: 28.236
-        rmse_n: 1.6053
+        within_band_pct: 31.318
+        rmse_n: 1.5527
         still_rmse_n: 0.077
       candidates:
       - params:
@@ -417,64 +420,64 @@ baselines:
           damping_n_s_per_m: 200.0
           update_rate: 0.005
         score:
-          within_band_pct: 14.018
-          rmse_n: 2.5644
+          within_band_pct: 20.098
+          rmse_n: 1.9736
           still_rmse_n: 0.0466
       - params:
           mass_kg: 0.648343
           damping_n_s_per_m: 41.5189
           update_rate: 0.0195172
         score:
-          within_band_pct: 22.414
-          rmse_n: 3.4442
+          within_band_pct: 15.848
+          rmse_n: 3.8832
           still_rmse_n: null
       - params:
           mass_kg: 6.8743
           damping_n_s_per_m: 1122.23
           update_rate: 0.000174163
         score:
-          within_band_pct: 0.267
-          rmse_n: 4.967
+          within_band_pct: 1.562
+          rmse_n: 4.7112
           still_rmse_n: 0.082
       - params:
           mass_kg: 0.118566
           damping_n_s_per_m: 80.0621
           update_rate: 0.000644456
         score:
-          within_band_pct: 28.236
-          rmse_n: 1.6053
+          within_band_pct: 31.318
+          rmse_n: 1.5527
           still_rmse_n: 0.077
       - params:
           mass_kg: 3.11247
           damping_n_s_per_m: 400.987
           update_rate: 0.00688424
         score:
-          within_band_pct: 5.193
-          rmse_n: 3.8978
+          within_band_pct: 10.057
+          rmse_n: 3.1724
           still_rmse_n: 0.0448
       - params:
           mass_kg: 2.04325
           damping_n_s_per_m: 1558.85
           update_rate: 0.00160015
         score:
-          within_band_pct: 0.0
-          rmse_n: 5.0
+          within_band_pct: 0.428
+          rmse_n: 4.9372
           still_rmse_n: 0.655
       - params:
           mass_kg: 1.04059
           damping_n_s_per_m: 143.709
           update_rate: 0.0560253
         score:
-          within_band_pct: 17.761
-          rmse_n: 3.6607
+          within_band_pct: 22.292
+          rmse_n: 3.1531
           still_rmse_n: null
       - params:
           mass_kg: 0.330722
           damping_n_s_per_m: 303.563
           update_rate: 0.00497448
         score:
-          within_band_pct: 7.405
-          rmse_n: 3.5202
+          within_band_pct: 13.664
+          rmse_n: 2.7036
           still_rmse_n: 0.0384
       - params:
           mass_kg: 0.1
@@ -489,56 +492,56 @@ baselines:
           damping_n_s_per_m: 52.7648
           update_rate: 0.000507408
         score:
-          within_band_pct: 23.092
-          rmse_n: 2.7727
+          within_band_pct: 27.009
+          rmse_n: 2.4981
           still_rmse_n: 0.106
       - params:
           mass_kg: 0.118246
           damping_n_s_per_m: 108.112
           update_rate: 0.000422715
         score:
-          within_band_pct: 20.693
-          rmse_n: 1.7954
+          within_band_pct: 28.343
+          rmse_n: 1.4142
           still_rmse_n: 0.0781
       - params:
           mass_kg: 0.108845
           damping_n_s_per_m: 46.0013
           update_rate: 0.000363892
         score:
-          within_band_pct: 22.154
-          rmse_n: 2.9096
+          within_band_pct: 26.494
+          rmse_n: 2.7228
           still_rmse_n: 0.1036
       - params:
           mass_kg: 0.421816
           damping_n_s_per_m: 120.318
           update_rate: 0.000375635
         score:
-          within_band_pct: 18.098
-          rmse_n: 2.0433
+          within_band_pct: 27.671
+          rmse_n: 1.5049
           still_rmse_n: 0.0593
       - params:
           mass_kg: 0.1
           damping_n_s_per_m: 54.6611
           update_rate: 0.000634872
         score:
-          within_band_pct: 24.756
-          rmse_n: 2.5838
+          within_band_pct: 27.2
+          rmse_n: 2.433
           still_rmse_n: 0.11
       - params:
           mass_kg: 0.120478
           damping_n_s_per_m: 59.836
           update_rate: 0.000264985
         score:
-          within_band_pct: 27.803
-          rmse_n: 2.2552
+          within_band_pct: 27.393
+          rmse_n: 2.3691
           still_rmse_n: 0.0962
       - params:
           mass_kg: 0.228264
           damping_n_s_per_m: 95.536
           update_rate: 0.000497534
         score:
-          within_band_pct: 23.783
-          rmse_n: 1.6539
+          within_band_pct: 29.705
+          rmse_n: 1.488
           still_rmse_n: 0.0678
   explicit_force:
     params:
@@ -550,23 +553,24 @@ baselines:
       method: 'two-round random search, seed 0: the designed defaults + 7 Latin-hypercube samples of the search
         space, then 8 Gaussian perturbations (σ = 0.1 of each range) of round 1''s best'
       command: auscult tune-baselines --randomize wide --out toolkit/evaluation/configs/baselines_wide.yaml
-      date: 2026-12-14 05:54 UTC
+      date: 2026-12-14 06:37 UTC
       budget_parameter_sets: 16
       objective: 'max mean % of settled steps within ±0.5 N (early ends count as out), ties: min mean RMSE, among
         sets holding the still paper chest within 0.6 N RMSE'
-      scenarios: 24 random draws of `wide` (every randomised term, each episode its own draw), rigid tool; 2 breaths
+      scenarios: 24 random draws of `wide` (each episode its own draw of every randomised term; its period and command
+        latency pinned, so its breaths are its own and the baselines are told its latency), rigid tool; 2 breaths
         per episode, the first not scored
       seeds:
       - 0
       cycles: 2
-      wall_s: 535.5
+      wall_s: 381.1
       designed:
-        within_band_pct: 9.149
-        rmse_n: 3.1681
+        within_band_pct: 15.921
+        rmse_n: 2.7992
         still_rmse_n: 0.0444
       chosen:
-        within_band_pct: 24.642
-        rmse_n: 1.7016
+        within_band_pct: 31.544
+        rmse_n: 1.3779
         still_rmse_n: 0.0735
       candidates:
       - params:
@@ -575,8 +579,8 @@ baselines:
           rate_compensation_m: 2.0e-07
           error_compensation_m: 2.0e-07
         score:
-          within_band_pct: 9.149
-          rmse_n: 3.1681
+          within_band_pct: 15.921
+          rmse_n: 2.7992
           still_rmse_n: 0.0444
       - params:
           kp_m_per_n: 6.85422e-06
@@ -584,8 +588,8 @@ baselines:
           rate_compensation_m: 3.01137e-07
           error_compensation_m: 2.54734e-06
         score:
-          within_band_pct: 6.511
-          rmse_n: 3.6357
+          within_band_pct: 14.414
+          rmse_n: 3.1561
           still_rmse_n: 0.0624
       - params:
           kp_m_per_n: 1.49057e-05
@@ -593,8 +597,8 @@ baselines:
           rate_compensation_m: 4.54056e-07
           error_compensation_m: 2.73462e-06
         score:
-          within_band_pct: 20.244
-          rmse_n: 1.9355
+          within_band_pct: 29.134
+          rmse_n: 1.5926
           still_rmse_n: 0.0804
       - params:
           kp_m_per_n: 3.59826e-06
@@ -602,8 +606,8 @@ baselines:
           rate_compensation_m: 2.98991e-06
           error_compensation_m: 1.61815e-06
         score:
-          within_band_pct: 0.681
-          rmse_n: 4.8453
+          within_band_pct: 5.131
+          rmse_n: 4.3172
           still_rmse_n: 0.0541
       - params:
           kp_m_per_n: 9.68612e-06
@@ -611,8 +615,8 @@ baselines:
           rate_compensation_m: 2.08419e-06
           error_compensation_m: 2.09199e-06
         score:
-          within_band_pct: 10.923
-          rmse_n: 3.162
+          within_band_pct: 19.111
+          rmse_n: 2.5866
           still_rmse_n: 0.059
       - params:
           kp_m_per_n: 2.21691e-06
@@ -620,8 +624,8 @@ baselines:
           rate_compensation_m: 1.71211e-06
           error_compensation_m: 5.63976e-07
         score:
-          within_band_pct: 0.348
-          rmse_n: 4.9073
+          within_band_pct: 2.523
+          rmse_n: 4.488
           still_rmse_n: 0.0363
       - params:
           kp_m_per_n: 1.10107e-06
@@ -629,8 +633,8 @@ baselines:
           rate_compensation_m: 1.20529e-06
           error_compensation_m: 1.14338e-06
         score:
-          within_band_pct: 3.318
-          rmse_n: 4.6609
+          within_band_pct: 3.343
+          rmse_n: 4.3619
           still_rmse_n: 1.0904
       - params:
           kp_m_per_n: 3.91329e-05
@@ -638,8 +642,8 @@ baselines:
           rate_compensation_m: 2.46354e-06
           error_compensation_m: 3.68872e-07
         score:
-          within_band_pct: 17.412
-          rmse_n: 3.0556
+          within_band_pct: 18.326
+          rmse_n: 2.9275
           still_rmse_n: 0.4951
       - params:
           kp_m_per_n: 1.37405e-05
@@ -647,8 +651,8 @@ baselines:
           rate_compensation_m: 0.0
           error_compensation_m: 2.76931e-06
         score:
-          within_band_pct: 18.526
-          rmse_n: 2.1689
+          within_band_pct: 27.938
+          rmse_n: 1.6857
           still_rmse_n: 0.0659
       - params:
           kp_m_per_n: 1.00426e-05
@@ -656,8 +660,8 @@ baselines:
           rate_compensation_m: 2.61977e-07
           error_compensation_m: 2.95431e-06
         score:
-          within_band_pct: 12.004
-          rmse_n: 3.0579
+          within_band_pct: 20.875
+          rmse_n: 2.4429
           still_rmse_n: 0.0591
       - params:
           kp_m_per_n: 9.67891e-06
@@ -665,8 +669,8 @@ baselines:
           rate_compensation_m: 6.46012e-07
           error_compensation_m: 2.96093e-06
         score:
-          within_band_pct: 11.618
-          rmse_n: 3.1166
+          within_band_pct: 20.347
+          rmse_n: 2.4442
           still_rmse_n: 0.0613
       - params:
           kp_m_per_n: 1.04647e-05
@@ -674,8 +678,8 @@ baselines:
           rate_compensation_m: 3.66566e-07
           error_compensation_m: 2.825e-06
         score:
-          within_band_pct: 12.41
-          rmse_n: 2.9923
+          within_band_pct: 22.102
+          rmse_n: 2.2753
           still_rmse_n: 0.0645
       - params:
           kp_m_per_n: 9.36137e-06
@@ -683,8 +687,8 @@ baselines:
           rate_compensation_m: 8.15034e-07
           error_compensation_m: 2.92574e-06
         score:
-          within_band_pct: 11.286
-          rmse_n: 3.1603
+          within_band_pct: 19.595
+          rmse_n: 2.5746
           still_rmse_n: 0.0609
       - params:
           kp_m_per_n: 1.83148e-05
@@ -692,8 +696,8 @@ baselines:
           rate_compensation_m: 5.32245e-07
           error_compensation_m: 2.72698e-06
         score:
-          within_band_pct: 24.642
-          rmse_n: 1.7016
+          within_band_pct: 31.544
+          rmse_n: 1.3779
           still_rmse_n: 0.0735
       - params:
           kp_m_per_n: 1.41187e-05
@@ -701,8 +705,8 @@ baselines:
           rate_compensation_m: 4.70666e-07
           error_compensation_m: 2.85825e-06
         score:
-          within_band_pct: 19.292
-          rmse_n: 2.1182
+          within_band_pct: 28.26
+          rmse_n: 1.6505
           still_rmse_n: 0.0635
       - params:
           kp_m_per_n: 1.35236e-05
@@ -710,6 +714,6 @@ baselines:
           rate_compensation_m: 8.22982e-07
           error_compensation_m: 2.40301e-06
         score:
-          within_band_pct: 17.795
-          rmse_n: 2.1976
+          within_band_pct: 26.946
+          rmse_n: 1.7201
           still_rmse_n: 0.0612

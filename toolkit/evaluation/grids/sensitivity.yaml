@@ -1,6 +1,6 @@
 # sensitivity: the paper scenario (3800 N/m, 4 s, ±1 cm, 35 ms, 0.3 N) with ONE term of the `wide` preset at a time
 # moved to the end of its wide range — which real-robot nuisance costs a controller its band. Breathing, stiffness and
-# latency have their own axes in the `wide` grid; this grid is for the terms `wide` only draws per seed (tool,
+# latency have their own axes in the `wide` grid; this grid is for the terms `wide` only draws at random (tool,
 # placement, sensor read-out, servo), which a grid over the main axes cannot separate.
 description: "paper scenario with one wide-preset nuisance at a time at the end of its range"
 base: paper
