@@ -69,6 +69,9 @@ class AVICController:
         excess = ForceReading(self._view, obs).excess_n  # f_e − f_d
         self._b_phi_n = self._b_phi_n + self.config.update_rate * self._last_shortfall_n
         self._last_shortfall_n = -excess  # f_d − f_e, used one period later (λ)
-        accel = (excess - self.damping_n_s_per_m * self._velocity_m_per_s - self._b_phi_n) / self.mass_kg
-        self._velocity_m_per_s = self._velocity_m_per_s + accel * dt
+        # An unstable parameter set (a tuning candidate, say) diverges to inf, then NaN: the action bound clips the
+        # one and the supervisor refuses the other (CONTROLLER_INVALID) and retracts, the outcome to measure.
+        with np.errstate(over="ignore", invalid="ignore"):
+            accel = (excess - self.damping_n_s_per_m * self._velocity_m_per_s - self._b_phi_n) / self.mass_kg
+            self._velocity_m_per_s = self._velocity_m_per_s + accel * dt
         return bounded_dz(self._velocity_m_per_s * dt, self.context.action_bound_m)
