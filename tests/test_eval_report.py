@@ -101,7 +101,8 @@ def test_auscult_report_rerenders_the_achievable_band_and_failed_scenarios(evalu
     scenarios = {p["scenario"]: {**copy.deepcopy(template), "name": p["scenario"]} for p in points}
     doc["achievable_band"] = {"seeds": [1], "noise_levels_n": [0.0], "ur5e_noise_n": [1.2, 1.75],
                               "latencies_s": [0.035], "nominal_latency_s": 0.035, "nominal_noise_n": 0.3,
-                              "points": points, "scenarios": list(scenarios.values())}
+                              "points": points, "scenarios": list(scenarios.values()),
+                              "baselines_file": "/elsewhere/paper_tuned.yaml"}
     doc["scenarios"][1] = {**doc["scenarios"][1], "error": "RuntimeError: boom", "controllers": {}}
     (tmp_path / "results.json").write_text(json.dumps(doc))
     result = CliRunner().invoke(app, ["report", str(tmp_path / "results.json"), "--out", str(tmp_path / "r")])
@@ -109,6 +110,7 @@ def test_auscult_report_rerenders_the_achievable_band_and_failed_scenarios(evalu
     html = _parse(tmp_path / "r" / "report.html")
     text = (tmp_path / "r" / "report.md").read_text()
     assert "Achievable band" in text and "RuntimeError: boom" in text
+    assert "the achievable band's from /elsewhere/paper_tuned.yaml" in text  # when not the grid's file
     assert (tmp_path / "r" / "figures" / "band.png").is_file() and len(html.images) >= 5
 
 

@@ -487,7 +487,11 @@ def write_report(doc: dict, out_dir: str | Path) -> list[Path]:
         sections.append(("table", band_table(doc)))
     else:
         sections.append(("p", "Not run (`--no-band`)."))
-    sections += [("h", 2, "Baselines and how they were tuned"), ("table", tuning_table(doc)),
+    band_file = (doc.get("achievable_band") or {}).get("baselines_file")
+    files = f"Parameters from {doc['baselines']['file']}" + (
+        f"; the achievable band's from {band_file} (the paper's patient)" if band_file and band_file !=
+        doc["baselines"]["file"] else "") + "."
+    sections += [("h", 2, "Baselines and how they were tuned"), ("p", files), ("table", tuning_table(doc)),
                  ("h", 2, "What each number used"), ("table", conditions_table(doc["scenarios"]))]
     failed = [s for s in doc["scenarios"] if s["error"]]
     if failed:
