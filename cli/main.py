@@ -52,8 +52,10 @@ def main() -> None:
 @user_errors
 def check_config(
     files: Annotated[list[Path], typer.Argument(help="YAML files: randomisation presets, env configs, "
-                                                        "safety-limit files or training configs.")],
-    kind: Annotated[str, typer.Option(help="auto | randomization | env | safety | train")] = "auto",
+                                                        "safety-limit files, training configs, evaluation grids "
+                                                        "or baseline parameter files.")],
+    kind: Annotated[str, typer.Option(help="auto | randomization | env | safety | train | baselines | grid")
+                    ] = "auto",
 ) -> None:
     """Validate configuration files without running anything; report every problem at once."""
     from auscult.config_files import check_file

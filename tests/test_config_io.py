@@ -102,3 +102,24 @@ def test_check_config_knows_a_training_config_and_checks_every_stages_randomisat
     assert result.exit_code == 1 and "Traceback" not in result.output
     [line] = result.stderr.splitlines()
     assert line.startswith(f"error: {path}: curriculum[1]: {tmp_path / 'gone.yaml'}: ")
+
+
+def test_check_config_knows_grids_and_baselines_files_and_checks_what_they_name(tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from auscult.cli.main import app
+    from auscult.evaluation.baselines import BASELINES_FILE
+    from auscult.evaluation.scenarios import grid_path
+
+    shipped = CliRunner().invoke(app, ["check-config", str(grid_path("wide")), str(BASELINES_FILE)])
+    assert shipped.exit_code == 0
+    assert shipped.stdout.splitlines() == [f"{grid_path('wide')}: ok (grid)", f"{BASELINES_FILE}: ok (baselines)"]
+    grid = tmp_path / "grid.yaml"  # the schema holds; what it names does not
+    grid.write_text("seeds: [1]\nbase: nowhere.yaml\nbaselines: none.yaml\naxes: {period: [3]}\n")
+    tuned = tmp_path / "tuned.yaml"
+    tuned.write_text("baselines: {pid: {params: {}}}\n")
+    result = CliRunner().invoke(app, ["check-config", str(grid), str(tuned)])
+    assert result.exit_code == 1 and "Traceback" not in result.output
+    lines = result.stderr.splitlines()
+    assert any(f"{grid}: base: 'nowhere.yaml' is neither" in line for line in lines)
+    assert any(f"{tuned}: baselines.pid: unknown baseline" in line for line in lines)

@@ -10,6 +10,8 @@ from pydantic import BaseModel
 from auscult.config_io import load_yaml_model, validate_yaml_model
 from auscult.env_config import EnvConfig
 from auscult.errors import ConfigError
+from auscult.evaluation.baselines import BaselinesFile, load_baselines
+from auscult.evaluation.scenarios import GridFile, load_grid
 from auscult.randomization import RandomizationConfig, load_randomization
 from auscult.safety.limits import SafetyLimits
 from auscult.training.config import TrainConfig
@@ -19,7 +21,10 @@ SCHEMAS: dict[str, type[BaseModel]] = {
     "env": EnvConfig,
     "safety": SafetyLimits,
     "train": TrainConfig,
+    "baselines": BaselinesFile,  # before "grid": a baselines file's two keys are also a grid's
+    "grid": GridFile,
 }
+"""Every kind `auscult check-config` knows; on a tie of shared keys, detection takes the first."""
 
 
 def detect_kind(path: Path) -> str:
@@ -39,9 +44,20 @@ def check_file(path: Path, kind: str = "auto") -> tuple[list[str], str]:
         return [f"--kind: unknown kind {kind!r}; choose auto or one of {', '.join(SCHEMAS)}"], kind
     chosen = detect_kind(path) if kind == "auto" else kind
     problems = validate_yaml_model(path, SCHEMAS[chosen])
-    if chosen == "train" and not problems:
-        problems = _stage_problems(path)
+    if not problems and chosen in _LOADERS:
+        problems = _LOADERS[chosen](path)
     return problems, chosen
+
+
+def _loads(load):
+    """The problems of what `load(path)` finds beyond the schema (names, paths, resolved values)."""
+    def problems(path: Path) -> list[str]:
+        try:
+            load(path)
+        except ConfigError as exc:
+            return list(exc.problems)
+        return []
+    return problems
 
 
 def _stage_problems(path: Path) -> list[str]:
@@ -55,3 +71,6 @@ def _stage_problems(path: Path) -> list[str]:
         except ConfigError as exc:
             problems += [f"{path}: {field}: {line}" for line in exc.problems]
     return problems
+
+
+_LOADERS = {"train": _stage_problems, "grid": _loads(load_grid), "baselines": _loads(load_baselines)}
