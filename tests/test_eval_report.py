@@ -5,6 +5,7 @@ import json
 from html.parser import HTMLParser
 
 import pytest
+import yaml
 from typer.testing import CliRunner
 
 from auscult.cli.main import app
@@ -164,3 +165,20 @@ def test_an_env_file_changes_the_simulation_and_the_results_say_so(tmp_path):
     assert runs["4 ms"]["env"]["history_len"] == runs["default"]["env"]["history_len"]  # the policy's, kept
     episodes = [r["scenarios"][0]["controllers"]["pi_feedforward"]["episodes"][0] for r in runs.values()]
     assert episodes[0]["rmse_n"] != episodes[1]["rmse_n"]  # the plant really changed
+
+
+def test_a_grids_baselines_file_drives_its_scenarios_and_the_band_keeps_the_paper_tuned_one(tmp_path):
+    from auscult.evaluation.baselines import BASELINES_FILE
+
+    tuned = yaml.safe_load(BASELINES_FILE.read_text())
+    tuned["baselines"]["pi_feedforward"]["params"]["kp_stiffness_ratio"] = 0.002
+    (tmp_path / "mine.yaml").write_text(yaml.safe_dump(tuned))
+    grid = tmp_path / "grid.yaml"
+    grid.write_text(TINY_GRID.replace("traces:", "baselines: mine.yaml\ntraces:").replace("[3800, 5000]", "[3800]"))
+    doc = run_evaluation(EvalRequest(policy_dir=None, grid=str(grid), out_dir=tmp_path / "out",
+                                     controllers=("pi_feedforward",)))
+    assert doc["baselines"]["file"] == str((tmp_path / "mine.yaml").resolve())
+    assert doc["baselines"]["pi_feedforward"]["params"]["kp_stiffness_ratio"] == 0.002
+    band = doc["achievable_band"]
+    assert band["baselines_file"] == str(BASELINES_FILE.resolve())
+    assert band["baselines_params"]["pi_feedforward"]["kp_stiffness_ratio"] != 0.002

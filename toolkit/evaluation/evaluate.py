@@ -100,8 +100,9 @@ def run_evaluation(request: EvalRequest, progress: bool = False) -> dict:
     baselines = load_baselines(baselines_file)
     env_config = _env_config(request.env_file, bundle.manifest)
     factories = _factories(bundle, policy_dir, baselines, request.controllers)
-    band_factories = (factories if band_baselines_file == baselines_file else
-                      _factories(bundle, policy_dir, load_baselines(band_baselines_file), request.controllers))
+    band_baselines = baselines if band_baselines_file == baselines_file else load_baselines(band_baselines_file)
+    band_factories = (factories if band_baselines is baselines else
+                      _factories(bundle, policy_dir, band_baselines, request.controllers))
     # A policy that cannot drive this env fails here, in one line, before any simulation.
     for build in factories.values():
         build(controller_context(grid.scenarios[:1], env_config))
@@ -150,6 +151,8 @@ def run_evaluation(request: EvalRequest, progress: bool = False) -> dict:
             "nominal_latency_s": achievable_band.NOMINAL_LATENCY_S,
             "nominal_noise_n": achievable_band.NOMINAL_NOISE_N, "points": achievable_band.band_points(),
             "baselines_file": str(band_baselines_file),
+            "baselines_params": {name: cfg.model_dump() for name, (cfg, _) in band_baselines.items()
+                                 if name in band_factories},
             "scenarios": [_scenario_record(r, factories) for r in band]},
     }
     doc["wall_s"] = round(time.monotonic() - start, 1)
