@@ -106,6 +106,9 @@ class ForceKalmanFilter:
         self._kf.H = np.array([[1.0, 0.0]])
         self._kf.R = np.array([[noise.measurement_noise_n**2]])
         self._kf.Q = Q_continuous_white_noise(dim=2, dt=dt_s, spectral_density=noise.force_rate_noise_n_per_s2**2)
+        # One force measured: the innovation covariance is 1x1 and its inverse its reciprocal, bit for bit. filterpy
+        # takes the inverse as a hook; np.linalg.inv's dispatch was 6 of the 22 µs of an update (measured).
+        self._kf.inv = np.reciprocal
         self._initialised = False
 
     def reset(self, force_n: float) -> None:
