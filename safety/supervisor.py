@@ -257,8 +257,9 @@ class Supervisor:
             self._checks, now, self._state, controlled, fresh, finite, trusted, arrived, received, raw, filtered,
             torque, z_meas, end_of_travel, self._hard_count, self._torque_count, self._prev_force_n, self._prev_z_m,
             self._prev_s, self._prev_ok, self._last_received_s, self._stop_pending, joint_bad, outside_xy, self._z,
-            self._speed, self._accel, self._floor_m, self._top_m, self._soft_since_s, self._lost_since_s, self._contact_since_s,
-            self._onset_z_m, self._target_m, per_element(command.dz_m, n), per_element(command.issued_s, n))
+            self._speed, self._accel, self._floor_m, self._top_m, self._soft_since_s, self._lost_since_s,
+            self._contact_since_s, self._onset_z_m, self._target_m, per_element(command.dz_m, n),
+            per_element(command.issued_s, n))
         self._faults |= faults
         self._respond(shows_no_contact)
         self._move(soft, dz)

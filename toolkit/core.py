@@ -296,7 +296,8 @@ class AuscultationCore:
         workspace is measured from (a fitted spring mount lowers it by its compression at the hard limit)."""
         p = self.params
         # Breath levels are truncated at 3 sigma of their variability (auscult.breathing), so this is a true bound.
-        trough_m = p["amplitude_m"][rows] * (1.0 + 3.0 * p["amplitude_variability"][rows]) + p["heartbeat_amplitude_m"][rows]
+        trough_m = (p["amplitude_m"][rows] * (1.0 + 3.0 * p["amplitude_variability"][rows])
+                    + p["heartbeat_amplitude_m"][rows])
         z = self._z_touch_nominal_m - trough_m
         if self.layout.mount_qpos_adr is not None:
             z = z - np.minimum(self.limits.force.hard_limit_n / p["mount_stiffness_n_per_m"][rows],

@@ -2,10 +2,10 @@
 
 Pure functions of arrays: no simulator here, so every definition is tested on synthetic traces.
 
-Sample k of a trace is the state after the (k + 1)-th control step from the hand-over to tracking. First contact is the first sample with a positive
-force. The settled window starts one breathing period after first contact (the first full breath is for settling)
-and ends with the episode. The controller is in charge of the samples before `ended_step`, the step in which the
-supervisor took over (None: it never did).
+Sample k of a trace is the state after the (k + 1)-th control step from the hand-over to tracking. First contact is
+the first sample with a positive force. The settled window starts one breathing period after first contact (the
+first full breath is for settling) and ends with the episode. The controller is in charge of the samples before
+`ended_step`, the step in which the supervisor took over (None: it never did).
 
 - within_band_pct: share of the settled window within ±band of the desired force; samples after an early end count
   as out of band.
@@ -68,6 +68,12 @@ def settle_start(trace: EpisodeTrace) -> int | None:
     return int(contact[0]) + math.ceil(trace.period_s / trace.dt_s - 1e-9)
 
 
+def _window_start(trace: EpisodeTrace, n: int) -> int:
+    """First settled sample of an n-sample trace; n (an empty window) when it never touched or settles after it."""
+    start = settle_start(trace)
+    return n if start is None else min(start, n)
+
+
 def episode_metrics(trace: EpisodeTrace, band_n: float = BAND_N,
                     chatter_cutoff_hz: float = CHATTER_CUTOFF_HZ) -> dict[str, float | int | bool | None]:
     """Every metric of one episode (see the module docstring)."""
@@ -78,8 +84,7 @@ def episode_metrics(trace: EpisodeTrace, band_n: float = BAND_N,
     inside = np.abs(error) <= band_n
     contact = np.flatnonzero(force > 0.0)
     first = int(contact[0]) if contact.size else n
-    start = settle_start(trace)
-    start = n if start is None else min(start, n)
+    start = _window_start(trace, n)
     window = n - start
     settled = slice(start, max(start, end))
     e = error[settled]
@@ -107,8 +112,7 @@ def offset_ceiling_pct(trace: EpisodeTrace, bias_n: float, drift_n_per_s: float,
     (k + 1) steps of drift (auscult.sensor_model).
     """
     n = np.asarray(trace.force_n).size
-    start = settle_start(trace)
-    start = n if start is None else min(start, n)
+    start = _window_start(trace, n)
     if start >= n:
         return None
     t_s = (np.arange(start, n) + 1) * trace.dt_s

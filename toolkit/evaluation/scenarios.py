@@ -172,7 +172,7 @@ def load_grid(name_or_path: str | Path) -> Grid:
         problems.append(f"{source}: seeds: repeated seed(s) in {spec.seeds}")
     baselines = None
     if spec.baselines is not None:
-        baselines = Path(spec.baselines) if Path(spec.baselines).is_absolute() else path.parent / spec.baselines
+        baselines = _beside(path, spec.baselines)
         if not baselines.is_file():
             problems.append(f"{source}: baselines: {spec.baselines!r} is not a file ({baselines}: relative paths start "
                             "at the grid's folder)")
@@ -242,8 +242,13 @@ def _axis_entries(spec: GridFile, source: str) -> list[ScenarioEntry]:
 def _load_base(base: str, grid_file: Path) -> RandomizationConfig:
     if base in PRESETS:
         return load_randomization(base)
-    candidate = Path(base) if Path(base).is_absolute() else grid_file.parent / base
+    candidate = _beside(grid_file, base)
     if not candidate.is_file():
         raise ConfigError(f"{grid_file}: base: {base!r} is neither a randomisation preset ({', '.join(PRESETS)}) "
                           f"nor a file next to the grid")
     return load_randomization(candidate)
+
+
+def _beside(grid_file: Path, name: str) -> Path:
+    """A file a grid names: absolute as given, relative from the grid's folder."""
+    return Path(name) if Path(name).is_absolute() else grid_file.parent / name
