@@ -156,13 +156,15 @@ def test_a_forked_child_steps_with_its_own_helpers(worlds) -> None:
 def test_a_dropped_stepper_stops_its_helper_threads(worlds) -> None:
     core, *inputs = worlds
 
-    def helpers() -> int:
-        return sum(t.name.startswith("auscult-physics") and t.is_alive() for t in threading.enumerate())
+    def helpers() -> set[threading.Thread]:
+        return {t for t in threading.enumerate() if t.name.startswith("auscult-physics") and t.is_alive()}
 
+    # Only this stepper's threads: a collection below may also stop other objects' helpers (a flaky count).
     before = helpers()
     stepper = WorldStepper(core.models, core.nominal_model, 3, CONTROL_SPEC)
     stepped(stepper, core, *inputs)
-    assert helpers() == before + 2
+    own = helpers() - before
+    assert len(own) == 2
     del stepper
     gc.collect()
-    assert helpers() == before
+    assert not any(t.is_alive() for t in own)
