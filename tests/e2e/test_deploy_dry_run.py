@@ -262,3 +262,34 @@ def test_killed_runtime_is_retracted_by_the_watchdog(tmp_path, serial):
     assert dog["took_over"] and dog["arrived"], dog
     # The program was stopped only once the arm was there: a stop mid-retract would freeze it on the chest.
     assert twin["final_flange_z_m"] >= CHEST_TOP_M + 0.02 - watchdog.ARRIVAL_TOL_M, _diagnosis(twin, tmp_path / "logs")
+
+
+STALL_AFTER_S = 9.0
+"""From launch: the twin up, the sensor zeroed after its 1 s still window and the arm in contact (~5 s measured)."""
+
+
+def test_a_watchdog_that_takes_over_a_live_runtime_finishes_its_retract(tmp_path, serial):
+    """A host stall silences the heartbeat of a runtime that is still alive: the watchdog takes over, the runtime
+    sees it and ends, and the dry run must leave the twin running until the watchdog's retract has arrived (it once
+    stopped the twin first and froze the arm halfway up)."""
+    proc = subprocess.Popen(_args(tmp_path, 30.0, "--quiet"), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    try:
+        time.sleep(STALL_AFTER_S)
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGSTOP)  # the stall: no heartbeat for 0.3 s, ten times the watchdog's timeout
+            time.sleep(0.3)
+            proc.send_signal(signal.SIGCONT)
+        _, stderr = proc.communicate(timeout=90)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    _xfail_if_refused(proc.returncode, stderr)
+    assert proc.returncode == 0, stderr[-2000:]
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    _xfail_unless(summary["stop_reason"] == "watchdog", "the run ended before the stall", summary)
+    dog, twin = summary["watchdog"], summary["twin"]
+    assert dog["took_over"] and dog["arrived"], dog
+    assert twin["final_flange_z_m"] >= dog["retract_to_z_m"] - watchdog.ARRIVAL_TOL_M, _diagnosis(
+        twin, tmp_path / "logs")
+    assert twin["final_contact_force_n"] == 0.0

@@ -221,8 +221,10 @@ def run_deploy(req: DeployRequest) -> dict[str, Any]:
         finally:
             rclpy.try_shutdown()
     finally:
-        _stop_child(twin)
+        # The watchdog first, and it is left to end by itself: one that took over is still retracting the twin's
+        # arm, which must keep running until it arrives (stopping the twin first froze a retract halfway).
         dog_code = _stop_child(dog, terminate=False) if dog is not None else None
+        _stop_child(twin)
         if lease is not None:
             lease.release()
     if req.dry_run and twin_report.is_file():
