@@ -21,6 +21,7 @@ import mujoco
 import numpy as np
 
 from auscult.breathing import BatchBreathing, BreathingParams
+from auscult.compiled import kernel
 from auscult.env_config import EnvConfig
 from auscult.kinematics import DHTable, dh_forward
 from auscult.line_ik import VerticalLineIK
@@ -104,9 +105,9 @@ class AuscultationCore:
         self.nominal_model, self.layout = build_scene(robot, config.spring_mount)
         self.physics_dt_s = float(self.nominal_model.opt.timestep)
         self.substeps = int(round(config.control_dt_s / self.physics_dt_s))
-        if abs(self.substeps * self.physics_dt_s - config.control_dt_s) > 1e-9:
-            raise ValueError(f"control_dt_s={config.control_dt_s} is not a multiple of the physics step "
-                             f"{self.physics_dt_s}")
+        if abs(self.substeps * self.physics_dt_s - config.control_dt_s) > 1e-9 or self.substeps < 2:
+            raise ValueError(f"control_dt_s={config.control_dt_s} is not a multiple of at least two physics steps "
+                             f"of {self.physics_dt_s}")
         self.models = [copy.copy(self.nominal_model) for _ in range(n)]
         threads = num_threads if num_threads is not None else min(n, max(1, len(available_cores())))
         self._stepper = stepper(self.models, self.nominal_model, threads, CONTROL_SPEC)
@@ -118,6 +119,11 @@ class AuscultationCore:
         nq, nv = self.nominal_model.nq, self.nominal_model.nv
         self._qvel_cols = slice(1 + nq, 1 + nq + nv)  # FULLPHYSICS state: time, qpos, qvel, ...
         self._warmstart = np.zeros((n, nv))
+        lay = self.layout
+        # Forces are averaged over the control period, as a sensor's anti-aliasing filter does: a single substep
+        # of contact chatter between the light skin patch and the stiff arm should not read as a 2 ms force sample.
+        self._period_averaged_cols = np.concatenate([np.arange(cols.start, cols.stop) for cols in (
+            lay.sensor_ft_force, lay.sensor_ft_torque, lay.sensor_contact_force)])
         nu = self.nominal_model.nu
         self._control = np.zeros((n, self.substeps, nu + 3 * self.nominal_model.nmocap))
         self._mocap_cols = slice(nu + 3 * self.layout.chest_mocap_id, nu + 3 * self.layout.chest_mocap_id + 3)
@@ -416,19 +422,11 @@ class AuscultationCore:
 
         self._stepper.step(self._state, self._control, self._warmstart, self.substeps, self._out_state,
                            self._out_sensor)
-        self._state[:] = self._out_state[:, -1]
-        # rollout does not return qacc_warmstart; the last substep's velocity change is a close, deterministic
-        # stand-in, and warm-starting the contact solver this way saves ~15 % of the physics time.
-        qvel = self._out_state[:, :, self._qvel_cols]
-        np.divide(qvel[:, -1] - qvel[:, -2], self.physics_dt_s, out=self._warmstart)
+        sens = np.empty((self.num_worlds, self._out_sensor.shape[2]))
+        physics_ok = np.empty(self.num_worlds, dtype=bool)
+        _read_period(self._out_state, self._out_sensor, self._qvel_cols.start, self._qvel_cols.stop,
+                     self._period_averaged_cols, self.physics_dt_s, self._state, self._warmstart, sens, physics_ok)
         self.time_s = now + cfg.control_dt_s
-        sens = self._out_sensor[:, -1]
-        physics_ok = np.all(np.isfinite(sens), axis=1)
-        # Forces are averaged over the control period, as a sensor's anti-aliasing filter does: a single substep
-        # of contact chatter between the light skin patch and the stiff arm should not read as a 2 ms force sample.
-        period = self._out_sensor.mean(axis=1)
-        for cols in (lay.sensor_ft_force, lay.sensor_ft_torque, lay.sensor_contact_force):
-            sens[:, cols] = period[:, cols]
 
         measured = self.sensor.step(self._zeroed_wrench(sens, slice(None)), noise[:, :6]) + hooks.wrench_offset
         measured[hooks.wrench_nan] = np.nan
@@ -532,3 +530,24 @@ def available_cores() -> set[int]:
         return os.sched_getaffinity(0)
     except AttributeError:
         return set(range(os.cpu_count() or 1))
+
+
+@kernel
+def _read_period(out_state, out_sensor, qvel_start, qvel_stop, averaged_cols, physics_dt_s, state, warmstart, sens,
+                 physics_ok):
+    """The control period's rollout output per world: its final state, the solver's warm start, the sensors (the
+    last substep's, with `averaged_cols` averaged over the period) and whether they are all finite."""
+    worlds, substeps, _ = out_sensor.shape
+    for i in range(worlds):
+        state[i] = out_state[i, -1]
+        # rollout does not return qacc_warmstart; the last substep's velocity change is a close, deterministic
+        # stand-in, and warm-starting the contact solver this way saves ~15 % of the physics time.
+        for k in range(qvel_start, qvel_stop):
+            warmstart[i, k - qvel_start] = (out_state[i, -1, k] - out_state[i, -2, k]) / physics_dt_s
+        sens[i] = out_sensor[i, -1]
+        physics_ok[i] = np.all(np.isfinite(sens[i]))
+        for c in averaged_cols:
+            total = 0.0
+            for j in range(substeps):
+                total += out_sensor[i, j, c]
+            sens[i, c] = total / substeps

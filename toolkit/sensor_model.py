@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from auscult.batch_params import finite_and, freeze_validated_arrays
+from auscult.compiled import kernel
 from auscult.errors import ConfigError
 
 FORCE_Z = 2
@@ -77,7 +78,7 @@ class BatchSensorModel:
         self._buffer = np.zeros((self.max_latency_steps + 1, n, 6))  # slot-major: each write is contiguous
         self._head = 0  # slot of the newest filtered sample, shared by all environments
         self._filtered = np.zeros((n, 6))
-        self._decay = np.zeros((n, 1))  # 1 − α
+        self._decay = np.zeros(n)  # 1 − α
         self._latency_steps = np.zeros(n, dtype=int)
         self._noise_std = np.zeros((n, 6))
         self._bias_n = np.zeros(n)
@@ -106,7 +107,7 @@ class BatchSensorModel:
                               f"max_latency_s ({self.max_latency_steps} steps of {self.dt_s} s); build the "
                               f"BatchSensorModel with a larger max_latency_s")
         self._latency_steps[m] = steps
-        self._decay[m, 0] = np.exp(-2.0 * np.pi * params.bandwidth_hz[m] * self.dt_s)
+        self._decay[m] = np.exp(-2.0 * np.pi * params.bandwidth_hz[m] * self.dt_s)
         self._noise_std[m, :3] = params.force_noise_n[m, None]
         self._noise_std[m, 3:] = params.torque_noise_nm[m, None]
         self._bias_n[m] = params.bias_n[m]
@@ -119,13 +120,25 @@ class BatchSensorModel:
         """One control step: true wrench (N, 6) in, measured (N, 6) out (low-pass → delay → bias, drift, noise)."""
         if true_wrench.shape != (self.n, 6):
             raise ValueError(f"step: true_wrench must have shape ({self.n}, 6), got {true_wrench.shape}")
-        self._filtered -= true_wrench
-        self._filtered *= self._decay
-        self._filtered += true_wrench
         self._head = (self._head + 1) % self._buffer.shape[0]
-        self._buffer[self._head] = self._filtered
-        measured = self._buffer[(self._head - self._latency_steps) % self._buffer.shape[0], self._rows]
-        self._time_s += self.dt_s
-        measured += self._noise_std * unit_noise
-        measured[:, FORCE_Z] += self._bias_n + self._drift_n_per_s * self._time_s
+        measured = np.empty((self.n, 6))
+        _step(self._head, self.dt_s, np.ascontiguousarray(true_wrench, dtype=float),
+              np.ascontiguousarray(unit_noise, dtype=float), self._filtered, self._decay, self._buffer,
+              self._latency_steps, self._noise_std, self._bias_n, self._drift_n_per_s, self._time_s, measured)
         return measured
+
+
+@kernel
+def _step(head, dt_s, true_wrench, unit_noise, filtered, decay, buffer, latency_steps, noise_std, bias_n,
+          drift_n_per_s, time_s, measured):
+    """`BatchSensorModel.step` for every environment, into `measured`."""
+    slots = buffer.shape[0]
+    for i in range(true_wrench.shape[0]):
+        for k in range(6):
+            filtered[i, k] = (filtered[i, k] - true_wrench[i, k]) * decay[i] + true_wrench[i, k]
+            buffer[head, i, k] = filtered[i, k]
+        time_s[i] += dt_s
+        delayed = buffer[(head - latency_steps[i]) % slots, i]
+        for k in range(6):
+            measured[i, k] = delayed[k] + noise_std[i, k] * unit_noise[i, k]
+        measured[i, FORCE_Z] += bias_n[i] + drift_n_per_s[i] * time_s[i]

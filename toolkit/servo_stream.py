@@ -14,7 +14,11 @@ it adds almost no lag of its own.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+
+from auscult.compiled import kernel
 
 DEFAULT_SMOOTHING_S = 0.03
 """Lookahead smoothing time constant: servoj's minimum lookahead_time (REFERENCE.md §7). Earlier versions put 4 ms
@@ -85,51 +89,61 @@ class ServoStream:
     def push(self, q_cmd: np.ndarray, jitter_uniform: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Queue this control step's command; return targets and rates for each substep, shape (N, substeps, J).
 
-        Like the UR controller, which interpolates between received setpoints, the delayed command stream is
-        interpolated linearly (a command issued at step m is reached m·dt + delay later), so the smoothed target and
-        its rate are continuous: a staircase would hand the stiff servo a sawtooth velocity and make it ring.
+        jitter_uniform (N,) in [0, 1) draws each packet's lateness, up to the world's peak jitter. Like the UR
+        controller, which interpolates between received setpoints, the delayed command stream is interpolated
+        linearly (a command issued at step m is reached m·dt + delay later), so the smoothed target and its rate are
+        continuous: a staircase would hand the stiff servo a sawtooth velocity and make it ring.
         """
-        slot = self._step % self._capacity
-        self._history[slot] = q_cmd
-        late_sub = 0 if jitter_uniform is None else np.floor(jitter_uniform * (self._jitter_sub + 1))
-        self._arrival_step[slot] = self._step + late_sub / self.substeps
-        self._receive()
-        delay = self._delay_sub
-        period_s = self.substeps * self.substep_dt_s
-        reached = (self._step * self.substeps + self._substep_index[None, :] + 1 - delay[:, None]) / self.substeps
-        # The segment (older, newer] that contains `reached`, so a command is reached at the END of its segment.
-        # np.minimum/np.maximum rather than np.clip, whose Python dispatch costs more than the clipping at N = 1.
-        older = np.minimum(np.maximum(np.ceil(reached).astype(np.int64) - 1, self._step - self._capacity + 2),
-                           self._step)
-        newer = np.minimum(older + 1, self._step)
-        frac = np.minimum(np.maximum(reached - older, 0.0), 1.0)[..., None]
-        rows = self._rows[:, None]
-        q_old = self._received[older % self._capacity, rows]
-        q_new = self._received[newer % self._capacity, rows]
-        x = q_old + frac * (q_new - q_old)
-        q_des = np.empty_like(x)
-        alpha = self._alpha[:, None]
-        for j in range(self.substeps):  # the first-order smoothing is a recursion over substeps
-            self._y += alpha * (x[:, j] - self._y)
-            q_des[:, j] = self._y
-        slope = (q_new - q_old) / period_s
-        qdot_des = np.where(self._smoothed[:, None, None], (x - q_des) * self._inv_tau[:, None, None], slope)
+        q_des = np.empty((self.num_worlds, self.substeps, self._y.shape[1]))
+        qdot_des = np.empty_like(q_des)
+        jitter = _NO_JITTER if jitter_uniform is None else np.ascontiguousarray(jitter_uniform, dtype=float)
+        _push(self._step, self.substeps, self.substeps * self.substep_dt_s, np.ascontiguousarray(q_cmd, dtype=float),
+              jitter, self._history, self._received, self._arrival_step, self._newest, self._delay_sub,
+              self._jitter_sub, self._alpha, self._inv_tau, self._smoothed, self._y, q_des, qdot_des)
         self._step += 1
         return q_des, qdot_des
 
-    def _receive(self) -> None:
-        """What the receiver holds at this tick: the newest packet arrived by now, never an older one than before."""
-        slot = self._step % self._capacity
-        if not np.any(self._jitter_sub):  # every packet is on time: the receiver holds this one (batched env hot path)
-            self._newest[:] = self._step
-            self._received[slot] = self._history[slot]
-            return
-        window = int(np.max(self._jitter_sub)) // self.substeps + 1
-        newest = self._newest.copy()
-        for back in range(window, -1, -1):
-            m = self._step - back
-            arrived = self._arrival_step[m % self._capacity] <= self._step
-            newest = np.where(arrived & (m > newest), m, newest)
-        self._newest = newest
-        self._received[slot] = self._history[newest % self._capacity, self._rows]
 
+_NO_JITTER = np.zeros(0)
+
+
+@kernel
+def _push(step, substeps, period_s, q_cmd, jitter_uniform, history, received, arrival_step, newest, delay_sub,
+          jitter_sub, alpha, inv_tau, smoothed, y, q_des, qdot_des):
+    """`ServoStream.push` for every world: queue, receive, interpolate the delayed stream, smooth."""
+    capacity = history.shape[0]
+    worlds, joints = q_cmd.shape
+    slot = step % capacity
+    # The receiver holds the newest packet arrived by now, never an older one than before; packets older than the
+    # largest jitter's window have all arrived.
+    peak_jitter_sub = 0
+    for i in range(worlds):
+        peak_jitter_sub = max(peak_jitter_sub, jitter_sub[i])
+    window = peak_jitter_sub // substeps + 1
+    for i in range(worlds):
+        history[slot, i, :] = q_cmd[i]
+        late_sub = 0.0 if jitter_uniform.size == 0 else math.floor(jitter_uniform[i] * (jitter_sub[i] + 1))
+        arrival_step[slot, i] = step + late_sub / substeps
+        if peak_jitter_sub > 0:
+            held = newest[i]
+            for back in range(window, -1, -1):
+                m = step - back
+                if arrival_step[m % capacity, i] <= step and m > held:
+                    held = m
+            newest[i] = held
+        else:  # every packet is on time: the receiver holds this one
+            newest[i] = step
+        received[slot, i, :] = history[newest[i] % capacity, i]
+    for i in range(worlds):
+        for j in range(substeps):
+            # The segment (older, newer] that contains `reached`, so a command is reached at the END of its segment.
+            reached = (step * substeps + j + 1 - delay_sub[i]) / substeps
+            older = min(max(math.ceil(reached) - 1, step - capacity + 2), step)
+            newer = min(older + 1, step)
+            frac = min(max(reached - older, 0.0), 1.0)
+            q_old, q_new = received[older % capacity, i], received[newer % capacity, i]
+            for k in range(joints):
+                x = q_old[k] + frac * (q_new[k] - q_old[k])
+                y[i, k] += alpha[i] * (x - y[i, k])  # the first-order smoothing: a recursion over substeps
+                q_des[i, j, k] = y[i, k]
+                qdot_des[i, j, k] = (x - y[i, k]) * inv_tau[i] if smoothed[i] else (q_new[k] - q_old[k]) / period_s

@@ -15,20 +15,31 @@ from __future__ import annotations
 
 import numpy as np
 
-from auscult.kinematics import cross
+from auscult.compiled import kernel
 
 GRAVITY_W = np.array([0.0, 0.0, -9.81])
 
 
 def gravity_in_frame(quat_wxyz: np.ndarray) -> np.ndarray:
-    """Gravity (…, 3) expressed in frames with orientation quat (…, 4), MuJoCo's (w, x, y, z): Rᵀ·g.
-
-    Only the world-z row of R matters since g is vertical, which keeps this cheap in the batched step.
-    """
+    """Gravity (…, 3) expressed in frames with orientation quat (…, 4), MuJoCo's (w, x, y, z): Rᵀ·g."""
     quat = np.asarray(quat_wxyz, dtype=float)
-    w, x, y, z = (quat[..., k] for k in range(4))
-    world_z_row = np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], axis=-1)
-    return GRAVITY_W[2] * world_z_row
+    gravity = np.empty((*quat.shape[:-1], 3))
+    _gravity_rows(quat.reshape(-1, 4), gravity.reshape(-1, 3))
+    return gravity
+
+
+@kernel
+def _gravity(quat):
+    """Rᵀ·g for one (w, x, y, z) quaternion: only the world-z row of R matters since g is vertical."""
+    w, x, y, z = quat[0], quat[1], quat[2], quat[3]
+    g = GRAVITY_W[2]
+    return g * (2 * (x * z - w * y)), g * (2 * (y * z + w * x)), g * (1 - 2 * (x * x + y * y))
+
+
+@kernel
+def _gravity_rows(quat, gravity):
+    for i in range(quat.shape[0]):
+        gravity[i, 0], gravity[i, 1], gravity[i, 2] = _gravity(quat[i])
 
 
 def external_wrench_tool(sensor_force: np.ndarray, sensor_torque: np.ndarray, site_quat_wxyz: np.ndarray,
@@ -37,11 +48,28 @@ def external_wrench_tool(sensor_force: np.ndarray, sensor_torque: np.ndarray, si
 
     The holding wrench is negated and the tool's weight (site frame) removed, as zeroing in free air does.
     """
-    weight_site = gravity_in_frame(site_quat_wxyz) * np.asarray(tool_mass_kg, dtype=float)[..., None]
-    weight_torque_site = cross(tool_com_site_m, weight_site)
-    force = -sensor_force - weight_site
-    torque = -sensor_torque - weight_torque_site
-    return np.concatenate([force, torque], axis=-1)
+    force = np.asarray(sensor_force, dtype=float)
+    rows = force.shape[:-1]
+    wrench = np.empty((*rows, 6))
+    _external_wrench(force.reshape(-1, 3), np.asarray(sensor_torque, dtype=float).reshape(-1, 3),
+                     np.asarray(site_quat_wxyz, dtype=float).reshape(-1, 4),
+                     np.broadcast_to(np.asarray(tool_mass_kg, dtype=float), rows).reshape(-1),
+                     np.asarray(tool_com_site_m, dtype=float), wrench.reshape(-1, 6))
+    return wrench
+
+
+@kernel
+def _external_wrench(force, torque, quat, mass_kg, com_m, wrench):
+    """`external_wrench_tool` row by row into `wrench` (M, 6)."""
+    for i in range(force.shape[0]):
+        gx, gy, gz = _gravity(quat[i])
+        weight = (gx * mass_kg[i], gy * mass_kg[i], gz * mass_kg[i])
+        wrench[i, 0] = -force[i, 0] - weight[0]
+        wrench[i, 1] = -force[i, 1] - weight[1]
+        wrench[i, 2] = -force[i, 2] - weight[2]
+        wrench[i, 3] = -torque[i, 0] - (com_m[1] * weight[2] - com_m[2] * weight[1])
+        wrench[i, 4] = -torque[i, 1] - (com_m[2] * weight[0] - com_m[0] * weight[2])
+        wrench[i, 5] = -torque[i, 2] - (com_m[0] * weight[1] - com_m[1] * weight[0])
 
 
 def normal_force_n(wrench_tool: np.ndarray) -> np.ndarray:
