@@ -7,7 +7,6 @@ import pytest
 
 from auscult.kinematics import (
     DHTable,
-    cross,
     dh_forward,
     geometric_jacobian,
     ik_newton_step,
@@ -111,10 +110,3 @@ def test_newton_step_is_bounded_at_a_singularity(dh):
     pose = dh_forward(q, dh)
     q1 = ik_newton_step(q, pose[:3, 3] + [0.0, 0.0, 0.01], pose[:3, :3], dh, damping=1e-4)
     assert np.all(np.isfinite(q1)) and np.linalg.norm(q1 - q) < 10.0
-
-
-def test_cross_matches_numpy_with_broadcasting():
-    rng = np.random.default_rng(3)
-    u, v = rng.normal(size=(4, 6, 3)), rng.normal(size=(6, 3))
-    np.testing.assert_allclose(cross(u, v), np.cross(u, v), rtol=0, atol=1e-15)
-    np.testing.assert_allclose(cross([1.0, 0.0, 0.0], [0.0, 1.0, 0.0]), [0.0, 0.0, 1.0])  # x × y = z

@@ -1,10 +1,10 @@
-"""Compiled per-world loops for the batched simulator's own arithmetic (the physics is MuJoCo's).
+"""Compiled loops over a batch for the small arithmetic that runs every control step (the physics is MuJoCo's).
 
 At the training default of 64 worlds one control step's physics takes ~1.3 ms on 2 cores, and the simulator's
-arithmetic around it (the servo stream, the sensor model, the period's sensor readout) was ~60 numpy calls whose
-dispatch (~1-3 µs each, not the arithmetic) added ~0.3 ms a step. A loop over the worlds compiled by numba does the
-same arithmetic, in the same order, in one call of a few µs. The safety layer stays plain numpy and Python floats,
-where a reviewer reads it line by line.
+arithmetic around it (the servo stream, the sensor model, the period's sensor readout, the line IK) was ~70 numpy
+calls whose dispatch (~1-3 µs each, not the arithmetic) added ~0.3 ms a step; the robot's 2 ms cycle paid the same
+dispatch for one arm's forward kinematics. A loop compiled by numba does the same arithmetic in one call of a few
+µs. The safety layer stays plain numpy and Python floats, where a reviewer reads it line by line.
 
 Kernels compile on their first call and are cached beside their source (numba's `cache=True`), so a machine pays
 the compile (~1 s a kernel) once. `error_model="numpy"` gives numpy's inf and NaN for a division by zero.
@@ -19,5 +19,5 @@ import numba
 
 
 def kernel(function: Callable[..., Any]) -> Callable[..., Any]:
-    """Compile `function` (plain loops over numpy arrays and floats) for the batched simulator."""
+    """Compile `function`: plain loops over numpy arrays and floats."""
     return numba.njit(cache=True, error_model="numpy")(function)

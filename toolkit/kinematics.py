@@ -1,4 +1,5 @@
-"""Standard-DH forward kinematics, geometric Jacobian and damped-least-squares IK in plain numpy.
+"""Standard-DH forward kinematics, geometric Jacobian and damped-least-squares IK (numpy, and compiled loops over the
+batch for the chain and the Jacobian, `auscult.compiled`).
 
 Independent of MuJoCo on purpose: the deploy runtime turns Cartesian setpoints into joint commands with it (no physics
 engine in that process), and the tests check it against the MJCF, so each catches the other's mistakes. Every function
@@ -10,10 +11,13 @@ the UR `base` frame, frame 6 the flange (`tool0`, z out of the flange).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
+
+from auscult.compiled import kernel
 
 if TYPE_CHECKING:
     from auscult.robots.description import RobotDescription
@@ -45,29 +49,36 @@ class DHTable:
         return cls(d_m=np.array(robot.dh.d_m), a_m=np.array(robot.dh.a_m), alpha_rad=np.array(robot.dh.alpha_rad))
 
 
-def _joint_transforms(q: np.ndarray, dh: DHTable) -> np.ndarray:
-    """(..., 6, 4, 4): the transform of each joint, frame i−1 → frame i."""
-    ct, st = np.cos(q), np.sin(q)
-    ca, sa = np.cos(dh.alpha_rad), np.sin(dh.alpha_rad)
-    t = np.zeros(q.shape + (4, 4))
-    t[..., 0, 0], t[..., 0, 1], t[..., 0, 2], t[..., 0, 3] = ct, -st * ca, st * sa, dh.a_m * ct
-    t[..., 1, 0], t[..., 1, 1], t[..., 1, 2], t[..., 1, 3] = st, ct * ca, -ct * sa, dh.a_m * st
-    t[..., 2, 1], t[..., 2, 2], t[..., 2, 3] = sa, ca, dh.d_m
-    t[..., 3, 3] = 1.0
-    return t
-
-
 def _frames(q: np.ndarray, dh: DHTable) -> np.ndarray:
     """(..., 7, 4, 4): frames 0 … 6 in the base frame."""
     q = np.asarray(q, dtype=float)
     if q.shape[-1:] != (6,):
         raise ValueError(f"q must have shape (..., 6), got {q.shape}")
-    local = _joint_transforms(q, dh)
     frames = np.empty(q.shape[:-1] + (7, 4, 4))
-    frames[..., 0, :, :] = np.eye(4)
-    for i in range(6):  # over the six joints, never over the batch
-        frames[..., i + 1, :, :] = frames[..., i, :, :] @ local[..., i, :, :]
+    _chain(q.reshape(-1, 6), dh.d_m, dh.a_m, np.cos(dh.alpha_rad), np.sin(dh.alpha_rad), frames.reshape(-1, 7, 4, 4))
     return frames
+
+
+@kernel
+def _chain(q, d_m, a_m, cos_alpha, sin_alpha, frames):
+    """frames[m, i + 1] = frames[m, i] · Rz(θᵢ)·Tz(dᵢ)·Tx(aᵢ)·Rx(αᵢ), from frames[m, 0] = I, for each row m of q."""
+    for m in range(q.shape[0]):
+        f = frames[m]
+        f[0] = 0.0
+        for r in range(4):
+            f[0, r, r] = 1.0
+        for i in range(6):
+            ct, st = math.cos(q[m, i]), math.sin(q[m, i])
+            ca, sa = cos_alpha[i], sin_alpha[i]
+            # The joint's transform, row by row: [ct, −st·ca, st·sa, a·ct], [st, ct·ca, −ct·sa, a·st], [0, sa, ca, d].
+            for r in range(3):
+                p0, p1, p2, p3 = f[i, r, 0], f[i, r, 1], f[i, r, 2], f[i, r, 3]
+                f[i + 1, r, 0] = p0 * ct + p1 * st
+                f[i + 1, r, 1] = -p0 * st * ca + p1 * ct * ca + p2 * sa
+                f[i + 1, r, 2] = p0 * st * sa - p1 * ct * sa + p2 * ca
+                f[i + 1, r, 3] = a_m[i] * (p0 * ct + p1 * st) + p2 * d_m[i] + p3
+            f[i + 1, 3, 0] = f[i + 1, 3, 1] = f[i + 1, 3, 2] = 0.0
+            f[i + 1, 3, 3] = 1.0
 
 
 def dh_forward(q: np.ndarray, dh: DHTable) -> np.ndarray:
@@ -76,21 +87,21 @@ def dh_forward(q: np.ndarray, dh: DHTable) -> np.ndarray:
 
 
 def _jacobian_from_frames(frames: np.ndarray) -> np.ndarray:
-    z = frames[..., :6, :3, 2]  # joint axes z_{i-1}
-    origins = frames[..., :6, :3, 3]  # points on the axes o_{i-1}
-    lever = frames[..., 6:7, :3, 3] - origins
     jac = np.empty(frames.shape[:-3] + (6, 6))
-    jac[..., :3, :] = np.swapaxes(cross(z, lever), -1, -2)
-    jac[..., 3:, :] = np.swapaxes(z, -1, -2)
+    _jacobian(frames.reshape(-1, 7, 4, 4), jac.reshape(-1, 6, 6))
     return jac
 
 
-def cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """u × v over the last axis (3), broadcasting the rest. np.cross does the same at ~10× the cost for one vector
-    (~45 µs, measured), which the 2 ms deploy cycle and the N = 1 twin pay every step."""
-    u, v = np.asarray(u, dtype=float), np.asarray(v, dtype=float)
-    return np.stack([u[..., 1] * v[..., 2] - u[..., 2] * v[..., 1], u[..., 2] * v[..., 0] - u[..., 0] * v[..., 2],
-                     u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]], axis=-1)
+@kernel
+def _jacobian(frames, jac):
+    """Column i: (zᵢ₋₁ × (o₆ − oᵢ₋₁), zᵢ₋₁), the joint axes z and the points o on them read from the frames."""
+    for m in range(frames.shape[0]):
+        f = frames[m]
+        for i in range(6):
+            zx, zy, zz = f[i, 0, 2], f[i, 1, 2], f[i, 2, 2]
+            lx, ly, lz = f[6, 0, 3] - f[i, 0, 3], f[6, 1, 3] - f[i, 1, 3], f[6, 2, 3] - f[i, 2, 3]
+            jac[m, 0, i], jac[m, 1, i], jac[m, 2, i] = zy * lz - zz * ly, zz * lx - zx * lz, zx * ly - zy * lx
+            jac[m, 3, i], jac[m, 4, i], jac[m, 5, i] = zx, zy, zz
 
 
 def geometric_jacobian(q: np.ndarray, dh: DHTable) -> np.ndarray:

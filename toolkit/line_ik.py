@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from auscult.compiled import kernel
 from auscult.kinematics import DHTable, geometric_jacobian, pose_error, solve_ik
 
 GRID_SPACING_M = 5e-4
@@ -44,9 +45,19 @@ class VerticalLineIK:
         z = np.asarray(z_m, dtype=float)
         if not ((z >= self.z_min_m) & (z <= self.z_max_m)).all():  # NaN fails both comparisons
             raise ValueError(f"flange height outside the IK table [{self.z_min_m}, {self.z_max_m}] m")
-        s = (z - self.z_min_m) / self._h
-        i = np.minimum(s.astype(np.int64), self._z.size - 2)
-        t = (s - i)[..., None]
-        c = self._coef[i]
-        return c[..., 0, :] + t * (c[..., 1, :] + t * (c[..., 2, :] + t * c[..., 3, :]))
+        q = np.empty((*z.shape, 6))
+        _lookup(self._coef, self.z_min_m, self._h, z.reshape(-1), q.reshape(-1, 6))
+        return q
 
+
+@kernel
+def _lookup(coef, z_min_m, h_m, z_m, q):
+    """q[k] = the Horner evaluation of z_m[k]'s segment cubic (one table row gather per height)."""
+    last = coef.shape[0] - 1
+    for k in range(z_m.shape[0]):
+        s = (z_m[k] - z_min_m) / h_m
+        i = min(int(s), last)
+        t = s - i
+        c = coef[i]
+        for j in range(6):
+            q[k, j] = c[0, j] + t * (c[1, j] + t * (c[2, j] + t * c[3, j]))
