@@ -1,6 +1,5 @@
 # Default training run (auscult train): the shipped policy's recipe, sized for a fresh 2-core CPU machine
-# (~0.4 s per PPO iteration: two runs of the 1800 iterations took 12.7 and 13.4 min, each beside an evaluation for
-# part of the time).
+# (~0.19 s per PPO iteration: the 1800 iterations took 5.7 min on an otherwise idle 2-core VM).
 # A config file may list only the fields it changes. Units: steps are 2 ms control steps; noise is in units of the
 # Δz bound (env.action_bound_m).
 
@@ -22,7 +21,7 @@ curriculum:                # stages before `randomize`: the tracking is learnt o
                            # tilted chest (docs/training.md, Curriculum)
 
 actor:
-  hidden_dims: [128, 128]
+  hidden_dims: [64, 64]    # 128 x 128 scored within ~2 points of this on every grid with a 2.9x larger ONNX (100 KB)
   activation: elu
   obs_normalization: true
   obs_normalization_eps: 1.0e-6   # rsl-rl's 0.01 would flatten the metre-valued terms (Pz, Δz history)
