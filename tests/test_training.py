@@ -221,6 +221,11 @@ def test_a_warm_started_run_records_its_source_and_a_changed_history_is_refused(
         train(tiny_cfg.with_overrides(env={"history_len": 10}), tmp_path / "other", show_progress=False,
               init_from=run.run_dir)
     assert len(info.value.problems) == 1 and not (tmp_path / "other").exists()
+    wider = tiny_cfg.model_dump()
+    wider["actor"]["hidden_dims"] = [32, 32]
+    with pytest.raises(ConfigError, match=r"keeps the networks' hidden layers \(actor \[16, 16\]"):
+        train(TrainConfig.model_validate(wider), tmp_path / "wider", show_progress=False, init_from=run.run_dir)
+    assert not (tmp_path / "wider").exists()
 
 
 def test_resume_from_a_corrupt_checkpoint_is_refused_and_changes_nothing(run, tmp_path):

@@ -58,6 +58,9 @@ class NetworkConfig(_Strict):
 class ActorConfig(NetworkConfig):
     """The policy network; its Gaussian starts narrow because exploration noise in Δz integrates into position."""
 
+    hidden_dims: tuple[int, ...] = Field((64, 64), min_length=1, description="hidden layer widths [-]; 64 x 64 "
+                                         "scored as 128 x 128 did within ~2 points, in a third of the bundle")
+
     init_noise_std: float = Field(0.2, gt=0, description="initial action std, in units of the Δz bound [-]")
     min_noise_std: float = Field(0.05, gt=0, description="floor of the action std, in units of the Δz bound: "
                                  "without it the std collapsed (0.2 → 0.001 in 400 iterations), the adaptive "

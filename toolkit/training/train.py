@@ -91,6 +91,8 @@ class WarmSource:
     checkpoint: Path
     env: EnvConfig
     """The source run's env config: its observation layout."""
+    networks: dict[str, tuple[int, ...]]
+    """The source run's hidden layer widths, by network ("actor", "critic"): a warm start keeps them."""
     description: str
     """The checkpoint and the source run's first command, recorded in run.json and every bundle of the run."""
 
@@ -107,9 +109,23 @@ class WarmSource:
             checkpoint = latest_checkpoint(source)[0]
         else:
             raise ConfigError(f"{source}: --init-from: no such run directory or checkpoint")
-        env = load_yaml_model(run_dir / CONFIG_FILE, TrainConfig).env
+        source_cfg = load_yaml_model(run_dir / CONFIG_FILE, TrainConfig)
         first = _read_run(run_dir / RUN_FILE)["sessions"][0]["command"]
-        return cls(checkpoint, env, f"{checkpoint} (that run's first command: {first})")
+        return cls(checkpoint, source_cfg.env, _hidden_dims(source_cfg),
+                   f"{checkpoint} (that run's first command: {first})")
+
+    def require_networks(self, cfg: TrainConfig) -> None:
+        """Refuse a config whose networks differ from the source run's: the checkpoint's weights would not fit."""
+        mine = _hidden_dims(cfg)
+        if mine != self.networks:
+            theirs = ", ".join(f"{name} {list(dims)}" for name, dims in self.networks.items())
+            raise ConfigError(f"{self.checkpoint}: --init-from keeps the networks' hidden layers ({theirs} in the "
+                              f"source run); this config has " + ", ".join(f"{name} {list(dims)}" for name, dims
+                                                                            in mine.items()))
+
+
+def _hidden_dims(cfg: TrainConfig) -> dict[str, tuple[int, ...]]:
+    return {"actor": tuple(cfg.actor.hidden_dims), "critic": tuple(cfg.critic.hidden_dims)}
 
 
 def train(cfg: TrainConfig, run_dir: str | Path, *, command: str | None = None, show_progress: bool = True,
@@ -119,8 +135,9 @@ def train(cfg: TrainConfig, run_dir: str | Path, *, command: str | None = None, 
     run_dir = Path(run_dir)
     stages = _stages(cfg, load_randomization(cfg.randomize), [s.randomization() for s in cfg.curriculum])
     warm = WarmSource.find(init_from) if init_from is not None else None
-    if warm is not None:
-        added_terms(warm.env, cfg.env)  # an incompatible observation fails before the run directory is made
+    if warm is not None:  # incompatible networks or observation fail before the run directory is made
+        warm.require_networks(cfg)
+        added_terms(warm.env, cfg.env)
     dist = Distributed.from_env()
     device = resolve_device(cfg.device, dist)
     if dist.is_main:
