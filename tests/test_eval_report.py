@@ -11,7 +11,7 @@ from typer.testing import CliRunner
 from auscult.cli.main import app
 from auscult.evaluation.achievable_band import band_points
 from auscult.evaluation.evaluate import EvalRequest, format_summary, run_evaluation
-from auscult.evaluation.report import load_results, offset_ceiling_line, write_report
+from auscult.evaluation.report import grid_means, load_results, offset_ceiling_line, paired_difference, write_report
 
 TINY_GRID = """\
 description: two short scenarios for the tests
@@ -82,6 +82,28 @@ def test_the_report_states_what_sensor_bias_and_drift_leave_of_the_grid(evaluate
     write_report(capped, tmp_path)
     assert "hold this grid to 80.0 %" in (tmp_path / "report.md").read_text()
     assert "(F/T bias and drift alone hold this grid to 80.0 %" in format_summary(capped)
+
+
+def test_the_report_pairs_the_policy_with_each_baseline_by_episode(evaluated, tmp_path):
+    doc = copy.deepcopy(evaluated[0])
+    means = grid_means(doc["scenarios"], doc["controllers"])  # the terminal summary names the best baseline
+    baseline = max((c for c in doc["controllers"] if c != "ppo"), key=lambda c: means[c]["within_band_pct"])
+    # Policy and baseline in band by hand, scenario by scenario and seed by seed: differences +10, +20, +30, +40.
+    values = iter([(60.0, 50.0), (70.0, 50.0), (80.0, 50.0), (90.0, 50.0)])
+    for s in doc["scenarios"]:
+        for c in ("ppo", baseline):  # a second seed beside the tiny grid's one
+            episodes = s["controllers"][c]["episodes"]
+            episodes.append({**episodes[0], "seed": episodes[0]["seed"] + 1})
+        for mine, theirs in zip(s["controllers"]["ppo"]["episodes"], s["controllers"][baseline]["episodes"]):
+            mine["within_band_pct"], theirs["within_band_pct"] = next(values)
+    assert next(values, None) is None
+    paired = paired_difference(doc, "ppo", baseline)
+    # mean 25, sample std sqrt(500/3), t(3 dof) = 3.182: half-width 3.182 * 12.91 / 2 = 20.54
+    assert paired["mean"] == pytest.approx(25.0) and paired["ci95"] == pytest.approx(20.54, abs=0.01)
+    assert (paired["ahead"], paired["behind"], paired["n"]) == (4, 0, 4)
+    write_report(doc, tmp_path)
+    assert "| +25.0 ± 20.5 |" in (tmp_path / "report.md").read_text()
+    assert f"policy − {baseline}" in format_summary(doc) and "+25.0 ± 20.5 points within band" in format_summary(doc)
 
 
 def test_report_html_is_self_contained_with_images(evaluated):

@@ -26,7 +26,7 @@ from auscult.evaluation.baselines import BASELINES_FILE, POLICY_NAME, baseline_f
 from auscult.evaluation.metrics import BAND_N, METRICS, summarize
 from auscult.core import available_cores
 from auscult.evaluation.runner import EVAL_STREAM, ScenarioResult, controller_context, run_scenarios
-from auscult.evaluation.report import RESULTS_SCHEMA, grid_means, offset_ceiling_line, write_report
+from auscult.evaluation.report import RESULTS_SCHEMA, grid_means, offset_ceiling_line, paired_difference, write_report
 from auscult.evaluation.scenarios import load_grid
 
 if TYPE_CHECKING:
@@ -174,9 +174,17 @@ def format_summary(doc: dict) -> str:
     """A few lines for the terminal: per controller the grid means, then the files written."""
     lines = [(f"{doc['grid']['name']}: {len(doc['scenarios'])} scenarios × {len(doc['grid']['seeds'])} seeds in "
               f"{doc['wall_s']:.0f} s (simulation evidence only)")]
-    for name, m in grid_means(doc["scenarios"], doc["controllers"]).items():
+    means = grid_means(doc["scenarios"], doc["controllers"])
+    for name, m in means.items():
         lines.append(f"  {name:<15} {m['within_band_pct']:5.1f} % within ±{doc['band_n']} N   RMSE "
                      f"{m['rmse_n']:.2f} N   ended by supervisor {m['ended']}/{m['episodes']}")
+    baselines = [c for c in doc["controllers"] if c != "ppo"]
+    if "ppo" in doc["controllers"] and baselines:
+        best = max(baselines, key=lambda c: means[c]["within_band_pct"])
+        paired = paired_difference(doc, "ppo", best)
+        if paired is not None and paired["ci95"] is not None:
+            lines.append(f"  policy − {best} (the best baseline here), paired by episode: {paired['mean']:+.1f} ± "
+                         f"{paired['ci95']:.1f} points within band (95 %, {paired['n']} episodes)")
     ceiling = offset_ceiling_line(doc)
     if ceiling:
         lines.append(f"  ({ceiling})")

@@ -20,6 +20,7 @@ import numpy as np
 
 from auscult.config_io import read_json
 from auscult.errors import ConfigError
+from auscult.evaluation.metrics import summarize
 
 RESULTS_SCHEMA = "auscult-eval-results/1"
 
@@ -396,6 +397,43 @@ def fig_band(doc: dict) -> bytes | None:
 
 
 # -- the report --------------------------------------------------------------------------------------------------------
+def paired_difference(doc: dict, a: str, b: str, metric: str = "within_band_pct") -> dict | None:
+    """`metric` of controller a minus b over the episodes both ran (same scenario, seed and patient draw), with a
+    95 % interval over those pairs (`summarize`): the comparison a grid of shared draws allows, which the spread of
+    either controller's own mean hides. None when no episode pairs up."""
+    diffs = []
+    for s in doc["scenarios"]:
+        if s["error"] or a not in s["controllers"] or b not in s["controllers"]:
+            continue
+        theirs = {e["seed"]: e[metric] for e in s["controllers"][b]["episodes"]}
+        diffs += [e[metric] - theirs[e["seed"]] for e in s["controllers"][a]["episodes"]
+                  if e["seed"] in theirs and e[metric] is not None and theirs[e["seed"]] is not None]
+    if not diffs:
+        return None
+    return {**summarize(diffs), "ahead": sum(d > 0 for d in diffs), "behind": sum(d < 0 for d in diffs)}
+
+
+def paired_table(doc: dict) -> list[list[str]] | None:
+    """The policy against each baseline, paired by episode; None without a policy and a baseline."""
+    controllers = doc["controllers"]
+    if "ppo" not in controllers or len(controllers) < 2:
+        return None
+    rows = [["baseline", "policy − baseline, % within band (95 %)", "policy − baseline, RMSE [N] (95 %)",
+             "episodes: policy ahead / behind in band"]]
+    for c in controllers:
+        if c == "ppo" or (band := paired_difference(doc, "ppo", c)) is None:
+            continue
+        rmse = paired_difference(doc, "ppo", c, "rmse_n")
+        rows.append([label(c), _signed(band, 1), "–" if rmse is None else _signed(rmse, 3),
+                     f"{band['ahead']} / {band['behind']} of {band['n']}"])
+    return rows if len(rows) > 1 else None
+
+
+def _signed(summary: dict, digits: int) -> str:
+    ci = "" if summary["ci95"] is None else f" ± {summary['ci95']:.{digits}f}"
+    return f"{summary['mean']:+.{digits}f}{ci}"
+
+
 def offset_ceiling_line(doc: dict) -> str | None:
     """What the F/T read-out's bias and drift alone leave of the grid (`offset_ceiling_pct`), when they cost anything.
 
@@ -462,6 +500,11 @@ def write_report(doc: dict, out_dir: str | Path) -> list[Path]:
                         "the controller's charge. ± values are 95 % confidence intervals over seeds (Student's t).")),
                  ("h", 2, "Ranking"), ("table", ranking_table(doc))]
     sections += [("p", line) for line in (*verdict(doc), offset_ceiling_line(doc)) if line]
+    if (paired := paired_table(doc)) is not None:
+        sections += [("p", ("The policy against each baseline episode by episode: every controller meets the same "
+                            "scenario, seed and patient draw, so the differences pair up. ± is a 95 % interval "
+                            "over the pairs; RMSE pairs only where both controllers settled.")),
+                     ("table", paired)]
     sections += [("h", 2, "% of settled steps within ±0.5 N"), ("table", scenario_table(doc, doc["scenarios"],
                                                                                       "within_band_pct", 1)),
                  ("h", 2, "RMSE of the force error [N]"), ("table", scenario_table(doc, doc["scenarios"], "rmse_n", 3)),
