@@ -1,5 +1,6 @@
 """The chunked, caller-shared physics stepper: the numbers of one plain rollout call on any thread count, errors from
-a helper reach the caller, a forked child steps with its own helpers, and a dropped stepper stops its threads."""
+a helper reach the caller, a forked child steps with its own helpers, and a dropped stepper stops its threads; and
+the core's read-out of the rollout's output."""
 
 from __future__ import annotations
 
@@ -168,3 +169,19 @@ def test_a_dropped_stepper_stops_its_helper_threads(worlds) -> None:
     del stepper
     gc.collect()
     assert not any(t.is_alive() for t in own)
+
+
+def test_the_core_reads_a_period_as_its_mean_force_and_warm_starts_from_the_last_velocity_change() -> None:
+    """`AuscultationCore.advance`'s compiled read-out against the rollout output it reads (numpy)."""
+    core = AuscultationCore(load_robot("ur5e"), load_randomization("wide"), EnvConfig(), num_worlds=3, seed=2,
+                            num_threads=1)
+    for _ in range(30):
+        result = core.step(np.zeros(3))
+    lay, out_state, out_sensor = core.layout, core._out_state, core._out_sensor
+    period = out_sensor.mean(axis=1)
+    assert np.any(np.ptp(out_sensor[:, :, lay.sensor_contact_force][:, :, 0], axis=1) > 0.005)  # substeps differ
+    np.testing.assert_allclose(result.info["contact_force_n"], period[:, lay.sensor_contact_force][:, 0], rtol=1e-12)
+    np.testing.assert_allclose(core.flange_vz_m_per_s, out_sensor[:, -1, lay.sensor_flange_linvel][:, 2], rtol=0)
+    np.testing.assert_array_equal(core._state, out_state[:, -1])
+    qvel = out_state[:, :, core._qvel_cols]
+    np.testing.assert_allclose(core._warmstart, (qvel[:, -1] - qvel[:, -2]) / core.physics_dt_s, rtol=1e-12)
