@@ -116,3 +116,9 @@ def test_invalid_params_and_latency_beyond_buffer():
         make_params(1, bandwidth_hz=0.0)
     with pytest.raises(ConfigError, match="max_latency_s"):
         make_model(make_params(1, latency_s=0.03))
+
+
+def test_a_noise_draw_of_the_wrong_shape_is_refused_before_the_compiled_loop_reads_it():
+    model = make_model(make_params(3))
+    with pytest.raises(ValueError, match=r"unit_noise must have shape \(3, 6\)"):
+        model.step(np.zeros((3, 6)), np.zeros((2, 6)))

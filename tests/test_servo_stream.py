@@ -130,3 +130,12 @@ def test_slow_signal_lags_by_the_latency(latency_s):
     lags = np.arange(0.0, 0.1, 0.0005)
     errors = [np.mean((np.interp(t_out[800:] - lag, t_cmd, command) - out[800:]) ** 2) for lag in lags]
     assert abs(lags[int(np.argmin(errors))] - latency_s) <= DT_CONTROL_S
+
+
+@pytest.mark.parametrize("q_cmd, jitter", [(np.zeros((2, 6)), None), (np.zeros((3, 5)), None),
+                                           (np.zeros((3, 6)), np.zeros(2))])
+def test_inputs_of_the_wrong_shape_are_refused_before_the_compiled_loop_reads_them(q_cmd, jitter):
+    stream = ServoStream(3, 6, 4, 0.0005, 0.08)
+    stream.reset(np.ones(3, dtype=bool), np.zeros((3, 6)))
+    with pytest.raises(ValueError, match=r"q_cmd must have shape \(3, 6\)"):
+        stream.push(q_cmd, jitter)

@@ -74,7 +74,6 @@ class BatchSensorModel:
         self.n = n
         self.dt_s = dt_s
         self.max_latency_steps = int(_whole_steps(max_latency_s, dt_s))
-        self._rows = np.arange(n)
         self._buffer = np.zeros((self.max_latency_steps + 1, n, 6))  # slot-major: each write is contiguous
         self._head = 0  # slot of the newest filtered sample, shared by all environments
         self._filtered = np.zeros((n, 6))
@@ -118,8 +117,9 @@ class BatchSensorModel:
 
     def step(self, true_wrench: np.ndarray, unit_noise: np.ndarray) -> np.ndarray:
         """One control step: true wrench (N, 6) in, measured (N, 6) out (low-pass → delay → bias, drift, noise)."""
-        if true_wrench.shape != (self.n, 6):
-            raise ValueError(f"step: true_wrench must have shape ({self.n}, 6), got {true_wrench.shape}")
+        if true_wrench.shape != (self.n, 6) or np.shape(unit_noise) != (self.n, 6):
+            raise ValueError(f"step: true_wrench and unit_noise must have shape ({self.n}, 6), got "
+                             f"{true_wrench.shape} and {np.shape(unit_noise)}")
         self._head = (self._head + 1) % self._buffer.shape[0]
         measured = np.empty((self.n, 6))
         _step(self._head, self.dt_s, np.ascontiguousarray(true_wrench, dtype=float),

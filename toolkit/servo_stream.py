@@ -55,8 +55,6 @@ class ServoStream:
         self._smoothed = np.zeros(num_worlds, dtype=bool)
         self._y = np.zeros((num_worlds, num_joints))
         self._max_latency_s = max_latency_s
-        self._rows = np.arange(num_worlds)
-        self._substep_index = np.arange(substeps)
 
     def configure(self, mask: np.ndarray, latency_s: np.ndarray, jitter_s: np.ndarray,
                   smoothing_s: float = DEFAULT_SMOOTHING_S) -> None:
@@ -94,7 +92,11 @@ class ServoStream:
         linearly (a command issued at step m is reached m·dt + delay later), so the smoothed target and its rate are
         continuous: a staircase would hand the stiff servo a sawtooth velocity and make it ring.
         """
-        q_des = np.empty((self.num_worlds, self.substeps, self._y.shape[1]))
+        shape = self._y.shape
+        if np.shape(q_cmd) != shape or not (jitter_uniform is None or np.shape(jitter_uniform) == shape[:1]):
+            raise ValueError(f"push: q_cmd must have shape {shape} and jitter_uniform ({shape[0]},), got "
+                             f"{np.shape(q_cmd)} and {np.shape(jitter_uniform)}")
+        q_des = np.empty((self.num_worlds, self.substeps, shape[1]))
         qdot_des = np.empty_like(q_des)
         jitter = _NO_JITTER if jitter_uniform is None else np.ascontiguousarray(jitter_uniform, dtype=float)
         _push(self._step, self.substeps, self.substeps * self.substep_dt_s, np.ascontiguousarray(q_cmd, dtype=float),

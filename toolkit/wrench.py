@@ -23,6 +23,8 @@ GRAVITY_W = np.array([0.0, 0.0, -9.81])
 def gravity_in_frame(quat_wxyz: np.ndarray) -> np.ndarray:
     """Gravity (…, 3) expressed in frames with orientation quat (…, 4), MuJoCo's (w, x, y, z): Rᵀ·g."""
     quat = np.asarray(quat_wxyz, dtype=float)
+    if quat.shape[-1:] != (4,):
+        raise ValueError(f"gravity_in_frame: need quaternions (..., 4), got {quat.shape}")
     gravity = np.empty((*quat.shape[:-1], 3))
     _gravity_rows(quat.reshape(-1, 4), gravity.reshape(-1, 3))
     return gravity
@@ -48,13 +50,16 @@ def external_wrench_tool(sensor_force: np.ndarray, sensor_torque: np.ndarray, si
 
     The holding wrench is negated and the tool's weight (site frame) removed, as zeroing in free air does.
     """
-    force = np.asarray(sensor_force, dtype=float)
+    force, torque, quat, com = (np.asarray(x, dtype=float) for x in (sensor_force, sensor_torque, site_quat_wxyz,
+                                                                      tool_com_site_m))
     rows = force.shape[:-1]
+    if force.shape[-1:] != (3,) or torque.shape != force.shape or quat.shape != (*rows, 4) or com.shape != (3,):
+        raise ValueError(f"external_wrench_tool: need force and torque (..., 3), quat (..., 4) and com (3,), got "
+                         f"{force.shape}, {torque.shape}, {quat.shape} and {com.shape}")
     wrench = np.empty((*rows, 6))
-    _external_wrench(force.reshape(-1, 3), np.asarray(sensor_torque, dtype=float).reshape(-1, 3),
-                     np.asarray(site_quat_wxyz, dtype=float).reshape(-1, 4),
-                     np.broadcast_to(np.asarray(tool_mass_kg, dtype=float), rows).reshape(-1),
-                     np.asarray(tool_com_site_m, dtype=float), wrench.reshape(-1, 6))
+    _external_wrench(force.reshape(-1, 3), torque.reshape(-1, 3), quat.reshape(-1, 4),
+                     np.broadcast_to(np.asarray(tool_mass_kg, dtype=float), rows).reshape(-1), com,
+                     wrench.reshape(-1, 6))
     return wrench
 
 
