@@ -11,6 +11,7 @@ the UR `base` frame, frame 6 the flange (`tool0`, z out of the flange).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -43,6 +44,15 @@ class DHTable:
                 raise ValueError(f"DHTable.{name} must have 6 entries, got shape {value.shape}")
             object.__setattr__(self, name, value)
 
+    @functools.cached_property
+    def cos_alpha(self) -> np.ndarray:
+        """cos αᵢ, computed once: the deploy cycle's forward kinematics reads it every 2 ms."""
+        return np.cos(self.alpha_rad)
+
+    @functools.cached_property
+    def sin_alpha(self) -> np.ndarray:
+        return np.sin(self.alpha_rad)
+
     @classmethod
     def from_description(cls, robot: RobotDescription) -> DHTable:
         """The DH table a robot description file states."""
@@ -55,7 +65,7 @@ def _frames(q: np.ndarray, dh: DHTable) -> np.ndarray:
     if q.shape[-1:] != (6,):
         raise ValueError(f"q must have shape (..., 6), got {q.shape}")
     frames = np.empty(q.shape[:-1] + (7, 4, 4))
-    _chain(q.reshape(-1, 6), dh.d_m, dh.a_m, np.cos(dh.alpha_rad), np.sin(dh.alpha_rad), frames.reshape(-1, 7, 4, 4))
+    _chain(q.reshape(-1, 6), dh.d_m, dh.a_m, dh.cos_alpha, dh.sin_alpha, frames.reshape(-1, 7, 4, 4))
     return frames
 
 

@@ -2,6 +2,7 @@
 twin), each in its own process on an isolated ROS domain. No mocks: the twin speaks the UR driver's topics, types and
 services. Runs are serialised through a lock file so two xdist workers never load the 2 cores with two loops."""
 
+import contextlib
 import fcntl
 import json
 import math
@@ -62,13 +63,29 @@ def _xfail_if_refused(returncode: int, stderr: str) -> None:
         pytest.xfail(f"the runtime refused the rate on this machine now: {stderr.strip().splitlines()[-1]}")
 
 
+@contextlib.contextmanager
+def _dry_run(tmp_path: Path, *extra: str):
+    """A 30 s dry run as a child process the test drives, killed if the test leaves before it ended."""
+    proc = subprocess.Popen(_args(tmp_path, 30.0, *extra), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        yield proc
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+
+
+def _finished_summary(tmp_path: Path, returncode: int, stderr: str) -> dict:
+    """The summary of a dry run that exited cleanly (xfail where the runtime refused the rate)."""
+    _xfail_if_refused(returncode, stderr)
+    assert returncode == 0, stderr[-2000:]
+    return json.loads((tmp_path / "summary.json").read_text())
+
+
 def _deploy(tmp_path: Path, duration_s: float, *extra: str, timeout_s: float = 90.0,
             rate_hz: float = RATE_HZ, controller: str = CONTROLLER, start_z_m: float = START_Z_M) -> tuple[dict, dict]:
     out = subprocess.run(_args(tmp_path, duration_s, "--quiet", *extra, rate_hz=rate_hz, controller=controller,
                                start_z_m=start_z_m), capture_output=True, text=True, timeout=timeout_s, check=False)
-    _xfail_if_refused(out.returncode, out.stderr)
-    assert out.returncode == 0, out.stderr[-2000:]
-    summary = json.loads((tmp_path / "summary.json").read_text())
+    summary = _finished_summary(tmp_path, out.returncode, out.stderr)
     return summary, summary["twin"]
 
 
@@ -217,8 +234,7 @@ def test_resume_after_program_stop_does_not_snap(tmp_path, serial):
 
 
 def test_ctrl_c_mid_contact_retracts(tmp_path, serial):
-    proc = subprocess.Popen(_args(tmp_path, 30.0), stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
-    try:
+    with _dry_run(tmp_path) as proc:
         deadline = time.monotonic() + 15
         seen = []
         for line in proc.stderr:
@@ -228,12 +244,7 @@ def test_ctrl_c_mid_contact_retracts(tmp_path, serial):
         time.sleep(1.0)
         proc.send_signal(signal.SIGINT)
         _out, err = proc.communicate(timeout=60)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    _xfail_if_refused(proc.returncode, "".join(seen) + err)
-    assert proc.returncode == 0
-    summary = json.loads((tmp_path / "summary.json").read_text())
+    summary = _finished_summary(tmp_path, proc.returncode, "".join(seen) + err)
     _ended_safely(tmp_path, summary)
     _xfail_unless(summary["stop_reason"] == "SIGINT", f"the run had ended by {summary['stop_reason']} before Ctrl-C",
                   summary)
@@ -272,21 +283,14 @@ def test_a_watchdog_that_takes_over_a_live_runtime_finishes_its_retract(tmp_path
     """A host stall silences the heartbeat of a runtime that is still alive: the watchdog takes over, the runtime
     sees it and ends, and the dry run must leave the twin running until the watchdog's retract has arrived (it once
     stopped the twin first and froze the arm halfway up)."""
-    proc = subprocess.Popen(_args(tmp_path, 30.0, "--quiet"), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)
-    try:
+    with _dry_run(tmp_path, "--quiet") as proc:
         time.sleep(STALL_AFTER_S)
         if proc.poll() is None:
             proc.send_signal(signal.SIGSTOP)  # the stall: no heartbeat for 0.3 s, ten times the watchdog's timeout
             time.sleep(0.3)
             proc.send_signal(signal.SIGCONT)
         _, stderr = proc.communicate(timeout=90)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    _xfail_if_refused(proc.returncode, stderr)
-    assert proc.returncode == 0, stderr[-2000:]
-    summary = json.loads((tmp_path / "summary.json").read_text())
+    summary = _finished_summary(tmp_path, proc.returncode, stderr)
     _xfail_unless(summary["stop_reason"] == "watchdog", "the run ended before the stall", summary)
     dog, twin = summary["watchdog"], summary["twin"]
     assert dog["took_over"] and dog["arrived"], dog

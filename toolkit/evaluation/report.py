@@ -83,11 +83,11 @@ def _fmt(value, digits: int = 2, scale: float = 1.0) -> str:
     return f"{value * scale:.{digits}f}"
 
 
-def _pm(summary: dict, digits: int = 1, scale: float = 1.0) -> str:
+def _pm(summary: dict, digits: int = 1, scale: float = 1.0, signed: bool = False) -> str:
     if summary["mean"] is None:
         return "–"
     ci = "" if summary["ci95"] is None else f" ± {summary['ci95'] * scale:.{digits}f}"
-    return f"{summary['mean'] * scale:.{digits}f}{ci}"
+    return f"{summary['mean'] * scale:{'+' if signed else ''}.{digits}f}{ci}"
 
 
 def ranking_table(doc: dict) -> list[list[str]]:
@@ -424,14 +424,9 @@ def paired_table(doc: dict) -> list[list[str]] | None:
         if c == "ppo" or (band := paired_difference(doc, "ppo", c)) is None:
             continue
         rmse = paired_difference(doc, "ppo", c, "rmse_n")
-        rows.append([label(c), _signed(band, 1), "–" if rmse is None else _signed(rmse, 3),
+        rows.append([label(c), _pm(band, 1, signed=True), "–" if rmse is None else _pm(rmse, 3, signed=True),
                      f"{band['ahead']} / {band['behind']} of {band['n']}"])
     return rows if len(rows) > 1 else None
-
-
-def _signed(summary: dict, digits: int) -> str:
-    ci = "" if summary["ci95"] is None else f" ± {summary['ci95']:.{digits}f}"
-    return f"{summary['mean']:+.{digits}f}{ci}"
 
 
 def offset_ceiling_line(doc: dict) -> str | None:

@@ -118,10 +118,10 @@ class WarmSource:
         """Refuse a config whose networks differ from the source run's: the checkpoint's weights would not fit."""
         mine = _hidden_dims(cfg)
         if mine != self.networks:
-            theirs = ", ".join(f"{name} {list(dims)}" for name, dims in self.networks.items())
-            raise ConfigError(f"{self.checkpoint}: --init-from keeps the networks' hidden layers ({theirs} in the "
-                              f"source run); this config has " + ", ".join(f"{name} {list(dims)}" for name, dims
-                                                                            in mine.items()))
+            def described(networks: dict[str, tuple[int, ...]]) -> str:
+                return ", ".join(f"{name} {list(dims)}" for name, dims in networks.items())
+            raise ConfigError(f"{self.checkpoint}: --init-from keeps the networks' hidden layers "
+                              f"({described(self.networks)} in the source run); this config has {described(mine)}")
 
 
 def _hidden_dims(cfg: TrainConfig) -> dict[str, tuple[int, ...]]:
