@@ -152,6 +152,7 @@ class Supervisor:
             raise ValueError(f"watchdog timeouts {watchdog} must be at least one control cycle ({dt_s} s)")
         self._n, self._dt_s, self._lim = n, dt_s, limits
         self._sense, self._checks = functools.partial(_sense_form, limits), functools.partial(_checks_form, limits)
+        self._kinematic = functools.partial(_kinematic_form, limits)
         self._floor_m, self._top_m, self._hold_above_m = np.zeros(n), np.zeros(n), np.zeros(n)
         self._site_to_box(np.ones(n, dtype=bool), site_z_m)
         tracking = limits.tracking
@@ -276,19 +277,13 @@ class Supervisor:
     # -- detection helpers -------------------------------------------------------------------------------------------
     def _kinematic_faults(self, kin: KinematicSample) -> tuple[BoolArray, BoolArray]:
         """(joint-command check failed, flange outside the workspace's x/y extent) per robot; NaN fails both."""
-        lim, n = self._lim.joint_command, self._n
+        n = self._n
         q_cmd, q_prev, q_meas = (per_element(q, n, 6) for q in (kin.q_cmd_rad, kin.q_prev_cmd_rad, kin.q_meas_rad))
         xy = per_element(kin.xy_offset_m, n, 2)
-        ok = (
-            (np.abs(q_cmd - q_meas) <= lim.max_tracking_error_rad).all(axis=1)
-            & (np.abs(q_cmd - q_prev) <= lim.max_step_rad).all(axis=1)
-            & (per_element(kin.manipulability, n) >= lim.min_manipulability)
-            & (np.hypot(xy[:, 0], xy[:, 1]) <= lim.max_xy_drift_m)
-            & (per_element(kin.orientation_error_rad, n) <= lim.max_orientation_drift_rad)
-        )
-        ws = self._lim.workspace
-        inside = (np.abs(xy[:, 0]) <= ws.half_width_x_m) & (np.abs(xy[:, 1]) <= ws.half_width_y_m)
-        return ~ok, ~inside
+        # The joints' worst errors per robot (a NaN joint makes its maximum NaN, which fails the checks below).
+        tracking_error, step = np.abs(q_cmd - q_meas).max(axis=1), np.abs(q_cmd - q_prev).max(axis=1)
+        return evaluate(self._kinematic, tracking_error, step, per_element(kin.manipulability, n), xy[:, 0], xy[:, 1],
+                        per_element(kin.orientation_error_rad, n))
 
     def _at_rest(self, z_m: Array) -> BoolArray:
         return evaluate(_at_rest_form, self._z, self._speed, self._accel, z_m)
@@ -520,6 +515,18 @@ def _checks_form(lim: SafetyLimits, ops, now, state, controlled, fresh, finite, 
     shows_no_contact = trusted & not_(end_of_travel) & (raw < detect_n) & (filtered < detect_n)
     return (faults, hard_count, torque_count, last_received, prev_force, prev_z, prev_s, prev_ok, soft_since,
             lost_since, soft, dz, shows_no_contact)
+
+
+def _kinematic_form(lim: SafetyLimits, ops, tracking_error, step, manipulability, x_offset, y_offset, orientation):
+    """SAFETY.md §6 on the last command's report (the joints' worst tracking error and step): whether it failed,
+    and whether the flange is outside the workspace's x/y extent."""
+    joint, ws = lim.joint_command, lim.workspace
+    drift = ops.sqrt(x_offset * x_offset + y_offset * y_offset)  # not hypot: sqrt rounds alike on floats and arrays
+    ok = ((tracking_error <= joint.max_tracking_error_rad) & (step <= joint.max_step_rad)
+          & (manipulability >= joint.min_manipulability) & (drift <= joint.max_xy_drift_m)
+          & (orientation <= joint.max_orientation_drift_rad))
+    inside = (ops.abs(x_offset) <= ws.half_width_x_m) & (ops.abs(y_offset) <= ws.half_width_y_m)
+    return ops.logical_not(ok), ops.logical_not(inside)
 
 
 def _at_rest_form(ops, z, speed, accel, goal_z):

@@ -597,3 +597,34 @@ def test_noise_crossing_the_lost_force_does_not_hide_a_lost_contact() -> None:
     bench.run(3)
     outs = [bench.tick(force_n=f, filtered_n=f) for f in flicker[:6] + [detect_n] + flicker[:6]]
     assert all(Fault.LOST_CONTACT not in fault_of(o) for o in outs)
+
+
+def test_the_joint_command_checks_agree_for_one_robot_and_a_batch() -> None:
+    """SAFETY.md §6's checks run on floats for one robot and on arrays for a batch: the same verdicts, at and
+    around every limit and for NaN, robot by robot."""
+    lim, ws = LIMITS.joint_command, LIMITS.workspace
+    rng = np.random.default_rng(3)
+    n = 64
+    scale = rng.choice([0.0, 0.999, 1.0, 1.001, 2.0], size=(n, 6))
+    q_meas = np.where(rng.random((n, 6)) < 0.2, scale * lim.max_tracking_error_rad, 0.0)
+    q_prev = np.where(rng.random((n, 6)) < 0.2, -scale * lim.max_step_rad, 0.0)
+    q_meas[5, 3] = q_prev[6, 0] = np.nan
+    xy = rng.choice([0.0, 0.6, 0.7071, 1.0, 1.2], size=(n, 2)) * lim.max_xy_drift_m * rng.choice([-1, 1], (n, 2))
+    xy[7] = [0.0, ws.half_width_x_m * 1.01]
+    xy[8, 0] = np.nan
+    kin = KinematicSample(np.zeros((n, 6)), q_prev, q_meas,
+                          rng.choice([0.5, 1.0, 2.0], n) * lim.min_manipulability, xy,
+                          rng.choice([0.5, 1.0, 1.01], n) * lim.max_orientation_drift_rad)
+
+    def faults(sup: Supervisor, rows: slice) -> np.ndarray:
+        count = rows.stop - rows.start
+        sup.start_tracking(True, 0.0, SITE_Z_M, 5.0)
+        sample = SensorSample(DT_S, 5.0, 5.0, 0.0, SITE_Z_M)
+        report = KinematicSample(*(np.asarray(getattr(kin, f.name))[rows] for f in dataclasses.fields(kin)))
+        return sup.tick(DT_S, sample, ControllerCommand(np.zeros(count), DT_S), report).faults
+
+    batch = faults(Supervisor(n, LIMITS, DT_S, SITE_Z_M), slice(0, n))
+    single = np.concatenate([faults(Supervisor(1, LIMITS, DT_S, SITE_Z_M), slice(i, i + 1)) for i in range(n)])
+    np.testing.assert_array_equal(batch, single)
+    joint_bad, outside = (batch & int(Fault.JOINT_COMMAND)) != 0, (batch & int(Fault.WORKSPACE)) != 0
+    assert 5 < joint_bad.sum() < n and outside[[7, 8]].all() and joint_bad[[5, 6, 8]].all()

@@ -296,6 +296,27 @@ def test_the_policy_controller_applies_the_action_filter_the_env_trained_with(ru
                                                                  action.bound_m), rtol=1e-6)
 
 
+def test_bound_buffers_give_the_sessions_own_outputs_call_after_call():
+    """The bundle runs its session on buffers bound per batch size: every call must still answer its own input
+    (not an earlier call's, nor a view a later call overwrites), at every batch size, as a plain session.run does."""
+    from auscult.training.bundle import DEFAULT_BUNDLE_DIR, MAX_BOUND_BATCH_SIZES, ONNX_INPUT
+
+    bundle = load_bundle(DEFAULT_BUNDLE_DIR)
+    rng = np.random.default_rng(0)
+    kept = []
+    for batch in [1, 5, 1, 64, 5, *range(2, 3 + MAX_BOUND_BATCH_SIZES), 1]:
+        obs = rng.normal(0.0, 3.0, (batch, bundle.obs_size)).astype(np.float32)
+        plain = bundle.session.run(None, {ONNX_INPUT: obs})[0][:, 0]
+        got = bundle.actions(obs)
+        np.testing.assert_array_equal(got, plain)
+        assert np.ptp(got) > 0 or batch == 1  # distinct inputs give distinct outputs: the test can tell rows apart
+        kept.append((got, plain))
+        assert bundle.actions(obs[0]) == plain[0]  # (D,) gives the first row's value as a scalar
+    for got, plain in kept:  # later calls left earlier results alone
+        np.testing.assert_array_equal(got, plain)
+    assert len(bundle._bindings) <= MAX_BOUND_BATCH_SIZES
+
+
 def test_bundle_loads_and_acts_with_torch_unimportable(run):
     code = ("import sys; sys.modules['torch'] = None\n"
             "import numpy as np\n"

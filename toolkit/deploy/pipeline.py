@@ -131,7 +131,7 @@ class DeployPipeline:
         if math.isnan(self.wrench_received_s) or math.isnan(self.joints_received_s):
             received = math.nan
         sample = SensorSample(received_s=received, force_raw_n=raw, force_filtered_n=self.filtered_force_n,
-                              torque_n_m=float(np.linalg.norm(self.wrench[3:])), z_m=z_meas)
+                              torque_n_m=math.hypot(*self.wrench[3:].tolist()), z_m=z_meas)
         dz = 0.0
         if self._state == State.TRACK and flange is not None:
             obs = self.observations.actor(

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import os
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -146,24 +146,58 @@ class BundleManifest(_Strict):
 
 
 @dataclass(frozen=True)
+class _Binding:
+    """Input and output buffers of one batch size, bound to the session once."""
+
+    io: ort.IOBinding
+    obs: np.ndarray
+    actions: np.ndarray
+
+
+MAX_BOUND_BATCH_SIZES = 8
+"""Batch sizes whose buffers a bundle keeps bound (a run uses one or two; more start the set afresh)."""
+
+
+@dataclass(frozen=True)
 class PolicyBundle:
     """A loaded bundle: the manifest and an onnxruntime session on one CPU thread (deterministic, no spin)."""
 
     manifest: BundleManifest
     session: ort.InferenceSession
+    _bindings: dict[int, _Binding] = field(default_factory=dict, init=False, repr=False, compare=False)
 
     @property
     def obs_size(self) -> int:
         return self.manifest.obs_size
 
     def actions(self, obs: np.ndarray) -> np.ndarray:
-        """Raw network output (the policy mean, units of the Δz bound): (D,) → (), (B, D) → (B,)."""
+        """Raw network output (the policy mean, units of the Δz bound): (D,) → (), (B, D) → (B,).
+
+        The session runs on buffers bound once per batch size: inside the 2 ms deploy cycle a plain `session.run`
+        (which builds its input and output values every call) cost ~15-20 µs more per call (`auscult bench loop`).
+        """
         obs = np.asarray(obs, dtype=np.float32)
         if obs.ndim not in (1, 2) or obs.shape[-1] != self.obs_size:
             raise ValueError(f"observation shape {obs.shape}: this bundle takes ({self.obs_size},) or "
                              f"(B, {self.obs_size})")
-        out = self.session.run(None, {ONNX_INPUT: obs.reshape(-1, self.obs_size)})[0][:, 0]
+        rows = obs.reshape(-1, self.obs_size)
+        binding = self._binding(rows.shape[0])
+        np.copyto(binding.obs, rows)
+        self.session.run_with_iobinding(binding.io)
+        out = binding.actions[:, 0].copy()
         return out[0] if obs.ndim == 1 else out
+
+    def _binding(self, batch: int) -> _Binding:
+        binding = self._bindings.get(batch)
+        if binding is None:
+            if len(self._bindings) >= MAX_BOUND_BATCH_SIZES:
+                self._bindings.clear()
+            obs, actions = np.zeros((batch, self.obs_size), np.float32), np.zeros((batch, 1), np.float32)
+            io = self.session.io_binding()
+            io.bind_ortvalue_input(ONNX_INPUT, ort.OrtValue.ortvalue_from_numpy(obs))
+            io.bind_ortvalue_output(ONNX_OUTPUT, ort.OrtValue.ortvalue_from_numpy(actions))
+            binding = self._bindings[batch] = _Binding(io, obs, actions)
+        return binding
 
     def require_trained_desired_force(self, low_n: float, high_n: float, asked_by: str) -> None:
         """Refuse a desired force outside the training range: the normaliser scales the term by its training spread,
