@@ -203,7 +203,8 @@ def export(
 @user_errors
 def train(
     randomize: Annotated[str | None, typer.Option(
-        help="Randomisation: none | paper | narrow | wide | ideal | a YAML file (default: the config's).")] = None,
+        help="Randomisation: none | paper | paper_forces | paper_robot | narrow | wide | ideal | a YAML file "
+             "(default: the config's).")] = None,
     config: Annotated[Path | None, typer.Option(
         help="Training config YAML (default: the shipped default.yaml).")] = None,
     num_envs: Annotated[int | None, typer.Option(help="Parallel worlds (default: the config's).")] = None,
@@ -284,14 +285,14 @@ def deploy(
                                                   "its manifest's rate).")] = None,
     domain_id: Annotated[int | None, typer.Option(help="Dry run: use the twin already serving this ROS domain.")] = None,
     connect_timeout: Annotated[float, typer.Option(help="Seconds to wait for the driver.")] = 10.0,
-    watchdog_timeout: Annotated[float, typer.Option(help="Heartbeat silence that makes the watchdog retract [s].")] = 0.03,
+    watchdog_timeout: Annotated[float, typer.Option(help="Heartbeat silence that makes the watchdog retract \\[s].")] = 0.03,
     auto_rearm: Annotated[bool, typer.Option("--auto-rearm", help="Dry run: re-arm by itself after a fault's "
                                              "response (otherwise call the /auscult/rearm service).")] = False,
     twin_fault: Annotated[list[str] | None, typer.Option(help="Dry run: a fault for the twin, "
-                                                         "KIND@[c]START[:DURATION][=VALUE]; repeatable.")] = None,
+                                                         "KIND@\\[c]START[:DURATION][=VALUE]; repeatable.")] = None,
     twin_randomize: Annotated[str, typer.Option(help="Dry run: the twin's patient (randomisation preset).")] = "paper",
     twin_seed: Annotated[int, typer.Option(help="Dry run: the twin's seed.")] = 0,
-    twin_start_z: Annotated[float | None, typer.Option(help="Dry run: the twin's start flange height [m] "
+    twin_start_z: Annotated[float | None, typer.Option(help="Dry run: the twin's start flange height \\[m] "
                                                        "(default: the home pose).")] = None,
     twin_report: Annotated[Path | None, typer.Option(help="Dry run: where the twin writes its report.")] = None,
     log_dir: Annotated[Path | None, typer.Option(help="Keep the twin's and the watchdog's logs here (default: a new "
@@ -317,11 +318,11 @@ def sim_driver(
     robot: Annotated[str, typer.Option(help="Robot name or description YAML.")] = "ur5e",
     randomize: Annotated[str, typer.Option(help="The patient: randomisation preset or YAML file.")] = "paper",
     seed: Annotated[int, typer.Option(help="Seed of the patient and the sensor noise.")] = 0,
-    fault: Annotated[list[str] | None, typer.Option(help="KIND@[c]START[:DURATION][=VALUE]; repeatable (see "
+    fault: Annotated[list[str] | None, typer.Option(help="KIND@\\[c]START[:DURATION][=VALUE]; repeatable (see "
                                                     "auscult.deploy.twin_driver).")] = None,
     duration: Annotated[float | None, typer.Option(help="Stop after this many simulated seconds.")] = None,
-    start_z: Annotated[float | None, typer.Option(help="Start flange height [m] (default: the home pose).")] = None,
-    ft_bias: Annotated[float, typer.Option(help="Unzeroed F/T bias on the normal force [N].")] = 1.5,
+    start_z: Annotated[float | None, typer.Option(help="Start flange height \\[m] (default: the home pose).")] = None,
+    ft_bias: Annotated[float, typer.Option(help="Unzeroed F/T bias on the normal force \\[N].")] = 1.5,
     runtime_pid: Annotated[int | None, typer.Option(help="Process the kill_runtime fault kills.")] = None,
     parent_pid: Annotated[int | None, typer.Option(help="Exit 3 s after this process ends.")] = None,
     report: Annotated[Path | None, typer.Option(help="Write the twin's JSON report here at exit.")] = None,
@@ -340,7 +341,7 @@ def watchdog(
     robot: Annotated[str, typer.Option(help="Robot name or description YAML.")] = "ur5e",
     safety: Annotated[Path | None, typer.Option(help="Safety-limit file (default: the robot's shipped one).")] = None,
     rate_hz: Annotated[float, typer.Option(help="Rate of the retract stream.")] = 500.0,
-    timeout: Annotated[float, typer.Option(help="Heartbeat silence that triggers the retract [s].")] = 0.03,
+    timeout: Annotated[float, typer.Option(help="Heartbeat silence that triggers the retract \\[s].")] = 0.03,
     result: Annotated[Path | None, typer.Option(help="Write the outcome as JSON here.")] = None,
 ) -> None:
     """The deploy runtime's watchdog process (started by `auscult deploy`)."""

@@ -36,3 +36,32 @@ def test_installed_package_imports_from_site_packages_not_the_checkout():
     result = subprocess.run([sys.executable, "-c", code], cwd="/", capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == "True"
+
+
+def test_help_shows_bracketed_units_and_syntax_as_written():
+    """Typer's rich help reads "[s]" as markup and drops it; option help escapes it, and every bracketed unit or
+    syntax piece (a unit like [m], KIND@[c]START) must reach the user."""
+    import re
+
+    import typer
+    from typer.testing import CliRunner
+
+    from auscult.cli.main import app
+
+    command = typer.main.get_command(app)
+    checked = 0
+    for path, sub in _commands(command):
+        shown = " ".join(CliRunner().invoke(app, [*path, "--help"], terminal_width=200).output.split())
+        for param in sub.params:
+            for token in re.findall(r"\\?\[[^\]\s]*\]", getattr(param, "help", None) or ""):
+                assert token.lstrip("\\") in shown, (path, param.name, token)
+                checked += 1
+    assert checked >= 7
+
+
+def _commands(group, path=()):
+    for name, sub in group.commands.items():
+        if hasattr(sub, "commands"):  # a group such as `bench`
+            yield from _commands(sub, (*path, name))
+        else:
+            yield (*path, name), sub

@@ -17,7 +17,7 @@ workspace:
   half_width_x_m: 0.01       # the head stays within 1 cm of the site horizontally
   half_width_y_m: 0.01       # likewise; the IK holds the head on its vertical line (drift limit below)
   z_min_m: -0.015            # 15 mm into the resting chest: ≤ 120 N at the stiffest 8 kN/m, below ISO's 140 N
-  z_max_m: 0.08              # above the chest's top (+40 mm at 2·α_max) by more than the retract distance
+  z_max_m: 0.08              # 40 mm above the highest chest (+40 mm at 2·α_max); a retract ends here at the latest
 
 indentation:
   max_depth_m: 0.045         # 2·α_max (a deep breath from a contact at end-inhale) + 5 mm; 5 N indents 0.6–3.3 mm

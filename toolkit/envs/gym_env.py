@@ -36,8 +36,9 @@ after `episode_length_s` (default 12 s = 3 nominal breaths).
 
 ## Arguments
 `gym.make("auscult/UR5eAuscultation-v0", randomize="none", robot="ur5e", config=None, **overrides)`:
-`randomize` a preset (`ideal`, `none`, `paper`, `narrow`, `wide`) or a YAML path; `config` an EnvConfig or YAML
-path; overrides pin randomised parameters by field name or alias (`stiffness=5000`, `period=3`, `noise=0`).
+`randomize` a preset (`ideal`, `none`, `paper`, `paper_forces`, `paper_robot`, `narrow`, `wide`) or a YAML path;
+`config` an EnvConfig or YAML path; overrides pin randomised parameters by field name or alias (`stiffness=5000`,
+`period=3`, `noise=0`).
 
 ## Version history
 v0: first release.

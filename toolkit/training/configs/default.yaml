@@ -48,4 +48,4 @@ ppo:
   max_grad_norm: 1.0
   use_clipped_value_loss: true
 
-env: {}                    # EnvConfig fields to change (auscult/env_config.py); {} keeps its defaults
+env: {}                    # EnvConfig fields to change (toolkit/env_config.py, each with its unit); {} keeps its defaults
