@@ -24,7 +24,12 @@ from auscult.robots.description import RosTopic
 
 AUSCULT_NAMESPACE = "/auscult"
 HEARTBEAT_TOPIC = f"{AUSCULT_NAMESPACE}/runtime/heartbeat"
-"""std_msgs/Header from the runtime every cycle: stamp = ROS time, frame_id = the runtime's state name."""
+"""std_msgs/Header from the runtime every `HEARTBEAT_PERIOD_S` and on every change of state: stamp = ROS time,
+frame_id = the runtime's state name."""
+HEARTBEAT_PERIOD_S = 0.004
+"""The runtime's heartbeat period, which is the watchdog's polling period: the watchdog reads at most one beat per
+poll, and a publish to it over DDS costs the runtime's cycle ~110 µs (p50, measured on this 2-core VM with the
+subscriber in its own process), so at 500 Hz beating every cycle spent half of them on beats nobody read."""
 WATCHDOG_ACTIVE_TOPIC = f"{AUSCULT_NAMESPACE}/watchdog/active"
 """std_msgs/Bool, transient local: True once the watchdog has taken over the command stream."""
 REARM_SERVICE = f"{AUSCULT_NAMESPACE}/rearm"

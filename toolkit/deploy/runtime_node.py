@@ -142,6 +142,7 @@ class Runtime:
         self.pub_heartbeat = self.node.create_publisher(Header, ros_io.HEARTBEAT_TOPIC, ros_io.qos())
         self.io_node.create_service(Trigger, ros_io.REARM_SERVICE, self._srv_rearm)
         self._cmd_msg, self._hb_msg = Float64MultiArray(), Header()
+        self._hb_sent: tuple[str, float] = ("", -math.inf)  # the last beat's state and clock time
         self.names = JointNameMap(robot.joint_names)
         self.line = DeployLine(robot, options.limits)
         self.clock = ros_io.RosClock()
@@ -261,11 +262,17 @@ class Runtime:
             self.log.add(self.opt.command_topic, "std_msgs/msg/Float64MultiArray", _ns(now_s + self.clock.origin_s),
                          _command_copy(msg.data))
 
-    def _heartbeat(self, state: str) -> None:
+    def _heartbeat(self, state: str, always: bool = False) -> None:
+        """Beat if the state changed or a heartbeat period passed (less half a cycle, so jitter skips none)."""
+        now = self.clock.now()
+        last_state, last_s = self._hb_sent
+        if not always and state == last_state and now - last_s < ros_io.HEARTBEAT_PERIOD_S - 0.5 / self.opt.rate_hz:
+            return
         msg = self._hb_msg
         ros_io.stamp_now(msg.stamp)
         msg.frame_id = state
         self.pub_heartbeat.publish(msg)
+        self._hb_sent = (state, now)
 
     # -- phases --------------------------------------------------------------------------------------------------------
     def _tick_until(self, done: Callable[[], bool], timeout_s: float, what: str, heartbeat: bool = True) -> None:
@@ -580,7 +587,7 @@ class Runtime:
             return
         self.finished = True
         for _ in range(3):
-            self._heartbeat(ros_io.FINISHED)
+            self._heartbeat(ros_io.FINISHED, always=True)
             time.sleep(0.002)
 
     def destroy(self) -> None:

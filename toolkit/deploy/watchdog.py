@@ -35,8 +35,9 @@ ARRIVAL_TOL_M = 1e-3
 """The measured flange height within this of the retract's end counts as arrived."""
 ARRIVAL_TIMEOUT_S = 2.0
 """How long the watchdog waits for the measured arm to reach the retract's end (the servo's delay is ~35 ms)."""
-POLL_HZ = 250.0
-"""The watchdog's polling rate while the runtime is alive (it streams at the control rate once it takes over)."""
+POLL_HZ = 1.0 / ros_io.HEARTBEAT_PERIOD_S
+"""The watchdog's polling rate while the runtime is alive, the runtime's heartbeat rate (it streams at the control
+rate once it takes over)."""
 
 
 @dataclass
