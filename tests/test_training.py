@@ -469,3 +469,12 @@ def test_a_policy_that_observes_the_latency_gets_the_robots_figure_and_refuses_o
     slow = robot.model_copy(update={"control": robot.control.model_copy(update={"command_latency_s": 0.1})})
     with pytest.raises(ConfigError, match=r"command latency of 100 ms, but this policy was trained at 20–60 ms only"):
         load_controller("policy", bundle_dir, slow, 500.0, limits.force.desired_n)
+
+
+def test_train_wide_on_the_default_config_names_the_shipped_recipe(tmp_path):
+    """`auscult train --randomize wide` alone trains `wide` from scratch; it says so and names the recipe the shipped
+    policy came from."""
+    result = CliRunner().invoke(app, ["train", "--randomize", "wide", "--iterations", "1", "--num-envs", "4",
+                                      "--run-dir", str(tmp_path / "run")])
+    assert result.exit_code == 0, result.output
+    assert "is skipped" in result.stderr and "--init-from runs/robot" in result.stderr
