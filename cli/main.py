@@ -7,6 +7,7 @@ never a traceback.
 from __future__ import annotations
 
 import json
+import math
 import shlex
 import sys
 from collections.abc import Callable
@@ -28,6 +29,28 @@ def _fail(problems: list[str]) -> None:
     for line in problems:
         typer.echo(f"error: {line}", err=True)
     raise typer.Exit(1)
+
+
+def _require(option: str, value: float | None, at_least: float | None = None, above: float | None = None) -> None:
+    """A numeric option (skipped when None) must be finite and within its bound; typer's own range checks let NaN
+    through (every comparison with it is False)."""
+    if value is None:
+        return
+    bound = (f" ≥ {at_least:g}" if at_least is not None else "") + (f" > {above:g}" if above is not None else "")
+    if not (math.isfinite(value) and (at_least is None or value >= at_least) and (above is None or value > above)):
+        raise ConfigError(f"{option}: expected a finite number{bound}, got {value}")
+
+
+def _baselines_out(path: Path) -> None:
+    """Where `tune-baselines` may write: a new file in an existing folder, or a baselines file it replaces (a retune);
+    never anything else (a safety-limit file, a folder)."""
+    from auscult.config_files import check_file
+
+    if not path.parent.is_dir():
+        raise ConfigError(f"--out {path}: folder {path.parent} does not exist")
+    if path.exists() and (path.is_dir() or check_file(path, "baselines")[0]):
+        raise ConfigError(f"--out {path}: exists and is not a baselines file; choose another path (nothing is "
+                          "overwritten)")
 
 
 def user_errors(fn: Callable) -> Callable:
@@ -107,6 +130,9 @@ def bench_sim(
         counts = tuple(int(v) for v in envs.split(","))
     except ValueError:
         raise ConfigError(f"--envs: expected comma-separated integers, got {envs!r}") from None
+    if min(counts) < 1:
+        raise ConfigError(f"--envs: every env count must be at least 1, got {envs!r}")
+    _require("--seconds", seconds, above=0.0)
     bench = run_sim_benchmark(counts, seconds, vs_pool=vs_pool)
     typer.echo(json.dumps(bench.as_dict(), indent=2) if json_out else format_sim_benchmark(bench))
 
@@ -126,7 +152,11 @@ def bench_safety(
     each run), worst force, detection latency, response start and workspace exits. Exit 1 if any episode fails."""
     from auscult.fault_injection import KINDS, HarnessConfig, format_safety_benchmark, run_safety_benchmark
 
-    names = [k.strip() for k in kinds.split(",") if k.strip()] if kinds else list(KINDS)
+    names = [k.strip() for k in kinds.split(",") if k.strip()] if kinds is not None else list(KINDS)
+    if not names:
+        raise ConfigError(f"--kinds: no fault kind named in {kinds!r}; known: {', '.join(KINDS)}")
+    _require("--episodes", episodes, at_least=1)
+    _require("--seed", seed, at_least=0)
     bench, _ = run_safety_benchmark(episodes, names, seed, HarnessConfig(randomize=randomize,
                                                                          spring_mount=spring_mount))
     typer.echo(json.dumps(bench.as_dict(), indent=2) if json_out else format_safety_benchmark(bench))
@@ -156,6 +186,9 @@ def bench_train(
 
     if criterion not in CRITERIA:
         raise ConfigError(f"criterion {criterion!r}: expected one of {', '.join(CRITERIA)}")
+    _require("--chunk", chunk, at_least=1)
+    _require("--max-iterations", max_iterations, at_least=1)
+    _require("--budget-min", budget_min, above=0.0)
     run_dir = run_dir or Path("runs") / f"{datetime.now():%Y%m%d-%H%M%S}-bench-{criterion}"
     result = run(criterion, load_train_config(config), run_dir, chunk_iterations=chunk,
                  max_iterations=max_iterations, budget_s=60.0 * budget_min,
@@ -186,8 +219,9 @@ def export(
     from auscult.training.criterion import CRITERIA, paper_grid_metrics
     from auscult.training.train import export_checkpoint
 
-    if (out / MANIFEST_FILE).exists():
-        raise ConfigError(f"{out}: already holds a bundle; choose another --out")
+    if out.exists() and (not out.is_dir() or any(out.iterdir())):
+        what = "already holds a bundle" if (out / MANIFEST_FILE).exists() else "exists and is not an empty folder"
+        raise ConfigError(f"--out {out}: {what}; choose another --out (nothing is overwritten)")
     bundle_dir = export_checkpoint(run_dir, iteration, out, command=shlex.join(sys.argv))
     if score:
         bundle = load_bundle(bundle_dir)
@@ -307,6 +341,11 @@ def deploy(
     """Run the safety-supervised force loop over ROS 2: against the MuJoCo twin with --dry-run, else the UR driver."""
     from auscult.deploy.dry_run import DeployRequest, format_summary, run_deploy
 
+    _require("--rate-hz", rate_hz, above=0.0)
+    _require("--connect-timeout", connect_timeout, above=0.0)
+    _require("--watchdog-timeout", watchdog_timeout, above=0.0)
+    _require("--twin-start-z", twin_start_z)
+    _require("--twin-seed", twin_seed, at_least=0)
     summary = run_deploy(DeployRequest(
         robot=robot, dry_run=dry_run, shadow=shadow, confirm_motion=confirm_motion, policy=policy,
         controller=controller, safety=safety, duration_s=duration, rate_hz=rate_hz, record=record,
@@ -336,6 +375,10 @@ def sim_driver(
     from auscult.deploy.twin_driver import run_sim_driver
     from auscult.robots import load_robot
 
+    _require("--seed", seed, at_least=0)
+    _require("--duration", duration, above=0.0)
+    _require("--start-z", start_z)
+    _require("--ft-bias", ft_bias)
     run_sim_driver(load_robot(robot), randomize, seed, list(fault or []), runtime_pid, parent_pid, duration, report,
                    start_z, ft_bias)
 
@@ -356,6 +399,8 @@ def watchdog(
     from auscult.robots import load_robot
     from auscult.safety.limits import load_safety_limits, shipped_limits_path
 
+    _require("--rate-hz", rate_hz, above=0.0)
+    _require("--timeout", timeout, above=0.0)
     desc = load_robot(robot)
     outcome = run_watchdog(desc, load_safety_limits(safety or shipped_limits_path(desc.name)), rate_hz, timeout)
     if result is not None:
@@ -393,6 +438,8 @@ def bench_loop(
     rate and jitter over DDS."""
     from auscult.deploy.bench_loop import format_loop_benchmark, run_loop_benchmark
 
+    _require("--seconds", seconds, above=0.0)
+    _require("--host-seconds", host_seconds, at_least=1.0)
     result = run_loop_benchmark(controller, seconds, host_seconds)
     typer.echo(json.dumps(result, indent=2) if json_out else format_loop_benchmark(result))
 
@@ -419,10 +466,18 @@ def evaluate(
     from auscult.evaluation.evaluate import EvalRequest, format_summary, run_evaluation
 
     out = out or Path("eval") / f"{datetime.now():%Y%m%d-%H%M%S}-{Path(grid).stem}"
+    if out.exists() and (not out.is_dir() or (out / "results.json").exists()):
+        raise ConfigError(f"--out {out}: {'holds results already' if out.is_dir() else 'is a file'}; choose another "
+                          "--out (nothing is overwritten; `auscult report` re-renders a results file)")
     request = EvalRequest(policy_dir=policy, grid=grid, out_dir=out, baselines_file=baselines,
                           controllers=tuple(c.strip() for c in controllers.split(",")) if controllers else None,
                           band=not no_band, command=shlex.join(["auscult", *sys.argv[1:]]), env_file=env)
-    typer.echo(format_summary(run_evaluation(request, progress=True)))
+    doc = run_evaluation(request, progress=True)
+    typer.echo(format_summary(doc))
+    failed = [s["name"] for s in doc["scenarios"] if s["error"]]
+    if failed:  # the results and report are written; the exit status says they are incomplete
+        _fail([f"{len(failed)} of {len(doc['scenarios'])} scenarios failed ({failed[0]}: "
+               f"{next(s['error'] for s in doc['scenarios'] if s['error'])}); see the report's Failed scenarios"])
 
 
 @app.command("report")
@@ -434,7 +489,13 @@ def report(
     """Re-render report.md and report.html from a results file without re-running anything."""
     from auscult.evaluation.report import load_results, write_report
 
-    paths = write_report(load_results(results), out or results.parent)
+    if out is not None and out.exists() and not out.is_dir():
+        raise ConfigError(f"--out {out}: is a file, not a folder")
+    try:
+        paths = write_report(load_results(results), out or results.parent)
+    except (KeyError, TypeError, ValueError, IndexError, AttributeError) as exc:  # right schema, damaged content
+        raise ConfigError(f"{results}: not a complete results file of auscult eval ({type(exc).__name__}: {exc}); "
+                          "nothing was written") from None
     typer.echo(f"wrote {', '.join(str(p) for p in paths)}")
 
 
@@ -460,6 +521,8 @@ def tune_baselines(
     from auscult.evaluation.tuning import random_draw_scenarios, tuning_scenarios, write_baselines_file
     from auscult.evaluation.tuning import tune_baselines as tune
 
+    _baselines_out(out)  # checked before tuning, so the tuning's minutes are never lost to a bad path
+    _require("--seed", seed, at_least=0)
     names = tuple(n.strip() for n in only.split(",")) if only else tuple(BASELINES)
     unknown = [n for n in names if n not in BASELINES]
     if unknown:

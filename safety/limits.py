@@ -435,6 +435,20 @@ def load_safety_limits(path: str | Path) -> SafetyLimits:
     return load_yaml_model(path, SafetyLimits)
 
 
+def resolve_safety_limits(name_or_path: str) -> SafetyLimits:
+    """A shipped limits file by robot name, or any YAML path (an env config's `safety_limits`)."""
+    is_path = "/" in name_or_path or name_or_path.endswith((".yaml", ".yml"))
+    return load_safety_limits(name_or_path if is_path else shipped_limits_path(name_or_path))
+
+
+def require_action_bound(bound_m: float, limits: SafetyLimits, what: str) -> None:
+    """A controller whose Δz bound exceeds tracking.max_step_m would trip CONTROLLER_RANGE on its first large step:
+    refuse it before anything runs."""
+    if bound_m > limits.tracking.max_step_m:
+        raise ConfigError(f"{what}: the Δz bound {bound_m} m exceeds the safety limit tracking.max_step_m "
+                          f"{limits.tracking.max_step_m} m")
+
+
 def shipped_limits_path(robot: str = "ur5e") -> Path:
     """The limits shipped for `robot`."""
     path = CONFIG_DIR / f"{robot}.yaml"

@@ -2,6 +2,7 @@
 
 import copy
 import json
+import shutil
 from html.parser import HTMLParser
 
 import pytest
@@ -12,6 +13,7 @@ from auscult.cli.main import app
 from auscult.evaluation.achievable_band import band_points
 from auscult.evaluation.evaluate import EvalRequest, format_summary, run_evaluation
 from auscult.evaluation.report import grid_means, load_results, offset_ceiling_line, paired_difference, write_report
+from auscult.training.bundle import DEFAULT_BUNDLE_DIR, MANIFEST_FILE
 
 TINY_GRID = """\
 description: two short scenarios for the tests
@@ -145,6 +147,8 @@ def test_auscult_report_rerenders_the_achievable_band_and_failed_scenarios(evalu
     (["eval", "--grid", "HARDGRID"], "asks a desired force of 9 N, but this policy was trained at"),
     (["eval", "--env", "ENVHISTORY"], "history_len = 3 (the policy's is 25): the policy bundle fixes"),
     (["eval", "--env", "ENVTYPO"], "pipeline.servo_smoothing: unknown key; did you mean 'servo_smoothing_s'"),
+    (["eval", "--env", "ENVBOUND"], "action_bound_m: the Δz bound 0.001 m exceeds the safety limit"),
+    (["eval", "--policy", "SWAPPED"], "observation layout is not the one this auscult builds"),
     (["tune-baselines", "--randomize", "NOWHERE"], "neither a preset"),
     (["tune-baselines", "--randomize", "wide", "--episodes", "0"], "--episodes: need at least 1 draw"),
 ])
@@ -157,8 +161,15 @@ def test_cli_errors_are_one_line_without_traceback(tmp_path, args, message):
     bad.write_text("{")
     (tmp_path / "history.yaml").write_text("history_len: 3\n")
     (tmp_path / "typo.yaml").write_text("pipeline: {servo_smoothing: 0.004}\n")
+    (tmp_path / "bound.yaml").write_text("action_bound_m: 0.001\n")
+    swapped = tmp_path / "swapped"
+    shutil.copytree(DEFAULT_BUNDLE_DIR, swapped)
+    manifest = json.loads((swapped / MANIFEST_FILE).read_text())
+    manifest["observation"][:2] = manifest["observation"][1::-1]  # the same sizes, in another order
+    (swapped / MANIFEST_FILE).write_text(json.dumps(manifest))
     files = {"GRID": grid, "HARDGRID": hard, "NOWHERE": tmp_path / "none", "BADJSON": bad,
-             "ENVHISTORY": tmp_path / "history.yaml", "ENVTYPO": tmp_path / "typo.yaml"}
+             "ENVHISTORY": tmp_path / "history.yaml", "ENVTYPO": tmp_path / "typo.yaml",
+             "ENVBOUND": tmp_path / "bound.yaml", "SWAPPED": swapped}
     args = [str(files[a]) if a in files else a for a in args]
     result = CliRunner().invoke(app, [*args, "--out", str(tmp_path / "o")] if args[0] == "eval" else args)
     assert result.exit_code == 1

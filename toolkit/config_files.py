@@ -31,8 +31,8 @@ def detect_kind(path: Path) -> str:
     """Guess the schema from the top-level keys (the one sharing most keys); unreadable files count as randomization
     so the loader reports the real problem."""
     try:
-        data = yaml.safe_load(Path(path).read_text())
-    except (OSError, yaml.YAMLError):
+        data = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, yaml.YAMLError):
         return "randomization"
     keys = set(data) if isinstance(data, dict) else set()
     return max(SCHEMAS, key=lambda k: len(keys & set(SCHEMAS[k].model_fields)))
@@ -70,6 +70,10 @@ def _stage_problems(path: Path) -> list[str]:
             load()
         except ConfigError as exc:
             problems += [f"{path}: {field}: {line}" for line in exc.problems]
+    staged = sum(stage.iterations for stage in cfg.curriculum)
+    if cfg.curriculum and staged >= cfg.max_iterations:
+        problems.append(f"{path}: curriculum: its {staged} iterations leave none of max_iterations "
+                        f"({cfg.max_iterations}) to randomize ({cfg.randomize}); a run's --iterations may stop early")
     return problems
 
 

@@ -29,9 +29,8 @@ from auscult.observations import ObservationBuilder
 from auscult.randomization import RandomizationConfig
 from auscult.rewards import compute_rewards
 from auscult.robots import RobotDescription
-from auscult.errors import ConfigError
 from auscult.safety.force_filter import BatchForceKalmanFilter, KalmanNoise
-from auscult.safety.limits import SafetyLimits, load_safety_limits, shipped_limits_path
+from auscult.safety.limits import require_action_bound, resolve_safety_limits
 from auscult.safety.supervisor import ControllerCommand, SensorSample, Supervisor
 from auscult.scene import build_scene
 from auscult.sensor_model import BatchSensorModel, SensorParams
@@ -97,10 +96,8 @@ class AuscultationCore:
                 raise ValueError(f"randomization: got {len(self.world_randomizations)} configs for {num_worlds} worlds")
         self.randomization = self.world_randomizations[0]
         self.config = config
-        self.limits = _load_limits(config.safety_limits)
-        if config.action_bound_m > self.limits.tracking.max_step_m:
-            raise ConfigError(f"action_bound_m: {config.action_bound_m} m exceeds the safety limit "
-                              f"tracking.max_step_m = {self.limits.tracking.max_step_m} m")
+        self.limits = resolve_safety_limits(config.safety_limits)
+        require_action_bound(config.action_bound_m, self.limits, "action_bound_m")
         self.num_worlds = n = num_worlds
         self.nominal_model, self.layout = build_scene(robot, config.spring_mount)
         self.physics_dt_s = float(self.nominal_model.opt.timestep)
@@ -513,13 +510,6 @@ class AuscultationCore:
             self.actor_observation(), self.contact_force_n, self.params["stiffness_n_per_m"] / 1000.0,
             np.sin(2 * np.pi * phase), np.cos(2 * np.pi * phase), self.deformation_m * 1000.0,
             self.params["command_latency_s"] * 1000.0])
-
-
-def _load_limits(name_or_path: str) -> SafetyLimits:
-    """A shipped limits file by robot name, or any YAML path."""
-    path = shipped_limits_path(name_or_path) if "/" not in name_or_path and not name_or_path.endswith(
-        (".yaml", ".yml")) else name_or_path
-    return load_safety_limits(path)
 
 
 def available_cores() -> set[int]:

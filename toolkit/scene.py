@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from auscult.errors import ConfigError
 from auscult.robots import RobotDescription
 
 SKIN_MASS_KG = 0.02
@@ -73,9 +74,17 @@ def _sensor_slice(model: mujoco.MjModel, name: str) -> slice:
     return slice(adr, adr + int(model.sensor_dim[sid]))
 
 
+def _first_line(exc: Exception) -> str:
+    return (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+
+
 def build_scene(robot: RobotDescription, spring_mount: bool | None = None) -> tuple[mujoco.MjModel, SceneLayout]:
     """Compile the scene; `spring_mount` overrides the description's `tool.spring_mount.fitted`."""
-    spec = mujoco.MjSpec.from_file(str(robot.mjcf_path))
+    path = robot.mjcf_path
+    try:
+        spec = mujoco.MjSpec.from_file(str(path))
+    except ValueError as exc:  # MuJoCo's XML and schema errors
+        raise ConfigError(f"{path}: not a loadable MJCF ({_first_line(exc)})") from None
     tool = robot.tool
     mount = tool.spring_mount
     fitted = mount.fitted if spring_mount is None else spring_mount
@@ -85,6 +94,8 @@ def build_scene(robot: RobotDescription, spring_mount: bool | None = None) -> tu
         geom.conaffinity = 0
 
     flange = spec.body("flange")
+    if flange is None:
+        raise ConfigError(f"{path}: no body named 'flange' (the tool and its F/T sensor attach to it)")
     parent = flange
     if fitted:
         # Passive series spring between flange and head (ARCHITECTURE.md): compresses toward the flange (−z_tool).
@@ -145,7 +156,10 @@ def build_scene(robot: RobotDescription, spring_mount: bool | None = None) -> tu
     for name, (sensor_type, site_name) in sensors.items():
         spec.add_sensor(name=name, type=sensor_type, objtype=mujoco.mjtObj.mjOBJ_SITE, objname=site_name)
 
-    model = spec.compile()
+    try:
+        model = spec.compile()
+    except ValueError as exc:
+        raise ConfigError(f"{path}: the scene built on this MJCF does not compile ({_first_line(exc)})") from None
     joints = robot.joint_names
     tool_bodies = ["stethoscope"] + (["mount_slider"] if fitted else [])
     layout = SceneLayout(

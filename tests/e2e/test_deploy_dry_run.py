@@ -297,3 +297,17 @@ def test_a_watchdog_that_takes_over_a_live_runtime_finishes_its_retract(tmp_path
     assert twin["final_flange_z_m"] >= dog["retract_to_z_m"] - watchdog.ARRIVAL_TOL_M, _diagnosis(
         twin, tmp_path / "logs")
     assert twin["final_contact_force_n"] == 0.0
+
+
+def test_the_twin_and_watchdog_load_the_description_file_the_runtime_was_given(tmp_path, serial):
+    """`--robot FILE` reaches the child processes as the file, not as the robot's name (which would load the shipped
+    description): a copy whose MJCF is broken must stop the dry run at the twin, naming that MJCF."""
+    shipped = Path(load_robot("ur5e").mjcf_path).parent
+    text = (shipped / "ur5e.yaml").read_text().replace("mjcf_file: ur5e.xml", "mjcf_file: broken.xml")
+    (tmp_path / "ur5e.yaml").write_text(text)
+    (tmp_path / "broken.xml").write_text("<mujoco><worldbody>")
+    out = subprocess.run([sys.executable, "-m", "auscult.cli.main", "deploy", "--dry-run", "--robot",
+                          str(tmp_path / "ur5e.yaml"), "--duration", "2", "--quiet", "--log-dir",
+                          str(tmp_path / "logs")], capture_output=True, text=True, timeout=90, check=False)
+    assert out.returncode == 1, out.stdout + out.stderr
+    assert "broken.xml: not a loadable MJCF" in out.stderr and "Traceback" not in out.stderr, out.stderr

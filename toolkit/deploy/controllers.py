@@ -13,7 +13,6 @@ from pathlib import Path
 from auscult.controllers import Controller, PolicyController
 from auscult.env_config import EnvConfig
 from auscult.errors import ConfigError
-from auscult.observations import actor_terms
 from auscult.robots import RobotDescription
 
 CONTROLLER_NAMES = ("policy", "pi", "pi_feedforward")
@@ -45,11 +44,7 @@ def load_controller(name: str, policy_dir: Path | None, robot: RobotDescription,
         bundle_dir = policy_dir or DEFAULT_BUNDLE_DIR
         bundle = load_bundle(bundle_dir)
         m = bundle.manifest
-        expected = [(t.name, t.size) for t in actor_terms(m.history.history_len, m.history.history_stride,
-                                                          command_latency=m.observes_command_latency)]
-        if [(t.name, t.size) for t in m.observation] != expected:
-            raise ConfigError(f"{bundle_dir}: the bundle's observation layout is not the one this runtime builds "
-                              f"({expected}); re-export it with this auscult")
+        bundle.require_observation_layout(str(bundle_dir))
         bundle.require_trained_desired_force(desired_force_n, desired_force_n,
                                              f"the safety file (force.desired_n) for policy {bundle_dir}")
         latency_s = robot.control.command_latency_s

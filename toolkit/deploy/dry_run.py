@@ -30,8 +30,8 @@ from auscult.deploy.controllers import load_controller
 from auscult.deploy.runtime_node import Runtime, RuntimeOptions, print_status, summarize
 from auscult.deploy.watchdog import DEFAULT_HEARTBEAT_TIMEOUT_S
 from auscult.errors import ConfigError
-from auscult.robots import RobotDescription, load_robot
-from auscult.safety.limits import load_safety_limits, shipped_limits_path
+from auscult.robots import KNOWN_ROBOTS, RobotDescription, load_robot
+from auscult.safety.limits import load_safety_limits, require_action_bound, shipped_limits_path
 
 TWIN_START_TIMEOUT_S = 30.0
 CHILD_STOP_TIMEOUT_S = 5.0
@@ -119,9 +119,7 @@ def _validate(req: DeployRequest):
         rate = controller.rate_hz
     if rate > robot.control.rate_hz:
         raise ConfigError(f"control rate {rate:g} Hz exceeds the robot's {robot.control.rate_hz:g} Hz")
-    if controller.action_bound_m > limits.tracking.max_step_m:
-        raise ConfigError(f"the controller's Δz bound {controller.action_bound_m} m exceeds the safety limit "
-                          f"tracking.max_step_m {limits.tracking.max_step_m} m")
+    require_action_bound(controller.action_bound_m, limits, controller.label)
     if not (req.duration_s > 0 and math.isfinite(req.duration_s)):
         raise ConfigError(f"--duration must be positive, got {req.duration_s}")
     return robot, limits, controller, rate
@@ -166,8 +164,10 @@ def run_deploy(req: DeployRequest) -> dict[str, Any]:
             os.environ.update(ros_io.localhost_only_env(domain))
         summary["ros_domain_id"] = int(os.environ.get("ROS_DOMAIN_ID", "0"))
         env = dict(os.environ)
+        # The children load the description the runtime loaded: a file by its path, not the robot's name.
+        robot_arg = req.robot if req.robot in KNOWN_ROBOTS else str(Path(req.robot).expanduser().resolve())
         if req.dry_run and req.domain_id is None:
-            args = ["sim-driver", "--robot", robot.name, "--randomize", req.twin_randomize, "--seed",
+            args = ["sim-driver", "--robot", robot_arg, "--randomize", req.twin_randomize, "--seed",
                     str(req.twin_seed), "--parent-pid", str(os.getpid()), "--runtime-pid", str(os.getpid()),
                     "--report", str(twin_report)]
             args += [a for f in req.twin_faults for a in ("--fault", f)]
@@ -175,7 +175,7 @@ def run_deploy(req: DeployRequest) -> dict[str, Any]:
                 args += ["--start-z", str(req.twin_start_z_m)]
             twin = _child(args, env, workdir / "twin.log")
         if not req.shadow:
-            dog = _child(["watchdog", "--robot", robot.name, *safety_args, "--rate-hz", str(rate), "--timeout",
+            dog = _child(["watchdog", "--robot", robot_arg, *safety_args, "--rate-hz", str(rate), "--timeout",
                           str(req.watchdog_timeout_s), "--result", str(workdir / "watchdog.json")], env,
                          workdir / "watchdog.log")
         realtime = ros_io.set_realtime("runtime")

@@ -28,6 +28,7 @@ from auscult.core import available_cores
 from auscult.evaluation.runner import EVAL_STREAM, ScenarioResult, controller_context, run_scenarios
 from auscult.evaluation.report import RESULTS_SCHEMA, grid_means, offset_ceiling_line, paired_difference, write_report
 from auscult.evaluation.scenarios import load_grid
+from auscult.safety.limits import require_action_bound, resolve_safety_limits
 
 if TYPE_CHECKING:
     from auscult.training.bundle import BundleManifest
@@ -104,6 +105,11 @@ def run_evaluation(request: EvalRequest, progress: bool = False) -> dict:
     band_factories = (factories if band_baselines is baselines else
                       _factories(bundle, policy_dir, band_baselines, request.controllers))
     # A policy that cannot drive this env fails here, in one line, before any simulation.
+    limits = resolve_safety_limits(env_config.safety_limits)
+    require_action_bound(env_config.action_bound_m, limits, f"{request.env_file or 'the env'}: action_bound_m")
+    if POLICY_NAME in factories:
+        bundle.require_observation_layout(str(policy_dir))
+        require_action_bound(bundle.manifest.action.bound_m, limits, f"policy {policy_dir}")
     for build in factories.values():
         build(controller_context(grid.scenarios[:1], env_config))
 
@@ -188,6 +194,10 @@ def format_summary(doc: dict) -> str:
     ceiling = offset_ceiling_line(doc)
     if ceiling:
         lines.append(f"  ({ceiling})")
+    untuned = [c for c in baselines if doc["baselines"].get(c, {}).get("tuning", True) is None]
+    if untuned:
+        lines.append(f"  note: {', '.join(untuned)} ran on designed defaults, untuned ({doc['baselines']['file']} "
+                     "has no tuning for them): the comparison is not at equal tuning budgets")
     failed = [s["name"] for s in doc["scenarios"] if s["error"]]
     if failed:
         lines.append(f"  failed scenarios (see results.json): {', '.join(failed)}")

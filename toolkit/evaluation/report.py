@@ -472,12 +472,10 @@ def verdict(doc: dict) -> list[str]:
 def write_report(doc: dict, out_dir: str | Path) -> list[Path]:
     """Render report.md (with figures/*.png) and a self-contained report.html into out_dir; return their paths."""
     out = Path(out_dir)
-    (out / "figures").mkdir(parents=True, exist_ok=True)
     sections: list[tuple] = []  # ("h", level, text) | ("p", text) | ("table", rows) | ("img", name, png, caption)
 
     def fig(name: str, png: bytes | None, caption: str) -> None:
         if png is not None:
-            (out / "figures" / f"{name}.png").write_bytes(png)
             sections.append(("img", name, png, caption))
 
     grid = doc["grid"]
@@ -534,9 +532,16 @@ def write_report(doc: dict, out_dir: str | Path) -> list[Path]:
     failed = [s for s in doc["scenarios"] if s["error"]]
     if failed:
         sections += [("h", 2, "Failed scenarios"), *(("p", f"{s['name']}: {s['error']}") for s in failed)]
+    # Everything is rendered before anything is written, so a results file that fails part-way leaves a folder's
+    # earlier report whole.
+    md, page = _render_md(sections), _render_html(sections, f"auscult evaluation — {grid['name']}")
+    (out / "figures").mkdir(parents=True, exist_ok=True)
+    for kind, *rest in sections:
+        if kind == "img":
+            (out / "figures" / f"{rest[0]}.png").write_bytes(rest[1])
     md_path, html_path = out / "report.md", out / "report.html"
-    md_path.write_text(_render_md(sections), encoding="utf-8")
-    html_path.write_text(_render_html(sections, f"auscult evaluation — {grid['name']}"), encoding="utf-8")
+    md_path.write_text(md, encoding="utf-8")
+    html_path.write_text(page, encoding="utf-8")
     return [md_path, html_path]
 
 

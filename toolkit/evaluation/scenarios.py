@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, NonNegativeInt
 
 from auscult.config_io import FILE_FIELD, load_yaml_model
 from auscult.envs.overrides import SHORT_NAMES
@@ -40,11 +40,16 @@ class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
+MAX_STIFFNESS_STEP = 4.0
+"""The largest stiffness step a grid may ask for: 4 × the stiffest `wide` chest (8 kN/m) is 32 kN/m, already far
+beyond tissue, and much stiffer skins outrun the 0.5 ms physics step (a ×1000 step made MuJoCo diverge)."""
+
+
 class StiffnessStep(_Strict):
     """The patient's stiffness jumps mid-episode (a different tissue under the head, a tensed muscle)."""
 
     at_cycles: float = Field(1.5, gt=0, description="when, in breathing periods after the hand-over [-]")
-    scale: float = Field(gt=0, description="factor on the skin stiffness from then on [-]")
+    scale: float = Field(gt=0, le=MAX_STIFFNESS_STEP, description="factor on the skin stiffness from then on [-]")
 
 
 class ScenarioEntry(_Strict):
@@ -62,7 +67,8 @@ class GridFile(_Strict):
     description: str = ""
     base: str = Field("paper", description="randomisation preset or YAML file the scenarios pin values on")
     cycles: Annotated[int, Field(ge=2, description="breathing cycles per episode; the first settles [-]")] = 3
-    seeds: list[int] = Field(min_length=1, description="held-out episode seeds (each runs every controller)")
+    seeds: list[NonNegativeInt] = Field(min_length=1, description="held-out episode seeds (each runs every "
+                                        "controller) [-]")
     draws: Literal["per_seed", "per_scenario"] = Field(
         "per_seed", description="the randomised terms: one draw per seed for every scenario, or one per seed and "
                                 "scenario")

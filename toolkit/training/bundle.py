@@ -199,6 +199,16 @@ class PolicyBundle:
             binding = self._bindings[batch] = _Binding(io, obs, actions)
         return binding
 
+    def require_observation_layout(self, source: str) -> None:
+        """Refuse a bundle whose observation blocks (names, sizes, order) are not the ones this auscult builds for its
+        history settings: inputs in another order would be fed to the wrong weights."""
+        m = self.manifest
+        expected = [(t.name, t.size) for t in actor_terms(m.history.history_len, m.history.history_stride,
+                                                          command_latency=m.observes_command_latency)]
+        if [(t.name, t.size) for t in m.observation] != expected:
+            raise ConfigError(f"{source}: the bundle's observation layout is not the one this auscult builds "
+                              f"({expected}); re-export it with this auscult")
+
     def require_trained_desired_force(self, low_n: float, high_n: float, asked_by: str) -> None:
         """Refuse a desired force outside the training range: the normaliser scales the term by its training spread,
         so an untrained value is extrapolated wildly (a 5 N-only policy asked for 6.3 N hit the hard force limit in

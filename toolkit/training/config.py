@@ -9,7 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, PositiveInt, ValidationError, field_validator, model_validator
 
 from auscult.config_io import load_yaml_model, validation_problems
 from auscult.env_config import EnvConfig
@@ -48,7 +48,7 @@ class PPOConfig(_Strict):
 class NetworkConfig(_Strict):
     """An MLP (rsl-rl's `MLPModel` with a configurable normaliser epsilon, `NormEpsMLPModel`)."""
 
-    hidden_dims: tuple[int, ...] = Field((128, 128), min_length=1, description="hidden layer widths [-]")
+    hidden_dims: tuple[PositiveInt, ...] = Field((128, 128), min_length=1, description="hidden layer widths [-]")
     activation: Activation = "elu"
     obs_normalization: bool = Field(True, description="running mean/std normalisation of the inputs")
     obs_normalization_eps: float = Field(1e-6, gt=0, description="added to the running std; rsl-rl's 0.01 would "
@@ -58,7 +58,7 @@ class NetworkConfig(_Strict):
 class ActorConfig(NetworkConfig):
     """The policy network; its Gaussian starts narrow because exploration noise in Δz integrates into position."""
 
-    hidden_dims: tuple[int, ...] = Field((64, 64), min_length=1, description="hidden layer widths [-]; 64 x 64 "
+    hidden_dims: tuple[PositiveInt, ...] = Field((64, 64), min_length=1, description="hidden layer widths [-]; 64 x 64 "
                                          "scored as 128 x 128 did within ~2 points, in a third of the bundle")
 
     init_noise_std: float = Field(0.2, gt=0, description="initial action std, in units of the Δz bound [-]")
