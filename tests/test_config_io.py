@@ -123,3 +123,22 @@ def test_check_config_knows_grids_and_baselines_files_and_checks_what_they_name(
     lines = result.stderr.splitlines()
     assert any(f"{grid}: base: 'nowhere.yaml' is neither" in line for line in lines)
     assert any(f"{tuned}: baselines.pid: unknown baseline" in line for line in lines)
+
+
+@pytest.mark.parametrize("text, kind, fragment", [
+    ("seeds: [-1]\naxes: {period: [3]}\n", "grid", "seeds.0: Input should be greater than or equal to 0"),
+    ("seeds: [1]\nscenarios: [{name: s, stiffness_step: {scale: 1000}}]\n", "grid",
+     "stiffness_step.scale: Input should be less than or equal to 4"),
+    ("actor: {hidden_dims: [64, 0]}\n", "train", "actor.hidden_dims.1: Input should be greater than 0"),
+    ("max_iterations: 100\ncurriculum: [{randomize: paper, iterations: 100}]\n", "train",
+     "curriculum: its 100 iterations leave none of max_iterations (100)"),
+])
+def test_check_config_refuses_values_a_run_cannot_use(tmp_path: Path, text: str, kind: str, fragment: str) -> None:
+    """Each would start a run that fails or misleads later: a seed numpy refuses, a stiffness step that outruns the
+    physics, a zero-width layer, a curriculum that leaves the run's own randomisation no iterations."""
+    from auscult.config_files import check_file
+
+    path = tmp_path / "file.yaml"
+    path.write_text(text)
+    problems, detected = check_file(path, kind)
+    assert detected == kind and len(problems) == 1 and fragment in problems[0], problems

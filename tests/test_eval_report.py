@@ -215,3 +215,12 @@ def test_a_grids_baselines_file_drives_its_scenarios_and_the_band_keeps_the_pape
     band = doc["achievable_band"]
     assert band["baselines_file"] == str(BASELINES_FILE.resolve())
     assert band["baselines_params"]["pi_feedforward"]["kp_stiffness_ratio"] != 0.002
+
+
+def test_the_terminal_summary_says_when_a_baseline_ran_untuned(evaluated):
+    doc, _ = evaluated
+    baseline = next(c for c in doc["controllers"] if c != "ppo")
+    assert "designed defaults" not in format_summary(doc)
+    doc = copy.deepcopy(doc)
+    doc["baselines"][baseline]["tuning"] = None
+    assert f"note: {baseline} ran on designed defaults, untuned" in format_summary(doc)
