@@ -1,7 +1,7 @@
 """Typed training configuration and its mapping onto rsl-rl 5.5's OnPolicyRunner dict config.
 
 The shipped `configs/default.yaml` spells these defaults out (a test keeps them equal); a user file may list only the
-fields it changes. Defaults fit a fresh 2-core CPU machine: 64 worlds × 32 steps ≈ 0.3–0.5 s per PPO iteration.
+fields it changes. Defaults fit a fresh 2-core CPU machine: 64 worlds × 32 steps ≈ 0.2 s per PPO iteration.
 """
 
 from __future__ import annotations
