@@ -324,7 +324,8 @@ def deploy(
                                                   "its manifest's rate).")] = None,
     domain_id: Annotated[int | None, typer.Option(help="Dry run: use the twin already serving this ROS domain.")] = None,
     connect_timeout: Annotated[float, typer.Option(help="Seconds to wait for the driver.")] = 10.0,
-    watchdog_timeout: Annotated[float, typer.Option(help="Heartbeat silence that makes the watchdog retract \\[s].")] = 0.03,
+    watchdog_timeout: Annotated[float, typer.Option(
+        help="Heartbeat silence that makes the watchdog retract \\[s].")] = 0.03,
     auto_rearm: Annotated[bool, typer.Option("--auto-rearm", help="Dry run: re-arm by itself after a fault's "
                                              "response (otherwise call the /auscult/rearm service).")] = False,
     twin_fault: Annotated[list[str] | None, typer.Option(help="Dry run: a fault for the twin, "
