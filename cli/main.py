@@ -119,7 +119,7 @@ def env_info(
 def bench_sim(
     json_out: Annotated[bool, typer.Option("--json", help="Print JSON instead of a table.")] = False,
     envs: Annotated[str, typer.Option(help="Comma-separated env counts.")] = "16,64,256,1024",
-    seconds: Annotated[float, typer.Option(help="Seconds measured per env count.")] = 2.0,
+    seconds: Annotated[float, typer.Option(help="Seconds of env windows per env count.")] = 6.0,
     vs_pool: Annotated[bool, typer.Option("--vs-pool", help="Also time the env on mujoco's own thread pool, "
                                           "alternately, and print the speed-up.")] = False,
 ) -> None:

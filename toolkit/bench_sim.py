@@ -7,8 +7,8 @@ All figures come from one run, side by side, on the same scene in contact:
 - the batched env (full pipeline, 2 ms control steps) for several N, its physics steps/s and the ratio to the ceiling;
 - with `vs_pool`, the same env on mujoco.rollout's own thread pool (`auscult.world_stepper.PoolStepper`, what the env
   used before) in windows alternating with the env's, and the speed-up of the env's stepper over it.
-Machines are noisy: every figure is the best of `REPEATS` timed windows, taken the same way for the raw runs and the
-env, and the ratios are what to read, not the absolute numbers.
+Machines are noisy: a raw rate is the best of `REPEATS` replays, the env's ratio the median over `ROUNDS` rounds that
+alternate a ceiling and an env window, and the ratios are what to read, not the absolute numbers.
 """
 
 from __future__ import annotations
@@ -27,6 +27,9 @@ from auscult.robots import load_robot
 from auscult.world_stepper import PoolStepper
 
 REPEATS = 3
+ROUNDS = 9
+"""Alternations of ceiling and env window per env count. With 3, five runs at 64 worlds read 42–62 % on this VM; with 9
+(and 6 s of env windows) three read 47–49 %."""
 
 
 @dataclass
@@ -111,13 +114,13 @@ def _record(core: AuscultationCore, steps: int, rng: np.random.Generator) -> tup
     return initial_state, warmstart, controls
 
 
-def run_sim_benchmark(env_counts: tuple[int, ...] = (16, 64, 256, 1024), seconds_per_n: float = 2.0,
+def run_sim_benchmark(env_counts: tuple[int, ...] = (16, 64, 256, 1024), seconds_per_n: float = 6.0,
                       randomize: str = "wide", vs_pool: bool = False) -> SimBenchmark:
     """Measure raw and batched physics throughput; see the module docstring.
 
     The ceiling for N worlds replays, in one long open-loop rollout on all cores, the very controls the env produced
     for those worlds, so it does the same physics with none of the env's work. Ceiling and env windows alternate
-    (REPEATS rounds) and the ratio is the median of the per-round ratios, so a slow patch of a noisy machine hits
+    (ROUNDS rounds) and the ratio is the median of the per-round ratios, so a slow patch of a noisy machine hits
     both sides of a ratio alike.
     """
     robot = load_robot("ur5e")
@@ -139,14 +142,14 @@ def run_sim_benchmark(env_counts: tuple[int, ...] = (16, 64, 256, 1024), seconds
             _env_window(pool, 0.5, pool_rng)
         record_steps = max(25, 25_600 // n)
         ratios, rates, ceiling_rates, speedups = [], [], [], []
-        for _ in range(REPEATS):
+        for _ in range(ROUNDS):
             ceiling = _replay_rate(core, *_record(core, record_steps, rng), nthread=threads)
-            control_rate = _env_window(core, seconds_per_n / REPEATS, rng)
+            control_rate = _env_window(core, seconds_per_n / ROUNDS, rng)
             ratios.append(control_rate * n * core.substeps / ceiling)
             rates.append(control_rate)
             ceiling_rates.append(ceiling)
             if pool is not None:
-                speedups.append(control_rate / _env_window(pool, seconds_per_n / REPEATS, pool_rng))
+                speedups.append(control_rate / _env_window(pool, seconds_per_n / ROUNDS, pool_rng))
         control_rate = float(np.median(rates))
         figures.append(BatchFigure(n, control_rate, control_rate * n * core.substeps, float(np.median(ratios)),
                                    float(np.median(speedups)) if speedups else None))
