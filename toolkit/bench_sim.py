@@ -28,7 +28,7 @@ from auscult.world_stepper import PoolStepper
 
 REPEATS = 3
 ROUNDS = 9
-"""Alternations of ceiling and env window per env count. With 3, five runs at 64 worlds read 42–62 % on this VM; with 9
+"""Alternations of ceiling and env window per env count. With 3, six runs at 64 worlds read 42–62 % on this VM; with 9
 (and 6 s of env windows) three read 47–49 %."""
 
 
