@@ -475,10 +475,10 @@ def evaluate(
                           band=not no_band, command=shlex.join(["auscult", *sys.argv[1:]]), env_file=env)
     doc = run_evaluation(request, progress=True)
     typer.echo(format_summary(doc))
-    failed = [s["name"] for s in doc["scenarios"] if s["error"]]
+    failed = [s for s in doc["scenarios"] if s["error"]]
     if failed:  # the results and report are written; the exit status says they are incomplete
-        _fail([f"{len(failed)} of {len(doc['scenarios'])} scenarios failed ({failed[0]}: "
-               f"{next(s['error'] for s in doc['scenarios'] if s['error'])}); see the report's Failed scenarios"])
+        _fail([f"{len(failed)} of {len(doc['scenarios'])} scenarios failed ({failed[0]['name']}: "
+               f"{failed[0]['error']}); see the report's Failed scenarios"])
 
 
 @app.command("report")

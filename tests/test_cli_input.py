@@ -90,3 +90,15 @@ def test_a_binary_file_is_a_one_line_config_problem(tmp_path: Path):
     binary = tmp_path / "limits.yaml"
     binary.write_bytes(b"\xff\xfe\x00junk")
     _refused(["check-config", str(binary)], "cannot read file")
+
+
+def test_eval_exits_1_naming_the_first_failed_scenario_after_writing_its_results(tmp_path, monkeypatch):
+    """The results and report of a grid with a crashed scenario are written as usual; the exit status says the run is
+    incomplete."""
+    import auscult.evaluation.evaluate as evaluate
+
+    doc = {"scenarios": [{"name": "ok", "error": None}, {"name": "stiff", "error": "RuntimeError: boom"}]}
+    monkeypatch.setattr(evaluate, "run_evaluation", lambda request, progress: doc)
+    monkeypatch.setattr(evaluate, "format_summary", lambda d: "summary")
+    line = _refused(["eval", "--out", str(tmp_path / "out")], "1 of 2 scenarios failed (stiff: RuntimeError: boom)")
+    assert "Failed scenarios" in line
