@@ -74,7 +74,35 @@ def evaluate(closed_form: Callable[..., Any], *inputs: ArrayLike) -> Any:
             if isinstance(result, tuple):
                 return tuple(_one_element(value, ndim) for value in result)
             return _one_element(result, ndim)
+    batch = _batch_inputs(inputs)
+    if batch is not None:
+        from .form_compiler import run_batch  # it compiles `FloatOps` code, so it imports this module
+
+        return run_batch(closed_form, *batch)
     return closed_form(np, *(_as_array(x) for x in inputs))
+
+
+def _batch_inputs(inputs: tuple[ArrayLike, ...]) -> tuple[int, list[np.ndarray]] | None:
+    """(n, inputs as 1-D arrays of n elements or of one) where every input is a number or a 1-D array, and the
+    arrays have one length n > 1 (or one element); None otherwise (numpy's broadcasting then decides)."""
+    n, arrays = 1, []
+    for x in inputs:
+        kind = type(x)
+        if kind is float or kind is bool or kind is int:
+            arrays.append(np.array([x]))
+            continue
+        array = _as_array(x)
+        if array.ndim > 1:
+            return None
+        if array.ndim == 0 or not array.flags.c_contiguous:
+            array = np.ascontiguousarray(array).reshape(-1)
+        size = array.shape[0]
+        if size != 1:
+            if n != 1 and size != n:
+                return None
+            n = size
+        arrays.append(array)
+    return (n, arrays) if n > 1 else None
 
 
 def _as_array(x: ArrayLike) -> np.ndarray:

@@ -480,8 +480,9 @@ def _checks_form(lim: SafetyLimits, ops, now, state, controlled, fresh, finite, 
     faults |= bit(watched & new & prev_ok & lying, Fault.SENSOR_LIE)
     # The last finite sample is the baseline of the next force-step test (SAFETY.md §8).
     last_received = ops.where(arrived, received, last_received)
-    prev_force, prev_z, prev_s = (ops.where(new, x, prev) for x, prev in
-                                  ((raw, prev_force), (z_meas, prev_z), (received, prev_s)))
+    prev_force = ops.where(new, raw, prev_force)
+    prev_z = ops.where(new, z_meas, prev_z)
+    prev_s = ops.where(new, received, prev_s)
     prev_ok = ops.where(arrived, new, prev_ok)
     faults |= bit(watched & stop_pending, Fault.STOP_REQUESTED)
     faults |= bit(watched & end_of_travel, Fault.END_OF_TRAVEL)

@@ -1,0 +1,108 @@
+"""The compiled batch path of `auscult.safety.elementwise.evaluate` (`form_compiler`) gives, element by element, exactly
+what one robot's float path gives, for every closed form of the safety layer, NaN, inf and signed zeros included."""
+
+from __future__ import annotations
+
+import functools
+import inspect
+
+import numpy as np
+import pytest
+from supervisor_bench import LIMITS
+
+from auscult.safety import braking, force_filter, smoother, supervisor
+from auscult.safety.elementwise import FloatOps, evaluate
+from auscult.safety.form_compiler import run_batch
+
+N = 300
+BOOLS = {"controlled", "fresh", "finite", "trusted", "arrived", "end_of_travel", "prev_ok", "stop_pending", "joint_bad",
+         "outside_xy", "ok", "initialised"}
+COUNTS = {"hard_count", "torque_count"}
+SPECIAL = np.array([0.0, -0.0, 1e-12, -1e-12, np.nan, np.inf, -np.inf, 5.0, -5.0, 0.002])
+
+FORMS = [
+    functools.partial(supervisor._sense_form, LIMITS),
+    functools.partial(supervisor._checks_form, LIMITS),
+    functools.partial(supervisor._kinematic_form, LIMITS),
+    supervisor._at_rest_form,
+    smoother._goal_form,
+    smoother._accept_form,
+    braking.excursion_form,
+    braking.brake_form,
+    braking.stoppable_form,
+    force_filter._kalman_step,
+]
+
+
+def _inputs(form, rng: np.random.Generator) -> list[np.ndarray]:
+    """N values per input: booleans, counters and states where the form takes them, else floats of several scales
+    with special values mixed in (every input gets its own permutation, so specials meet ordinary values)."""
+    function = form.func if isinstance(form, functools.partial) else form
+    names = list(inspect.signature(function).parameters)[len(getattr(form, "args", ())) + 1:]
+    inputs = []
+    for name in names:
+        if name in BOOLS:
+            inputs.append(rng.random(N) < 0.5)
+        elif name in COUNTS:
+            inputs.append(rng.integers(0, 4, N))
+        elif name == "state":
+            inputs.append(rng.integers(0, 6, N).astype(np.int8))
+        else:
+            values = rng.choice([1e-3, 0.1, 1.0, 10.0, 1e3], N) * rng.normal(size=N)
+            values[rng.permutation(N)[:SPECIAL.size * 3]] = np.tile(SPECIAL, 3)
+            inputs.append(values)
+    return inputs
+
+
+def _as_tuple(result) -> tuple:
+    return result if isinstance(result, tuple) else (result,)
+
+
+@pytest.mark.parametrize("form", FORMS, ids=lambda f: getattr(f, "func", f).__name__)
+def test_the_compiled_batch_equals_the_float_path_element_by_element(form):
+    inputs = _inputs(form, np.random.default_rng(3))
+    with np.errstate(all="ignore"):
+        batch = _as_tuple(run_batch(form, N, inputs))
+        numpy_path = _as_tuple(form(np, *inputs))
+        exact = 0
+        for i in range(N):
+            scalars = [x[i].item() for x in inputs]
+            try:
+                one = _as_tuple(form(FloatOps, *scalars))
+            except (ArithmeticError, ValueError):  # where floats raise, one robot runs numpy's path (its own cbrt)
+                for b, s in zip(batch, _as_tuple(evaluate(form, *scalars))):
+                    np.testing.assert_allclose(b[i], s, rtol=1e-12, atol=1e-12, equal_nan=True)
+                continue
+            exact += 1
+            for b, s in zip(batch, one):
+                same = np.isnan(s) if np.isnan(b[i]) else (b[i] == s and np.signbit(b[i]) == np.signbit(s))
+                assert same, (i, b[i], s)  # a NaN's sign means nothing
+    assert exact > N // 2
+    assert [np.asarray(b).dtype for b in batch] == [np.asarray(x).dtype for x in numpy_path]
+
+
+def test_evaluate_takes_the_compiled_path_for_a_batch_and_broadcasts_its_scalars():
+    def affine(ops, x, scale, offset):
+        return ops.maximum(x * scale + offset, 0.0)
+
+    x = np.array([-1.0, 0.5, np.nan, 2.0])
+    np.testing.assert_array_equal(evaluate(affine, x, 2.0, np.array([1.0])), [0.0, 2.0, np.nan, 5.0])
+    np.testing.assert_array_equal(evaluate(affine, x[::2], 1.0, 0.0), [0.0, np.nan])  # a strided view
+
+
+def test_limits_are_arguments_of_the_compiled_form_not_baked_into_it():
+    """Two supervisors with different hard limits share one compiled check and still apply their own limit."""
+    force = LIMITS.force.model_copy(update={"hard_limit_n": LIMITS.force.soft_limit_n})
+    strict = LIMITS.model_copy(update={"force": force})
+    inputs = _inputs(functools.partial(supervisor._checks_form, LIMITS), np.random.default_rng(5))
+    names = list(inspect.signature(supervisor._checks_form).parameters)[2:]
+    raw = inputs[names.index("raw")]
+    raw[:] = (LIMITS.force.soft_limit_n + LIMITS.force.hard_limit_n) / 2  # above the strict limit, below the shipped
+    counts = {}
+    for limits in (LIMITS, strict):
+        with np.errstate(all="ignore"):
+            result = run_batch(functools.partial(supervisor._checks_form, limits), N, inputs)
+        counts[limits.force.hard_limit_n] = result[1]  # the hard-limit counter
+    new = inputs[names.index("arrived")] & inputs[names.index("finite")]
+    assert np.all(counts[LIMITS.force.hard_limit_n][new] == 0)
+    np.testing.assert_array_equal(counts[strict.force.hard_limit_n][new], inputs[names.index("hard_count")][new] + 1)
