@@ -28,6 +28,7 @@ import importlib.util
 import inspect
 import numbers
 import os
+import re
 import sys
 import tempfile
 import textwrap
@@ -127,12 +128,16 @@ class _Rewrite(ast.NodeTransformer):
         self._aliases: dict[str, tuple[str, ...]] = {}  # local name → a bound chain or ("ops", name)
         self.arguments: dict[tuple[str, ...], str] = {}  # bound chain → the scalar parameter standing for it
         self._locals: set[str] = set()
+        self._aliasable: set[str] = set()
 
     def rewrite(self, tree: ast.FunctionDef, name: str) -> ast.FunctionDef:
         nodes = list(ast.walk(tree))
-        self._locals = {n.arg for n in nodes if isinstance(n, ast.arg)}
-        self._locals |= {n.id for n in nodes if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Store)}
-        self._locals |= {n.name for n in nodes if isinstance(n, ast.FunctionDef) and n is not tree}
+        stored = [n.id for n in nodes if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Store)]
+        arg_names = {n.arg for n in nodes if isinstance(n, ast.arg)}
+        inner = {n.name for n in nodes if isinstance(n, ast.FunctionDef) and n is not tree}
+        # An alias must be its name's only binding: the rewrite reads every use of the name through it.
+        self._aliasable = {s for s in stored if stored.count(s) == 1} - arg_names
+        self._locals = arg_names | set(stored) | inner
         params = [a.arg for a in tree.args.args]
         skip = len(self._bound) + (1 if params[len(self._bound):][:1] == ["ops"] else 0)
         kept = tree.args.args[skip:]
@@ -171,7 +176,7 @@ class _Rewrite(ast.NodeTransformer):
         paired = isinstance(target, ast.Tuple) and isinstance(value, ast.Tuple) and len(target.elts) == len(value.elts)
         pairs = list(zip(target.elts, value.elts)) if paired else [(target, value)]
         resolved = [(_name_of(t), self._resolve(_chain(v))) for t, v in pairs]
-        if len(node.targets) == 1 and all(name and chain for name, chain in resolved):
+        if len(node.targets) == 1 and all(name in self._aliasable and chain for name, chain in resolved):
             self._aliases.update(resolved)
             return None
         return self.generic_visit(node)
@@ -234,7 +239,7 @@ class _Module:
         the attribute chains on the bound parameters it reads (its leading parameters now)."""
         if function in self._names:
             return self._names[function], []
-        name = self._names[function] = f"_{function.__name__.lstrip('_')}"
+        name = self._names[function] = f"_{function.__module__.rsplit('.', 1)[-1]}_{function.__name__.lstrip('_')}"
         tree = ast.parse(textwrap.dedent(inspect.getsource(function))).body[0]
         rewrite = _Rewrite(function, tuple(a.arg for a in tree.args.args[:bound]), self)
         rewritten = rewrite.rewrite(tree, name)
@@ -291,12 +296,22 @@ def _load(source: str, label: str) -> types.ModuleType:
         with tempfile.NamedTemporaryFile("w", dir=folder, suffix=".tmp", delete=False) as handle:
             handle.write(source)
         os.replace(handle.name, path)
+        _prune(folder, label, keep=path)
     name = f"auscult_closed_forms_{path.stem}"  # in sys.modules: numba's cached code looks its globals up there
     if name not in sys.modules:
         spec = importlib.util.spec_from_file_location(name, path)
         module = sys.modules[name] = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(module)
     return sys.modules[name]
+
+
+def _prune(folder: Path, label: str, keep: Path) -> None:
+    """Remove earlier versions of a generated module, and numba's files for them."""
+    for old in folder.glob(f"{label}_*.py"):
+        if old != keep and re.fullmatch(rf"{re.escape(label)}_[0-9a-f]{{16}}", old.stem):
+            for cached in (folder / "__pycache__").glob(f"{old.stem}.*"):
+                cached.unlink(missing_ok=True)
+            old.unlink(missing_ok=True)
 
 
 @functools.cache
@@ -308,8 +323,19 @@ def _compiled_function(function: Callable, bound: int) -> tuple[Callable, list[t
     params = list(inspect.signature(function).parameters)
     inputs = len(params) - bound - (params[bound:][:1] == ["ops"])
     outputs = _output_count(function)
-    source = "\n\n\n".join([_HEADER, *module.sources, _batch_source(name, len(chains), inputs, outputs)]) + "\n"
-    return _load(source, f"{function.__module__.rsplit('.', 1)[-1]}{name}").batch, chains, outputs
+    header = _HEADER + f"# compiler {_compiler_digest()}\n"
+    source = "\n\n\n".join([header, *module.sources, _batch_source(name, len(chains), inputs, outputs)]) + "\n"
+    return _load(source, name.lstrip("_")).batch, chains, outputs
+
+
+@functools.cache
+def _compiler_digest() -> str:
+    """A digest of this module and `elementwise`: numba caches a generated module by its file alone, so the scalar
+    functions it calls from here must change its text (and so its file) when they change."""
+    from . import elementwise
+
+    text = "".join(Path(m.__file__).read_text() for m in (sys.modules[__name__], elementwise))
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 _CONSTANTS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
