@@ -250,7 +250,9 @@ class Supervisor:
         self._begin_contact(contact, now, z_meas)
         end_of_travel = sample.end_of_travel
         if not isinstance(end_of_travel, bool):
-            end_of_travel = np.broadcast_to(np.asarray(end_of_travel, dtype=bool), (n,))
+            end_of_travel = np.asarray(end_of_travel, dtype=bool)
+            if end_of_travel.shape != (n,):  # broadcast only when needed: it costs ~10 µs a tick
+                end_of_travel = np.broadcast_to(end_of_travel, (n,))
 
         joint_bad, outside_xy = (False, False) if kinematics is None else self._kinematic_faults(kinematics)
         (faults, self._hard_count, self._torque_count, self._last_received_s, self._prev_force_n, self._prev_z_m,

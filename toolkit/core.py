@@ -141,10 +141,10 @@ class AuscultationCore:
         self._head_com_m = np.array([0.0, 0.0, self.layout.tool_length_m])
 
         p = config.pipeline
-        self._rows = np.arange(n)
         self._rngs = [np.random.default_rng([seed, i]) for i in range(n)]
         self._noise = np.zeros((n, NOISE_BLOCK_STEPS, 7))
         self._noise_index = np.full(n, NOISE_BLOCK_STEPS)
+        self._noise_steps_left = 0  # steps every world can draw before one needs a new block
         self.breathing = BatchBreathing(n)
         self.servo = ServoStream(n, 6, self.substeps, self.physics_dt_s, config.max_latency_s)
         self.sensor = BatchSensorModel(n, config.control_dt_s)
@@ -221,6 +221,7 @@ class AuscultationCore:
             apply_world_params(self.models[i], self.nominal_model, self.layout,
                                {k: v[i] for k, v in self.params.items()}, self._tilt_azimuth[i])
         self._noise_index[rows] = NOISE_BLOCK_STEPS  # the new episode's noise starts from the (re)seeded stream
+        self._noise_steps_left = 0
         prm = self.params
         self.breathing.reset(mask, BreathingParams(
             amplitude_m=prm["amplitude_m"], period_s=prm["period_s"], inhale_fraction=prm["inhale_fraction"],
@@ -337,12 +338,15 @@ class AuscultationCore:
 
     def _next_noise(self) -> np.ndarray:
         """This step's (N, 7) draws: 6 standard normals for the sensor, 1 uniform for command jitter."""
-        for i in np.flatnonzero(self._noise_index >= NOISE_BLOCK_STEPS):
-            self._noise[i, :, :6] = self._rngs[i].standard_normal((NOISE_BLOCK_STEPS, 6))
-            self._noise[i, :, 6] = self._rngs[i].random(NOISE_BLOCK_STEPS)
-            self._noise_index[i] = 0
-        row = self._noise[self._rows, self._noise_index]
-        self._noise_index += 1
+        if self._noise_steps_left <= 0:  # some world's block is used up: draw its next one
+            for i in np.flatnonzero(self._noise_index >= NOISE_BLOCK_STEPS):
+                self._noise[i, :, :6] = self._rngs[i].standard_normal((NOISE_BLOCK_STEPS, 6))
+                self._noise[i, :, 6] = self._rngs[i].random(NOISE_BLOCK_STEPS)
+                self._noise_index[i] = 0
+            self._noise_steps_left = NOISE_BLOCK_STEPS - int(self._noise_index.max())
+        self._noise_steps_left -= 1
+        row = np.empty((self.num_worlds, self._noise.shape[2]))
+        _take_noise(self._noise, self._noise_index, row)
         return row
 
     def _zeroed_wrench(self, sensordata: np.ndarray, rows: np.ndarray) -> np.ndarray:
@@ -363,7 +367,7 @@ class AuscultationCore:
         now = self.time_s
         sample = SensorSample(received_s=self._sample_time_s, force_raw_n=normal_force_n(self.measured_wrench),
                               force_filtered_n=self.filtered_force_n,
-                              torque_n_m=np.linalg.norm(self.measured_wrench[:, 3:], axis=1), z_m=self.flange_z_m,
+                              torque_n_m=_row_norm(self.measured_wrench[:, 3:]), z_m=self.flange_z_m,
                               end_of_travel=self.end_of_travel)
         command = ControllerCommand(dz_m=dz_m, issued_s=now if issued_s is None else issued_s)
         out = self.supervisor.tick(now, sample, command)
@@ -520,6 +524,19 @@ def available_cores() -> set[int]:
         return os.sched_getaffinity(0)
     except AttributeError:
         return set(range(os.cpu_count() or 1))
+
+
+def _row_norm(x: np.ndarray) -> np.ndarray:
+    """np.linalg.norm(x, axis=1), the same arithmetic without its dispatch (~10 µs a step at 64 worlds)."""
+    return np.sqrt((x * x).sum(axis=1))
+
+
+@kernel
+def _take_noise(noise, index, out):
+    """Each world's next row of its noise block into `out`, advancing its index."""
+    for i in range(index.shape[0]):
+        out[i] = noise[i, index[i]]
+        index[i] += 1
 
 
 @kernel
