@@ -275,12 +275,12 @@ def _batch_source(form: str, constants: int, inputs: int, outputs: int) -> str:
 def _cache_dir() -> Path:
     """Where generated modules (and, beside them, numba's machine code) live: the user's cache, or a temp folder
     where that is not writable."""
-    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "auscult" / "closed_forms"
     try:
+        base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "auscult" / "closed_forms"
         base.mkdir(parents=True, exist_ok=True)
         if os.access(base, os.W_OK):
             return base
-    except OSError:
+    except (OSError, RuntimeError):  # RuntimeError: no home directory to be found
         pass
     fallback = Path(tempfile.gettempdir()) / f"auscult-closed-forms-{os.getuid()}"
     fallback.mkdir(exist_ok=True)

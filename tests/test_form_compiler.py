@@ -5,6 +5,9 @@ from __future__ import annotations
 
 import functools
 import inspect
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -106,3 +109,30 @@ def test_limits_are_arguments_of_the_compiled_form_not_baked_into_it():
     new = inputs[names.index("arrived")] & inputs[names.index("finite")]
     assert np.all(counts[LIMITS.force.hard_limit_n][new] == 0)
     np.testing.assert_array_equal(counts[strict.force.hard_limit_n][new], inputs[names.index("hard_count")][new] + 1)
+
+
+CACHED_RUN = """
+import numpy as np
+from auscult.safety import braking, form_compiler
+braking.stoppable_speed_m_per_s(np.linspace(0.0, 0.01, 8), 1.0, 50.0)
+batch = form_compiler._compiled_function(braking.stoppable_form, 0)[0]
+print(sum(batch.stats.cache_hits.values()), sum(batch.stats.cache_misses.values()))
+"""
+
+
+def test_a_second_process_loads_the_compiled_form_from_the_cache(tmp_path):
+    env = {**os.environ, "XDG_CACHE_HOME": str(tmp_path)}
+    runs = [subprocess.run([sys.executable, "-c", CACHED_RUN], capture_output=True, text=True, env=env, check=True,
+                           timeout=120).stdout.split() for _ in range(2)]
+    assert runs == [["0", "1"], ["1", "0"]]  # compiled once, then loaded
+    assert list((tmp_path / "auscult" / "closed_forms").glob("braking_stoppable_form_*.py"))
+
+
+def test_an_unusable_cache_folder_falls_back_to_a_temporary_one(tmp_path, monkeypatch):
+    from auscult.safety import form_compiler
+
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(blocker))  # mkdir under a file fails
+    folder = form_compiler._cache_dir()
+    assert folder.is_dir() and blocker not in folder.parents
