@@ -10,7 +10,9 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -123,19 +125,48 @@ than the sensor timeout, so a few-second run cannot be kept free of a stale samp
 first."""
 
 
-def _xfail_if_stale_ended(summary: dict, before: str) -> None:
-    _xfail_unless("SENSOR_STALE" not in summary["faults"], f"{RATE_GAP}: it ended before {before}", summary)
+ATTEMPTS = 2
+"""Dry runs per test: one that the host ended before the path under test (a stale sample, say) is run once more, so
+the path is tested in most CI runs; each run's end is asserted safe. Only when every run ended early is the test an
+expected failure."""
+
+
+def _until_reached(tmp_path: Path, run: Callable[[Path], tuple[dict, dict]],
+                   reached: Callable[[dict, dict], bool], what: str) -> tuple[Path, dict, dict]:
+    """(folder, summary, twin) of the first run, in its own folder, whose summary and twin report pass `reached`;
+    `run(folder)` deploys into that folder and asserts its end safe."""
+    for attempt in range(ATTEMPTS):
+        folder = tmp_path / f"run{attempt}"
+        folder.mkdir()
+        summary, twin = run(folder)
+        if reached(summary, twin):
+            return folder, summary, twin
+    _xfail_unless(False, what, summary)
+
+
+def _deployed_safely(duration_s: float, *extra: str, **options: Any) -> Callable[[Path], tuple[dict, dict]]:
+    """A `run` for `_until_reached`: `_deploy` into the folder, then `_ended_safely`."""
+    def run(folder: Path) -> tuple[dict, dict]:
+        summary, twin = _deploy(folder, duration_s, *extra, **options)
+        _ended_safely(folder, summary)
+        return summary, twin
+
+    return run
 
 
 def test_dry_run_tracks_logs_and_ends_retracted(tmp_path, serial):
-    summary, twin = _deploy(tmp_path, 12.0, "--record", str(tmp_path / "run.mcap"), rate_hz=DRIVER_RATE_HZ,
-                            controller="policy")  # the shipped policy, at its trained 500 Hz
     from auscult.deploy.recorder import read_topics
 
-    _assert_safe_end(tmp_path, retracted=True)
-    assert summary["true_force_max_n"] < LIMITS.force.hard_limit_n or "FORCE_HARD" in summary["faults"]
-    _xfail_if_stale_ended(summary, "its 12 s")
-    topics = read_topics(tmp_path / "run.mcap")
+    def run(folder: Path) -> tuple[dict, dict]:
+        summary, twin = _deploy(folder, 12.0, "--record", str(folder / "run.mcap"), rate_hz=DRIVER_RATE_HZ,
+                                controller="policy")  # the shipped policy, at its trained 500 Hz
+        _assert_safe_end(folder, retracted=True)
+        assert summary["true_force_max_n"] < LIMITS.force.hard_limit_n or "FORCE_HARD" in summary["faults"]
+        return summary, twin
+
+    folder, summary, twin = _until_reached(tmp_path, run, lambda summary, _: "SENSOR_STALE" not in summary["faults"],
+                                           f"{RATE_GAP}: every run ended before its 12 s")
+    topics = read_topics(folder / "run.mcap")
     for topic in ("/joint_states", "/force_torque_sensor_broadcaster/wrench", "/forward_position_controller/commands",
                   "/auscult/log/filtered_force_n", "/auscult/log/action_dz_m", "/auscult/log/setpoint_z_m",
                   "/auscult/sim/truth"):
@@ -148,8 +179,8 @@ def test_dry_run_tracks_logs_and_ends_retracted(tmp_path, serial):
     assert summary["settled_steps"] > 1.0 * DRIVER_RATE_HZ
     assert abs(true["mean_n"] - LIMITS.force.desired_n) < 1.0
     if true["within_band_pct"] < 90.0:
-        pytest.xfail(f"controller quality: the shipped policy holds {true['within_band_pct']:.0f} % of settled steps in "
-                     "band (< 90 %); the safety assertions above passed")
+        pytest.xfail(f"controller quality: the shipped policy holds {true['within_band_pct']:.0f} % of settled steps "
+                     "in band (< 90 %); the safety assertions above passed")
 
 
 LOW_RATE_HZ = 250.0
@@ -161,10 +192,10 @@ LOW_RATE_MIN_IN_BAND_PCT = 70.0
 def test_dry_run_at_250_hz_holds_its_rate_and_tracks(tmp_path, serial):
     """The documented lower rate: the loop holds it on 2 cores, and with the wrench averaged over each period (as the
     training core senses) the driver's 500 Hz samples of the servo's 250 Hz ripple do not trip the lie check."""
-    summary, _twin = _deploy(tmp_path, 8.0, rate_hz=LOW_RATE_HZ)
-    _ended_safely(tmp_path, summary)
-    kept_up = summary["loop"]["rate_held"] and "SENSOR_STALE" not in summary["faults"]
-    _xfail_unless(kept_up, f"the loop did not keep {LOW_RATE_HZ:g} Hz on this machine now", summary)
+    _folder, summary, _twin = _until_reached(
+        tmp_path, _deployed_safely(8.0, rate_hz=LOW_RATE_HZ),
+        lambda summary, _twin: summary["loop"]["rate_held"] and "SENSOR_STALE" not in summary["faults"],
+        f"the loop did not keep {LOW_RATE_HZ:g} Hz on this machine now")
     others = set(summary["faults"]) - {"STOP_REQUESTED"}  # STOP_REQUESTED: the end of --duration
     # Averaging a period of samples removed the SENSOR_LIE at the approach that aliased 500 Hz samples caused (it
     # ended every 250 Hz run before); one clean-clone run still saw one in contact, 1.7 s in (issue #6 gap).
@@ -197,10 +228,10 @@ def _xfail_unless(reached: bool, what: str, summary: dict) -> None:
     ("move_patient@c1.0:0.3=-0.03", {"LOST_CONTACT", "WORKSPACE", "INDENTATION"}),  # the chest moves away
 ])
 def test_fault_in_contact_retracts(tmp_path, serial, fault, expect):
-    summary, twin = _deploy(tmp_path, 4.0, "--twin-fault", fault)
-    _ended_safely(tmp_path, summary)
+    _folder, summary, twin = _until_reached(tmp_path, _deployed_safely(4.0, "--twin-fault", fault),
+                                            lambda _summary, twin: twin["first_contact_s"] is not None,
+                                            "every approach ended before contact")
     assert summary["faults"], "no fault was detected"
-    _xfail_unless(twin["first_contact_s"] is not None, "the approach ended before contact", summary)
     # On a loaded machine another fault (a stale sample, the hard limit) may come first; in contact it retracts.
     print(fault, "→", summary["faults"], "expected one of", sorted(expect))
     assert "RETRACT" in summary["states_visited"] and "DONE" in summary["states_visited"]
@@ -208,29 +239,32 @@ def test_fault_in_contact_retracts(tmp_path, serial, fault, expect):
 
 def test_fault_out_of_contact_holds(tmp_path, serial):
     # Where a hold is allowed (REACH_TOP_M); below it a fault out of contact retracts (tests/test_supervisor.py).
-    summary, twin = _deploy(tmp_path, 3.0, "--twin-fault", "speed_scaling@0.1:1.0=0.5", start_z_m=REACH_TOP_M + 0.01)
-    _ended_safely(tmp_path, summary)
-    assert twin["first_contact_s"] is None
-    first_response = next(e for e in summary["events"] if "fault:" in e)
     # A stale sample first rightly retracts instead (contact is not ruled out); so may a held arm that loses its
     # no-contact proof later.
-    _xfail_unless("STOP_REQUESTED" in first_response, f"{RATE_GAP}: one came before the fault", summary)
-    assert "→ HOLD" in first_response
+    _folder, summary, twin = _until_reached(
+        tmp_path, _deployed_safely(3.0, "--twin-fault", "speed_scaling@0.1:1.0=0.5", start_z_m=REACH_TOP_M + 0.01),
+        lambda summary, _twin: "STOP_REQUESTED" in _first_response(summary), f"{RATE_GAP}: one came before the fault")
+    assert twin["first_contact_s"] is None
+    assert "→ HOLD" in _first_response(summary)
     assert twin["last_command_flange_z_m"] > REACH_TOP_M
 
 
+def _first_response(summary: dict) -> str:
+    return next(e for e in summary["events"] if "fault:" in e)
+
+
 def test_resume_after_program_stop_does_not_snap(tmp_path, serial):
-    summary, twin = _deploy(tmp_path, 5.0, "--twin-fault", "stop_program@c1.0:0.5")
-    _ended_safely(tmp_path, summary)
-    if summary["paused_s"] == 0.0:
-        _xfail_if_stale_ended(summary, "the program stop")
+    folder, summary, twin = _until_reached(
+        tmp_path, _deployed_safely(5.0, "--twin-fault", "stop_program@c1.0:0.5"),
+        lambda summary, _twin: summary["paused_s"] > 0.0 or "SENSOR_STALE" not in summary["faults"],
+        f"{RATE_GAP}: every run ended before the program stop")
     assert summary["paused_s"] > 0.3
     assert len(twin["resume_jump_rad"]) == 1
     assert twin["resume_jump_rad"][0] <= LIMITS.joint_command.max_step_rad  # the held command was the measured one
     # In contact on resume, or out of it at an exhale but within a breath's reach: retract from measurement, await
     # re-arm (a hold there was how the last command could end inside the breathing chest's path).
     assert "RETRACT" in summary["states_visited"]
-    _assert_safe_end(tmp_path, retracted=True)
+    _assert_safe_end(folder, retracted=True)
 
 
 def test_ctrl_c_mid_contact_retracts(tmp_path, serial):
