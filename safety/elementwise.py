@@ -1,13 +1,14 @@
-"""Small-N numerics: run an elementwise closed form on Python floats for one robot and on numpy arrays for a batch.
+"""Small-N numerics: run an elementwise closed form on Python floats for one robot, and the same compiled for a batch.
 
 The batched env calls the safety layer's closed forms on (N,) arrays; the robot calls the same ones at N = 1, where
 numpy's per-call dispatch (~1-2 µs a call on a 2-core machine, measured) is the whole cost: the ~80 operations of a
 stopping-distance formula took ~120 µs as (1,) arrays, a sizeable share of the 2 ms control cycle. A closed form is
 written once against an `ops` namespace (`where`, `maximum`, `minimum`, `abs`, `sqrt`, `cbrt`: numpy's names and
 semantics) plus plain arithmetic and comparisons; `evaluate` runs it on floats (and bools) when every input holds one
-value and on arrays otherwise. Float arithmetic that would raise where numpy returns inf or NaN (division by zero,
-overflow, the square root of a negative number) falls back to the array path, so results, NaN propagation and edge
-cases stay numpy's.
+value, on a 1-D batch as that float path compiled into one loop over the elements (`form_compiler`), and on numpy
+arrays otherwise. Float arithmetic that would raise where numpy returns inf or NaN (division by zero, overflow, the
+square root of a negative number) falls back to the array path, so results, NaN propagation and edge cases stay
+numpy's.
 """
 
 from __future__ import annotations
@@ -78,7 +79,9 @@ def evaluate(closed_form: Callable[..., Any], *inputs: ArrayLike) -> Any:
     if batch is not None:
         from .form_compiler import run_batch  # it compiles `FloatOps` code, so it imports this module
 
-        return run_batch(closed_form, *batch)
+        result = run_batch(closed_form, *batch)
+        if result is not None:  # None: a form it cannot compile (a lambda, say), or not for these types
+            return result
     return closed_form(np, *(_as_array(x) for x in inputs))
 
 

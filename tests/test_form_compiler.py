@@ -65,7 +65,9 @@ def _as_tuple(result) -> tuple:
 def test_the_compiled_batch_equals_the_float_path_element_by_element(form):
     inputs = _inputs(form, np.random.default_rng(3))
     with np.errstate(all="ignore"):
-        batch = _as_tuple(run_batch(form, N, inputs))
+        compiled = run_batch(form, N, inputs)
+        assert compiled is not None, "the form ran on numpy, not compiled"
+        batch = _as_tuple(compiled)
         numpy_path = _as_tuple(form(np, *inputs))
         exact = 0
         for i in range(N):
@@ -125,7 +127,7 @@ def test_a_second_process_loads_the_compiled_form_from_the_cache(tmp_path):
     runs = [subprocess.run([sys.executable, "-c", CACHED_RUN], capture_output=True, text=True, env=env, check=True,
                            timeout=120).stdout.split() for _ in range(2)]
     assert runs == [["0", "1"], ["1", "0"]]  # compiled once, then loaded
-    assert list((tmp_path / "auscult" / "closed_forms").glob("braking_stoppable_form_*.py"))
+    assert list((tmp_path / "auscult" / "closed_forms").glob("braking__stoppable_form_*.py"))
 
 
 def test_an_unusable_cache_folder_falls_back_to_a_temporary_one(tmp_path, monkeypatch):
@@ -136,3 +138,46 @@ def test_an_unusable_cache_folder_falls_back_to_a_temporary_one(tmp_path, monkey
     monkeypatch.setenv("XDG_CACHE_HOME", str(blocker))  # mkdir under a file fails
     folder = form_compiler._cache_dir()
     assert folder.is_dir() and blocker not in folder.parents
+
+
+def twice(ops, x):
+    return 2.0 * x
+
+
+def _twice(ops, x):
+    return 3.0 * x
+
+
+def _both(ops, x):
+    return twice(ops, x) + _twice(ops, x)
+
+
+def _powers(ops, x, k):
+    y = x
+    y **= 3
+    return y, k ** 2
+
+
+def test_rewrites_keep_names_apart_and_powers_as_python_computes_them():
+    x = np.linspace(-2.0, 2.0, 7)
+    np.testing.assert_array_equal(run_batch(_both, 7, [x]), 2.0 * x + 3.0 * x)  # `twice`, `_twice`: two functions
+    k = np.arange(7, dtype=np.int64) + 3_000_000_000  # k ** 2 overflows a float's 53 bits, not an int64
+    cubes, squares = run_batch(_powers, 7, [x, k])
+    assert cubes.tolist() == [v ** 3 for v in x.tolist()]  # C's pow, also for `**=`
+    assert squares.dtype == np.int64 and squares.tolist() == [v ** 2 for v in k.tolist()]
+
+
+def test_forms_the_rewrite_cannot_take_run_on_numpy():
+    scale = 3.0
+
+    def closure(ops, x):  # reads a closure variable, which the rewrite would take for a global
+        return scale * x
+
+    x = np.array([1.0, 2.0])
+    for form in (closure, lambda ops, x: ops.maximum(x, 1.5), functools.partial(_powers, k=2)):
+        assert run_batch(form, 2, [x]) is None
+    np.testing.assert_array_equal(evaluate(closure, x), [3.0, 6.0])
+    np.testing.assert_array_equal(evaluate(lambda ops, x: ops.maximum(x, 1.5), x), [1.5, 2.0])
+    # Limits given as Python ints: numba cannot type the stop's segment tuple, so numpy's path runs it.
+    np.testing.assert_allclose(braking.brake_step(np.array([0.1, -0.1]), 0.0, 0.002, 10, 50),
+                               braking.brake_step(np.array([0.1, -0.1]), 0.0, 0.002, 10.0, 50.0), rtol=1e-12)
