@@ -178,9 +178,8 @@ def test_dry_run_tracks_logs_and_ends_retracted(tmp_path, serial):
           f"RMSE {true['rmse_n']:.2f} N; loop {summary['loop']['achieved_hz']:.1f} Hz")
     assert summary["settled_steps"] > 1.0 * DRIVER_RATE_HZ
     assert abs(true["mean_n"] - LIMITS.force.desired_n) < 1.0
-    if true["within_band_pct"] < 90.0:
-        pytest.xfail(f"controller quality: the shipped policy holds {true['within_band_pct']:.0f} % of settled steps "
-                     "in band (< 90 %); the safety assertions above passed")
+    # The bar over DDS: the shipped policy held 95.9-98.8 % in dry runs measured by hand, 97.9 % in this test.
+    assert true["within_band_pct"] >= 90.0, true
 
 
 LOW_RATE_HZ = 250.0
