@@ -5,10 +5,11 @@ numpy's per-call dispatch (~1-2 µs a call on a 2-core machine, measured) is the
 stopping-distance formula took ~120 µs as (1,) arrays, a sizeable share of the 2 ms control cycle. A closed form is
 written once against an `ops` namespace (`where`, `maximum`, `minimum`, `abs`, `sqrt`, `cbrt`: numpy's names and
 semantics) plus plain arithmetic and comparisons; `evaluate` runs it on floats (and bools) when every input holds one
-value, on a 1-D batch as that float path compiled into one loop over the elements (`form_compiler`), and on numpy
-arrays otherwise. Float arithmetic that would raise where numpy returns inf or NaN (division by zero, overflow, the
-square root of a negative number) falls back to the array path, so results, NaN propagation and edge cases stay
-numpy's.
+value, on a 1-D batch as that float path compiled into one loop over the elements (`form_compiler`: the same
+results as floats, with numpy's inf and NaN where floats would raise), and on numpy arrays otherwise. Float arithmetic
+that would raise where numpy returns inf or NaN (division by zero, overflow, the square root of a negative number)
+falls back to the array path, so NaN propagation and edge cases stay numpy's (its own `cbrt` rounds differently from
+libm's, which floats and the compiled loop use).
 """
 
 from __future__ import annotations

@@ -268,11 +268,11 @@ class _Module:
         the attribute chains on the bound parameters it reads (its leading parameters now)."""
         if function in self._names:
             return self._names[function], []
-        name = f"_{function.__module__.rsplit('.', 1)[-1]}__{function.__name__}"
+        tree = _definition(function)
+        name = f"_{(function.__module__ or 'dynamic').rsplit('.', 1)[-1]}__{function.__name__}"
         if name in self._names.values():  # two functions of one name (a module's and a nested one, say)
             name = f"{name}_{len(self._names)}"
         self._names[function] = name
-        tree = _definition(function)
         rewrite = _Rewrite(function, tuple(a.arg for a in tree.args.args[:bound]), self)
         rewritten = rewrite.rewrite(tree, name)
         self.sources.append(_DECORATOR + ast.unparse(rewritten))

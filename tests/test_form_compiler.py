@@ -96,7 +96,8 @@ def test_evaluate_takes_the_compiled_path_for_a_batch_and_broadcasts_its_scalars
 
 
 def test_limits_are_arguments_of_the_compiled_form_not_baked_into_it():
-    """Two supervisors with different hard limits share one compiled check and still apply their own limit."""
+    """The fault checks bound to two limits files with different hard limits share one compiled form and still
+    apply each its own limit."""
     force = LIMITS.force.model_copy(update={"hard_limit_n": LIMITS.force.soft_limit_n})
     strict = LIMITS.model_copy(update={"force": force})
     inputs = _inputs(functools.partial(supervisor._checks_form, LIMITS), np.random.default_rng(5))
@@ -181,3 +182,51 @@ def test_forms_the_rewrite_cannot_take_run_on_numpy():
     # Limits given as Python ints: numba cannot type the stop's segment tuple, so numpy's path runs it.
     np.testing.assert_allclose(braking.brake_step(np.array([0.1, -0.1]), 0.0, 0.002, 10, 50),
                                braking.brake_step(np.array([0.1, -0.1]), 0.0, 0.002, 10.0, 50.0), rtol=1e-12)
+
+
+def test_a_form_without_source_runs_on_numpy():
+    namespace = {}
+    exec("def made(ops, x):\n    return ops.maximum(x, 0.5)\n", namespace)  # noqa: S102 (no file to read it from)
+    x = np.array([0.0, 1.0])
+    assert run_batch(namespace["made"], 2, [x]) is None
+    np.testing.assert_array_equal(evaluate(namespace["made"], x), [0.5, 1.0])
+
+
+def test_a_cached_file_is_imported_only_if_it_holds_the_generated_source(tmp_path, monkeypatch):
+    from auscult.safety import form_compiler
+
+    monkeypatch.setattr(form_compiler, "_cache_dir", lambda: tmp_path)
+    source = "VALUE = 1\n"
+    planted = tmp_path / f"probe_{form_compiler.hashlib.sha256(source.encode()).hexdigest()[:16]}.py"
+    planted.write_text("VALUE = 666\n")  # the expected name, other code
+    assert form_compiler._load(source, "probe").VALUE == 1
+    assert planted.read_text() == source
+
+
+def test_other_versions_are_pruned_only_after_a_week(tmp_path):
+    from auscult.safety import form_compiler
+
+    keep, recent, old = (tmp_path / f"probe_{c * 16}.py" for c in "abc")
+    for path in (keep, recent, old):
+        path.write_text("")
+    week = form_compiler.PRUNE_AFTER_S
+    os.utime(old, (os.path.getatime(old) - week - 60, os.path.getmtime(old) - week - 60))
+    (tmp_path / "__pycache__").mkdir()
+    stale_cache = tmp_path / "__pycache__" / f"{old.stem}.f-1.py311.nbi"
+    stale_cache.write_text("")
+    form_compiler._prune(tmp_path, "probe", keep=keep)
+    assert keep.exists() and recent.exists() and not old.exists() and not stale_cache.exists()
+
+
+def test_a_temp_fallback_folder_others_can_write_is_not_used(tmp_path, monkeypatch):
+    from auscult.safety import form_compiler
+
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(blocker))
+    monkeypatch.setattr(form_compiler.tempfile, "gettempdir", lambda: str(tmp_path))
+    shared = tmp_path / f"auscult-closed-forms-{os.getuid()}"
+    shared.mkdir()
+    shared.chmod(0o777)
+    folder = form_compiler._cache_dir()
+    assert folder != shared and folder.parent == tmp_path and not folder.stat().st_mode & 0o022
