@@ -263,12 +263,14 @@ class _Module:
         self._names: dict[Callable, str] = {}
         self.sources: list[str] = []
 
-    def add(self, function: Callable, bound: int = 0) -> tuple[str, list[tuple[str, ...]]]:
-        """Rewrite `function`, its first `bound` parameters bound by a partial, into this module: its name here and
-        the attribute chains on the bound parameters it reads (its leading parameters now)."""
+    def add(self, function: Callable, bound: int = 0) -> tuple[str, list[tuple[str, ...]], int]:
+        """Rewrite `function`, its first `bound` parameters bound by a partial, into this module: its name here, the
+        attribute chains on the bound parameters it reads (its leading parameters now) and how many values it
+        returns."""
         if function in self._names:
-            return self._names[function], []
+            return self._names[function], [], 0
         tree = _definition(function)
+        outputs = _output_count(tree)
         name = f"_{(function.__module__ or 'dynamic').rsplit('.', 1)[-1]}__{function.__name__}"
         if name in self._names.values():  # two functions of one name (a module's and a nested one, say)
             name = f"{name}_{len(self._names)}"
@@ -276,7 +278,7 @@ class _Module:
         rewrite = _Rewrite(function, tuple(a.arg for a in tree.args.args[:bound]), self)
         rewritten = rewrite.rewrite(tree, name)
         self.sources.append(_DECORATOR + ast.unparse(rewritten))
-        return name, list(rewrite.arguments)
+        return name, list(rewrite.arguments), outputs
 
 
 class NotCompilable(Exception):
@@ -382,12 +384,11 @@ def _compiled_function(function: Callable, bound: int) -> tuple[Callable, list[t
     reads (the loop's leading scalar arguments), and how many values it returns; None if it cannot be rewritten."""
     module = _Module()
     try:
-        name, chains = module.add(function, bound)
+        name, chains, outputs = module.add(function, bound)
     except NotCompilable:
         return None
     params = list(inspect.signature(function).parameters)
     inputs = len(params) - bound - (params[bound:][:1] == ["ops"])
-    outputs = _output_count(_definition(function))
     header = _HEADER + f"# compiler {_compiler_digest()}\n"
     source = "\n\n\n".join([header, *module.sources, _batch_source(name, len(chains), inputs, outputs)]) + "\n"
     return _load(source, name.lstrip("_")).batch, chains, outputs

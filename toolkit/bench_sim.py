@@ -28,8 +28,8 @@ from auscult.world_stepper import PoolStepper
 
 REPEATS = 3
 ROUNDS = 9
-"""Alternations of ceiling and env window per env count. With 3, six runs at 64 worlds read 42–62 % on this VM; with 9
-(and 6 s of env windows) three read 47–49 %."""
+"""Alternations of ceiling and env window per env count. With 3, six runs of one version at 64 worlds read 42–62 % on
+this VM; with 9 (and 6 s of env windows) three runs of one version agree within 2–3 points."""
 
 
 @dataclass
