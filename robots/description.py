@@ -9,6 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated, Final, Literal
 
+import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, PositiveFloat, PrivateAttr, model_validator
 
 from auscult.config_io import load_yaml_model
@@ -73,6 +74,13 @@ class SpringMountDescription(_Strict):
         description="Compression at which the end-of-travel switch closes, m (at most travel_m); null: no switch. "
                     "A closed switch shows the true force is at least stiffness × this, whatever the F/T sensor "
                     "reads (SAFETY.md §8).")
+    switch_input_pin: int = Field(
+        ge=0, le=17, description="The controller's digital input the switch is wired to: its pin in the driver's "
+                                 "ur_msgs/IOStates digital_in_states (0–7 standard, 8–15 configurable, 16–17 the "
+                                 "tool connector's).")
+    switch_input_at_end_of_travel: bool = Field(
+        description="The input's level once the switch has closed. false: a normally-closed contact holds the input "
+                    "high until the end of travel, so a broken wire also reads as end of travel (fail-safe).")
 
     @model_validator(mode="after")
     def _switch_within_travel(self) -> SpringMountDescription:
@@ -80,6 +88,12 @@ class SpringMountDescription(_Strict):
             raise ValueError(f"end_of_travel_switch_m ({self.end_of_travel_switch_m} m) is beyond travel_m "
                              f"({self.travel_m} m): the switch could never close")
         return self
+
+
+def mount_workspace_drop_m(hard_limit_n: float, stiffness_n_per_m: float | np.ndarray, travel_m: float) -> np.ndarray:
+    """How far a fitted spring mount lowers the safety workspace: its compression at the hard limit, at most its
+    travel (for one head height the flange sits that much lower), so pressing up to the hard limit stays inside."""
+    return np.minimum(hard_limit_n / np.asarray(stiffness_n_per_m, dtype=float), travel_m)
 
 
 class ToolDescription(_Strict):
@@ -125,6 +139,8 @@ class RosTopics(_Strict):
     velocity_commands: RosTopic = Field(description="Joint velocity commands (rad/s), controller joint order.")
     speed_scaling: RosTopic = Field(description="Speed scaling set on the pendant, fraction 0–1.")
     robot_program_running: RosTopic = Field(description="Whether the external-control program runs.")
+    io_states: RosTopic = Field(description="The controller's digital and analog I/O (read for the spring mount's "
+                                            "end-of-travel switch).")
 
 
 class RosServices(_Strict):

@@ -142,9 +142,12 @@ class SupervisorOutput:
 class Supervisor:
     """N independent safety state machines; see the module docstring for the states, faults and responses."""
 
-    def __init__(self, n: int, limits: SafetyLimits, dt_s: float, site_z_m: ArrayLike):
+    def __init__(self, n: int, limits: SafetyLimits, dt_s: float, site_z_m: ArrayLike, mount_drop_m: ArrayLike = 0.0):
         """site_z_m: flange height (base frame) at which the head touches the resting chest at the site, (N,) or
-        scalar: the workspace and the approach are relative to it."""
+        scalar: the workspace and the approach are relative to it. mount_drop_m: how much lower a fitted spring mount
+        puts that reference (`auscult.robots.description.mount_workspace_drop_m`, already in site_z_m); the breath's
+        reach above a hold, a retract's distance and the indentation depth add it back (the spring's compression lowers
+        the flange without pressing harder; off the chest the spring extends again)."""
         if n < 1 or not (math.isfinite(dt_s) and dt_s > 0):
             raise ValueError(f"need n >= 1 and a positive finite dt_s, got n={n}, dt_s={dt_s}")
         watchdog = limits.watchdog
@@ -154,7 +157,8 @@ class Supervisor:
         self._sense, self._checks = functools.partial(_sense_form, limits), functools.partial(_checks_form, limits)
         self._kinematic = functools.partial(_kinematic_form, limits)
         self._floor_m, self._top_m, self._hold_above_m = np.zeros(n), np.zeros(n), np.zeros(n)
-        self._site_to_box(np.ones(n, dtype=bool), site_z_m)
+        self._mount_drop_m = np.zeros(n)
+        self._site_to_box(np.ones(n, dtype=bool), site_z_m, mount_drop_m)
         tracking = limits.tracking
         self._approach = BatchSetpointSmoother(
             n, dt_s, tracking.axis_limits(limits.approach.speed_m_per_s), self._floor_m, self._top_m
@@ -178,14 +182,14 @@ class Supervisor:
         self._prev_ok = np.zeros(n, dtype=bool)
 
     # -- commands from the caller ------------------------------------------------------------------------------------
-    def reset(self, mask: ArrayLike, site_z_m: ArrayLike | None = None) -> None:
+    def reset(self, mask: ArrayLike, site_z_m: ArrayLike | None = None, mount_drop_m: ArrayLike = 0.0) -> None:
         """Clear the masked robots' faults and return them to IDLE, optionally at a new site (a new episode).
 
         This is the operator's re-arm: it ends any motion the supervisor was planning for them.
         """
         mask = self._mask(mask)
         if site_z_m is not None:
-            self._site_to_box(mask, site_z_m)
+            self._site_to_box(mask, site_z_m, mount_drop_m)
             for smoother in (self._approach, self._retract):
                 smoother.set_bounds(mask, self._floor_m, self._top_m)
         self._state[mask] = _IDLE
@@ -306,7 +310,7 @@ class Supervisor:
         self._state[to_hold] = _HOLD
         if to_retract.any():
             self._state[to_retract] = _RETRACT
-            goal = np.minimum(self._z + self._lim.retract.distance_m, self._top_m)
+            goal = np.minimum(self._z + self._lim.retract.distance_m + self._mount_drop_m, self._top_m)
             self._retract_goal_m = np.where(to_retract, goal, self._retract_goal_m)
             self._retract.reset(to_retract, self._z, self._speed, self._accel)
 
@@ -383,16 +387,17 @@ class Supervisor:
         tracking smoother's floor raised to the indentation limit.
 
         The onset is the higher of the measured height and the setpoint: the measurement in a normal descent (the
-        arm lags above its setpoint), and never a height below where the arm was sent.
+        arm lags above its setpoint), and never a height below where the arm was sent. The depth is measured from it
+        less a mount's drop: behind a spring the flange also sinks by the spring's compression, up to the drop.
         """
         if not mask.any():
             return
         onset = np.maximum(np.broadcast_to(np.asarray(z_measured, dtype=float), (self._n,)), self._z)
         self._state[mask] = _TRACK
-        self._onset_z_m[mask] = onset[mask]
+        self._onset_z_m[mask] = onset[mask] - self._mount_drop_m[mask]
         self._contact_since_s[mask] = now_s
         self._target_m[mask] = self._z[mask]
-        depth_floor = _clip(onset - self._lim.indentation.max_depth_m, self._floor_m, self._top_m)
+        depth_floor = _clip(self._onset_z_m - self._lim.indentation.max_depth_m, self._floor_m, self._top_m)
         # Never above the setpoint, so the seed lies inside (a setpoint that deep trips INDENTATION at once), and
         # strictly below the top, as the smoother requires.
         floor = np.minimum(np.minimum(depth_floor, self._z), np.nextafter(self._top_m, -np.inf))
@@ -418,14 +423,16 @@ class Supervisor:
         self._last_received_s[mask] = -np.inf
         self._prev_ok[mask] = False
 
-    def _site_to_box(self, mask: BoolArray, site_z_m: ArrayLike) -> None:
+    def _site_to_box(self, mask: BoolArray, site_z_m: ArrayLike, mount_drop_m: ArrayLike) -> None:
         site = np.broadcast_to(np.asarray(site_z_m, dtype=float), (self._n,))
-        if not np.all(np.isfinite(site[mask])):
-            raise ValueError("site_z_m must be finite")
+        drop = np.broadcast_to(np.asarray(mount_drop_m, dtype=float), (self._n,))
+        if not (np.all(np.isfinite(site[mask])) and np.all(np.isfinite(drop[mask]) & (drop[mask] >= 0))):
+            raise ValueError("site_z_m must be finite and mount_drop_m finite and >= 0")
+        self._mount_drop_m[mask] = drop[mask]
         ws = self._lim.workspace
         self._floor_m[mask], self._top_m[mask] = site[mask] + ws.z_min_m, site[mask] + ws.z_max_m
         # The highest chest of the patient envelope: 2·α_max above the resting chest's contact height.
-        self._hold_above_m[mask] = site[mask] + 2 * self._lim.patient.max_amplitude_m
+        self._hold_above_m[mask] = site[mask] + drop[mask] + 2 * self._lim.patient.max_amplitude_m
 
     def _mask(self, mask: ArrayLike) -> BoolArray:
         return np.broadcast_to(np.asarray(mask, dtype=bool), (self._n,)).copy()

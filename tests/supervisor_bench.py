@@ -51,9 +51,9 @@ class Bench:
     Each `tick` takes per-robot overrides; by default a fresh sample arrives with `force_n` raw and filtered.
     """
 
-    def __init__(self, n: int = 1, limits: SafetyLimits = LIMITS):
+    def __init__(self, n: int = 1, limits: SafetyLimits = LIMITS, mount_drop_m: float = 0.0):
         self.n, self.limits = n, limits
-        self.sup = Supervisor(n, limits, DT_S, SITE_Z_M)
+        self.sup = Supervisor(n, limits, DT_S, SITE_Z_M, mount_drop_m)
         self.k = 0
         self.z_m = np.full(n, np.nan)
         self.out: SupervisorOutput | None = None

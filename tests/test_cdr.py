@@ -80,3 +80,55 @@ def test_joint_names_are_decoded_again_when_they_change():
         sample = decode(serialization.serialize_message(msg))
         assert sample.name == tuple(names)
         np.testing.assert_array_equal(sample.velocity, [3.0, 4.0])
+
+
+def _io_states(levels: dict[int, bool]):
+    from ur_msgs.msg import Analog, Digital, IOStates
+
+    msg = IOStates()
+    msg.digital_in_states = [Digital(pin=pin, state=state) for pin, state in levels.items()]
+    msg.digital_out_states = [Digital(pin=i, state=True) for i in range(18)]
+    msg.analog_in_states = [Analog(pin=i, domain=Analog.VOLTAGE, state=1.5 * i) for i in range(2)]
+    return msg
+
+
+@pytest.mark.parametrize("count", [0, 1, 3, 18])
+def test_digital_inputs_decode_like_rclpy(count):
+    from auscult.deploy.cdr import digital_inputs
+
+    rng = np.random.default_rng(count)
+    levels = {int(pin): bool(rng.integers(2)) for pin in rng.permutation(18)[:count]}
+    msg = _io_states(levels)
+    sample = digital_inputs(serialization.serialize_message(msg))
+    assert sample.levels == {d.pin: d.state for d in msg.digital_in_states} == levels
+
+
+def test_malformed_io_states_go_through_rclpy(monkeypatch):
+    from auscult.deploy.cdr import digital_inputs
+
+    msg = _io_states({16: True})
+    data = serialization.serialize_message(msg)
+    calls = []
+    monkeypatch.setattr("auscult.deploy.cdr._deserialize", lambda raw, *_: calls.append(raw) or msg)
+    bad_bool = data[:9] + b"\x02" + data[10:]  # pin 16's state byte is neither 0 nor 1
+    for raw in (data[:8], bad_bool, b"\x00\x00" + data[2:]):
+        assert digital_inputs(raw).levels == {16: True}
+    assert calls == [data[:8], bad_bool, b"\x00\x00" + data[2:]]
+
+
+def test_the_built_io_states_have_universal_robots_type_hashes():
+    """The project's ur_msgs build (robots/ur5e/ur_msgs) must be the driver's interface on the wire: DDS matches the
+    type and ROS 2 Jazzy compares these RIHS01 hashes, taken from Universal Robots' generated ur_msgs."""
+    import json
+    from pathlib import Path
+
+    import ur_msgs
+
+    share = Path(ur_msgs.__file__).resolve().parents[4] / "share" / "ur_msgs" / "msg"
+    hashes = {entry["type_name"]: entry["hash_string"]
+              for entry in json.loads((share / "IOStates.json").read_text())["type_hashes"]}
+    assert hashes == {
+        "ur_msgs/msg/IOStates": "RIHS01_7a62606d52c4b2aaa3fd3c5bc565cfda9c6fe8c2d69bbc7e3eadccde4cfc2a32",
+        "ur_msgs/msg/Analog": "RIHS01_cae35bd4fedeab3746fa5ba49fbbdc8d7fa25f84e95526c5403d507a26b2a085",
+        "ur_msgs/msg/Digital": "RIHS01_a8355a0e120cf808ea94b00d12acd8c31f4e3b377a8549372e147b2065518d85",
+    }

@@ -109,6 +109,53 @@ def test_pipeline_first_command_is_the_measured_position_then_follows_the_line(r
     assert np.max(np.abs(second.q_cmd - q_meas)) <= limits.joint_command.max_step_rad
 
 
+def _mounted(robot):
+    mount = robot.tool.spring_mount.model_copy(update={"fitted": True})
+    return robot.model_copy(update={"tool": robot.tool.model_copy(update={"spring_mount": mount})})
+
+
+@pytest.mark.parametrize(("switch", "expect"), [
+    (None, "SENSOR_STALE"),  # a mount whose input stream never arrived: the sample is not fresh
+    (False, None),
+    (True, "END_OF_TRAVEL"),
+])
+def test_with_a_spring_mount_the_pipeline_reads_its_switch_as_a_sensor(robot, limits, switch, expect):
+    from auscult.deploy.controllers import load_controller
+    from auscult.deploy.line import DeployLine
+    from auscult.deploy.pipeline import DeployPipeline
+    from auscult.safety.fault import Fault
+
+    mounted = _mounted(robot)
+    line = DeployLine(mounted, limits)
+    pipe = DeployPipeline(line, limits, load_controller("pi", None, mounted, 500.0, limits.force.desired_n), DT_S)
+    q = line.joints_at(line.home_z_m)
+    pipe.on_joints(0.0, q, np.zeros(6))
+    pipe.on_wrench(0.0, np.zeros(6))
+    pipe.start()
+    faults = 0
+    for k in range(1, 4):
+        pipe.on_joints(k * DT_S, q, np.zeros(6))
+        pipe.on_wrench(k * DT_S, np.zeros(6))
+        if switch is not None:
+            pipe.on_switch(k * DT_S, switch)
+        faults |= pipe.tick(k * DT_S + 1e-4).faults
+    assert {f.name for f in Fault if faults & f} == (set() if expect is None else {expect})
+
+
+def test_a_rigid_tool_needs_no_switch_samples(robot, limits):
+    from auscult.deploy.controllers import load_controller
+    from auscult.deploy.line import DeployLine
+    from auscult.deploy.pipeline import DeployPipeline
+
+    line = DeployLine(robot, limits)
+    pipe = DeployPipeline(line, limits, load_controller("pi", None, robot, 500.0, limits.force.desired_n), DT_S)
+    q = line.joints_at(line.home_z_m)
+    pipe.on_joints(0.0, q, np.zeros(6))
+    pipe.on_wrench(0.0, np.zeros(6))
+    pipe.start()
+    assert not pipe.watch_switch and pipe.tick(1e-4).faults == 0
+
+
 def test_ros2msg_schema_appends_nested_definitions():
     pytest.importorskip("rclpy")
     from auscult.deploy.recorder import ros2msg_schema

@@ -1,9 +1,10 @@
 """The spring mount's end-of-travel switch (SAFETY.md §8): a force detector independent of the F/T sensor, from the
-robot description through the simulated world to the supervisor's retract, and refused where it cannot be read."""
+robot description through the simulated world to the supervisor's retract, and read by the deploy runtime from the driver's I/O states."""
 
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 import pydantic
@@ -93,12 +94,14 @@ def test_the_switch_bounds_a_drifts_detection_below_the_geometric_limits() -> No
     assert detection_bound_s("bias_drift", rate, rigid)[0] == pytest.approx(57.0 / 3 + 4.0)
 
 
-def test_deploy_refuses_a_fitted_mount_with_or_without_a_switch() -> None:
+def test_deploy_takes_a_fitted_mount_only_with_its_switch_and_the_io_messages(monkeypatch) -> None:
     check_tool_deployable(ROBOT)
-    with pytest.raises(ConfigError, match="cannot read the mount's end-of-travel switch"):
-        check_tool_deployable(with_mount(fitted=True))
+    check_tool_deployable(with_mount(fitted=True))  # ur_msgs is installed with the project (robots/ur5e/ur_msgs)
     with pytest.raises(ConfigError, match="without an end-of-travel switch"):
         check_tool_deployable(with_mount(fitted=True, end_of_travel_switch_m=None))
+    monkeypatch.setitem(sys.modules, "ur_msgs.msg", None)  # as on a machine without it: the import fails
+    with pytest.raises(ConfigError, match=r"ur_msgs/msg/IOStates is not installed .*pip install ./robots/ur5e/ur_msgs"):
+        check_tool_deployable(with_mount(fitted=True))
 
 
 def test_the_fault_harness_with_the_mount_catches_fast_drifts_at_the_switch() -> None:

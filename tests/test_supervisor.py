@@ -130,6 +130,25 @@ def test_a_fault_in_contact_retracts_faster_than_the_chest_and_clears_its_excurs
     assert outs[-1].speed_m_per_s[0] == 0.0 and outs[-1].state[0] == State.DONE
 
 
+def test_behind_a_spring_mount_a_retract_and_a_hold_add_back_the_mounts_drop() -> None:
+    """The workspace sits `drop` lower with a mount, but off the chest the spring extends again: the retract's
+    clearance and the breath's reach above a hold are measured from the uncompressed head."""
+    drop = 0.028
+    rigid, mounted = Bench().tracking(), Bench(mount_drop_m=drop).tracking()
+    for bench in (rigid, mounted):
+        bench.run(5)
+        bench.sup.request_stop(True)
+    heights = [bench.run(400)[-1].z_m[0] - bench.z_m[0] for bench in (rigid, mounted)]
+    assert heights == pytest.approx([0.0, 0.0], abs=1e-9)  # both done (the perfect arm followed)
+    ends = [bench.out.z_m[0] for bench in (rigid, mounted)]
+    assert ends[1] - ends[0] == pytest.approx(drop, abs=1e-9)
+    hold_reach = 2 * LIMITS.patient.max_amplitude_m
+    assert mounted.sup._hold_above_m[0] - rigid.sup._hold_above_m[0] == pytest.approx(drop)
+    assert rigid.sup._hold_above_m[0] == pytest.approx(SITE_Z_M + hold_reach)
+    with pytest.raises(ValueError, match="mount_drop_m"):
+        Bench(mount_drop_m=-0.001)
+
+
 def test_a_retract_leaves_the_breathing_chest_at_the_envelope_behind_the_command_delay() -> None:
     """The patient envelope's chest (α_max, T_min, k_max), the UR's ~35 ms command delay, and a controller that
     leads the chest by that delay. A stop at the chest's fastest rise must not add force, and the head must leave

@@ -29,6 +29,7 @@ from auscult.observations import ObservationBuilder
 from auscult.randomization import RandomizationConfig
 from auscult.rewards import compute_rewards
 from auscult.robots import RobotDescription
+from auscult.robots.description import mount_workspace_drop_m
 from auscult.safety.force_filter import BatchForceKalmanFilter, KalmanNoise
 from auscult.safety.limits import require_action_bound, resolve_safety_limits
 from auscult.safety.supervisor import ControllerCommand, SensorSample, Supervisor
@@ -153,6 +154,8 @@ class AuscultationCore:
                                                 initial_rate_std_n_per_s=50.0))
         self.workspace_reference_z_m = np.full(n, z_nominal)
         """Per world, the flange height the safety workspace is measured from (head on the deepest-exhale chest)."""
+        self.mount_drop_m = np.zeros(n)
+        """Per world, how much lower a fitted spring mount puts that reference (0 without one)."""
         self.supervisor = Supervisor(n, self.limits, config.control_dt_s, site_z_m=self.workspace_reference_z_m)
         self.time_s = 0.0
         self._sample_time_s = np.zeros(n)
@@ -291,22 +294,23 @@ class AuscultationCore:
         self.episode_step[rows] = 0
         self.observations.reset(mask, self.filtered_force_n - prm["desired_force_n"])
         self._sample_time_s[rows] = self.time_s
-        self.workspace_reference_z_m[rows] = self._end_exhale_touch_z(rows)
-        self.supervisor.reset(mask, site_z_m=self.workspace_reference_z_m)
+        self.workspace_reference_z_m[rows], self.mount_drop_m[rows] = self._end_exhale_touch_z(rows)
+        self.supervisor.reset(mask, site_z_m=self.workspace_reference_z_m, mount_drop_m=self.mount_drop_m)
         self.supervisor.start_tracking(mask, self.time_s, self.z_onset, normal_force_n(full_wrench))
 
-    def _end_exhale_touch_z(self, rows: np.ndarray) -> np.ndarray:
-        """Flange height at which the head touches each world's chest at its deepest exhale: the height the safety
-        workspace is measured from (a fitted spring mount lowers it by its compression at the hard limit)."""
+    def _end_exhale_touch_z(self, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(reference, drop) per world: the flange height at which the head touches the chest at its deepest exhale,
+        lowered by a fitted spring mount's compression at the hard limit (the drop; 0 without a mount): the height
+        the safety workspace is measured from."""
         p = self.params
         # Breath levels are truncated at 3 sigma of their variability (auscult.breathing), so this is a true bound.
         trough_m = (p["amplitude_m"][rows] * (1.0 + 3.0 * p["amplitude_variability"][rows])
                     + p["heartbeat_amplitude_m"][rows])
-        z = self._z_touch_nominal_m - trough_m
+        drop = np.zeros(rows.size)
         if self.layout.mount_qpos_adr is not None:
-            z = z - np.minimum(self.limits.force.hard_limit_n / p["mount_stiffness_n_per_m"][rows],
-                               self.robot.tool.spring_mount.travel_m)
-        return z
+            drop = mount_workspace_drop_m(self.limits.force.hard_limit_n, p["mount_stiffness_n_per_m"][rows],
+                                          self.robot.tool.spring_mount.travel_m)
+        return self._z_touch_nominal_m - trough_m - drop, drop
 
     @property
     def switch_force_n(self) -> np.ndarray:

@@ -52,6 +52,8 @@ tool:
     stiffness_n_per_m: 400.0
     travel_m: 0.028
     end_of_travel_switch_m: 0.026  # the switch closes 2 mm before the stop: 10.4 N of spring force at 400 N/m
+    switch_input_pin: 16  # tool digital input 0 (the tool connector's M8 plug)
+    switch_input_at_end_of_travel: false  # normally closed: the input drops at end of travel or on a broken wire
 
 ros2:  # Universal_Robots_ROS2_Driver, jazzy branch
   controllers:
@@ -66,6 +68,7 @@ ros2:  # Universal_Robots_ROS2_Driver, jazzy branch
     speed_scaling: {name: /speed_scaling_state_broadcaster/speed_scaling, type: std_msgs/msg/Float64}
     robot_program_running: {name: /io_and_status_controller/robot_program_running, type: std_msgs/msg/Bool,
                             durability: transient_local}
+    io_states: {name: /io_and_status_controller/io_states, type: ur_msgs/msg/IOStates}  # every control cycle
   services:
     zero_ftsensor: {name: /io_and_status_controller/zero_ftsensor, type: std_srvs/srv/Trigger}
     switch_controller: {name: /controller_manager/switch_controller, type: controller_manager_msgs/srv/SwitchController}

@@ -344,3 +344,40 @@ def test_the_twin_and_watchdog_load_the_description_file_the_runtime_was_given(t
                           str(tmp_path / "logs")], capture_output=True, text=True, timeout=90, check=False)
     assert out.returncode == 1, out.stdout + out.stderr
     assert "broken.xml: not a loadable MJCF" in out.stderr and "Traceback" not in out.stderr, out.stderr
+
+
+def test_with_a_spring_mount_a_drifting_sensor_is_caught_by_the_switch_and_retracted(tmp_path, serial):
+    """SAFETY.md §8 on the robot: the F/T reading drifts low (5 N/s) in contact, which no force limit sees; the
+    mount's end-of-travel switch, read from the twin's ur_msgs/IOStates over DDS, closes and the runtime retracts.
+    The bound is stated before the run: the switch's force plus k·v over a cycle and the command latency, k the
+    spring in series with the paper chest."""
+    from auscult.core import AuscultationCore
+    from auscult.env_config import EnvConfig
+    from auscult.randomization import load_randomization
+
+    shipped = load_robot("ur5e")
+    text = (Path(shipped.mjcf_path).parent / "ur5e.yaml").read_text()
+    text = text.replace("mjcf_file: ur5e.xml", f"mjcf_file: {shipped.mjcf_path}").replace("    fitted: false",
+                                                                                         "    fitted: true")
+    robot_file = tmp_path / "ur5e_spring_mount.yaml"
+    robot_file.write_text(text)
+    mounted = load_robot(str(robot_file))
+    mount = mounted.tool.spring_mount
+    switch_n = float(AuscultationCore(mounted, load_randomization("paper"), EnvConfig(), num_worlds=1,
+                                      seed=0).switch_force_n[0])
+    series_k = 1.0 / (1.0 / mount.stiffness_n_per_m + 1.0 / PAPER_STIFFNESS_N_PER_M)
+    bound_n = float(force_bound_n(switch_n, series_k, LIMITS.tracking.max_speed_m_per_s + 2 * math.pi * 0.01 / 4.0,
+                                  1.0 / RATE_HZ, LATENCY_S))
+
+    def run(folder: Path) -> tuple[dict, dict]:
+        summary, twin = _deploy(folder, 8.0, "--robot", str(robot_file), "--twin-fault", "drift_force@c1.0=5")
+        # Clear of the chest after a retract (measured from the uncompressed head: the mount's drop is added back).
+        _assert_safe_end(folder, retracted="RETRACT" in summary["states_visited"])
+        assert twin["max_contact_force_n"] <= bound_n, _diagnosis(twin, folder / "logs")
+        return summary, twin
+
+    _folder, summary, twin = _until_reached(
+        tmp_path, run, lambda summary, _twin: bool(summary["faults"]) and "END_OF_TRAVEL" in _first_response(summary),
+        f"{RATE_GAP}: every run ended before the switch closed")
+    assert "RETRACT" in summary["states_visited"] and "DONE" in summary["states_visited"]
+    print(f"switch {switch_n:.2f} N, bound {bound_n:.2f} N, worst true force {twin['max_contact_force_n']:.2f} N")

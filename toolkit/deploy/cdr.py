@@ -1,4 +1,4 @@
-"""The two 500 Hz sensor streams decoded straight from their CDR bytes.
+"""The 500 Hz sensor streams decoded straight from their CDR bytes.
 
 rclpy turns every sample into a tree of Python message objects. In the runtime's loop on a 2-core machine that cost
 ~125 µs per geometry_msgs/WrenchStamped (measured; taking the bytes alone, 28 µs) and tens of µs per
@@ -6,7 +6,8 @@ sensor_msgs/JointState, every 2 ms cycle, for the handful of fields the runtime 
 topics serialized and reads the fields with `struct`. Only plain little-endian CDR (the encapsulation Fast DDS and
 Cyclone DDS use for these types on x86 and ARM) is read here; any other encapsulation, or bytes that do not parse,
 go through rclpy's own deserializer, which the tests compare this module with. The serialized bytes are kept for the
-MCAP log, which stores CDR as it is.
+MCAP log, which stores CDR as it is. The driver's I/O states (ur_msgs/IOStates, ~40 nested messages a sample, also
+every cycle) are read the same way for the one input the runtime watches, the spring mount's end-of-travel switch.
 """
 
 from __future__ import annotations
@@ -48,6 +49,15 @@ class JointSample:
     position: np.ndarray
     velocity: np.ndarray
     data: bytes
+
+
+@dataclass(frozen=True)
+class DigitalInputs:
+    """What the runtime reads of a ur_msgs/IOStates: the level of each digital input, by pin."""
+
+    levels: dict[int, bool]
+    data: bytes
+    """The sample as serialized (CDR)."""
 
 
 class _Reader:
@@ -107,6 +117,23 @@ def wrench_sample(data: bytes) -> WrenchSample:
     msg = _deserialize(data, "geometry_msgs.msg", "WrenchStamped")
     f, t = msg.wrench.force, msg.wrench.torque
     return WrenchSample(_stamp_ns(msg), msg.header.frame_id, np.array([f.x, f.y, f.z, t.x, t.y, t.z]), data)
+
+
+def digital_inputs(data: bytes) -> DigitalInputs:
+    """Decode the digital inputs of a serialized ur_msgs/IOStates (its first field: a sequence of (uint8 pin,
+    bool state)); the other fields are not read."""
+    if data[:2] == _CDR_LE:
+        try:
+            reader = _Reader(data)
+            count = reader.u32()
+            pairs = data[reader.pos:reader.pos + 2 * count]
+            if len(pairs) != 2 * count or any(b > 1 for b in pairs[1::2]):
+                raise ValueError("malformed CDR sequence of ur_msgs/Digital")
+            return DigitalInputs(dict(zip(pairs[0::2], (b == 1 for b in pairs[1::2]), strict=True)), data)
+        except (struct.error, ValueError):
+            pass
+    msg = _deserialize(data, "ur_msgs.msg", "IOStates")
+    return DigitalInputs({d.pin: bool(d.state) for d in msg.digital_in_states}, data)
 
 
 class JointStateDecoder:

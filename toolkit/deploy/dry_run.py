@@ -89,16 +89,19 @@ def _tail(path: Path, lines: int = 3) -> str:
 
 
 def check_tool_deployable(robot: RobotDescription) -> None:
-    """Refuse a fitted spring mount: with a mount, SAFETY.md §8 makes its end-of-travel switch one of the
-    lying-sensor detectors, and the runtime has no way to read it (the driver reports tool inputs as
-    ur_msgs/IOStates, which no registry here provides)."""
+    """A fitted spring mount needs its end-of-travel switch (SAFETY.md §8 makes it a lying-sensor detector) and the
+    driver's I/O-state messages to read it (`pip install ./robots/ur5e/ur_msgs`, part of the README's install)."""
     mount = robot.tool.spring_mount
-    if mount.fitted and mount.end_of_travel_switch_m is None:
+    if not mount.fitted:
+        return
+    if mount.end_of_travel_switch_m is None:
         raise ConfigError(f"robot '{robot.name}': tool.spring_mount is fitted without an end-of-travel switch, which "
                           "SAFETY.md §8 requires with a spring mount; deploy without the mount")
-    if mount.fitted:
-        raise ConfigError(f"robot '{robot.name}': tool.spring_mount.fitted is true, but the runtime cannot read the "
-                          "mount's end-of-travel switch (ur_msgs/IOStates is not available); deploy without the mount")
+    try:
+        ros_io.message_type(robot.ros2.topics.io_states.type)
+    except ConfigError as exc:
+        raise ConfigError(f"robot '{robot.name}': the spring mount's end-of-travel switch is read from "
+                          f"{robot.ros2.topics.io_states.name}, but {exc}: pip install ./robots/ur5e/ur_msgs") from None
 
 
 def _validate(req: DeployRequest):

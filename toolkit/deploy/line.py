@@ -6,7 +6,8 @@ command for a height, on the measured height of a joint state and on the workspa
 
 Workspace reference (`reference_z_m`): the flange height at which the head touches the resting chest at the site —
 the description's `auscultation_site_m` plus head radius plus tool length. The safety workspace (limits file) is
-measured from it. On a real patient it is where the operator placed the site; the twin puts its chest there.
+measured from it (`workspace_reference_z_m`: with a spring mount fitted, lower by the mount's compression at the hard
+limit, as in training). On a real patient it is where the operator placed the site; the twin puts its chest there.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import numpy as np
 from auscult.kinematics import DHTable, dh_forward, flange_pose_and_jacobian, geometric_jacobian
 from auscult.line_ik import VerticalLineIK
 from auscult.robots import RobotDescription
+from auscult.robots.description import mount_workspace_drop_m
 from auscult.safety.limits import SafetyLimits
 
 IK_MARGIN_M = 0.01
@@ -47,8 +49,15 @@ class DeployLine:
         site = np.asarray(robot.auscultation_site_m, dtype=float)
         self.xy_m = site[:2].copy()
         self.reference_z_m = float(site[2] + robot.tool.head_radius_m + robot.tool.length_m)
+        mount = robot.tool.spring_mount
+        drop = (float(mount_workspace_drop_m(limits.force.hard_limit_n, mount.stiffness_n_per_m, mount.travel_m))
+                if mount.fitted else 0.0)
+        self.mount_drop_m = drop
+        self.workspace_reference_z_m = self.reference_z_m - drop
+        """The height the safety workspace and the supervisor's site are measured from."""
         ws = limits.workspace
-        self.floor_m, self.top_m = self.reference_z_m + ws.z_min_m, self.reference_z_m + ws.z_max_m
+        self.floor_m = self.workspace_reference_z_m + ws.z_min_m
+        self.top_m = self.workspace_reference_z_m + ws.z_max_m
         self.home_z_m = float(home[2, 3])
         low = min(self.floor_m, self.home_z_m) - IK_MARGIN_M
         high = max(self.top_m, self.home_z_m) + IK_MARGIN_M

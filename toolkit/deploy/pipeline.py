@@ -1,6 +1,7 @@
 """One control cycle of one robot, with no I/O: the pipeline of ARCHITECTURE.md as the runtime runs it.
 
     wrench samples → Kalman filter (per sample)       joint state → flange height, speed, drift (line)
+    (with a spring mount: its end-of-travel switch, from the controller's digital inputs)
         → actor observation (auscult.observations, the policy's own layout)
         → controller (policy bundle or baseline; only while tracking)
         → supervisor (state machine, limits, Ruckig) ticked at the clock's time
@@ -45,7 +46,8 @@ class Cycle:
     setpoint_z_m: float
     measured_z_m: float
     sample_age_s: float
-    """Age of the older of the latest wrench and joint samples at this tick (NaN before both arrived)."""
+    """Age of the oldest of the latest wrench, joint and (with a spring mount) switch samples at this tick (NaN
+    before all arrived)."""
     q_cmd: np.ndarray | None
     """The command to send this cycle; None when the gate refused it (nothing is sent; the driver holds the last)."""
     gate_reasons: tuple[str, ...] = field(default=())
@@ -67,7 +69,8 @@ class DeployPipeline:
         self.observations = ObservationBuilder(1, controller.history_len, controller.history_stride,
                                                command_latency=latency_s is not None)
         self._latency_obs = None if latency_s is None else np.array([latency_s])
-        self.supervisor = Supervisor(1, limits, dt_s, site_z_m=line.reference_z_m)
+        self.supervisor = Supervisor(1, limits, dt_s, site_z_m=line.workspace_reference_z_m,
+                                     mount_drop_m=line.mount_drop_m)
         self.gate = JointCommandGate(line.robot, limits, dt_s)
         self.wrench = np.full(6, np.nan)
         self.wrench_received_s = math.nan
@@ -75,6 +78,10 @@ class DeployPipeline:
         self.force_rate_n_per_s = 0.0
         self.q_meas = np.full(6, np.nan)
         self.joints_received_s = math.nan
+        self.watch_switch = line.robot.tool.spring_mount.fitted
+        """With a mount, its switch is a sensor like the others: a silent input stream makes the sample stale."""
+        self.switch_received_s = math.nan
+        self.switch_closed = False
         self.flange: FlangeState | None = None
         self.last_sent: np.ndarray | None = None
         self._prev_sent: np.ndarray | None = None
@@ -100,6 +107,11 @@ class DeployPipeline:
         self.joints_received_s = received_s
         qdot = qdot_rad_per_s if qdot_rad_per_s is not None and np.all(np.isfinite(qdot_rad_per_s)) else None
         self.flange = self.line.flange(self.q_meas, qdot) if np.all(np.isfinite(self.q_meas)) else None
+
+    def on_switch(self, received_s: float, closed: bool) -> None:
+        """The spring mount's end-of-travel switch as the controller's input reads it (closed: end of travel)."""
+        self.switch_received_s = received_s
+        self.switch_closed = bool(closed)
 
     # -- commands ------------------------------------------------------------------------------------------------------
     @property
@@ -127,11 +139,12 @@ class DeployPipeline:
         flange = self.flange
         z_meas = flange.z_m if flange is not None else math.nan
         raw = -float(self.wrench[2])
-        received = min(self.wrench_received_s, self.joints_received_s)  # NaN (never received) stays NaN
-        if math.isnan(self.wrench_received_s) or math.isnan(self.joints_received_s):
-            received = math.nan
+        stamps = ((self.wrench_received_s, self.joints_received_s, self.switch_received_s) if self.watch_switch
+                  else (self.wrench_received_s, self.joints_received_s))
+        received = math.nan if any(math.isnan(t) for t in stamps) else min(stamps)  # never received: NaN
         sample = SensorSample(received_s=received, force_raw_n=raw, force_filtered_n=self.filtered_force_n,
-                              torque_n_m=math.hypot(*self.wrench[3:].tolist()), z_m=z_meas)
+                              torque_n_m=math.hypot(*self.wrench[3:].tolist()), z_m=z_meas,
+                              end_of_travel=self.switch_closed)
         dz = 0.0
         if self._state == State.TRACK and flange is not None:
             obs = self.observations.actor(

@@ -1,10 +1,12 @@
 """The ROS 2 runtime: the one pipeline (auscult.deploy.pipeline) between the UR driver's topics and its command stream.
 
 Sequence (SAFETY.md):
-1. Connect: wait (bounded) for /joint_states, the wrench, robot_program_running and speed_scaling. Nothing answering
-   is a one-line error, never a hang.
+1. Connect: wait (bounded) for /joint_states, the wrench, robot_program_running and speed_scaling (and, with a
+   spring mount, the I/O states that carry its end-of-travel switch). Nothing answering is a one-line error, never a
+   hang.
 2. Check before motion: the wrench's frame_id and the TCP pose against the description (§9), the flange on the
-   line inside the workspace, the program running and speed scaling 1 (§7), and that this machine's pipeline fits
+   line inside the workspace, a mount's switch open, the program running and speed scaling 1 (§7), and that this
+   machine's pipeline fits
    in the control period (a bundle's rate that cannot be held is refused).
 3. Zero the F/T sensor (if the service exists) only when the arm is still, the force reading steady and the flange
    above the chest's reference height (§7); then build the pipeline, so the filter starts on zeroed readings.
@@ -135,6 +137,13 @@ class Runtime:
                                                  ros_io.message_type(topics.tcp_pose.type), ros_io.qos(topics.tcp_pose))
         self.sub_watchdog = ros_io.poll_subscription(self.node, ros_io.WATCHDOG_ACTIVE_TOPIC, Bool,
                                                      ros_io.qos(transient_local=True))
+        mount = robot.tool.spring_mount
+        # With a spring mount its end-of-travel switch is a lying-sensor detector (SAFETY.md §8), read from the
+        # controller's digital inputs every cycle; a silent stream makes the pipeline's sample stale.
+        self.sub_io = (ros_io.poll_subscription(self.node, topics.io_states.name,
+                                                ros_io.message_type(topics.io_states.type), ros_io.qos(topics.io_states),
+                                                cdr.digital_inputs) if mount.fitted else None)
+        self.switch_closed: bool | None = None
         self.sub_truth = (ros_io.poll_subscription(self.node, ros_io.TRUTH_TOPIC, Float64MultiArray, ros_io.qos())
                           if options.read_truth else None)
         self.pub_cmd = self.node.create_publisher(Float64MultiArray, options.command_topic,
@@ -220,6 +229,8 @@ class Runtime:
             msg, rx = self._joint_msg
             pipe.on_joints(rx, self.names.to_controller(msg.name, msg.position),
                            self.names.to_controller(msg.name, msg.velocity))
+        if self.sub_io is not None:
+            self._drain_switch(clock, pipe)
         for msg, _rx in self.sub_scaling.take(clock):
             self.speed_scaling = float(msg.data)
         for msg, _rx in self.sub_program.take(clock):
@@ -235,6 +246,26 @@ class Runtime:
                     self.log.add(ros_io.TRUTH_TOPIC, "std_msgs/msg/Float64MultiArray", _ns(rx + clock.origin_s), msg)
         if len(self._raw_force) > 4000:
             del self._raw_force[:2000]
+
+    def _drain_switch(self, clock: ros_io.RosClock, pipe: DeployPipeline | None) -> None:
+        """The newest I/O sample's switch input: closed at the level the description gives, and closed (fail-safe)
+        when the sample lacks the pin."""
+        mount, topic = self.opt.robot.tool.spring_mount, self.opt.robot.ros2.topics.io_states
+        newest = None
+        for sample, rx in self.sub_io.take(clock):
+            newest = (sample, rx)
+            if self.log is not None:
+                self.log.add(topic.name, topic.type, _ns(rx + clock.origin_s), sample.data)
+        if newest is None:
+            return
+        sample, rx = newest
+        level = sample.levels.get(mount.switch_input_pin)
+        if level is None and self.switch_closed is not True:
+            self._event(f"{topic.name} has no digital input {mount.switch_input_pin}: the end-of-travel switch "
+                        "counts as closed")
+        self.switch_closed = level is None or level == mount.switch_input_at_end_of_travel
+        if pipe is not None:
+            pipe.on_switch(rx, self.switch_closed)
 
     def _measured_q(self) -> np.ndarray | None:
         if self._joint_msg is None:
@@ -299,7 +330,9 @@ class Runtime:
             return [name for name, ok in ((topics.joint_states.name, self._joint_msg is not None),
                                           (topics.wrench.name, self.frame_id is not None),
                                           (topics.robot_program_running.name, self.program_running is not None),
-                                          (topics.speed_scaling.name, self.speed_scaling is not None)) if not ok]
+                                          (topics.speed_scaling.name, self.speed_scaling is not None),
+                                          (topics.io_states.name, self.sub_io is None or self.switch_closed is not None))
+                    if not ok]
 
         try:
             self._tick_until(lambda: not missing(), self.opt.connect_timeout_s, "waiting for the driver",
@@ -330,6 +363,11 @@ class Runtime:
         if not (self.line.floor_m <= fl.z_m <= self.line.top_m):
             problems.append(f"the flange height {fl.z_m:.4f} m is outside the workspace "
                             f"[{self.line.floor_m:.4f}, {self.line.top_m:.4f}] m")
+        if self.switch_closed:
+            mount = robot.tool.spring_mount
+            problems.append(f"the spring mount's end-of-travel switch reads closed out of contact (input "
+                            f"{mount.switch_input_pin} = {str(mount.switch_input_at_end_of_travel).lower()}): check "
+                            "the mount and its wiring")
         if problems:
             raise ConfigError(problems)
         self._tick_until(self._may_move, self.opt.connect_timeout_s,
@@ -433,12 +471,14 @@ class Runtime:
         return self.stats
 
     def _seed_pipeline(self) -> None:
-        """Feed the pipeline until it holds fresh samples of both streams (the first tick must not see stale ones)."""
+        """Feed the pipeline until it holds fresh samples of every stream (the first tick must not see stale ones)."""
         pipe, timeout = self.pipeline, self.opt.limits.watchdog.sensor_timeout_s
 
         def fresh() -> bool:
             now = self.clock.now()
-            return (now - pipe.wrench_received_s <= 0.5 * timeout) and (now - pipe.joints_received_s <= 0.5 * timeout)
+            stamps = (pipe.wrench_received_s, pipe.joints_received_s,
+                      pipe.switch_received_s if pipe.watch_switch else now)
+            return all(now - t <= 0.5 * timeout for t in stamps)
 
         self._tick_until(fresh, 1.0, "waiting for fresh sensor samples")
 

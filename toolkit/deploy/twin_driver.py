@@ -8,6 +8,9 @@ stepped in real time at the robot's control rate. Like the real driver (REFERENC
   `robot_program_running` (std_msgs/Bool, transient local) when it changes;
 - executes `/forward_position_controller/commands` (std_msgs/Float64MultiArray, controller joint order) through the
   same delayed, smoothed servoj model as training, and holds the last command for ever;
+- with the description's spring mount fitted, publishes the controller's I/O (ur_msgs/IOStates, 18 digital and 2
+  analog inputs and outputs, as the driver's io_and_status_controller) every cycle, the mount's end-of-travel switch on
+  its input;
 - serves `zero_ftsensor` and the dashboard's `power_on`, `brake_release`, `play` and `stop` (std_srvs/Trigger).
 Every name, type and frame comes from the robot description. It also publishes the simulation's ground truth on
 `/auscult/sim/truth` at 100 Hz, which a real driver has not (the dry run's summary and the tests read it).
@@ -16,7 +19,8 @@ Faults (`--fault KIND@[c]START[:DURATION][=VALUE]`, START in seconds after the f
 first contact with `c`): `drop_wrench` (no wrench published), `delay_wrench=S` (the wrench stream stalls, then runs S
 late), `spike_force=N` (N newtons more pressing force read), `stop_program` (program stops; play again after the
 duration), `speed_scaling=F`, `move_patient=M` (the chest base moves M metres over the duration, raised-cosine),
-`kill_runtime` (SIGKILL to --runtime-pid).
+`kill_runtime` (SIGKILL to --runtime-pid), `drift_force=R` (the sensor's reading drifts low at R newtons per second:
+the lying sensor that only the spring mount's switch, or the geometric limits, can catch).
 """
 
 from __future__ import annotations
@@ -43,8 +47,10 @@ from auscult.robots import RobotDescription
 from auscult.wrench import gravity_in_frame
 
 FAULT_KINDS = ("drop_wrench", "delay_wrench", "spike_force", "stop_program", "speed_scaling", "move_patient",
-               "kill_runtime")
-_NEEDS_VALUE = {"delay_wrench", "spike_force", "speed_scaling", "move_patient"}
+               "kill_runtime", "drift_force")
+_NEEDS_VALUE = {"delay_wrench", "spike_force", "speed_scaling", "move_patient", "drift_force"}
+IO_PINS = (18, 2)
+"""Digital and analog pins of each direction in the driver's ur_msgs/IOStates (its io_and_status_controller)."""
 SLOW_RATE_HZ = 100.0
 """tcp_pose, speed_scaling and ground-truth rate (the broadcasters' default state publish rate, an assumption)."""
 DEFAULT_FT_BIAS_N = 1.5
@@ -205,6 +211,9 @@ class TwinDriver:
         self.pub_truth = self.node.create_publisher(Float64MultiArray, ros_io.TRUTH_TOPIC, q())
         self.pub_program = self.io_node.create_publisher(Bool, topics.robot_program_running.name,
                                                          q(topics.robot_program_running))
+        # The switch's two possible samples, serialized once: the only input that changes is the switch's.
+        self.pub_io, self._io_samples = (self._io_publisher(robot) if robot.tool.spring_mount.fitted
+                                         else (None, {}))
         self.sub_cmd = ros_io.poll_subscription(self.node, topics.position_commands.name, Float64MultiArray,
                                                 q(topics.position_commands))
         for service, handler in ((services.zero_ftsensor, self._srv_zero), (services.play, self._srv_play),
@@ -235,6 +244,27 @@ class TwinDriver:
         self._stop = False
         self._sim_t = 0.0
         self._publish_program()
+
+    def _io_publisher(self, robot: RobotDescription):
+        from rclpy.serialization import serialize_message
+
+        topic = robot.ros2.topics.io_states
+        io_type = ros_io.message_type(topic.type)
+        package = topic.type.split("/")[0]
+        digital_type, analog_type = (ros_io.message_type(f"{package}/msg/{name}") for name in ("Digital", "Analog"))
+        mount = robot.tool.spring_mount
+        digital, analog = IO_PINS
+        samples = {}
+        for closed in (False, True):
+            level = mount.switch_input_at_end_of_travel if closed else not mount.switch_input_at_end_of_travel
+            msg = io_type()
+            msg.digital_in_states = [digital_type(pin=i, state=level if i == mount.switch_input_pin else False)
+                                     for i in range(digital)]
+            msg.digital_out_states = [digital_type(pin=i, state=False) for i in range(digital)]
+            msg.analog_in_states = [analog_type(pin=i, domain=analog_type.VOLTAGE) for i in range(analog)]
+            msg.analog_out_states = [analog_type(pin=i, domain=analog_type.VOLTAGE) for i in range(analog)]
+            samples[closed] = serialize_message(msg)
+        return self.node.create_publisher(io_type, topic.name, ros_io.qos(topic)), samples
 
     # -- services (background thread: only flags and the latched topic here) ----------------------------------------
     def _srv_zero(self, _req, res):
@@ -406,6 +436,8 @@ class TwinDriver:
             self._active[spec.kind] = spec
             if spec.kind == "spike_force":
                 plant.extra_wrench[2] -= spec.value
+            elif spec.kind == "drift_force":
+                plant.extra_wrench[2] += spec.value * elapsed  # reads low: pressing is negative Fz
             elif spec.kind == "speed_scaling":
                 scaling = spec.value
         self.speed_scaling = scaling
@@ -425,6 +457,8 @@ class TwinDriver:
         joints.effort = [0.0] * 6
         self.pub_joints.publish(joints)
         self._publish_wrench(wrench_msg, plant.wrench())
+        if self.pub_io is not None:
+            self.pub_io.publish(self._io_samples[bool(plant.core.end_of_travel[0])])
         if slow:
             truth.data = [sim_t, plant.contact_force_n, plant.chest_z_m, plant.flange_z_m]
             self.pub_truth.publish(truth)
