@@ -1,5 +1,6 @@
 """The spring mount's end-of-travel switch (SAFETY.md §8): a force detector independent of the F/T sensor, from the
-robot description through the simulated world to the supervisor's retract, and read by the deploy runtime from the driver's I/O states."""
+robot description through the simulated world to the supervisor's retract, and read by the deploy runtime from the
+driver's I/O states."""
 
 from __future__ import annotations
 

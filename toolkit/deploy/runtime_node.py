@@ -140,8 +140,8 @@ class Runtime:
         mount = robot.tool.spring_mount
         # With a spring mount its end-of-travel switch is a lying-sensor detector (SAFETY.md §8), read from the
         # controller's digital inputs every cycle; a silent stream makes the pipeline's sample stale.
-        self.sub_io = (ros_io.poll_subscription(self.node, topics.io_states.name,
-                                                ros_io.message_type(topics.io_states.type), ros_io.qos(topics.io_states),
+        io = topics.io_states
+        self.sub_io = (ros_io.poll_subscription(self.node, io.name, ros_io.message_type(io.type), ros_io.qos(io),
                                                 cdr.digital_inputs) if mount.fitted else None)
         self.switch_closed: bool | None = None
         self.sub_truth = (ros_io.poll_subscription(self.node, ros_io.TRUTH_TOPIC, Float64MultiArray, ros_io.qos())
@@ -331,8 +331,8 @@ class Runtime:
                                           (topics.wrench.name, self.frame_id is not None),
                                           (topics.robot_program_running.name, self.program_running is not None),
                                           (topics.speed_scaling.name, self.speed_scaling is not None),
-                                          (topics.io_states.name, self.sub_io is None or self.switch_closed is not None))
-                    if not ok]
+                                          (topics.io_states.name,
+                                           self.sub_io is None or self.switch_closed is not None)) if not ok]
 
         try:
             self._tick_until(lambda: not missing(), self.opt.connect_timeout_s, "waiting for the driver",
