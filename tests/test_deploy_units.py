@@ -114,24 +114,30 @@ def _mounted(robot):
     return robot.model_copy(update={"tool": robot.tool.model_copy(update={"spring_mount": mount})})
 
 
+def _started_at_home(robot, limits):
+    """A pipeline for `robot` started from the home pose with zero force: (pipeline, home joints)."""
+    from auscult.deploy.controllers import load_controller
+    from auscult.deploy.line import DeployLine
+    from auscult.deploy.pipeline import DeployPipeline
+
+    line = DeployLine(robot, limits)
+    pipe = DeployPipeline(line, limits, load_controller("pi", None, robot, 500.0, limits.force.desired_n), DT_S)
+    q = line.joints_at(line.home_z_m)
+    pipe.on_joints(0.0, q, np.zeros(6))
+    pipe.on_wrench(0.0, np.zeros(6))
+    pipe.start()
+    return pipe, q
+
+
 @pytest.mark.parametrize(("switch", "expect"), [
     (None, "SENSOR_STALE"),  # a mount whose input stream never arrived: the sample is not fresh
     (False, None),
     (True, "END_OF_TRAVEL"),
 ])
 def test_with_a_spring_mount_the_pipeline_reads_its_switch_as_a_sensor(robot, limits, switch, expect):
-    from auscult.deploy.controllers import load_controller
-    from auscult.deploy.line import DeployLine
-    from auscult.deploy.pipeline import DeployPipeline
     from auscult.safety.fault import Fault
 
-    mounted = _mounted(robot)
-    line = DeployLine(mounted, limits)
-    pipe = DeployPipeline(line, limits, load_controller("pi", None, mounted, 500.0, limits.force.desired_n), DT_S)
-    q = line.joints_at(line.home_z_m)
-    pipe.on_joints(0.0, q, np.zeros(6))
-    pipe.on_wrench(0.0, np.zeros(6))
-    pipe.start()
+    pipe, q = _started_at_home(_mounted(robot), limits)
     faults = 0
     for k in range(1, 4):
         pipe.on_joints(k * DT_S, q, np.zeros(6))
@@ -143,16 +149,7 @@ def test_with_a_spring_mount_the_pipeline_reads_its_switch_as_a_sensor(robot, li
 
 
 def test_a_rigid_tool_needs_no_switch_samples(robot, limits):
-    from auscult.deploy.controllers import load_controller
-    from auscult.deploy.line import DeployLine
-    from auscult.deploy.pipeline import DeployPipeline
-
-    line = DeployLine(robot, limits)
-    pipe = DeployPipeline(line, limits, load_controller("pi", None, robot, 500.0, limits.force.desired_n), DT_S)
-    q = line.joints_at(line.home_z_m)
-    pipe.on_joints(0.0, q, np.zeros(6))
-    pipe.on_wrench(0.0, np.zeros(6))
-    pipe.start()
+    pipe, _q = _started_at_home(robot, limits)
     assert not pipe.watch_switch and pipe.tick(1e-4).faults == 0
 
 
