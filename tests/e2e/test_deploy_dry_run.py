@@ -154,6 +154,12 @@ def _deployed_safely(duration_s: float, *extra: str, **options: Any) -> Callable
     return run
 
 
+def _ran_its_course(summary: dict) -> bool:
+    """The host did not end the run early: no stale sample, and no runtime stall long enough for the watchdog to take
+    over (a clean-clone CI run saw the runtime's heartbeat silent for 67 ms, 3.5 s into an 8 s run)."""
+    return "SENSOR_STALE" not in summary["faults"] and not summary["watchdog_took_over"]
+
+
 def test_dry_run_tracks_logs_and_ends_retracted(tmp_path, serial):
     from auscult.deploy.recorder import read_topics
 
@@ -164,7 +170,7 @@ def test_dry_run_tracks_logs_and_ends_retracted(tmp_path, serial):
         assert summary["true_force_max_n"] < LIMITS.force.hard_limit_n or "FORCE_HARD" in summary["faults"]
         return summary, twin
 
-    folder, summary, twin = _until_reached(tmp_path, run, lambda summary, _: "SENSOR_STALE" not in summary["faults"],
+    folder, summary, twin = _until_reached(tmp_path, run, lambda summary, _: _ran_its_course(summary),
                                            f"{RATE_GAP}: every run ended before its 12 s")
     topics = read_topics(folder / "run.mcap")
     for topic in ("/joint_states", "/force_torque_sensor_broadcaster/wrench", "/forward_position_controller/commands",
@@ -193,7 +199,7 @@ def test_dry_run_at_250_hz_holds_its_rate_and_tracks(tmp_path, serial):
     training core senses) the driver's 500 Hz samples of the servo's 250 Hz ripple do not trip the lie check."""
     _folder, summary, _twin = _until_reached(
         tmp_path, _deployed_safely(8.0, rate_hz=LOW_RATE_HZ),
-        lambda summary, _twin: summary["loop"]["rate_held"] and "SENSOR_STALE" not in summary["faults"],
+        lambda summary, _twin: summary["loop"]["rate_held"] and _ran_its_course(summary),
         f"the loop did not keep {LOW_RATE_HZ:g} Hz on this machine now")
     others = set(summary["faults"]) - {"STOP_REQUESTED"}  # STOP_REQUESTED: the end of --duration
     # Averaging a period of samples removed the SENSOR_LIE at the approach that aliased 500 Hz samples caused (it

@@ -55,10 +55,15 @@ def load_controller(name: str, policy_dir: Path | None, robot: RobotDescription,
                                 latency_s if m.observes_command_latency else None)
     if policy_dir is not None:
         raise ConfigError(f"--policy: only the 'policy' controller takes a bundle, not {name!r}")
-    from auscult.controllers.context import ControllerContext
+    from auscult.controllers.context import REFERENCE_STIFFNESS_N_PER_M, ControllerContext, series_stiffness_n_per_m
 
+    mount = robot.tool.spring_mount
+    # Behind a fitted mount the gains are scheduled on the spring in series, as in evaluation.
+    nominal_n_per_m = series_stiffness_n_per_m(REFERENCE_STIFFNESS_N_PER_M,
+                                               mount.stiffness_n_per_m if mount.fitted else None)
     context = ControllerContext.uniform(1, control_dt_s=1.0 / rate_hz, action_bound_m=env.action_bound_m,
                                         history_len=env.history_len, history_stride=env.history_stride,
+                                        nominal_stiffness_n_per_m=nominal_n_per_m,
                                         latency_s=robot.control.command_latency_s)
     if name == "pi":
         from auscult.controllers.pi import PIConfig, PIController
