@@ -15,7 +15,8 @@ from auscult.core import AuscultationCore
 from auscult.deploy.dry_run import check_tool_deployable
 from auscult.env_config import EnvConfig
 from auscult.errors import ConfigError
-from auscult.fault_injection import HarnessConfig, IntegralForceController, WorldContext, detection_bound_s, run_batch
+from auscult.fault_injection import (HarnessConfig, IntegralForceController, WorldContext, detection_bound_s, run_batch,
+                                     switch_bound_n)
 from auscult.randomization import load_randomization
 from auscult.robots import RobotDescription, load_robot
 from auscult.safety.fault import Fault
@@ -87,12 +88,30 @@ def test_a_switch_beyond_the_travel_is_refused() -> None:
 
 def test_the_switch_bounds_a_drifts_detection_below_the_geometric_limits() -> None:
     limits = load_safety_limits(shipped_limits_path())
-    rigid, mounted = (WorldContext(0.002, limits, np.array([3800.0]), np.array([0.0157]), np.array([0.037]),
-                                   np.array([0.0026]), np.array([4.0]), np.array([0.3]), np.array([5.0]),
-                                   np.array([switch])) for switch in (np.inf, 12.5))
+    rigid, mounted = _contexts(limits)
     rate = {"rate_n_per_s": np.array([3.0])}
     assert detection_bound_s("bias_drift", rate, mounted)[0] == pytest.approx(7.5 / 3.0 + 0.002 + 4.0)
     assert detection_bound_s("bias_drift", rate, rigid)[0] == pytest.approx(57.0 / 3 + 4.0)
+
+
+def _contexts(limits):
+    """One paper world, rigid and behind a 400 N/m mount whose switch closes at 12.5 N, 2 mm before its end stop."""
+    return (WorldContext(0.002, limits, np.array([3800.0]), np.array([0.0157]), np.array([0.037]),
+                         np.array([0.0026]), np.array([4.0]), np.array([0.3]), np.array([5.0]), np.array([switch]),
+                         np.array([mount_n_per_m]), np.array([margin_m]))
+            for switch, mount_n_per_m, margin_m in ((np.inf, np.inf, 0.0), (12.5, 400.0, 0.002)))
+
+
+def test_the_switch_bounds_a_lie_by_the_spring_then_the_skin_past_the_end_stop() -> None:
+    """Pressing on for a cycle and the 37 ms latency at 0.01 m/s (0.39 mm) stays on the spring in series with the
+    skin; at 0.1 m/s (3.9 mm) the spring reaches its end stop after 0.8 N (2.21 mm of flange travel) and the skin
+    takes the rest. Without a mount there is no such bound."""
+    rigid, mounted = _contexts(load_safety_limits(shipped_limits_path()))
+    series = 3800.0 * 400.0 / (3800.0 + 400.0)
+    slow, fast = switch_bound_n(mounted, np.array([0.01]))[0], switch_bound_n(mounted, np.array([0.1]))[0]
+    assert slow == pytest.approx(12.5 + series * 0.01 * 0.039)
+    assert fast == pytest.approx(12.5 + 0.8 + 3800.0 * (0.1 * 0.039 - 0.8 / series))
+    assert switch_bound_n(rigid, np.array([0.01]))[0] == np.inf
 
 
 def test_deploy_takes_a_fitted_mount_only_with_its_switch_and_the_io_messages(monkeypatch) -> None:

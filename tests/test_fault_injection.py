@@ -132,7 +132,8 @@ def test_a_paper_worlds_dropout_bound_is_the_hand_value(episodes) -> None:
 
 def test_detection_bounds_follow_from_the_limits() -> None:
     ctx = WorldContext(DT_S, LIMITS, np.array([3800.0]), np.array([0.0157]), np.array([0.037]),
-                       np.array([0.0026]), np.array([4.0]), np.array([0.3]), np.array([5.0]), np.array([np.inf]))
+                       np.array([0.0026]), np.array([4.0]), np.array([0.3]), np.array([5.0]), np.array([np.inf]),
+                       np.array([np.inf]), np.array([0.0]))
     one = np.ones(1)
     assert detection_bound_s("nan_wrench", {}, ctx)[0] == DT_S
     assert detection_bound_s("bad_command", {}, ctx)[0] == 0.0

@@ -9,7 +9,10 @@ passes or fails against a bound computed *before it runs* from the limits and th
 k the world's skin stiffness (×3 for the stiffness change), v the worst relative approach speed (tracking max speed +
 the world's chest peak speed, + the cough's peak speed for coughs), t_detect the kind's detection bound derived from
 the limits (`detection_bound_s`, every derivation in one place), latency the world's command latency (+ jitter) plus
-one control cycle. It is a bound, not a target: it applies to faults that do not raise the force as well.
+one control cycle. It is a bound, not a target: it applies to faults that do not raise the force as well. For the
+lies of the F/T sensor (bias jump and drift), which no limit on the reading sees, a fitted spring mount's switch gives
+a second bound that needs no reading (`switch_bound_n`: the switch's force plus what the arm can add before the
+retract moves it); such an episode is judged against the smaller of the two.
 
 An episode: a fresh world starts tracking at the contact-detect force under the controller under test (a simple
 stand-in force loop by default, any `Controller` can be plugged in); after the settling time and at least one full
@@ -118,6 +121,10 @@ class WorldContext:
     desired_force_n: np.ndarray
     switch_force_n: np.ndarray
     """Contact force at which the mount's end-of-travel switch closes (inf without a fitted mount and switch)."""
+    mount_stiffness_n_per_m: np.ndarray
+    """The mount's spring (inf without a fitted mount)."""
+    mount_stop_margin_m: np.ndarray
+    """Spring compression from the switch to the end stop (0 without a fitted mount and switch)."""
 
     @classmethod
     def of(cls, core: AuscultationCore) -> WorldContext:
@@ -128,16 +135,20 @@ class WorldContext:
             heartbeat_amplitude_m=p["heartbeat_amplitude_m"], heartbeat_rate_hz=p["heartbeat_rate_hz"])
         delay_s = np.ceil(p["obs_latency_s"] / dt - 1e-9) * dt
         lag_s = np.where(np.isfinite(p["ft_bandwidth_hz"]), 1.0 / (2 * np.pi * p["ft_bandwidth_hz"]), 0.0)
+        n, mount = core.num_worlds, core.robot.tool.spring_mount
+        switch = core.switch_at_m is not None
         return cls(dt_s=dt, limits=core.limits, stiffness_n_per_m=p["stiffness_n_per_m"].copy(),
                    chest_peak_speed_m_per_s=peak_speed_m_per_s(breathing),
                    latency_s=p["command_latency_s"] + p["command_latency_jitter_s"] + dt,
                    sensing_s=delay_s + lag_s, period_s=p["period_s"].copy(), force_noise_n=p["ft_force_noise_n"].copy(),
-                   desired_force_n=p["desired_force_n"].copy(), switch_force_n=core.switch_force_n)
+                   desired_force_n=p["desired_force_n"].copy(), switch_force_n=core.switch_force_n,
+                   mount_stiffness_n_per_m=p["mount_stiffness_n_per_m"].copy() if switch else np.full(n, np.inf),
+                   mount_stop_margin_m=np.full(n, mount.travel_m - core.switch_at_m if switch else 0.0))
 
     def take(self, rows: np.ndarray) -> WorldContext:
         return WorldContext(self.dt_s, self.limits, *(getattr(self, name)[rows] for name in (
             "stiffness_n_per_m", "chest_peak_speed_m_per_s", "latency_s", "sensing_s", "period_s", "force_noise_n",
-            "desired_force_n", "switch_force_n")))
+            "desired_force_n", "switch_force_n", "mount_stiffness_n_per_m", "mount_stop_margin_m")))
 
 
 def force_bound_n(hard_limit_n: float, stiffness_n_per_m: np.ndarray | float,
@@ -146,6 +157,24 @@ def force_bound_n(hard_limit_n: float, stiffness_n_per_m: np.ndarray | float,
     """The pass bound of SAFETY.md §10: hard_limit + k·v·(t_detect + latency) [N]."""
     return hard_limit_n + np.asarray(stiffness_n_per_m) * np.asarray(approach_speed_m_per_s) * (
         np.asarray(detect_s) + np.asarray(latency_s))
+
+
+def switch_bound_n(ctx: WorldContext, speed_m_per_s: np.ndarray) -> np.ndarray:
+    """The true force a lying F/T sensor can hide behind a fitted mount's end-of-travel switch [N] (inf without one).
+
+    The switch closes at its force and is read on the next tick; the retract moves the arm after the command latency.
+    Until then the arm and chest close in by at most speed·(dt + latency): through the spring in series with the skin
+    until the spring reaches its end stop (the switch sits `mount_stop_margin_m` before it), on the skin alone after.
+    """
+    push_m = speed_m_per_s * (ctx.dt_s + ctx.latency_s)
+    k = ctx.stiffness_n_per_m
+    fitted = np.isfinite(ctx.switch_force_n)
+    k_mount = np.where(fitted, ctx.mount_stiffness_n_per_m, 1.0)  # 1.0: any finite value; those worlds get inf
+    k_series = k * k_mount / (k + k_mount)
+    to_stop_n = k_mount * ctx.mount_stop_margin_m
+    to_stop_m = to_stop_n / k_series
+    rise_n = np.where(push_m <= to_stop_m, k_series * push_m, to_stop_n + k * (push_m - to_stop_m))
+    return np.where(fitted, ctx.switch_force_n + rise_n, np.inf)
 
 
 # -- fault profiles ----------------------------------------------------------------------------------------------------
@@ -171,6 +200,8 @@ class FaultKind:
     """Whether the need to detect is decided by the limits' rules applied to the readings (faults of the world)."""
     expected: Fault = Fault(0)
     """The flags this fault should raise (for the report; any flag counts as a detection)."""
+    lies_about_force: bool = False
+    """The F/T reading understates the force (a bias): a mount's switch bounds it too (`switch_bound_n`)."""
 
     def draw(self, rng: np.random.Generator, ctx: WorldContext, world: int) -> dict[str, float]:
         """This episode's profile parameters (ctx: all worlds of the batch; `world` indexes this one)."""
@@ -320,6 +351,7 @@ class LostContact(FaultKind):
 
 class BiasJump(FaultKind):
     name, summary = "bias_jump", "the sensor suddenly reads 3–18 N low (and stays so)"
+    lies_about_force = True
     post_window_s = 1.0
     expected = Fault.SENSOR_LIE | Fault.END_OF_TRAVEL
 
@@ -333,6 +365,7 @@ class BiasJump(FaultKind):
 
 class BiasDrift(FaultKind):
     name, summary = "bias_drift", "the sensor's reading drifts low at 0.5–3 N/s"
+    lies_about_force = True
     post_window_s = 10.0  # long enough for the faster drifts to carry the true force past the hard limit, and to
     # reach the deadline of the spring mount's switch for drifts above ~1.3 N/s
     expected = Fault.WORKSPACE | Fault.INDENTATION | Fault.END_OF_TRAVEL
@@ -608,6 +641,8 @@ def run_batch(kinds: Sequence[str], seed: int, config: HarnessConfig = HarnessCo
             kind.extra_speed_m_per_s(p) if p else 0.0)
         t_det[rows] = detection_bound_s(name, p, sub)
         bound[rows] = force_bound_n(lim.force.hard_limit_n, k_eff[rows], v_eff[rows], t_det[rows], sub.latency_s)
+        if kind.lies_about_force:
+            bound[rows] = np.minimum(bound[rows], switch_bound_n(sub, v_eff[rows]))
         deadline[rows] = detection_deadline_s(name, p, sub)
         groups.append((kind, rows, p))
 
