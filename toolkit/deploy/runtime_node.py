@@ -6,8 +6,7 @@ Sequence (SAFETY.md):
    hang.
 2. Check before motion: the wrench's frame_id and the TCP pose against the description (§9), the flange on the
    line inside the workspace, a mount's switch open, the program running and speed scaling 1 (§7), and that this
-   machine's pipeline fits
-   in the control period (a bundle's rate that cannot be held is refused).
+   machine's pipeline fits in the control period (a bundle's rate that cannot be held is refused).
 3. Zero the F/T sensor (if the service exists) only when the arm is still, the force reading steady and the flange
    above the chest's reference height (§7); then build the pipeline, so the filter starts on zeroed readings.
 4. Stream: a monotonic clock ticks the loop (§3); each tick drains the subscriptions, ticks the pipeline and sends
@@ -248,24 +247,25 @@ class Runtime:
             del self._raw_force[:2000]
 
     def _drain_switch(self, clock: ros_io.RosClock, pipe: DeployPipeline | None) -> None:
-        """The newest I/O sample's switch input: closed at the level the description gives, and closed (fail-safe)
-        when the sample lacks the pin."""
+        """The switch input of this cycle's I/O samples: closed if any of them reads the level the description gives
+        for the end of travel (a closure between two ticks is not lost), and closed (fail-safe) in a sample that lacks
+        the pin."""
         mount, topic = self.opt.robot.tool.spring_mount, self.opt.robot.ros2.topics.io_states
-        newest = None
+        closed, latest_s = False, None
         for sample, rx in self.sub_io.take(clock):
-            newest = (sample, rx)
+            level = sample.levels.get(mount.switch_input_pin)
+            if level is None and self.switch_closed is not True:
+                self._event(f"{topic.name} has no digital input {mount.switch_input_pin}: the end-of-travel switch "
+                            "counts as closed")
+            closed = closed or level is None or level == mount.switch_input_at_end_of_travel
+            latest_s = rx
             if self.log is not None:
                 self.log.add(topic.name, topic.type, _ns(rx + clock.origin_s), sample.data)
-        if newest is None:
+        if latest_s is None:
             return
-        sample, rx = newest
-        level = sample.levels.get(mount.switch_input_pin)
-        if level is None and self.switch_closed is not True:
-            self._event(f"{topic.name} has no digital input {mount.switch_input_pin}: the end-of-travel switch "
-                        "counts as closed")
-        self.switch_closed = level is None or level == mount.switch_input_at_end_of_travel
+        self.switch_closed = closed
         if pipe is not None:
-            pipe.on_switch(rx, self.switch_closed)
+            pipe.on_switch(latest_s, closed)
 
     def _measured_q(self) -> np.ndarray | None:
         if self._joint_msg is None:
