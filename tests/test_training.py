@@ -408,6 +408,7 @@ def test_train_cli_runs_a_tiny_config(tmp_path):
     (["--resume", "{tmp}/empty"], "no checkpoints"),
     (["--resume", "{tmp}/empty", "--seed", "1"], "--seed: cannot be combined with --resume"),
     (["--run-dir", "{tmp}/existing"], "already exists and is not an empty directory"),
+    (["--run-dir", "{tmp}/failed"], "holds no checkpoint (a start that failed before its first one?)"),
     pytest.param(["--device", "cuda"], "CUDA is not available here",
                  marks=pytest.mark.skipif(torch.cuda.is_available(), reason="CUDA is available")),
 ])
@@ -417,6 +418,8 @@ def test_train_cli_rejects_bad_input_with_one_line_and_touches_nothing(tmp_path,
     (tmp_path / "empty").mkdir()
     (tmp_path / "existing").mkdir()
     (tmp_path / "existing" / "model_0.pt").write_bytes(b"precious")
+    (tmp_path / "failed").mkdir()
+    (tmp_path / "failed" / "config.yaml").write_text("what a start writes before its first checkpoint\n")
     before = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*"))
     result = CliRunner().invoke(app, ["train", *[a.format(tmp=tmp_path) for a in args]])
     assert result.exit_code == 1

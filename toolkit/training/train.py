@@ -142,6 +142,10 @@ def train(cfg: TrainConfig, run_dir: str | Path, *, command: str | None = None, 
     device = resolve_device(cfg.device, dist)
     if dist.is_main:
         if run_dir.exists() and (not run_dir.is_dir() or any(run_dir.iterdir())):
+            if run_dir.is_dir() and not any(CHECKPOINT_PATTERN.fullmatch(p.name) for p in run_dir.iterdir()):
+                raise ConfigError(f"{run_dir}: already exists and holds no checkpoint (a start that failed before "
+                                  "its first one?), so there is nothing to --resume; look at it, remove it, or "
+                                  "choose another --run-dir")
             raise ConfigError(f"{run_dir}: already exists and is not an empty directory; choose another --run-dir, "
                               f"or continue that run with --resume {run_dir}")
         run_dir.mkdir(parents=True, exist_ok=True)
