@@ -310,7 +310,7 @@ class Supervisor:
         self._state[to_hold] = _HOLD
         if to_retract.any():
             self._state[to_retract] = _RETRACT
-            goal = np.minimum(self._z + self._lim.retract.distance_m + self._mount_drop_m, self._top_m)
+            goal = retract_goal_m(self._z, self._lim.retract.distance_m, self._mount_drop_m, self._top_m)
             self._retract_goal_m = np.where(to_retract, goal, self._retract_goal_m)
             self._retract.reset(to_retract, self._z, self._speed, self._accel)
 
@@ -436,6 +436,12 @@ class Supervisor:
 
     def _mask(self, mask: ArrayLike) -> BoolArray:
         return np.broadcast_to(np.asarray(mask, dtype=bool), (self._n,)).copy()
+
+
+def retract_goal_m(z_m: ArrayLike, distance_m: float, mount_drop_m: ArrayLike, top_m: ArrayLike) -> Array:
+    """Where a retract from z_m ends: distance_m higher, plus a spring mount's drop (off the chest the spring extends
+    again, so the head clears by distance_m only if the flange rises that much more), at most the workspace top."""
+    return np.minimum(np.asarray(z_m, dtype=float) + distance_m + mount_drop_m, top_m)
 
 
 def _clip(x: Array, low: Array, high: Array) -> Array:

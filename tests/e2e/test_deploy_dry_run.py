@@ -291,9 +291,24 @@ def test_ctrl_c_mid_contact_retracts(tmp_path, serial):
     assert not summary["watchdog_took_over"]
 
 
-def test_killed_runtime_is_retracted_by_the_watchdog(tmp_path, serial):
+def _mounted_robot_file(folder: Path) -> Path:
+    """The shipped description with its spring mount (and end-of-travel switch) fitted, written into folder."""
+    shipped = load_robot("ur5e")
+    text = (Path(shipped.mjcf_path).parent / "ur5e.yaml").read_text()
+    text = text.replace("mjcf_file: ur5e.xml", f"mjcf_file: {shipped.mjcf_path}").replace("    fitted: false",
+                                                                                         "    fitted: true")
+    path = folder / "ur5e_spring_mount.yaml"
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("mounted", [False, True], ids=["rigid", "spring_mount"])
+def test_killed_runtime_is_retracted_by_the_watchdog(tmp_path, serial, mounted):
+    """Behind a spring mount the watchdog's retract adds the mount's drop back, as the supervisor's does, so it still
+    ends clear of the chest."""
     report = tmp_path / "twin.json"
-    proc = subprocess.run(_args(tmp_path, 30.0, "--quiet", "--twin-fault", "kill_runtime@2.5"),
+    robot = ("--robot", str(_mounted_robot_file(tmp_path))) if mounted else ()
+    proc = subprocess.run(_args(tmp_path, 30.0, "--quiet", "--twin-fault", "kill_runtime@2.5", *robot),
                           capture_output=True, text=True, timeout=90, check=False)
     _xfail_if_refused(proc.returncode, proc.stderr)
     if proc.returncode == 0:  # the runtime had ended (and stopped safely) before the kill
@@ -310,6 +325,9 @@ def test_killed_runtime_is_retracted_by_the_watchdog(tmp_path, serial):
     _assert_safe_end(tmp_path, retracted=True)
     dog = json.loads(dog_result.read_text())
     assert dog["took_over"] and dog["arrived"], dog
+    line = DeployLine(load_robot(robot[1]), LIMITS) if mounted else LINE
+    rise = min(LIMITS.retract.distance_m + line.mount_drop_m, line.top_m - dog["retract_from_z_m"])
+    assert dog["retract_to_z_m"] - dog["retract_from_z_m"] == pytest.approx(rise, abs=1e-9), dog
     # The program was stopped only once the arm was there: a stop mid-retract would freeze it on the chest.
     assert twin["final_flange_z_m"] >= CHEST_TOP_M + 0.02 - watchdog.ARRIVAL_TOL_M, _diagnosis(twin, tmp_path / "logs")
 
@@ -366,12 +384,7 @@ def test_with_a_spring_mount_a_drifting_sensor_is_caught_by_the_switch_and_retra
     from auscult.fault_injection import WorldContext, switch_bound_n
     from auscult.randomization import load_randomization
 
-    shipped = load_robot("ur5e")
-    text = (Path(shipped.mjcf_path).parent / "ur5e.yaml").read_text()
-    text = text.replace("mjcf_file: ur5e.xml", f"mjcf_file: {shipped.mjcf_path}").replace("    fitted: false",
-                                                                                         "    fitted: true")
-    robot_file = tmp_path / "ur5e_spring_mount.yaml"
-    robot_file.write_text(text)
+    robot_file = _mounted_robot_file(tmp_path)
     mounted = load_robot(str(robot_file))
     ctx = WorldContext.of(AuscultationCore(mounted, load_randomization("paper"), EnvConfig(), num_worlds=1, seed=0))
     ctx = dataclasses.replace(ctx, dt_s=1.0 / RATE_HZ, stiffness_n_per_m=np.array([PAPER_STIFFNESS_N_PER_M]),

@@ -5,7 +5,8 @@ chest. The watchdog listens to the runtime's heartbeat and to the command stream
 heartbeat older than its timeout makes it take over:
 1. it announces the take-over (`/auscult/watchdog/active`, transient local), so a runtime that wakes up stops;
 2. it plans a jerk-limited retract with the *retract* limits from the last command's height and speed (a stop is a
-   trajectory, §5) up by `retract.distance_m`, capped at the workspace top, and streams it along the line;
+   trajectory, §5) up by `retract.distance_m` (plus a spring mount's drop), capped at the workspace top, and
+   streams it along the line;
 3. keeps streaming the retract's end until /joint_states shows the arm there: stopping the program earlier would
    freeze the arm wherever the delayed servo had got to, on the chest if the retract had barely begun;
 4. then stops the robot program through the dashboard where that service exists, and exits. If the arm does not
@@ -27,6 +28,7 @@ from auscult.deploy.line import DeployLine
 from auscult.robots import RobotDescription
 from auscult.safety.limits import SafetyLimits
 from auscult.safety.smoother import SetpointSmoother
+from auscult.safety.supervisor import retract_goal_m
 
 DEFAULT_HEARTBEAT_TIMEOUT_S = 0.03
 """15 cycles at 500 Hz: long enough that scheduling jitter on a loaded machine is not a crash, short enough that a
@@ -129,7 +131,7 @@ class Watchdog:
         z_last = line.flange(commands[-1]).z_m
         speed = (z_last - line.flange(commands[0]).z_m) / dt if len(commands) == 2 else 0.0
         z0 = float(np.clip(z_last, line.floor_m, line.top_m))
-        goal = min(z0 + lim.retract.distance_m, line.top_m)
+        goal = float(retract_goal_m(z0, lim.retract.distance_m, line.mount_drop_m, line.top_m))
         smoother = SetpointSmoother(dt, lim.retract.axis_limits(), line.floor_m, line.top_m)
         smoother.reset(z0, speed, 0.0)
         msg = Float64MultiArray()
