@@ -74,19 +74,24 @@ class SpringMountDescription(_Strict):
         description="Compression at which the end-of-travel switch closes, m (at most travel_m); null: no switch. "
                     "A closed switch shows the true force is at least stiffness × this, whatever the F/T sensor "
                     "reads (SAFETY.md §8).")
-    switch_input_pin: int = Field(
-        ge=0, le=17, description="The controller's digital input the switch is wired to: its pin in the driver's "
-                                 "ur_msgs/IOStates digital_in_states (0–7 standard, 8–15 configurable, 16–17 the "
-                                 "tool connector's).")
-    switch_input_at_end_of_travel: bool = Field(
-        description="The input's level once the switch has closed. false: a normally-closed contact holds the input "
-                    "high until the end of travel, so a broken wire also reads as end of travel (fail-safe).")
+    switch_input_pin: int | None = Field(
+        None, ge=0, le=17, description="The controller's digital input the switch is wired to: its pin in the "
+                                       "driver's ur_msgs/IOStates digital_in_states (0–7 standard, 8–15 "
+                                       "configurable, 16–17 the tool connector's); needed once the mount is fitted.")
+    switch_input_at_end_of_travel: bool | None = Field(
+        None, description="The input's level once the switch has closed; needed once the mount is fitted. false: a "
+                          "normally-closed contact holds the input high until the end of travel, so a broken wire "
+                          "also reads as end of travel (fail-safe).")
 
     @model_validator(mode="after")
     def _switch_within_travel(self) -> SpringMountDescription:
         if self.end_of_travel_switch_m is not None and self.end_of_travel_switch_m > self.travel_m:
             raise ValueError(f"end_of_travel_switch_m ({self.end_of_travel_switch_m} m) is beyond travel_m "
                              f"({self.travel_m} m): the switch could never close")
+        wiring = (self.switch_input_pin, self.switch_input_at_end_of_travel)
+        if self.fitted and self.end_of_travel_switch_m is not None and None in wiring:
+            raise ValueError("a fitted mount's switch is read from the controller's inputs: give switch_input_pin "
+                             "and switch_input_at_end_of_travel")
         return self
 
 
@@ -139,8 +144,9 @@ class RosTopics(_Strict):
     velocity_commands: RosTopic = Field(description="Joint velocity commands (rad/s), controller joint order.")
     speed_scaling: RosTopic = Field(description="Speed scaling set on the pendant, fraction 0–1.")
     robot_program_running: RosTopic = Field(description="Whether the external-control program runs.")
-    io_states: RosTopic = Field(description="The controller's digital and analog I/O (read for the spring mount's "
-                                            "end-of-travel switch).")
+    io_states: RosTopic | None = Field(None, description="The controller's digital and analog I/O, where the spring "
+                                                         "mount's end-of-travel switch is read; needed once the "
+                                                         "mount is fitted.")
 
 
 class RosServices(_Strict):
@@ -211,6 +217,10 @@ class RobotDescription(_Strict):
         ]
         if outside:
             raise ValueError(f"home_joint_positions_rad outside the joint limits: {'; '.join(outside)}")
+        mount = self.tool.spring_mount
+        if mount.fitted and mount.end_of_travel_switch_m is not None and self.ros2.topics.io_states is None:
+            raise ValueError("tool.spring_mount is fitted with a switch: ros2.topics.io_states must name the "
+                             "controller's I/O-state topic it is read from")
         return self
 
     @property

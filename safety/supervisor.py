@@ -144,10 +144,10 @@ class Supervisor:
 
     def __init__(self, n: int, limits: SafetyLimits, dt_s: float, site_z_m: ArrayLike, mount_drop_m: ArrayLike = 0.0):
         """site_z_m: flange height (base frame) at which the head touches the resting chest at the site, (N,) or
-        scalar: the workspace and the approach are relative to it. mount_drop_m: how much lower a fitted spring mount
-        puts that reference (`auscult.robots.description.mount_workspace_drop_m`, already in site_z_m); the breath's
-        reach above a hold, a retract's distance and the indentation depth add it back (the spring's compression lowers
-        the flange without pressing harder; off the chest the spring extends again)."""
+        scalar: the workspace and the approach are relative to it. mount_drop_m: how far a fitted spring mount's
+        compression may lower the flange (`auscult.robots.description.mount_workspace_drop_m`): it lowers the
+        workspace floor and the indentation limit (the compression lowers the flange without pressing harder) and
+        lengthens a retract (off the chest the spring extends again); the top and the breath's reach stay."""
         if n < 1 or not (math.isfinite(dt_s) and dt_s > 0):
             raise ValueError(f"need n >= 1 and a positive finite dt_s, got n={n}, dt_s={dt_s}")
         watchdog = limits.watchdog
@@ -430,9 +430,10 @@ class Supervisor:
             raise ValueError("site_z_m must be finite and mount_drop_m finite and >= 0")
         self._mount_drop_m[mask] = drop[mask]
         ws = self._lim.workspace
-        self._floor_m[mask], self._top_m[mask] = site[mask] + ws.z_min_m, site[mask] + ws.z_max_m
+        self._floor_m[mask] = site[mask] + ws.z_min_m - drop[mask]
+        self._top_m[mask] = site[mask] + ws.z_max_m
         # The highest chest of the patient envelope: 2·α_max above the resting chest's contact height.
-        self._hold_above_m[mask] = site[mask] + drop[mask] + 2 * self._lim.patient.max_amplitude_m
+        self._hold_above_m[mask] = site[mask] + 2 * self._lim.patient.max_amplitude_m
 
     def _mask(self, mask: ArrayLike) -> BoolArray:
         return np.broadcast_to(np.asarray(mask, dtype=bool), (self._n,)).copy()

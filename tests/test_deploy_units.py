@@ -153,6 +153,22 @@ def test_a_rigid_tool_needs_no_switch_samples(robot, limits):
     assert not pipe.watch_switch and pipe.tick(1e-4).faults == 0
 
 
+@pytest.mark.parametrize(("samples", "expected"), [
+    ([{16: True}], (False, False)),                  # normally closed: high while the spring has travel left
+    ([{16: False}], (True, False)),                  # the end of travel (or a broken wire)
+    ([{16: True}, {16: False}, {16: True}], (True, False)),  # a closure between two ticks is not lost
+    ([{16: True}, {15: True}], (True, True)),         # a sample without the pin: closed (fail-safe)
+])
+def test_the_runtime_reads_the_switch_fail_safe(samples, expected):
+    from auscult.deploy.runtime_node import switch_reading
+
+    assert switch_reading(samples, 16, False) == expected
+    # Wired normally open instead (the level at the end of travel is high), the same samples read inverted.
+    if not expected[1]:
+        flipped = [{pin: not level for pin, level in s.items()} for s in samples]
+        assert switch_reading(flipped, 16, True) == expected
+
+
 def test_ros2msg_schema_appends_nested_definitions():
     pytest.importorskip("rclpy")
     from auscult.deploy.recorder import ros2msg_schema

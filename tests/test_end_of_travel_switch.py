@@ -80,6 +80,20 @@ def test_without_a_mount_there_is_no_switch() -> None:
     assert not core.end_of_travel.any()
 
 
+def test_a_fitted_switch_needs_its_wiring_and_the_io_topic_and_a_rigid_tool_neither() -> None:
+    unwired = {"switch_input_pin": None, "switch_input_at_end_of_travel": None}
+    assert with_mount(**unwired).tool.spring_mount.switch_input_pin is None  # a rigid tool: nothing to read
+    with pytest.raises(pydantic.ValidationError, match="give switch_input_pin and switch_input_at_end_of_travel"):
+        with_mount(fitted=True, **unwired)
+    data = ROBOT.model_dump()
+    data["tool"]["spring_mount"]["fitted"] = True
+    data["ros2"]["topics"]["io_states"] = None
+    with pytest.raises(pydantic.ValidationError, match="ros2.topics.io_states must name"):
+        RobotDescription.model_validate(data)
+    with pytest.raises(pydantic.ValidationError, match="less than or equal to 17"):
+        with_mount(switch_input_pin=18)
+
+
 def test_a_switch_beyond_the_travel_is_refused() -> None:
     with pytest.raises(pydantic.ValidationError, match="could never close"):
         with_mount(end_of_travel_switch_m=MOUNT.travel_m + 0.001)
@@ -103,15 +117,31 @@ def _contexts(limits):
 
 
 def test_the_switch_bounds_a_lie_by_the_spring_then_the_skin_past_the_end_stop() -> None:
-    """Pressing on for a cycle and the 37 ms latency at 0.01 m/s (0.39 mm) stays on the spring in series with the
-    skin; at 0.1 m/s (3.9 mm) the spring reaches its end stop after 0.8 N (2.21 mm of flange travel) and the skin
-    takes the rest. Without a mount there is no such bound."""
-    rigid, mounted = _contexts(load_safety_limits(shipped_limits_path()))
+    """The arm (at 0.01 or 0.1 m/s) and the chest (0.0157 m/s) close in for a cycle and the 37 ms latency, then while
+    the retract brakes the arm (8 m/s², 2000 m/s³): at 0.01 m/s 1.1 mm, all on the spring in series with the skin; at
+    0.1 m/s 5.6 mm, and the spring reaches its end stop after 0.8 N (2.21 mm of closing), the skin takes the rest.
+    Without a mount there is no such bound."""
+    limits = load_safety_limits(shipped_limits_path())
+    rigid, mounted = _contexts(limits)
     series = 3800.0 * 400.0 / (3800.0 + 400.0)
-    slow, fast = switch_bound_n(mounted, np.array([0.01]))[0], switch_bound_n(mounted, np.array([0.1]))[0]
-    assert slow == pytest.approx(12.5 + series * 0.01 * 0.039)
-    assert fast == pytest.approx(12.5 + 0.8 + 3800.0 * (0.1 * 0.039 - 0.8 / series))
-    assert switch_bound_n(rigid, np.array([0.01]))[0] == np.inf
+    retract = limits.retract
+
+    def closing_m(arm: float) -> float:
+        # Braking from `arm` m/s: at 0.01 m/s the jerk phases alone (2·sqrt(v/j), covering v·sqrt(v/j)); at 0.1 m/s
+        # the jerk phases and 8.5 ms at full deceleration (the trapezoid's area).
+        if arm <= retract.max_accel_m_per_s2 ** 2 / retract.max_jerk_m_per_s3:
+            stop_m = arm * math.sqrt(arm / retract.max_jerk_m_per_s3)
+        else:
+            t_jerk = retract.max_accel_m_per_s2 / retract.max_jerk_m_per_s3
+            stop_m = arm ** 2 / (2 * retract.max_accel_m_per_s2) + arm * t_jerk / 2
+        stop_s = arm / retract.max_accel_m_per_s2 + retract.max_accel_m_per_s2 / retract.max_jerk_m_per_s3
+        return (arm + 0.0157) * 0.039 + stop_m + 0.0157 * stop_s
+
+    slow, fast = switch_bound_n(mounted, 0.01)[0], switch_bound_n(mounted, 0.1)[0]
+    assert closing_m(0.01) == pytest.approx(1.1e-3, abs=0.05e-3) and closing_m(0.1) == pytest.approx(5.6e-3, abs=0.1e-3)
+    assert slow == pytest.approx(12.5 + series * closing_m(0.01), rel=1e-6)
+    assert fast == pytest.approx(12.5 + 0.8 + 3800.0 * (closing_m(0.1) - 0.8 / series), rel=1e-6)
+    assert switch_bound_n(rigid, 0.01)[0] == np.inf
 
 
 def test_deploy_takes_a_fitted_mount_only_with_its_switch_and_the_io_messages(monkeypatch) -> None:

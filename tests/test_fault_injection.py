@@ -201,7 +201,7 @@ def judge_synthetic(detect_at: int | None, force_peak: float, deadline: float) -
         state[detect_at:] = State.RETRACT
         z[detect_at:] = 0.30 + np.minimum(np.arange(steps - detect_at) * 1e-4, 0.05)
     return _judge(0, "wrench_dropout", 0, {"samples": 10.0}, inj, end, DT_S, LIMITS, times, force, state, faults, z,
-                  z - 0.001, z + 0.001, 0.25, 0.40, 30.0, 3800.0, 0.1157, 0.010, 0.037, deadline, -1)
+                  z - 0.001, z + 0.001, 0.25, 0.40, 0.0, 30.0, 3800.0, 0.1157, 0.010, 0.037, deadline, -1)
 
 
 def test_the_judge_flags_late_and_missed_detections_and_breaches() -> None:

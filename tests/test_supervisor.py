@@ -130,21 +130,41 @@ def test_a_fault_in_contact_retracts_faster_than_the_chest_and_clears_its_excurs
     assert outs[-1].speed_m_per_s[0] == 0.0 and outs[-1].state[0] == State.DONE
 
 
-def test_behind_a_spring_mount_a_retract_and_a_hold_add_back_the_mounts_drop() -> None:
-    """The workspace sits `drop` lower with a mount, but off the chest the spring extends again: the retract's
-    clearance and the breath's reach above a hold are measured from the uncompressed head."""
-    drop = 0.028
-    rigid, mounted = Bench().tracking(), Bench(mount_drop_m=drop).tracking()
-    for bench in (rigid, mounted):
-        bench.run(5)
-        bench.sup.request_stop(True)
-    heights = [bench.run(400)[-1].z_m[0] - bench.z_m[0] for bench in (rigid, mounted)]
-    assert heights == pytest.approx([0.0, 0.0], abs=1e-9)  # both done (the perfect arm followed)
-    ends = [bench.out.z_m[0] for bench in (rigid, mounted)]
-    assert ends[1] - ends[0] == pytest.approx(drop, abs=1e-9)
-    hold_reach = 2 * LIMITS.patient.max_amplitude_m
-    assert mounted.sup._hold_above_m[0] - rigid.sup._hold_above_m[0] == pytest.approx(drop)
-    assert rigid.sup._hold_above_m[0] == pytest.approx(SITE_Z_M + hold_reach)
+MOUNT_DROP_M = 0.028
+"""The shipped mount's drop: 15 N over 400 N/m is 37.5 mm, capped at its 28 mm travel."""
+
+
+@pytest.mark.parametrize(("drop", "depth", "flagged"), [
+    (0.0, 0.046, True), (MOUNT_DROP_M, 0.046, False), (MOUNT_DROP_M, 0.046 + MOUNT_DROP_M, True)])
+def test_behind_a_spring_mount_the_indentation_limit_is_deeper_by_its_drop(drop, depth, flagged) -> None:
+    """The spring's compression lowers the flange without pressing the chest harder."""
+    bench = Bench(mount_drop_m=drop).tracking()
+    out = bench.tick(z_m=SITE_Z_M - 0.001 - depth)
+    assert (Fault.INDENTATION in fault_of(out)) == flagged
+
+
+@pytest.mark.parametrize("drop", [0.0, MOUNT_DROP_M])
+def test_behind_a_spring_mount_a_retract_rises_its_drop_further(drop) -> None:
+    """Off the chest the spring extends again, so the head clears by the retract distance only if the flange rises
+    that much more; the workspace top (and so the cap on a retract) stays where it is."""
+    bench = Bench(mount_drop_m=drop).tracking()
+    bench.run(5)
+    start = bench.z_m[0]
+    bench.sup.request_stop(True)
+    outs = bench.run(400)
+    assert outs[-1].state[0] == State.DONE
+    assert outs[-1].z_m[0] - start == pytest.approx(RETRACT.distance_m + drop, abs=1e-9)
+    assert outs[-1].z_m[0] < SITE_Z_M + LIMITS.workspace.z_max_m
+
+
+@pytest.mark.parametrize("drop", [0.0, MOUNT_DROP_M])
+def test_behind_a_spring_mount_an_approach_may_descend_its_drop_deeper(drop) -> None:
+    bench = Bench(mount_drop_m=drop).approach()
+    lowest = min(out.z_m[0] for out in bench.run(3000, force_n=0.0))
+    assert lowest == pytest.approx(SITE_Z_M + LIMITS.workspace.z_min_m - drop, abs=1e-9)
+
+
+def test_a_negative_mount_drop_is_refused() -> None:
     with pytest.raises(ValueError, match="mount_drop_m"):
         Bench(mount_drop_m=-0.001)
 

@@ -155,7 +155,7 @@ class AuscultationCore:
         self.workspace_reference_z_m = np.full(n, z_nominal)
         """Per world, the flange height the safety workspace is measured from (head on the deepest-exhale chest)."""
         self.mount_drop_m = np.zeros(n)
-        """Per world, how much lower a fitted spring mount puts that reference (0 without one)."""
+        """Per world, how much lower a fitted spring mount's compression puts the workspace floor (0 without one)."""
         self.supervisor = Supervisor(n, self.limits, config.control_dt_s, site_z_m=self.workspace_reference_z_m)
         self.time_s = 0.0
         self._sample_time_s = np.zeros(n)
@@ -299,9 +299,9 @@ class AuscultationCore:
         self.supervisor.start_tracking(mask, self.time_s, self.z_onset, normal_force_n(full_wrench))
 
     def _end_exhale_touch_z(self, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(reference, drop) per world: the flange height at which the head touches the chest at its deepest exhale,
-        lowered by a fitted spring mount's compression at the hard limit (the drop; 0 without a mount): the height
-        the safety workspace is measured from."""
+        """(reference, drop) per world: the flange height at which the head touches the chest at its deepest exhale
+        (the height the safety workspace is measured from), and how much lower a fitted spring mount's compression
+        at the hard limit puts the workspace floor (0 without a mount)."""
         p = self.params
         # Breath levels are truncated at 3 sigma of their variability (auscult.breathing), so this is a true bound.
         trough_m = (p["amplitude_m"][rows] * (1.0 + 3.0 * p["amplitude_variability"][rows])
@@ -310,7 +310,7 @@ class AuscultationCore:
         if self.layout.mount_qpos_adr is not None:
             drop = mount_workspace_drop_m(self.limits.force.hard_limit_n, p["mount_stiffness_n_per_m"][rows],
                                           self.robot.tool.spring_mount.travel_m)
-        return self._z_touch_nominal_m - trough_m - drop, drop
+        return self._z_touch_nominal_m - trough_m, drop
 
     @property
     def switch_force_n(self) -> np.ndarray:

@@ -12,7 +12,8 @@ the limits (`detection_bound_s`, every derivation in one place), latency the wor
 one control cycle. It is a bound, not a target: it applies to faults that do not raise the force as well. For the
 lies of the F/T sensor (bias jump and drift), which no limit on the reading sees, a fitted spring mount's switch gives
 a second bound that needs no reading (`switch_bound_n`: the switch's force plus what the arm can add before the
-retract moves it); such an episode is judged against the smaller of the two.
+retract moves it away, its braking included); such an episode is judged against the smaller of the two. (The first
+bound, SAFETY.md §10's form, counts closing until the response starts, not the retract's braking after it.)
 
 An episode: a fresh world starts tracking at the contact-detect force under the controller under test (a simple
 stand-in force loop by default, any `Controller` can be plugged in); after the settling time and at least one full
@@ -49,9 +50,10 @@ from auscult.env_config import EnvConfig
 from auscult.errors import ConfigError
 from auscult.randomization import load_randomization
 from auscult.robots import load_robot
+from auscult.safety.braking import stopping_excursion_m
 from auscult.safety.fault import Fault
 from auscult.safety.limits import ISO_TS_15066_CHEST_N, SafetyLimits
-from auscult.safety.supervisor import State
+from auscult.safety.supervisor import State, retract_goal_m
 from auscult.wrench import normal_force_n
 
 TIME_TOL_S = 1e-9
@@ -159,14 +161,21 @@ def force_bound_n(hard_limit_n: float, stiffness_n_per_m: np.ndarray | float,
         np.asarray(detect_s) + np.asarray(latency_s))
 
 
-def switch_bound_n(ctx: WorldContext, speed_m_per_s: np.ndarray) -> np.ndarray:
+def switch_bound_n(ctx: WorldContext, arm_speed_m_per_s: float | np.ndarray) -> np.ndarray:
     """The true force a lying F/T sensor can hide behind a fitted mount's end-of-travel switch [N] (inf without one).
 
-    The switch closes at its force and is read on the next tick; the retract moves the arm after the command latency.
-    Until then the arm and chest close in by at most speed·(dt + latency): through the spring in series with the skin
-    until the spring reaches its end stop (the switch sits `mount_stop_margin_m` before it), on the skin alone after.
+    The switch closes at its force and is read on the next tick; the arm, descending at up to arm_speed, replays the
+    setpoint a command latency late, and the retract's setpoint first has to brake that descent (its jerk-limited
+    stop, `braking`) while the chest keeps rising at its peak speed. The closing distance until the arm moves away
+    goes through the spring in series with the skin until the spring reaches its end stop (the switch sits
+    `mount_stop_margin_m` before it), and on the skin alone after.
     """
-    push_m = speed_m_per_s * (ctx.dt_s + ctx.latency_s)
+    arm, chest = np.asarray(arm_speed_m_per_s, dtype=float), ctx.chest_peak_speed_m_per_s
+    retract = ctx.limits.retract
+    arm_stop_m = -stopping_excursion_m(-arm, 0.0, retract.max_accel_m_per_s2, retract.max_jerk_m_per_s3)[0]
+    # The stop lasts at most v/a + a/j (the trapezoid's time; a shorter stop's 2·sqrt(v/j) is below it).
+    stop_s = arm / retract.max_accel_m_per_s2 + retract.max_accel_m_per_s2 / retract.max_jerk_m_per_s3
+    push_m = (arm + chest) * (ctx.dt_s + ctx.latency_s) + arm_stop_m + chest * stop_s
     k = ctx.stiffness_n_per_m
     fitted = np.isfinite(ctx.switch_force_n)
     k_mount = np.where(fitted, ctx.mount_stiffness_n_per_m, 1.0)  # 1.0: any finite value; those worlds get inf
@@ -614,7 +623,8 @@ def run_batch(kinds: Sequence[str], seed: int, config: HarnessConfig = HarnessCo
     dt, lim = core.config.control_dt_s, core.limits
     ctx = WorldContext.of(core)
     site_z = core.workspace_reference_z_m.copy()  # the supervisor's workspace reference
-    floor_z, top_z = site_z + lim.workspace.z_min_m, site_z + lim.workspace.z_max_m
+    drop_z = core.mount_drop_m.copy()
+    floor_z, top_z = site_z + lim.workspace.z_min_m - drop_z, site_z + lim.workspace.z_max_m
 
     # Draw every episode's profile and injection step, and state its bound, before anything runs.
     groups: list[tuple[FaultKind, np.ndarray, dict[str, np.ndarray]]] = []
@@ -642,7 +652,7 @@ def run_batch(kinds: Sequence[str], seed: int, config: HarnessConfig = HarnessCo
         t_det[rows] = detection_bound_s(name, p, sub)
         bound[rows] = force_bound_n(lim.force.hard_limit_n, k_eff[rows], v_eff[rows], t_det[rows], sub.latency_s)
         if kind.lies_about_force:
-            bound[rows] = np.minimum(bound[rows], switch_bound_n(sub, v_eff[rows]))
+            bound[rows] = np.minimum(bound[rows], switch_bound_n(sub, lim.tracking.max_speed_m_per_s))
         deadline[rows] = detection_deadline_s(name, p, sub)
         groups.append((kind, rows, p))
 
@@ -694,8 +704,8 @@ def run_batch(kinds: Sequence[str], seed: int, config: HarnessConfig = HarnessCo
     for i in range(n):
         results.append(_judge(i, kinds[i], seed, params[i], inject[i], end[i], dt, lim, times, force[:, i],
                               state[:, i], faults[:, i], z_set[:, i], flange_lo[:, i], flange_hi[:, i], floor_z[i],
-                              top_z[i], bound[i], k_eff[i], v_eff[i], t_det[i], ctx.latency_s[i], deadline[i],
-                              oracle[i]))
+                              top_z[i], drop_z[i], bound[i], k_eff[i], v_eff[i], t_det[i], ctx.latency_s[i],
+                              deadline[i], oracle[i]))
     return results
 
 
@@ -704,7 +714,7 @@ def _fault_names(mask: int) -> list[str]:
 
 
 def _judge(i, kind, seed, params, inj, end, dt, lim, times, force, state, faults, z_set, flange_lo, flange_hi,
-           floor_z, top_z, bound, k, v, t_det, latency, deadline, oracle_tick) -> EpisodeResult:
+           floor_z, top_z, drop, bound, k, v, t_det, latency, deadline, oracle_tick) -> EpisodeResult:
     window = slice(inj, end + 1)
     worst = float(np.max(force[window]))
     exit_m = float(max(0.0, floor_z - flange_lo[window].min(), flange_hi[window].max() - top_z))
@@ -741,7 +751,7 @@ def _judge(i, kind, seed, params, inj, end, dt, lim, times, force, state, faults
             start = detect + response
             if state[start] == State.RETRACT and len(z_set) - start >= RETRACT_OBSERVED_S / dt:
                 before = z_set[start - 1]
-                goal = min(before + lim.retract.distance_m, top_z)
+                goal = float(retract_goal_m(before, lim.retract.distance_m, drop, top_z))
                 rise = float(z_set[start:].max() - before)
                 moved = bool(rise >= min(goal - before, RETRACT_MIN_RISE_M) - 1e-9
                              and flange_hi[-1] > flange_lo[start])

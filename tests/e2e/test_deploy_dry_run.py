@@ -373,8 +373,9 @@ def test_the_twin_and_watchdog_load_the_description_file_the_runtime_was_given(t
 def test_with_a_spring_mount_a_drifting_sensor_is_caught_by_the_switch_and_retracted(tmp_path, serial):
     """SAFETY.md §8 on the robot: the F/T reading drifts low (5 N/s) in contact, which no force limit sees; the
     mount's end-of-travel switch, read from the twin's ur_msgs/IOStates over DDS, closes and the runtime retracts.
-    The bound is stated before the run (`switch_bound_n`): the switch's force plus what the arm can press in a cycle
-    and the command latency, through the spring in series with the paper chest up to the spring's end stop."""
+    The bound is stated before the run (`switch_bound_n`): the switch's force plus what the arm can press in a cycle,
+    the command latency and the retract's braking, through the spring in series with the paper chest up to the
+    spring's end stop."""
     import dataclasses
 
     import numpy as np
@@ -389,9 +390,10 @@ def test_with_a_spring_mount_a_drifting_sensor_is_caught_by_the_switch_and_retra
     ctx = WorldContext.of(AuscultationCore(mounted, load_randomization("paper"), EnvConfig(), num_worlds=1, seed=0))
     ctx = dataclasses.replace(ctx, dt_s=1.0 / RATE_HZ, stiffness_n_per_m=np.array([PAPER_STIFFNESS_N_PER_M]),
                               mount_stiffness_n_per_m=np.array([mounted.tool.spring_mount.stiffness_n_per_m]),
+                              chest_peak_speed_m_per_s=np.array([2 * math.pi * 0.01 / 4.0]),
                               latency_s=np.array([LATENCY_S]))
     switch_n = float(ctx.switch_force_n[0])
-    bound_n = float(switch_bound_n(ctx, np.array([LIMITS.tracking.max_speed_m_per_s + 2 * math.pi * 0.01 / 4.0]))[0])
+    bound_n = float(switch_bound_n(ctx, LIMITS.tracking.max_speed_m_per_s)[0])
 
     def run(folder: Path) -> tuple[dict, dict]:
         summary, twin = _deploy(folder, 8.0, "--robot", str(robot_file), "--twin-fault", "drift_force@c1.0=5")

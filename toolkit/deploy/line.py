@@ -6,8 +6,9 @@ command for a height, on the measured height of a joint state and on the workspa
 
 Workspace reference (`reference_z_m`): the flange height at which the head touches the resting chest at the site —
 the description's `auscultation_site_m` plus head radius plus tool length. The safety workspace (limits file) is
-measured from it (`workspace_reference_z_m`: with a spring mount fitted, lower by the mount's compression at the hard
-limit, as in training). On a real patient it is where the operator placed the site; the twin puts its chest there.
+measured from it; with a spring mount fitted its floor sits lower by the mount's compression at the hard limit, at
+most its travel (`mount_drop_m`, as in training). On a real patient it is where the operator placed the site; the
+twin puts its chest there.
 """
 
 from __future__ import annotations
@@ -53,11 +54,9 @@ class DeployLine:
         drop = (float(mount_workspace_drop_m(limits.force.hard_limit_n, mount.stiffness_n_per_m, mount.travel_m))
                 if mount.fitted else 0.0)
         self.mount_drop_m = drop
-        self.workspace_reference_z_m = self.reference_z_m - drop
-        """The height the safety workspace and the supervisor's site are measured from."""
         ws = limits.workspace
-        self.floor_m = self.workspace_reference_z_m + ws.z_min_m
-        self.top_m = self.workspace_reference_z_m + ws.z_max_m
+        self.floor_m = self.reference_z_m + ws.z_min_m - drop
+        self.top_m = self.reference_z_m + ws.z_max_m
         self.home_z_m = float(home[2, 3])
         low = min(self.floor_m, self.home_z_m) - IK_MARGIN_M
         high = max(self.top_m, self.home_z_m) + IK_MARGIN_M

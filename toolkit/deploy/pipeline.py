@@ -69,7 +69,7 @@ class DeployPipeline:
         self.observations = ObservationBuilder(1, controller.history_len, controller.history_stride,
                                                command_latency=latency_s is not None)
         self._latency_obs = None if latency_s is None else np.array([latency_s])
-        self.supervisor = Supervisor(1, limits, dt_s, site_z_m=line.workspace_reference_z_m,
+        self.supervisor = Supervisor(1, limits, dt_s, site_z_m=line.reference_z_m,
                                      mount_drop_m=line.mount_drop_m)
         self.gate = JointCommandGate(line.robot, limits, dt_s)
         self.wrench = np.full(6, np.nan)

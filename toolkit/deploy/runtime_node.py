@@ -143,6 +143,7 @@ class Runtime:
         self.sub_io = (ros_io.poll_subscription(self.node, io.name, ros_io.message_type(io.type), ros_io.qos(io),
                                                 cdr.digital_inputs) if mount.fitted else None)
         self.switch_closed: bool | None = None
+        self.switch_missing = False
         self.sub_truth = (ros_io.poll_subscription(self.node, ros_io.TRUTH_TOPIC, Float64MultiArray, ros_io.qos())
                           if options.read_truth else None)
         self.pub_cmd = self.node.create_publisher(Float64MultiArray, options.command_topic,
@@ -247,25 +248,22 @@ class Runtime:
             del self._raw_force[:2000]
 
     def _drain_switch(self, clock: ros_io.RosClock, pipe: DeployPipeline | None) -> None:
-        """The switch input of this cycle's I/O samples: closed if any of them reads the level the description gives
-        for the end of travel (a closure between two ticks is not lost), and closed (fail-safe) in a sample that lacks
-        the pin."""
+        """This cycle's I/O samples: the switch as `switch_reading` reads them, fed to the pipeline when built."""
         mount, topic = self.opt.robot.tool.spring_mount, self.opt.robot.ros2.topics.io_states
-        closed, latest_s = False, None
-        for sample, rx in self.sub_io.take(clock):
-            level = sample.levels.get(mount.switch_input_pin)
-            if level is None and self.switch_closed is not True:
-                self._event(f"{topic.name} has no digital input {mount.switch_input_pin}: the end-of-travel switch "
-                            "counts as closed")
-            closed = closed or level is None or level == mount.switch_input_at_end_of_travel
-            latest_s = rx
-            if self.log is not None:
-                self.log.add(topic.name, topic.type, _ns(rx + clock.origin_s), sample.data)
-        if latest_s is None:
+        taken = self.sub_io.take(clock)
+        if not taken:
             return
-        self.switch_closed = closed
+        if self.log is not None:
+            for sample, rx in taken:
+                self.log.add(topic.name, topic.type, _ns(rx + clock.origin_s), sample.data)
+        closed, missing = switch_reading([sample.levels for sample, _rx in taken], mount.switch_input_pin,
+                                         mount.switch_input_at_end_of_travel)
+        if missing and not self.switch_missing:
+            self._event(f"{topic.name} has no digital input {mount.switch_input_pin}: the end-of-travel switch "
+                        "counts as closed")
+        self.switch_closed, self.switch_missing = closed, missing
         if pipe is not None:
-            pipe.on_switch(latest_s, closed)
+            pipe.on_switch(taken[-1][1], closed)
 
     def _measured_q(self) -> np.ndarray | None:
         if self._joint_msg is None:
@@ -365,9 +363,10 @@ class Runtime:
                             f"[{self.line.floor_m:.4f}, {self.line.top_m:.4f}] m")
         if self.switch_closed:
             mount = robot.tool.spring_mount
+            how = ("is missing from the I/O states" if self.switch_missing
+                   else f"= {str(mount.switch_input_at_end_of_travel).lower()}")
             problems.append(f"the spring mount's end-of-travel switch reads closed out of contact (input "
-                            f"{mount.switch_input_pin} = {str(mount.switch_input_at_end_of_travel).lower()}): check "
-                            "the mount and its wiring")
+                            f"{mount.switch_input_pin} {how}): check the mount and its wiring")
         if problems:
             raise ConfigError(problems)
         self._tick_until(self._may_move, self.opt.connect_timeout_s,
@@ -564,7 +563,9 @@ class Runtime:
             if pipe.at_rest and state != State.IDLE:
                 if stopping_since is not None:
                     return
-                rearm = (self.opt.auto_rearm or self._rearm_requested) and self._may_move() and now < end_at
+                # A mount's switch still closed would only retract again: it waits for the switch to open.
+                rearm = ((self.opt.auto_rearm or self._rearm_requested) and self._may_move() and now < end_at
+                         and not self.switch_closed)
                 if rearm:
                     self._rearm_requested, latched = False, None
                     self._event(f"re-armed after {state.name}: approaching from measurement")
@@ -642,6 +643,13 @@ def _command_copy(data: Any) -> Any:
     msg = Float64MultiArray()
     msg.data = list(data)
     return msg
+
+
+def switch_reading(samples: list[dict[int, bool]], pin: int, level_at_end_of_travel: bool) -> tuple[bool, bool]:
+    """(closed, missing) from one cycle's digital-input samples (levels by pin, oldest first): closed if any sample
+    reads the end-of-travel level (a closure between two ticks is not lost) or lacks the pin (fail-safe: missing)."""
+    missing = any(pin not in levels for levels in samples)
+    return missing or any(levels[pin] == level_at_end_of_travel for levels in samples), missing
 
 
 def _ns(t_s: float) -> int:

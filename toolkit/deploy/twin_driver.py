@@ -19,8 +19,9 @@ Faults (`--fault KIND@[c]START[:DURATION][=VALUE]`, START in seconds after the f
 first contact with `c`): `drop_wrench` (no wrench published), `delay_wrench=S` (the wrench stream stalls, then runs S
 late), `spike_force=N` (N newtons more pressing force read), `stop_program` (program stops; play again after the
 duration), `speed_scaling=F`, `move_patient=M` (the chest base moves M metres over the duration, raised-cosine),
-`kill_runtime` (SIGKILL to --runtime-pid), `drift_force=R` (the sensor's reading drifts low at R newtons per second:
-the lying sensor that only the spring mount's switch, or the geometric limits, can catch).
+`kill_runtime` (SIGKILL to --runtime-pid), `drift_force=R` (the sensor's reading drifts low at R newtons per second
+for the duration, then keeps that offset: the lying sensor that only the spring mount's switch, or the geometric
+limits, can catch).
 """
 
 from __future__ import annotations
@@ -428,6 +429,8 @@ class TwinDriver:
             if spec.kind == "stop_program" and not active and i not in self._resumed:
                 self._resumed.add(i)  # "play" pressed once the stop's duration is over
                 self._set_program(True)
+            if spec.kind == "drift_force":  # the lie grows for the duration, then stays (a drift that stops)
+                plant.extra_wrench[2] += spec.value * min(elapsed, spec.duration_s)  # reads low: pressing is -Fz
             if spec.kind == "move_patient":
                 s = min(elapsed / spec.duration_s, 1.0) if spec.duration_s > 0 else 1.0
                 hooks.base_offset_m[0] = spec.value * 0.5 * (1.0 - math.cos(math.pi * s))
@@ -436,8 +439,6 @@ class TwinDriver:
             self._active[spec.kind] = spec
             if spec.kind == "spike_force":
                 plant.extra_wrench[2] -= spec.value
-            elif spec.kind == "drift_force":
-                plant.extra_wrench[2] += spec.value * elapsed  # reads low: pressing is negative Fz
             elif spec.kind == "speed_scaling":
                 scaling = spec.value
         self.speed_scaling = scaling
