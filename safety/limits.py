@@ -111,6 +111,11 @@ class Workspace(_Group):
     z_min_m: float = Field(lt=0, description="lowest setpoint, relative to the site (below it: negative) [m]")
     z_max_m: float = _positive("highest setpoint, relative to the site [m]")
 
+    def z_box_m(self, site_z_m: Any, mount_drop_m: Any = 0.0) -> tuple[Any, Any]:
+        """(floor, top) flange heights around a site's height: a fitted spring mount's drop lowers only the floor
+        (its compression lowers the flange without pressing harder); floats or arrays, as given."""
+        return site_z_m + self.z_min_m - mount_drop_m, site_z_m + self.z_max_m
+
 
 class IndentationLimits(_Group):
     """Depth below the contact-onset height: catches a sensor that reads too little (SAFETY.md §8)."""

@@ -182,14 +182,17 @@ class Supervisor:
         self._prev_ok = np.zeros(n, dtype=bool)
 
     # -- commands from the caller ------------------------------------------------------------------------------------
-    def reset(self, mask: ArrayLike, site_z_m: ArrayLike | None = None, mount_drop_m: ArrayLike = 0.0) -> None:
-        """Clear the masked robots' faults and return them to IDLE, optionally at a new site (a new episode).
+    def reset(
+        self, mask: ArrayLike, site_z_m: ArrayLike | None = None, mount_drop_m: ArrayLike | None = None
+    ) -> None:
+        """Clear the masked robots' faults and return them to IDLE, optionally at a new site (a new episode) and
+        mount drop (None: each robot keeps its own).
 
         This is the operator's re-arm: it ends any motion the supervisor was planning for them.
         """
         mask = self._mask(mask)
         if site_z_m is not None:
-            self._site_to_box(mask, site_z_m, mount_drop_m)
+            self._site_to_box(mask, site_z_m, self._mount_drop_m if mount_drop_m is None else mount_drop_m)
             for smoother in (self._approach, self._retract):
                 smoother.set_bounds(mask, self._floor_m, self._top_m)
         self._state[mask] = _IDLE
@@ -429,9 +432,7 @@ class Supervisor:
         if not (np.all(np.isfinite(site[mask])) and np.all(np.isfinite(drop[mask]) & (drop[mask] >= 0))):
             raise ValueError("site_z_m must be finite and mount_drop_m finite and >= 0")
         self._mount_drop_m[mask] = drop[mask]
-        ws = self._lim.workspace
-        self._floor_m[mask] = site[mask] + ws.z_min_m - drop[mask]
-        self._top_m[mask] = site[mask] + ws.z_max_m
+        self._floor_m[mask], self._top_m[mask] = self._lim.workspace.z_box_m(site[mask], drop[mask])
         # The highest chest of the patient envelope: 2·α_max above the resting chest's contact height.
         self._hold_above_m[mask] = site[mask] + 2 * self._lim.patient.max_amplitude_m
 

@@ -164,6 +164,13 @@ def test_behind_a_spring_mount_an_approach_may_descend_its_drop_deeper(drop) -> 
     assert lowest == pytest.approx(SITE_Z_M + LIMITS.workspace.z_min_m - drop, abs=1e-9)
 
 
+def test_a_new_site_without_a_drop_keeps_the_mounts_drop() -> None:
+    bench = Bench(mount_drop_m=MOUNT_DROP_M)
+    bench.sup.reset(True, site_z_m=SITE_Z_M)
+    lowest = min(out.z_m[0] for out in bench.approach().run(3000, force_n=0.0))
+    assert lowest == pytest.approx(SITE_Z_M + LIMITS.workspace.z_min_m - MOUNT_DROP_M, abs=1e-9)
+
+
 def test_a_negative_mount_drop_is_refused() -> None:
     with pytest.raises(ValueError, match="mount_drop_m"):
         Bench(mount_drop_m=-0.001)

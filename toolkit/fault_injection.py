@@ -624,7 +624,7 @@ def run_batch(kinds: Sequence[str], seed: int, config: HarnessConfig = HarnessCo
     ctx = WorldContext.of(core)
     site_z = core.workspace_reference_z_m.copy()  # the supervisor's workspace reference
     drop_z = core.mount_drop_m.copy()
-    floor_z, top_z = site_z + lim.workspace.z_min_m - drop_z, site_z + lim.workspace.z_max_m
+    floor_z, top_z = lim.workspace.z_box_m(site_z, drop_z)
 
     # Draw every episode's profile and injection step, and state its bound, before anything runs.
     groups: list[tuple[FaultKind, np.ndarray, dict[str, np.ndarray]]] = []

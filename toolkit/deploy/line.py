@@ -54,9 +54,7 @@ class DeployLine:
         drop = (float(mount_workspace_drop_m(limits.force.hard_limit_n, mount.stiffness_n_per_m, mount.travel_m))
                 if mount.fitted else 0.0)
         self.mount_drop_m = drop
-        ws = limits.workspace
-        self.floor_m = self.reference_z_m + ws.z_min_m - drop
-        self.top_m = self.reference_z_m + ws.z_max_m
+        self.floor_m, self.top_m = limits.workspace.z_box_m(self.reference_z_m, drop)
         self.home_z_m = float(home[2, 3])
         low = min(self.floor_m, self.home_z_m) - IK_MARGIN_M
         high = max(self.top_m, self.home_z_m) + IK_MARGIN_M

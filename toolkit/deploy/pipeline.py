@@ -113,6 +113,14 @@ class DeployPipeline:
         self.switch_received_s = received_s
         self.switch_closed = bool(closed)
 
+    @property
+    def sample_received_s(self) -> float:
+        """When the oldest of the latest samples of the watched streams (wrench, joints and, with a mount, the
+        switch) arrived; NaN until each has one."""
+        stamps = ((self.wrench_received_s, self.joints_received_s, self.switch_received_s) if self.watch_switch
+                  else (self.wrench_received_s, self.joints_received_s))
+        return math.nan if any(math.isnan(t) for t in stamps) else min(stamps)
+
     # -- commands ------------------------------------------------------------------------------------------------------
     @property
     def state(self) -> State:
@@ -139,9 +147,7 @@ class DeployPipeline:
         flange = self.flange
         z_meas = flange.z_m if flange is not None else math.nan
         raw = -float(self.wrench[2])
-        stamps = ((self.wrench_received_s, self.joints_received_s, self.switch_received_s) if self.watch_switch
-                  else (self.wrench_received_s, self.joints_received_s))
-        received = math.nan if any(math.isnan(t) for t in stamps) else min(stamps)  # never received: NaN
+        received = self.sample_received_s
         sample = SensorSample(received_s=received, force_raw_n=raw, force_filtered_n=self.filtered_force_n,
                               torque_n_m=math.hypot(*self.wrench[3:].tolist()), z_m=z_meas,
                               end_of_travel=self.switch_closed)

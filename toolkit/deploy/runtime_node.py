@@ -474,10 +474,7 @@ class Runtime:
         pipe, timeout = self.pipeline, self.opt.limits.watchdog.sensor_timeout_s
 
         def fresh() -> bool:
-            now = self.clock.now()
-            stamps = (pipe.wrench_received_s, pipe.joints_received_s,
-                      pipe.switch_received_s if pipe.watch_switch else now)
-            return all(now - t <= 0.5 * timeout for t in stamps)
+            return self.clock.now() - pipe.sample_received_s <= 0.5 * timeout  # NaN (one never arrived): False
 
         self._tick_until(fresh, 1.0, "waiting for fresh sensor samples")
 
