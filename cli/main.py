@@ -101,13 +101,11 @@ def env_info(
     """Print the environment's observation layout, action bound and randomised parameters."""
     from auscult.env_config import EnvConfig
     from auscult.envs.overrides import resolve_randomization
-    from auscult.observations import actor_terms
-
     cfg = EnvConfig()
     rnd = resolve_randomization(randomize)
     typer.echo(f"action: Δz per {cfg.control_dt_s * 1000:.0f} ms step, |Δz| ≤ {cfg.action_bound_m * 1000:.2f} mm")
     index = 0
-    for term in actor_terms(cfg.history_len, cfg.history_stride, cfg.control_dt_s, cfg.observe_command_latency):
+    for term in cfg.actor_terms():
         span = f"{index}" if term.size == 1 else f"{index}-{index + term.size - 1}"
         typer.echo(f"  obs[{span:>7}] {term.name:<24} [{term.unit}] {term.description}")
         index += term.size

@@ -151,3 +151,24 @@ def test_an_observed_command_latency_is_each_worlds_drawn_latency_without_its_ji
     for _ in range(3):
         obs = vec.step(torch.zeros(6, 1))[0]["policy"].numpy()
         np.testing.assert_allclose(obs[:, -1], latency, rtol=1e-6)
+
+
+def test_the_height_history_holds_the_flanges_past_heights_above_the_onset_newest_first():
+    """Every `stride` steps back, Pz as the actor's own Pz term read it then: the breath's rhythm, not a copy."""
+    from auscult.env_config import EnvConfig
+
+    stride, length = 3, 4
+    vec = AuscultationVecEnv(2, randomize="paper", config=EnvConfig(pz_history_len=length, pz_history_stride=stride),
+                             seed=2, num_threads=1)
+    names = [t.name for t in vec.core.config.actor_terms()]
+    start = sum(t.size for t in vec.core.config.actor_terms()[:names.index("pz_history_m")])
+    first = vec.get_observations()["policy"].numpy()
+    assert first.shape[1] == vec.core.observations.size == start + length
+    np.testing.assert_array_equal(first[:, start:], 0.0)  # at the onset height, as the episode starts
+    pz = [first[:, 0]]
+    for k in range(12):
+        obs = vec.step(torch.full((2, 1), 0.3 if k < 6 else -0.3))[0]["policy"].numpy()
+        pz.append(obs[:, 0])
+    np.testing.assert_allclose(obs[:, start:], np.stack([pz[-1 - i * stride] for i in range(length)], axis=1),
+                               rtol=0, atol=1e-12)
+    assert np.ptp(obs[:, start:]) > 1e-5  # the arm moved: the samples differ

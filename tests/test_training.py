@@ -206,6 +206,37 @@ def test_a_warm_start_adds_the_latency_input_without_changing_what_either_networ
     assert not moments["exp_avg"][:, width].any() and not moments["exp_avg_sq"][:, width].any()
 
 
+def test_a_warm_start_adding_the_height_history_normalises_it_like_pz_and_changes_nothing(run, tiny_cfg):
+    """A history filled at reset has no spread to seed from (it would read as thousands of standard deviations);
+    its samples are Pz, so they take the source's Pz statistics."""
+    from auscult.training.warm_start import warm_start
+
+    target = tiny_cfg.with_overrides(env={"pz_history_len": 5, "pz_history_stride": 10})
+    env = AuscultationVecEnv(16, load_randomization("wide"), target.env, seed=3, device="cpu")
+    with contextlib.redirect_stdout(io.StringIO()):
+        runner = OnPolicyRunner(env, runner_config(target), log_dir=None, device="cpu")
+    obs = env.get_observations()
+    assert warm_start(runner, run.checkpoint, tiny_cfg.env, target.env, obs) == ["pz_history_m"]
+    width = obs["policy"].shape[1] - 5  # the history is the last actor term here
+    new = slice(width, width + 5)
+    assert not obs["policy"][:, new].any()  # what the batch would have seeded: no spread at all
+    source = torch.load(run.checkpoint, weights_only=False)["actor_state_dict"]
+    stats = runner.alg.get_policy().state_dict()
+    for key in ("obs_normalizer._mean", "obs_normalizer._std"):
+        torch.testing.assert_close(stats[key][0, new], source[key][0, 0].expand(5))  # column 0: pz_m
+        torch.testing.assert_close(stats[key][0, :width], source[key][0])
+    critic = runner.alg.critic.state_dict()
+    assert not critic["mlp.0.weight"][:, new].any() and not stats["mlp.0.weight"][:, new].any()
+    actor = _actor_from_checkpoint(tiny_cfg, run.checkpoint, width)
+    shifted = obs["policy"].clone()
+    shifted[:, new] = 0.01  # zero weights: whatever the history holds, the policy starts as the source's
+    with torch.no_grad():
+        before = actor(TensorDict({"policy": obs["policy"][:, :width]}, batch_size=[16]))
+        after = runner.alg.get_policy().eval()(TensorDict({"policy": shifted, "critic": obs["critic"]},
+                                                         batch_size=[16]))
+    torch.testing.assert_close(after, before, rtol=0, atol=1e-6)
+
+
 def test_a_warm_started_run_records_its_source_and_a_changed_history_is_refused(run, tiny_cfg, tmp_path):
     done = train(tiny_cfg.with_overrides(max_iterations=1, env={"observe_command_latency": True}), tmp_path / "warm",
                  show_progress=False, init_from=run.run_dir)
@@ -226,6 +257,29 @@ def test_a_warm_started_run_records_its_source_and_a_changed_history_is_refused(
     with pytest.raises(ConfigError, match=r"keeps the networks' hidden layers \(actor \[16, 16\]"):
         train(TrainConfig.model_validate(wider), tmp_path / "wider", show_progress=False, init_from=run.run_dir)
     assert not (tmp_path / "wider").exists()
+
+
+def test_a_bundle_with_the_height_history_is_scored_and_deployed_with_the_same_observation(run, tiny_cfg, tmp_path):
+    from auscult.deploy.controllers import load_controller
+    from auscult.deploy.line import DeployLine
+    from auscult.deploy.pipeline import DeployPipeline
+    from auscult.robots import load_robot
+    from auscult.safety.limits import load_safety_limits, shipped_limits_path
+    from auscult.training.criterion import score
+
+    done = train(tiny_cfg.with_overrides(max_iterations=1, env={"pz_history_len": 5, "pz_history_stride": 10}),
+                 tmp_path / "pz", show_progress=False, init_from=run.run_dir)
+    bundle = load_bundle(done.bundle_dir)
+    history = bundle.manifest.history
+    assert (history.pz_history_len, history.pz_history_stride) == (5, 10)
+    assert [t.name for t in bundle.manifest.observation][-1] == "pz_history_m"
+    [scored] = score(bundle, "paper", ({"stiffness": 3800.0},), seeds=1, breaths=0.2)
+    assert 0.0 <= scored.in_band <= 1.0
+    robot, limits = load_robot("ur5e"), load_safety_limits(shipped_limits_path("ur5e"))
+    pipe = DeployPipeline(DeployLine(robot, limits),
+                          limits, load_controller("policy", done.bundle_dir, robot, 500.0, limits.force.desired_n),
+                          0.002)
+    assert (pipe.observations.size, pipe.observations.pz_history_len) == (bundle.manifest.obs_size, 5)
 
 
 def test_resume_from_a_corrupt_checkpoint_is_refused_and_changes_nothing(run, tmp_path):

@@ -163,7 +163,9 @@ class AuscultationCore:
         self._stiffness_applied = np.ones(n)
         self.supervisor_output = None
         self.observations = ObservationBuilder(n, config.history_len, config.history_stride,
-                                               command_latency=config.observe_command_latency)
+                                               command_latency=config.observe_command_latency,
+                                               pz_history_len=config.pz_history_len,
+                                               pz_history_stride=config.pz_history_stride)
 
         self.params: dict[str, np.ndarray] = {name: np.zeros(n) for name in RandomizationConfig.model_fields}
         self._tilt_azimuth = np.zeros(n)
@@ -379,7 +381,8 @@ class AuscultationCore:
         physics_ok = self.advance(self.ik(out.z_m))
         self.episode_step += 1
         desired = self.params["desired_force_n"]
-        self.observations.push(self.filtered_force_n - desired, np.where(np.isfinite(dz_m), dz_m, 0.0))
+        self.observations.push(self.filtered_force_n - desired, np.where(np.isfinite(dz_m), dz_m, 0.0),
+                               self.flange_z_m - self.z_onset)
 
         rewards = compute_rewards(cfg.reward, self.contact_force_n, self._last_force_n, desired)
         self._last_force_n = self.contact_force_n.copy()

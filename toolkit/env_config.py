@@ -11,6 +11,8 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from auscult.observations import ObservationTerm, actor_terms
+
 
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
@@ -58,9 +60,17 @@ class EnvConfig(_Strict):
     safety_limits: str = Field("ur5e", description="shipped safety-limit name or a YAML path (auscult.safety)")
     history_len: int = Field(25, ge=0, description="number of past samples of force error and Δz observed [-]")
     history_stride: int = Field(4, ge=1, description="control steps between history samples [-]")
+    pz_history_len: int = Field(0, ge=0, description=(
+        "number of past samples of the flange height above the contact onset observed over the breath (0: none) [-]"))
+    pz_history_stride: int = Field(50, ge=1, description="control steps between those samples [-]")
     observe_command_latency: bool = Field(False, description=(
         "append the arm's nominal command latency to the actor observation (auscult.observations.LATENCY_TERM)"))
     max_latency_s: float = Field(0.08, gt=0, description="longest command latency + jitter supported [s]")
     spring_mount: bool | None = Field(None, description="fit the spring mount; None uses the robot description")
     reward: RewardConfig = RewardConfig()
     pipeline: PipelineConfig = PipelineConfig()
+
+    def actor_terms(self) -> tuple[ObservationTerm, ...]:
+        """The actor observation layout these settings give (auscult.observations.actor_terms)."""
+        return actor_terms(self.history_len, self.history_stride, self.control_dt_s, self.observe_command_latency,
+                           self.pz_history_len, self.pz_history_stride)

@@ -31,6 +31,9 @@ class DeployController:
     label: str
     command_latency_s: float | None = None
     """The arm's latency, fed to a policy that observes it (None: not observed)."""
+    pz_history_len: int = 0
+    pz_history_stride: int = 50
+    """The breath-long height history a policy observes (`EnvConfig.pz_history_len`; 0: none)."""
 
 
 def load_controller(name: str, policy_dir: Path | None, robot: RobotDescription, rate_hz: float,
@@ -52,7 +55,8 @@ def load_controller(name: str, policy_dir: Path | None, robot: RobotDescription,
             latency_s, f"the robot description ({robot.name}: control.command_latency_s) for policy {bundle_dir}")
         return DeployController(PolicyController(bundle), m.control_rate_hz, m.history.history_len,
                                 m.history.history_stride, m.action.bound_m, f"policy {bundle_dir}",
-                                latency_s if m.observes_command_latency else None)
+                                latency_s if m.observes_command_latency else None, m.history.pz_history_len,
+                                m.history.pz_history_stride)
     if policy_dir is not None:
         raise ConfigError(f"--policy: only the 'policy' controller takes a bundle, not {name!r}")
     from auscult.controllers.context import REFERENCE_STIFFNESS_N_PER_M, ControllerContext, series_stiffness_n_per_m

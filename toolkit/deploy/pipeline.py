@@ -67,7 +67,9 @@ class DeployPipeline:
                                                           INITIAL_RATE_STD_N_PER_S))
         latency_s = controller.command_latency_s
         self.observations = ObservationBuilder(1, controller.history_len, controller.history_stride,
-                                               command_latency=latency_s is not None)
+                                               command_latency=latency_s is not None,
+                                               pz_history_len=controller.pz_history_len,
+                                               pz_history_stride=controller.pz_history_stride)
         self._latency_obs = None if latency_s is None else np.array([latency_s])
         self.supervisor = Supervisor(1, limits, dt_s, site_z_m=line.reference_z_m,
                                      mount_drop_m=line.mount_drop_m)
@@ -170,7 +172,7 @@ class DeployPipeline:
             self._hand_over(z_meas, float(out.z_m[0]))
         if state == State.TRACK:
             self.observations.push(np.array([self.filtered_force_n - self.desired_force_n]),
-                                   np.array([dz if math.isfinite(dz) else 0.0]))
+                                   np.array([dz if math.isfinite(dz) else 0.0]), np.array([z_meas - self._onset_z_m]))
         self._state = state
         self._speed_m_per_s = float(out.speed_m_per_s[0])
         setpoint = float(out.z_m[0])

@@ -36,7 +36,6 @@ from auscult.core import AuscultationCore
 from auscult.env_config import EnvConfig
 from auscult.evaluation.metrics import EpisodeTrace, episode_metrics, offset_ceiling_pct
 from auscult.evaluation.scenarios import Scenario
-from auscult.observations import actor_terms
 from auscult.randomization import RandomizationConfig
 from auscult.robots import load_robot
 from auscult.safety.fault import describe as describe_faults
@@ -193,8 +192,7 @@ def controller_context(rows_scenarios: Sequence[Scenario], env_config: EnvConfig
     mount = NOMINAL["mount_stiffness_n_per_m"].nominal
     return ControllerContext(
         control_dt_s=env_config.control_dt_s, action_bound_m=env_config.action_bound_m,
-        terms=actor_terms(env_config.history_len, env_config.history_stride, env_config.control_dt_s,
-                          env_config.observe_command_latency),
+        terms=env_config.actor_terms(),
         nominal_stiffness_n_per_m=np.array([series_stiffness_n_per_m(skin, mount if s.spring_mount else None)
                                             for s in rows_scenarios]),
         latency_s=np.array([s.latency_s for s in rows_scenarios]))

@@ -23,7 +23,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from auscult.config_io import read_json, validation_problems
 from auscult.env_config import EnvConfig
 from auscult.errors import ConfigError
-from auscult.observations import LATENCY_TERM, actor_terms
+from auscult.observations import LATENCY_TERM
 from auscult.randomization import RandomizationConfig
 
 if TYPE_CHECKING:
@@ -79,6 +79,8 @@ class HistorySpec(_Strict):
     history_len: int = Field(ge=0)
     history_stride: int = Field(ge=1)
     span_s: float = Field(ge=0)
+    pz_history_len: int = Field(0, ge=0)
+    pz_history_stride: int = Field(50, ge=1)
 
 
 class DesiredForceSpec(_Strict):
@@ -135,6 +137,7 @@ class BundleManifest(_Strict):
         """The EnvConfig fields the policy's observation layout and training fix: history, control period, inputs.
         Every env that runs the policy (evaluation, scoring) takes these."""
         return {"history_len": self.history.history_len, "history_stride": self.history.history_stride,
+                "pz_history_len": self.history.pz_history_len, "pz_history_stride": self.history.pz_history_stride,
                 "control_dt_s": 1.0 / self.control_rate_hz, "observe_command_latency": self.observes_command_latency}
 
     @model_validator(mode="after")
@@ -203,8 +206,7 @@ class PolicyBundle:
         """Refuse a bundle whose observation blocks (names, sizes, order) are not the ones this auscult builds for its
         history settings: inputs in another order would be fed to the wrong weights."""
         m = self.manifest
-        expected = [(t.name, t.size) for t in actor_terms(m.history.history_len, m.history.history_stride,
-                                                          command_latency=m.observes_command_latency)]
+        expected = [(t.name, t.size) for t in EnvConfig(**m.fixed_env()).actor_terms()]
         if [(t.name, t.size) for t in m.observation] != expected:
             raise ConfigError(f"{source}: the bundle's observation layout is not the one this auscult builds "
                               f"({expected}); re-export it with this auscult")
@@ -292,8 +294,7 @@ def export_bundle(policy: MLPModel, bundle_dir: Path, env_config: EnvConfig, ran
 def build_manifest(policy: MLPModel, env_config: EnvConfig, randomization: RandomizationConfig,
                    randomization_name: str, training: TrainingRecord) -> BundleManifest:
     """The manifest describing `policy` trained on `env_config` and `randomization`."""
-    terms = actor_terms(env_config.history_len, env_config.history_stride, env_config.control_dt_s,
-                        env_config.observe_command_latency)
+    terms = env_config.actor_terms()
     if policy.obs_normalization:
         norm = policy.obs_normalizer
         normalization = Normalization(folded_into_onnx=True, mean=norm.mean.tolist(), std=norm.std.tolist(),
@@ -311,7 +312,9 @@ def build_manifest(policy: MLPModel, env_config: EnvConfig, randomization: Rando
                           filter_time_constant_s=env_config.action_filter_time_constant_s),
         control_rate_hz=1.0 / env_config.control_dt_s,
         history=HistorySpec(history_len=env_config.history_len, history_stride=env_config.history_stride,
-                            span_s=env_config.history_len * env_config.history_stride * env_config.control_dt_s),
+                            span_s=env_config.history_len * env_config.history_stride * env_config.control_dt_s,
+                            pz_history_len=env_config.pz_history_len,
+                            pz_history_stride=env_config.pz_history_stride),
         desired_force=DesiredForceSpec(training_range_n=(desired.min, desired.max)),
         randomization=RandomizationRecord(preset=randomization_name, values=randomization.model_dump(mode="json")),
         training=training,

@@ -21,7 +21,7 @@ import torch
 
 from auscult.env_config import EnvConfig
 from auscult.errors import ConfigError
-from auscult.observations import ObservationTerm, actor_terms
+from auscult.observations import ObservationTerm
 
 FIRST_LAYER = "mlp.0.weight"
 NORMALIZER = ("obs_normalizer._mean", "obs_normalizer._var", "obs_normalizer._std")
@@ -64,8 +64,24 @@ def _widen_columns(matrix: torch.Tensor, columns: list[int | None]) -> torch.Ten
     return widened
 
 
-def _widened(state: dict[str, torch.Tensor], columns: list[int | None], first_obs: torch.Tensor) -> dict:
-    """`state` with its input widened to `columns`: zero weights and batch statistics for the new inputs."""
+def sampled_sources(source: tuple[ObservationTerm, ...], target: tuple[ObservationTerm, ...]) -> dict[int, int]:
+    """Target column -> source column, for each new history sample of a term the source observes (`sampled_from`)."""
+    starts, index = {}, 0
+    for term in source:
+        starts[term.name] = index
+        index += term.size
+    mapping, index = {}, 0
+    for term in target:
+        if term.name not in starts and term.sampled_from in starts:
+            mapping.update({index + k: starts[term.sampled_from] for k in range(term.size)})
+        index += term.size
+    return mapping
+
+
+def _widened(state: dict[str, torch.Tensor], columns: list[int | None], first_obs: torch.Tensor,
+             sampled: dict[int, int]) -> dict:
+    """`state` with its input widened to `columns`: zero weights for the new inputs, and normaliser statistics from
+    the sampled term (`sampled`) or else from the batch."""
     new = [i for i, c in enumerate(columns) if c is None]
     out = dict(state)
     out[FIRST_LAYER] = _widen_columns(state[FIRST_LAYER], columns)
@@ -75,16 +91,14 @@ def _widened(state: dict[str, torch.Tensor], columns: list[int | None], first_ob
         for key, fresh in zip(NORMALIZER, (mean, var, var.sqrt()), strict=True):
             out[key] = _widen_columns(state[key], columns)  # (1, inputs): one row, widened like the weights
             out[key][:, new] = fresh.to(out[key].dtype)
+            for target, source in sampled.items():
+                out[key][:, target] = state[key][:, source]
     return out
-
-
-def _terms(env: EnvConfig) -> tuple[ObservationTerm, ...]:
-    return actor_terms(env.history_len, env.history_stride, env.control_dt_s, env.observe_command_latency)
 
 
 def added_terms(source_env: EnvConfig, target_env: EnvConfig) -> list[str]:
     """The observation terms a warm start from `source_env` to `target_env` adds; ConfigError if it cannot."""
-    source, target = _terms(source_env), _terms(target_env)
+    source, target = source_env.actor_terms(), target_env.actor_terms()
     column_sources(source, target)
     return [t.name for t in target if t.name not in {s.name for s in source}]
 
@@ -107,16 +121,18 @@ def _widened_optimizer(runner: Any, state: dict, actor_columns: list[int | None]
 def warm_start(runner: Any, checkpoint: Path, source_env: EnvConfig, target_env: EnvConfig,
                first_obs: dict[str, torch.Tensor]) -> list[str]:
     """Load `checkpoint`'s actor and critic into `runner`, widened to this run's observation; the added terms."""
-    terms = _terms(source_env), _terms(target_env)
+    terms = source_env.actor_terms(), target_env.actor_terms()
     actor_columns = column_sources(*terms)
     source_width = sum(t.size for t in terms[0])
     privileged = first_obs["critic"].shape[1] - len(actor_columns)
     critic_columns = actor_columns + list(range(source_width, source_width + privileged))
+    sampled = sampled_sources(*terms)
     try:
         loaded = torch.load(checkpoint, weights_only=False, map_location="cpu")
-        states = {"actor_state_dict": _widened(loaded["actor_state_dict"], actor_columns, first_obs["policy"].cpu()),
+        states = {"actor_state_dict": _widened(loaded["actor_state_dict"], actor_columns, first_obs["policy"].cpu(),
+                                               sampled),
                   "critic_state_dict": _widened(loaded["critic_state_dict"], critic_columns,
-                                                first_obs["critic"].cpu()),
+                                                first_obs["critic"].cpu(), sampled),
                   "optimizer_state_dict": _widened_optimizer(runner, loaded["optimizer_state_dict"],
                                                              actor_columns, critic_columns)}
         runner.alg.load(states, {"actor": True, "critic": True, "optimizer": True}, strict=True)
