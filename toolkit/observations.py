@@ -71,6 +71,7 @@ class ObservationBuilder:
         self._pz_span = max(pz_history_len * pz_history_stride, 1)
         self._pz = np.zeros((num_worlds, self._pz_span))
         self._pz_head = 0
+        self._pz_offsets = np.arange(pz_history_len) * pz_history_stride  # steps back of each sample, newest first
         self.command_latency = command_latency
         self.history_stride = history_stride
         span = max(history_len * history_stride, 1)
@@ -92,8 +93,9 @@ class ObservationBuilder:
         self._head = (self._head + 1) % self._span
         self._error[:, self._head] = force_error_n
         self._dz[:, self._head] = dz_m
-        self._pz_head = (self._pz_head + 1) % self._pz_span
-        self._pz[:, self._pz_head] = pz_m
+        if self.pz_history_len:  # off by default: no work on the env's and the robot's step
+            self._pz_head = (self._pz_head + 1) % self._pz_span
+            self._pz[:, self._pz_head] = pz_m
 
     def actor(self, pz_m, vz_m_per_s, wrench, filtered_force_n, filtered_rate_n_per_s, desired_force_n,
               command_latency_s=None) -> np.ndarray:
@@ -105,9 +107,10 @@ class ObservationBuilder:
         newest_first = (self._head - np.arange(h * s)) % self._span
         error_hist = self._error[:, newest_first[::s]]
         dz_hist = self._dz[:, newest_first].reshape(-1, h, s).sum(axis=2) if h else self._dz[:, :0]
-        pz_newest_first = (self._pz_head - np.arange(self.pz_history_len) * self.pz_history_stride) % self._pz_span
+        pz_hist = (self._pz[:, (self._pz_head - self._pz_offsets) % self._pz_span] if self.pz_history_len
+                   else self._pz[:, :0])
         return np.column_stack([
             pz_m, vz_m_per_s, wrench[:, :2], -filtered_force_n, wrench[:, 3:6], desired_force_n,
-            filtered_rate_n_per_s, error_hist, dz_hist, self._pz[:, pz_newest_first],
+            filtered_rate_n_per_s, error_hist, dz_hist, pz_hist,
             *(() if command_latency_s is None else (command_latency_s,)),
         ])

@@ -27,16 +27,22 @@ FIRST_LAYER = "mlp.0.weight"
 NORMALIZER = ("obs_normalizer._mean", "obs_normalizer._var", "obs_normalizer._std")
 
 
+def _starts(terms: tuple[ObservationTerm, ...]) -> dict[str, tuple[int, int]]:
+    """Each term's (first column, size) in an observation laid out as `terms`."""
+    starts, index = {}, 0
+    for term in terms:
+        starts[term.name] = (index, term.size)
+        index += term.size
+    return starts
+
+
 def column_sources(source: tuple[ObservationTerm, ...], target: tuple[ObservationTerm, ...]) -> list[int | None]:
     """For each column of the target observation, the source column it continues, or None for a new input.
 
     The target must hold every source term, unchanged in size and in the same order; anything else (a different
     history length, a removed term) is a different policy, not an extended one.
     """
-    starts, index = {}, 0
-    for term in source:
-        starts[term.name] = (index, term.size)
-        index += term.size
+    starts = _starts(source)
     columns: list[int | None] = []
     kept = []
     for term in target:
@@ -66,16 +72,9 @@ def _widen_columns(matrix: torch.Tensor, columns: list[int | None]) -> torch.Ten
 
 def sampled_sources(source: tuple[ObservationTerm, ...], target: tuple[ObservationTerm, ...]) -> dict[int, int]:
     """Target column -> source column, for each new history sample of a term the source observes (`sampled_from`)."""
-    starts, index = {}, 0
-    for term in source:
-        starts[term.name] = index
-        index += term.size
-    mapping, index = {}, 0
-    for term in target:
-        if term.name not in starts and term.sampled_from in starts:
-            mapping.update({index + k: starts[term.sampled_from] for k in range(term.size)})
-        index += term.size
-    return mapping
+    starts = _starts(source)
+    return {column: starts[term.sampled_from][0] for term, (first, size) in zip(target, _starts(target).values())
+            if term.name not in starts and term.sampled_from in starts for column in range(first, first + size)}
 
 
 def _widened(state: dict[str, torch.Tensor], columns: list[int | None], first_obs: torch.Tensor,
