@@ -272,18 +272,35 @@ def test_resume_after_program_stop_does_not_snap(tmp_path, serial):
     _assert_safe_end(folder, retracted=True)
 
 
+def test_duration_ends_a_run_paused_on_a_stopped_program(tmp_path, serial):
+    """A program stopped for good (the pendant's stop, say) must not keep the runtime streaming the measured position
+    for ever: `--duration` ends the paused run (it once ran on until killed)."""
+    _folder, summary, twin = _until_reached(
+        tmp_path, lambda folder: _deploy(folder, 4.0, "--twin-fault", "stop_program@c0.5:100", timeout_s=40.0),
+        lambda summary, _twin: summary["paused_s"] > 0.0, f"{RATE_GAP}: every run ended before the program stop")
+    assert summary["stop_reason"] == "duration", summary["events"]
+    assert any("stopping (duration) while the program is stopped" in e for e in summary["events"]), summary["events"]
+    assert twin["max_command_step_rad"] <= LIMITS.joint_command.max_step_rad
+
+
+def _until_tracking(proc: subprocess.Popen, timeout_s: float = 15.0) -> str:
+    """The dry run's status lines up to the first that shows it tracking (or the timeout)."""
+    deadline = time.monotonic() + timeout_s
+    seen = []
+    for line in proc.stderr:
+        seen.append(line)
+        if "TRACK" in line or time.monotonic() > deadline:
+            break
+    return "".join(seen)
+
+
 def test_ctrl_c_mid_contact_retracts(tmp_path, serial):
     with _dry_run(tmp_path) as proc:
-        deadline = time.monotonic() + 15
-        seen = []
-        for line in proc.stderr:
-            seen.append(line)
-            if "TRACK" in line or time.monotonic() > deadline:
-                break
+        seen = _until_tracking(proc)
         time.sleep(1.0)
         proc.send_signal(signal.SIGINT)
         _out, err = proc.communicate(timeout=60)
-    summary = _finished_summary(tmp_path, proc.returncode, "".join(seen) + err)
+    summary = _finished_summary(tmp_path, proc.returncode, seen + err)
     _ended_safely(tmp_path, summary)
     _xfail_unless(summary["stop_reason"] == "SIGINT", f"the run had ended by {summary['stop_reason']} before Ctrl-C",
                   summary)
@@ -332,23 +349,25 @@ def test_killed_runtime_is_retracted_by_the_watchdog(tmp_path, serial, mounted):
     assert twin["final_flange_z_m"] >= CHEST_TOP_M + 0.02 - watchdog.ARRIVAL_TOL_M, _diagnosis(twin, tmp_path / "logs")
 
 
-STALL_AFTER_S = 9.0
-"""From launch: the twin up, the sensor zeroed after its 1 s still window and the arm in contact (~5 s measured)."""
-
-
-def test_a_watchdog_that_takes_over_a_live_runtime_finishes_its_retract(tmp_path, serial):
-    """A host stall silences the heartbeat of a runtime that is still alive: the watchdog takes over, the runtime
-    sees it and ends, and the dry run must leave the twin running until the watchdog's retract has arrived (it once
-    stopped the twin first and froze the arm halfway up)."""
-    with _dry_run(tmp_path, "--quiet") as proc:
-        time.sleep(STALL_AFTER_S)
-        if proc.poll() is None:
-            proc.send_signal(signal.SIGSTOP)  # the stall: no heartbeat for 0.3 s, ten times the watchdog's timeout
-            time.sleep(0.3)
+@pytest.mark.parametrize("stall_s", [0.3, 1.5], ids=["announced", "frozen_through_the_take_over"])
+def test_a_watchdog_that_takes_over_a_live_runtime_finishes_its_retract(tmp_path, serial, stall_s):
+    """A host stall silences the heartbeat of a runtime that is still alive and tracking: the watchdog takes over, and
+    the runtime ends without another command, on the watchdog's announcement or, frozen through the whole take-over
+    (the watchdog retracted, stopped the program and exited before it ran again), on its own silence — it once
+    missed the announcement and streamed on, paused on the stopped program, until the test's timeout. The dry run
+    must leave the twin running until the watchdog's retract has arrived (it once stopped the twin first and froze
+    the arm halfway up)."""
+    with _dry_run(tmp_path) as proc:
+        seen = _until_tracking(proc)
+        tracking = "TRACK" in seen and proc.poll() is None
+        if tracking:
+            proc.send_signal(signal.SIGSTOP)  # the stall: ten or fifty times the watchdog's timeout
+            time.sleep(stall_s)
             proc.send_signal(signal.SIGCONT)
-        _, stderr = proc.communicate(timeout=90)
-    summary = _finished_summary(tmp_path, proc.returncode, stderr)
-    _xfail_unless(summary["stop_reason"] == "watchdog", "the run ended before the stall", summary)
+        _, stderr = proc.communicate(timeout=60)
+    summary = _finished_summary(tmp_path, proc.returncode, seen + stderr)
+    _xfail_unless(tracking, "the run did not track within 15 s", summary)
+    assert summary["stop_reason"] == "watchdog", summary["events"]
     dog, twin = summary["watchdog"], summary["twin"]
     assert dog["took_over"] and dog["arrived"], dog
     assert twin["final_flange_z_m"] >= dog["retract_to_z_m"] - watchdog.ARRIVAL_TOL_M, _diagnosis(

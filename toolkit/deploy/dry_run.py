@@ -189,7 +189,7 @@ def run_deploy(req: DeployRequest) -> dict[str, Any]:
             topic = robot.ros2.topics.position_commands.name + (ros_io.SHADOW_SUFFIX if req.shadow else "")
             options = RuntimeOptions(robot, limits, controller, rate, req.duration_s, topic,
                                      connect_timeout_s=req.connect_timeout_s, zero_sensor=not req.shadow,
-                                     watchdog=not req.shadow,
+                                     watchdog_timeout_s=None if req.shadow else req.watchdog_timeout_s,
                                      auto_rearm=req.auto_rearm, read_truth=req.dry_run,
                                      record=req.record is not None, status=print_status if req.status else None)
             runtime = Runtime(rclpy, options, realtime)

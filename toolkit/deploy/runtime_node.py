@@ -11,13 +11,16 @@ Sequence (SAFETY.md):
    above the chest's reference height (§7); then build the pipeline, so the filter starts on zeroed readings.
 4. Stream: a monotonic clock ticks the loop (§3); each tick drains the subscriptions, ticks the pipeline and sends
    the checked joint command (§6), the first being the measured joint position (§7), and a heartbeat that the
-   watchdog process listens to (§2).
+   watchdog process listens to (§2). The watchdog's announcement of a take-over, or a silence of this runtime's own
+   longer than the watchdog's timeout (a host stall it may have missed the announcement through), ends the stream
+   with nothing more sent: the arm is the watchdog's.
 5. A program stop latches: the measured position is streamed (the driver then replays nothing old); when the program
    runs again the runtime restarts from measurement — a retract in contact, a hold out of it — and waits for a
    re-arm (`/auscult/rearm`, or `--auto-rearm` in a dry run). Reduced speed scaling retracts/holds likewise.
 6. Every way out (duration over, Ctrl-C, SIGTERM, an exception, the supervisor finishing) first lets the supervisor
    retract or hold to rest, so the last command sent is a safe one, then heartbeats FINISHED so the watchdog stands
-   down. A second exception in that path, or a SIGKILL, leaves it to the watchdog.
+   down. A second exception in that path, a SIGKILL, or a take-over leaves it to the watchdog. `--duration` also ends
+   a run paused on a stopped program.
 """
 
 from __future__ import annotations
@@ -41,6 +44,7 @@ from auscult.deploy.joint_check import JointNameMap
 from auscult.deploy.line import DeployLine
 from auscult.deploy.pipeline import Cycle, DeployPipeline
 from auscult.deploy.recorder import RunLog
+from auscult.deploy.watchdog import DEFAULT_HEARTBEAT_TIMEOUT_S
 from auscult.errors import ConfigError
 from auscult.robots import RobotDescription
 from auscult.safety.fault import Fault
@@ -80,8 +84,10 @@ class RuntimeOptions:
     command_topic: str
     connect_timeout_s: float = 10.0
     zero_sensor: bool = True
-    watchdog: bool = True
-    """A watchdog process guards this run: motion waits until it listens to the heartbeat and the commands."""
+    watchdog_timeout_s: float | None = DEFAULT_HEARTBEAT_TIMEOUT_S
+    """The heartbeat timeout of the watchdog process guarding this run (None: none, as in --shadow). Motion waits
+    until it listens; once commands have been sent, a silence of this runtime's own longer than this hands it the
+    arm."""
     auto_rearm: bool = False
     read_truth: bool = False
     record: bool = False
@@ -281,8 +287,8 @@ class Runtime:
 
     # -- output --------------------------------------------------------------------------------------------------------
     def _send(self, q: np.ndarray, now_s: float) -> None:
-        if self.watchdog_active:
-            return  # the watchdog owns the stream now
+        if self._watchdog_owns_arm():
+            return
         msg = self._cmd_msg
         msg.data = [float(v) for v in q]
         self.pub_cmd.publish(msg)
@@ -293,6 +299,8 @@ class Runtime:
 
     def _heartbeat(self, state: str, always: bool = False) -> None:
         """Beat if the state changed or a heartbeat period passed (less half a cycle, so jitter skips none)."""
+        if self._watchdog_owns_arm():
+            return  # silent from here on: a watchdog that has not noticed yet takes over
         now = self.clock.now()
         last_state, last_s = self._hb_sent
         if not always and state == last_state and now - last_s < ros_io.HEARTBEAT_PERIOD_S - 0.5 / self.opt.rate_hz:
@@ -302,6 +310,23 @@ class Runtime:
         msg.frame_id = state
         self.pub_heartbeat.publish(msg)
         self._hb_sent = (state, now)
+
+    def _watchdog_owns_arm(self) -> bool:
+        """Whether the watchdog has taken over: it said so, or this runtime was silent for longer than its timeout.
+
+        The second needs no message. A runtime frozen through the whole take-over (a host stall: the watchdog retracts,
+        stops the program and exits before this process runs again) can miss the announcement, and one that then went
+        on would stream from where it froze, pushing the retracted arm back down. Mirrors the watchdog's own rule:
+        only once commands have been sent."""
+        timeout = self.opt.watchdog_timeout_s
+        if self.watchdog_active or timeout is None or not self.stats.commands_sent:
+            return self.watchdog_active
+        silent_s = self.clock.now() - self._hb_sent[1]
+        if silent_s > timeout:
+            self.watchdog_active = True
+            self._event(f"this runtime was silent for {1000 * silent_s:.0f} ms, longer than the watchdog's "
+                        f"{1000 * timeout:.0f} ms: the arm is the watchdog's")
+        return self.watchdog_active
 
     # -- phases --------------------------------------------------------------------------------------------------------
     def _tick_until(self, done: Callable[[], bool], timeout_s: float, what: str, heartbeat: bool = True) -> None:
@@ -371,7 +396,7 @@ class Runtime:
             raise ConfigError(problems)
         self._tick_until(self._may_move, self.opt.connect_timeout_s,
                          "waiting for robot_program_running = true and speed_scaling = 1")
-        if self.opt.watchdog:
+        if self.opt.watchdog_timeout_s is not None:
             self._tick_until(self._watchdog_listening, self.opt.connect_timeout_s,
                              "waiting for the watchdog to subscribe to the heartbeat and the commands")
         self.preflight_p90_s = self._pipeline_cost_p90_s()
@@ -460,8 +485,7 @@ class Runtime:
             self.zero_sensor()
             self._seed_pipeline()
             self._stream()
-            if not self.watchdog_active:
-                self.finish()  # at once: the clean-up below may pause longer than the watchdog's timeout
+            self.finish()  # at once: the clean-up below may pause longer than the watchdog's timeout
         finally:
             gc.enable()
             for sig, handler in previous.items():
@@ -499,7 +523,7 @@ class Runtime:
             t0 = time.perf_counter()
             self._drain()
             now = clock.now()  # after the drain: no sample is newer than the tick that reads it
-            if self.watchdog_active:
+            if self._watchdog_owns_arm():
                 self._event("the watchdog has taken over the command stream: ending")
                 self._stop_reason = self._stop_reason or "watchdog"
                 return
@@ -507,8 +531,11 @@ class Runtime:
                 self.mode, latched = "PAUSED", "program stopped"
                 self._event("robot program stopped: streaming the measured position (fault latched)")
             if self.mode == "PAUSED":
+                if self._stop_reason is None and now >= end_at:
+                    self._stop_reason = "duration"
                 if self._stop_reason is not None:
-                    self._event("stopping while the program is stopped: the measured position was the last command")
+                    self._event(f"stopping ({self._stop_reason}) while the program is stopped: the measured position "
+                                "was the last command")
                     return
                 q = self._measured_q()
                 if q is not None:
@@ -574,11 +601,11 @@ class Runtime:
     def safe_stop(self) -> None:
         """After an exception in the loop: retract or hold to rest through the pipeline, if it still works."""
         pipe, dt = self.pipeline, 1.0 / self.opt.rate_hz
-        if pipe is None or pipe.state == State.IDLE or self.watchdog_active:
+        if pipe is None or pipe.state == State.IDLE or self._watchdog_owns_arm():
             return
         pipe.request_stop()
         next_tick, deadline = self.clock.now(), self.clock.now() + STOP_TIMEOUT_S
-        while not pipe.at_rest:
+        while not pipe.at_rest and not self._watchdog_owns_arm():
             if self.clock.now() > deadline:
                 raise RuntimeError("stop did not finish")
             next_tick += dt
@@ -620,8 +647,10 @@ class Runtime:
         return self._stop_reason
 
     def finish(self) -> None:
-        """Tell the watchdog the run ended cleanly (only after the last command was a safe one)."""
-        if self.finished:
+        """Tell the watchdog the run ended cleanly (only after the last command was a safe one). Never once it owns
+        the arm: a runtime that was silent too long may hand over before the watchdog noticed, and FINISHED would then
+        stand it down with the arm where this runtime froze."""
+        if self.finished or self._watchdog_owns_arm():
             return
         self.finished = True
         for _ in range(3):

@@ -3,7 +3,8 @@
 The UR driver holds the last command for ever, so a crashed or stalled runtime leaves the arm pressing on a breathing
 chest. The watchdog listens to the runtime's heartbeat and to the command stream; once it has seen commands, a
 heartbeat older than its timeout makes it take over:
-1. it announces the take-over (`/auscult/watchdog/active`, transient local), so a runtime that wakes up stops;
+1. it announces the take-over (`/auscult/watchdog/active`, transient local, repeated while it retracts), so a
+   runtime that wakes up stops (one frozen through all of it stops on its own silence, see the runtime);
 2. it plans a jerk-limited retract with the *retract* limits from the last command's height and speed (a stop is a
    trajectory, §5) up by `retract.distance_m` (plus a spring mount's drop), capped at the workspace top, and
    streams it along the line;
@@ -37,6 +38,9 @@ ARRIVAL_TOL_M = 1e-3
 """The measured flange height within this of the retract's end counts as arrived."""
 ARRIVAL_TIMEOUT_S = 2.0
 """How long the watchdog waits for the measured arm to reach the retract's end (the servo's delay is ~35 ms)."""
+ANNOUNCE_PERIOD_S = 0.02
+"""While it retracts, the take-over is announced again this often: a runtime whose reader missed the first sample (a
+stall overflowing its buffers) reads a later one instead of waiting on the reliable protocol's repair."""
 POLL_HZ = 1.0 / ros_io.HEARTBEAT_PERIOD_S
 """The watchdog's polling rate while the runtime is alive, the runtime's heartbeat rate (it streams at the control
 rate once it takes over)."""
@@ -81,7 +85,8 @@ class Watchdog:
                                                      ros_io.qos(transient_local=True))
         self.line = DeployLine(robot, limits)
         self.clock = ros_io.RosClock()
-        self._msg_cls = (Bool, Float64MultiArray)
+        self._cmd_cls = Float64MultiArray
+        self._active, self._announced_s = Bool(), -math.inf
 
     def run(self) -> WatchdogResult:
         """Watch until the runtime finishes (exit quietly) or its heartbeat stops (retract)."""
@@ -123,10 +128,9 @@ class Watchdog:
                     return stamped(WatchdogResult(False, "the heartbeat stopped before any command was sent"))
 
     def _take_over(self, commands: list[np.ndarray], silent_s: float) -> WatchdogResult:
-        Bool, Float64MultiArray = self._msg_cls
-        active = Bool()
-        active.data = True
-        self.pub_active.publish(active)
+        self._active.data = True
+        self.pub_active.publish(self._active)
+        self._announced_s = self.clock.now()
         line, lim, dt = self.line, self.limits, 1.0 / self.rate_hz
         z_last = line.flange(commands[-1]).z_m
         speed = (z_last - line.flange(commands[0]).z_m) / dt if len(commands) == 2 else 0.0
@@ -134,7 +138,7 @@ class Watchdog:
         goal = float(retract_goal_m(z0, lim.retract.distance_m, line.mount_drop_m, line.top_m))
         smoother = SetpointSmoother(dt, lim.retract.axis_limits(), line.floor_m, line.top_m)
         smoother.reset(z0, speed, 0.0)
-        msg = Float64MultiArray()
+        msg = self._cmd_cls()
         next_tick = self.clock.now()
         z = z0
         for _ in range(int(10.0 / dt)):  # a 50 mm retract takes < 1 s; this bound only stops a runaway loop
@@ -143,7 +147,7 @@ class Watchdog:
             msg.data = [float(v) for v in line.joints_at(z)]
             next_tick += dt
             ros_io.sleep_until(self.clock, next_tick)
-            self.pub_cmd.publish(msg)
+            self._command(msg)
             if abs(z - goal) < 1e-9 and abs(float(out.speed_m_per_s)) < 1e-9:
                 break
         arrived = self._hold_until_arrived(msg, z, next_tick)
@@ -174,8 +178,15 @@ class Watchdog:
                 return True
             next_tick += dt
             ros_io.sleep_until(self.clock, next_tick)
-            self.pub_cmd.publish(msg)
+            self._command(msg)
         return False
+
+    def _command(self, msg) -> None:
+        self.pub_cmd.publish(msg)
+        now = self.clock.now()
+        if now - self._announced_s >= ANNOUNCE_PERIOD_S:
+            self.pub_active.publish(self._active)
+            self._announced_s = now
 
     def _spin(self, timeout_s: float) -> None:
         self.rclpy.spin_once(self.node, timeout_sec=timeout_s)
