@@ -357,21 +357,26 @@ def test_a_watchdog_that_takes_over_a_live_runtime_finishes_its_retract(tmp_path
     missed the announcement and streamed on, paused on the stopped program, until the test's timeout. The dry run
     must leave the twin running until the watchdog's retract has arrived (it once stopped the twin first and froze
     the arm halfway up)."""
-    with _dry_run(tmp_path) as proc:
-        seen = _until_tracking(proc)
-        tracking = "TRACK" in seen and proc.poll() is None
+    for attempt in range(ATTEMPTS):  # a stale sample can retract a run before it tracks: run it again
+        folder = tmp_path / f"run{attempt}"
+        folder.mkdir()
+        with _dry_run(folder) as proc:
+            seen = _until_tracking(proc)
+            tracking = "TRACK" in seen and proc.poll() is None
+            if tracking:
+                proc.send_signal(signal.SIGSTOP)  # the stall: ten or fifty times the watchdog's timeout
+                time.sleep(stall_s)
+                proc.send_signal(signal.SIGCONT)
+            _, stderr = proc.communicate(timeout=60)
+        summary = _finished_summary(folder, proc.returncode, seen + stderr)
         if tracking:
-            proc.send_signal(signal.SIGSTOP)  # the stall: ten or fifty times the watchdog's timeout
-            time.sleep(stall_s)
-            proc.send_signal(signal.SIGCONT)
-        _, stderr = proc.communicate(timeout=60)
-    summary = _finished_summary(tmp_path, proc.returncode, seen + stderr)
-    _xfail_unless(tracking, "the run did not track within 15 s", summary)
+            break
+    _xfail_unless(tracking, f"{RATE_GAP}: no run tracked within 15 s", summary)
     assert summary["stop_reason"] == "watchdog", summary["events"]
     dog, twin = summary["watchdog"], summary["twin"]
     assert dog["took_over"] and dog["arrived"], dog
     assert twin["final_flange_z_m"] >= dog["retract_to_z_m"] - watchdog.ARRIVAL_TOL_M, _diagnosis(
-        twin, tmp_path / "logs")
+        twin, folder / "logs")
     assert twin["final_contact_force_n"] == 0.0
 
 
