@@ -208,6 +208,30 @@ def test_a_desired_force_the_policy_never_trained_at_is_refused_before_anything_
     assert "asks a desired force of 8 N, but this policy was trained at" in out.stderr, out.stderr
 
 
+@pytest.mark.parametrize(("timeout_s", "rate_hz", "refused"), [
+    (0.030, 50.0, True),  # a beat every 20 ms
+    (0.030, 66.0, True),
+    (0.030, 67.0, False),
+    (0.007, 500.0, True),  # beats every 4 ms (the heartbeat period), not every 2 ms cycle
+    (0.008, 500.0, False),
+])
+def test_a_watchdog_timeout_under_two_heartbeats_is_refused(timeout_s, rate_hz, refused):
+    from auscult.deploy.dry_run import require_watchdog_margin
+    from auscult.errors import ConfigError
+
+    if refused:
+        with pytest.raises(ConfigError, match="is under two heartbeats"):
+            require_watchdog_margin(timeout_s, rate_hz)
+    else:
+        require_watchdog_margin(timeout_s, rate_hz)
+
+
+def test_deploy_refuses_a_watchdog_timeout_under_two_heartbeats_in_one_line():
+    out = _cli("deploy", "--robot", "ur5e", "--dry-run", "--controller", "pi", "--rate-hz", "50", "--duration", "1")
+    assert out.returncode == 1 and "Traceback" not in out.stderr and out.stderr.strip().count("\n") == 0
+    assert "--watchdog-timeout 30 ms is under two heartbeats at 50 Hz (40 ms)" in out.stderr, out.stderr
+
+
 def test_the_host_wake_up_probe_counts_every_tick_and_gives_the_scheduler_back():
     from auscult.deploy.host_timing import wake_lateness
 

@@ -104,6 +104,15 @@ def check_tool_deployable(robot: RobotDescription) -> None:
                           f"{robot.ros2.topics.io_states.name}, but {exc}: pip install ./robots/ur5e/ur_msgs") from None
 
 
+def require_watchdog_margin(timeout_s: float, rate_hz: float) -> None:
+    """The runtime beats once a cycle, at most every heartbeat period: a timeout under two beats would read a beat
+    merely not yet due as a crash (the watchdog retracting a healthy run, the runtime handing it the arm)."""
+    beat_s = max(1.0 / rate_hz, ros_io.HEARTBEAT_PERIOD_S)
+    if timeout_s < 2.0 * beat_s:
+        raise ConfigError(f"--watchdog-timeout {1000 * timeout_s:g} ms is under two heartbeats at {rate_hz:g} Hz "
+                          f"({2000 * beat_s:g} ms): raise the timeout or the control rate")
+
+
 def _validate(req: DeployRequest):
     robot = load_robot(req.robot)
     check_tool_deployable(robot)
@@ -123,6 +132,8 @@ def _validate(req: DeployRequest):
     if rate > robot.control.rate_hz:
         raise ConfigError(f"control rate {rate:g} Hz exceeds the robot's {robot.control.rate_hz:g} Hz")
     require_action_bound(controller.action_bound_m, limits, controller.label)
+    if not req.shadow:
+        require_watchdog_margin(req.watchdog_timeout_s, rate)
     if not (req.duration_s > 0 and math.isfinite(req.duration_s)):
         raise ConfigError(f"--duration must be positive, got {req.duration_s}")
     return robot, limits, controller, rate
