@@ -214,6 +214,9 @@ def test_a_desired_force_the_policy_never_trained_at_is_refused_before_anything_
     (0.030, 67.0, False),
     (0.007, 500.0, True),  # beats every 4 ms (the heartbeat period), not every 2 ms cycle
     (0.008, 500.0, False),
+    (0.008, 400.0, True),  # every other cycle: 5 ms
+    (0.010, 400.0, False),
+    (math.nan, 500.0, True),
 ])
 def test_a_watchdog_timeout_under_two_heartbeats_is_refused(timeout_s, rate_hz, refused):
     from auscult.deploy.dry_run import require_watchdog_margin

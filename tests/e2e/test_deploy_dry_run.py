@@ -280,6 +280,7 @@ def test_duration_ends_a_run_paused_on_a_stopped_program(tmp_path, serial):
         lambda summary, _twin: summary["paused_s"] > 0.0, f"{RATE_GAP}: every run ended before the program stop")
     assert summary["stop_reason"] == "duration", summary["events"]
     assert any("stopping (duration) while the program is stopped" in e for e in summary["events"]), summary["events"]
+    # No retract to assert: the stopped program holds the arm where it was; the last command was its measured pose.
     assert twin["max_command_step_rad"] <= LIMITS.joint_command.max_step_rad
 
 

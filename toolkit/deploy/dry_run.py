@@ -81,6 +81,28 @@ def _stop_child(proc: subprocess.Popen | None, terminate: bool = True) -> int | 
         return proc.wait()
 
 
+def _run_runtime(runtime: Runtime) -> Exception | None:
+    """Run it; an exception in the loop first stops through the pipeline, and is returned to be reported after the
+    summary. FINISHED goes out only once the last command was a safe one."""
+    error: Exception | None = None
+    try:
+        runtime.run()
+    except ConfigError:
+        raise
+    except Exception as exc:  # noqa: BLE001 — every exception first retracts, then is reported
+        error = exc
+        try:
+            runtime.safe_stop()
+        except Exception:  # noqa: BLE001 — the pipeline itself is broken: the watchdog retracts
+            raise ConfigError(f"runtime failed ({type(exc).__name__}: {exc}) and could not stop itself: "
+                              "the watchdog retracted") from None
+    finally:
+        if error is None or runtime.pipeline is None or runtime.pipeline.at_rest:
+            runtime.finish()
+        _normal_priority()
+    return error
+
+
 def _tail(path: Path, lines: int = 3) -> str:
     try:
         return " | ".join(path.read_text(encoding="utf-8", errors="replace").strip().splitlines()[-lines:])
@@ -105,10 +127,10 @@ def check_tool_deployable(robot: RobotDescription) -> None:
 
 
 def require_watchdog_margin(timeout_s: float, rate_hz: float) -> None:
-    """The runtime beats once a cycle, at most every heartbeat period: a timeout under two beats would read a beat
-    merely not yet due as a crash (the watchdog retracting a healthy run, the runtime handing it the arm)."""
-    beat_s = max(1.0 / rate_hz, ros_io.HEARTBEAT_PERIOD_S)
-    if timeout_s < 2.0 * beat_s:
+    """A timeout under two of the runtime's beats would read a beat merely not yet due as a crash (the watchdog
+    retracting a healthy run, the runtime handing it the arm)."""
+    beat_s = ros_io.heartbeat_interval_s(rate_hz)
+    if not (math.isfinite(timeout_s) and timeout_s >= 2.0 * beat_s):
         raise ConfigError(f"--watchdog-timeout {1000 * timeout_s:g} ms is under two heartbeats at {rate_hz:g} Hz "
                           f"({2000 * beat_s:g} ms): raise the timeout or the control rate")
 
@@ -204,34 +226,21 @@ def run_deploy(req: DeployRequest) -> dict[str, Any]:
                                      auto_rearm=req.auto_rearm, read_truth=req.dry_run,
                                      record=req.record is not None, status=print_status if req.status else None)
             runtime = Runtime(rclpy, options, realtime)
-            error: BaseException | None = None
             try:
-                runtime.run()
-            except ConfigError:
-                raise
-            except Exception as exc:  # noqa: BLE001 — every exception first retracts, then is reported
-                error = exc
-                try:
-                    runtime.safe_stop()
-                except Exception:  # noqa: BLE001 — the pipeline itself is broken: the watchdog retracts
-                    runtime.destroy()
-                    raise ConfigError(f"runtime failed ({type(exc).__name__}: {exc}) and could not stop itself: "
-                                      "the watchdog retracted") from None
+                error = _run_runtime(runtime)
+                if req.status:
+                    sys.stderr.write("\n")
+                summary.update(summarize(runtime.stats, limits, rate))
+                summary.update({"realtime": realtime, "preflight_compute_p90_ms": 1e3 * runtime.preflight_p90_s,
+                                "ft_zeroed": runtime.zeroed, "watchdog_took_over": runtime.watchdog_active,
+                                "stop_reason": runtime.stop_reason})
+                if req.record is not None:
+                    summary["record"] = {"path": str(req.record), "messages": runtime.log.write(req.record)}
             finally:
-                if error is None or runtime.pipeline is None or runtime.pipeline.at_rest:
-                    runtime.finish()
-                _normal_priority()
-            if req.status:
-                sys.stderr.write("\n")
-            summary.update(summarize(runtime.stats, limits, rate))
-            summary.update({"realtime": realtime, "preflight_compute_p90_ms": 1e3 * runtime.preflight_p90_s,
-                            "ft_zeroed": runtime.zeroed, "watchdog_took_over": runtime.watchdog_active,
-                            "stop_reason": runtime.stop_reason})
-            if req.record is not None:
-                summary["record"] = {"path": str(req.record), "messages": runtime.log.write(req.record)}
-            runtime.destroy()
+                runtime.destroy()  # its services last: an exception's stop runs first, its heartbeat still current
             if error is not None:
-                raise ConfigError(f"runtime failed ({type(error).__name__}: {error}); it retracted to rest")
+                who = "the watchdog retracted" if runtime.watchdog_active else "it retracted to rest"
+                raise ConfigError(f"runtime failed ({type(error).__name__}: {error}); {who}")
         finally:
             rclpy.try_shutdown()
     finally:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import fcntl
 import gc
 import importlib
+import math
 import os
 import random
 import threading
@@ -41,6 +42,14 @@ TRUTH_TOPIC = f"{AUSCULT_NAMESPACE}/sim/truth"
 TWIN_NODE = "auscult_twin"
 FINISHED = "FINISHED"
 """Heartbeat state of a runtime that ended cleanly: the watchdog stands down."""
+
+
+def heartbeat_interval_s(rate_hz: float) -> float:
+    """The runtime's beat interval at this control rate while its state does not change: the first cycle that ends a
+    heartbeat period, to within half a cycle of jitter. Every cycle up to 375 Hz (4 ms at 250 Hz), every other one
+    above (4 ms at 500 Hz, 5 ms at 400 Hz)."""
+    return max(1, math.ceil(HEARTBEAT_PERIOD_S * rate_hz - 0.5 - 1e-9)) / rate_hz
+
 
 RT_PRIORITY = {"twin": 30, "watchdog": 25, "runtime": 20}
 """SCHED_FIFO priorities where the OS allows them (root or CAP_SYS_NICE): the twin stands in for the robot."""

@@ -158,6 +158,7 @@ class Runtime:
         self.io_node.create_service(Trigger, ros_io.REARM_SERVICE, self._srv_rearm)
         self._cmd_msg, self._hb_msg = Float64MultiArray(), Header()
         self._hb_sent: tuple[str, float] = ("", -math.inf)  # the last beat's state and clock time
+        self._beat_due_s = ros_io.heartbeat_interval_s(options.rate_hz) - 0.5 / options.rate_hz
         self.names = JointNameMap(robot.joint_names)
         self.line = DeployLine(robot, options.limits)
         self.clock = ros_io.RosClock()
@@ -182,6 +183,7 @@ class Runtime:
         self.zeroed: bool | None = None
         self.preflight_p90_s = math.nan
         self.finished = False
+        self._services: ros_io.ServiceThread | None = None
 
     # -- callbacks -----------------------------------------------------------------------------------------------------
     def _srv_rearm(self, _req, res):
@@ -287,10 +289,10 @@ class Runtime:
 
     # -- output --------------------------------------------------------------------------------------------------------
     def _send(self, q: np.ndarray, now_s: float) -> None:
-        if self._watchdog_owns_arm():
-            return
         msg = self._cmd_msg
         msg.data = [float(v) for v in q]
+        if self._watchdog_owns_arm():  # checked last: a stall between check and publish is a stale command
+            return
         self.pub_cmd.publish(msg)
         self.stats.commands_sent += 1
         if self.log is not None:
@@ -298,12 +300,12 @@ class Runtime:
                          _command_copy(msg.data))
 
     def _heartbeat(self, state: str, always: bool = False) -> None:
-        """Beat if the state changed or a heartbeat period passed (less half a cycle, so jitter skips none)."""
+        """Beat if the state changed or a beat interval passed (less half a cycle, so jitter skips none)."""
         if self._watchdog_owns_arm():
             return  # silent from here on: a watchdog that has not noticed yet takes over
         now = self.clock.now()
         last_state, last_s = self._hb_sent
-        if not always and state == last_state and now - last_s < ros_io.HEARTBEAT_PERIOD_S - 0.5 / self.opt.rate_hz:
+        if not always and state == last_state and now - last_s < self._beat_due_s:
             return
         msg = self._hb_msg
         ros_io.stamp_now(msg.stamp)
@@ -431,7 +433,7 @@ class Runtime:
             self.opt.controller.controller.act(obs)
             times.append(time.perf_counter() - t0)
         self.opt.controller.controller.reset(np.array([True]))
-        return float(np.percentile(times[PREFLIGHT_WARMUP_CYCLES:], 50))
+        return float(np.percentile(times[PREFLIGHT_WARMUP_CYCLES:], 90))
 
     def zero_sensor(self) -> None:
         """Zero the F/T sensor when verified out of contact and still (SAFETY.md §7); skip if there is no service."""
@@ -474,15 +476,15 @@ class Runtime:
     # -- the control loop ----------------------------------------------------------------------------------------------
     def run(self) -> RunStats:
         """Connect, check, zero, then stream until the run ends; see the module docstring."""
-        service_thread = ros_io.ServiceThread(self.rclpy, self.io_node)
+        self._services = ros_io.ServiceThread(self.rclpy, self.io_node)  # until destroy(): a safe_stop may follow
         previous = {sig: signal.signal(sig, self._on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
         try:
             self.connect()
             self.preflight()
-            self.pipeline = self._new_pipeline()
+            self.zero_sensor()
+            self.pipeline = self._new_pipeline()  # after zeroing: the filter starts on zeroed readings
             ros_io.freeze_heap()
             gc.disable()  # no collector pause at all inside the 2 ms cycle (the loop allocates no reference cycles)
-            self.zero_sensor()
             self._seed_pipeline()
             self._stream()
             self.finish()  # at once: the clean-up below may pause longer than the watchdog's timeout
@@ -490,7 +492,6 @@ class Runtime:
             gc.enable()
             for sig, handler in previous.items():
                 signal.signal(sig, handler)
-            service_thread.stop()
         return self.stats
 
     def _seed_pipeline(self) -> None:
@@ -509,6 +510,7 @@ class Runtime:
         t_start = clock.now()
         end_at = t_start + self.opt.duration_s
         self.mode = "RUNNING"
+        self._heartbeat(self.mode, always=True)  # silence is measured from a beat: there is one before any command
         pipe.start()
         self._event("motion started from the measured joints")
         next_tick, last_status, hand_over_t = clock.now(), -math.inf, math.nan
@@ -531,12 +533,13 @@ class Runtime:
                 self.mode, latched = "PAUSED", "program stopped"
                 self._event("robot program stopped: streaming the measured position (fault latched)")
             if self.mode == "PAUSED":
-                if self._stop_reason is None and now >= end_at:
-                    self._stop_reason = "duration"
-                if self._stop_reason is not None:
-                    self._event(f"stopping ({self._stop_reason}) while the program is stopped: the measured position "
-                                "was the last command")
-                    return
+                if not self.program_running:  # running again, it resumes below and then stops: no ending here
+                    if self._stop_reason is None and now >= end_at:
+                        self._stop_reason = "duration"
+                    if self._stop_reason is not None:
+                        self._event(f"stopping ({self._stop_reason}) while the program is stopped: the measured "
+                                    "position was the last command")
+                        return
                 q = self._measured_q()
                 if q is not None:
                     self._send(q, now)
@@ -658,6 +661,9 @@ class Runtime:
             time.sleep(0.002)
 
     def destroy(self) -> None:
+        if self._services is not None:
+            self._services.stop()
+            self._services = None
         self.node.destroy_node()
         self.io_node.destroy_node()
 
