@@ -6,6 +6,7 @@ import contextlib
 import fcntl
 import json
 import math
+import os
 import signal
 import subprocess
 import sys
@@ -66,9 +67,10 @@ def _xfail_if_refused(returncode: int, stderr: str) -> None:
 
 
 @contextlib.contextmanager
-def _dry_run(tmp_path: Path, *extra: str):
-    """A 30 s dry run as a child process the test drives, killed if the test leaves before it ended."""
-    proc = subprocess.Popen(_args(tmp_path, 30.0, *extra), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+def _dry_run(tmp_path: Path, *extra: str, duration_s: float = 30.0):
+    """A dry run as a child process the test drives, killed if the test leaves before it ended."""
+    proc = subprocess.Popen(_args(tmp_path, duration_s, *extra), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
     try:
         yield proc
     finally:
@@ -379,6 +381,39 @@ def test_a_watchdog_that_takes_over_a_live_runtime_finishes_its_retract(tmp_path
     assert twin["final_flange_z_m"] >= dog["retract_to_z_m"] - watchdog.ARRIVAL_TOL_M, _diagnosis(
         twin, folder / "logs")
     assert twin["final_contact_force_n"] == 0.0
+
+
+def test_a_stall_of_the_watchdog_alone_does_not_take_over_a_healthy_run(tmp_path, serial):
+    """The watchdog's own stall is no proof that the runtime was silent: the beats sent meanwhile are read once its
+    middleware threads run again (a 0.1 s stall of the watchdog alone took over a healthy run in 2 of 4 tries)."""
+    stall_s, stalls = 0.1, 5
+    for attempt in range(ATTEMPTS):  # a run a stale sample retracted before it tracked, or a stall of the runtime's
+        folder = tmp_path / f"run{attempt}"  # own (its silence hands the arm over, rightly), is run again
+        folder.mkdir()
+        with _dry_run(folder, duration_s=6.0) as proc:
+            seen = _until_tracking(proc)
+            dog = subprocess.run(["pgrep", "-f", f"watchdog .*{folder / 'logs' / 'watchdog.json'}"],
+                                 capture_output=True, text=True, check=False).stdout.split()
+            tracking = "TRACK" in seen and proc.poll() is None and len(dog) == 1
+            for _ in range(stalls if tracking else 0):  # each woke the old rule into a take-over about half the time
+                try:
+                    os.kill(int(dog[0]), signal.SIGSTOP)
+                    time.sleep(stall_s)
+                    os.kill(int(dog[0]), signal.SIGCONT)
+                except ProcessLookupError:
+                    break  # it has exited: the assertions below say why
+                time.sleep(0.3)
+            _, stderr = proc.communicate(timeout=60)
+        summary = _finished_summary(folder, proc.returncode, seen + stderr)
+        runtime_stalled = any("this runtime was silent" in e for e in summary["events"])
+        if tracking and not runtime_stalled:
+            break
+    _xfail_unless(tracking and not runtime_stalled, f"{RATE_GAP}: no run tracked without a stall of its own",
+                  summary)
+    assert summary["watchdog"]["max_poll_gap_s"] >= stall_s  # the stall did hit the watchdog
+    assert not summary["watchdog_took_over"] and not summary["watchdog"]["took_over"], summary["watchdog"]
+    assert summary["stop_reason"] == "duration", summary["events"]
+    _ended_safely(folder, summary)
 
 
 def test_the_twin_and_watchdog_load_the_description_file_the_runtime_was_given(tmp_path, serial):

@@ -2,7 +2,8 @@
 
 The UR driver holds the last command for ever, so a crashed or stalled runtime leaves the arm pressing on a breathing
 chest. The watchdog listens to the runtime's heartbeat and to the command stream; once it has seen commands, a
-heartbeat older than its timeout makes it take over:
+heartbeat silent for longer than its timeout, counted while the watchdog itself was awake to hear it, makes it take
+over:
 1. it announces the take-over (`/auscult/watchdog/active`, transient local, repeated while it retracts), so a
    runtime that wakes up stops (one frozen through all of it stops on its own silence, see the runtime);
 2. it plans a jerk-limited retract with the *retract* limits from the last command's height and speed (a stop is a
@@ -44,6 +45,10 @@ stall overflowing its buffers) reads a later one instead of waiting on the relia
 POLL_HZ = 1.0 / ros_io.HEARTBEAT_PERIOD_S
 """The watchdog's polling rate while the runtime is alive, the runtime's heartbeat rate (it streams at the control
 rate once it takes over)."""
+AWAKE_POLL_GAP_S = 2.0 / POLL_HZ
+"""A poll later than this adds only this much to the runtime's silence: a stall of the watchdog's own (its middleware
+threads stalled with it, the beats sent meanwhile not yet read when it wakes) is no proof that the runtime was silent
+(a 0.1 s stall of the watchdog alone took over a healthy run in 2 of 4 tries)."""
 
 
 @dataclass
@@ -97,7 +102,7 @@ class Watchdog:
         started = clock.now()
         next_tick = previous = started
         first_command_s: float | None = None
-        max_gap_s = 0.0
+        max_gap_s = silent_s = 0.0  # silent_s: heartbeat silence while this watchdog was awake to hear it
 
         def stamped(outcome: WatchdogResult) -> WatchdogResult:
             return replace(outcome, first_command_s=first_command_s, ended_s=clock.now() - started,
@@ -107,11 +112,12 @@ class Watchdog:
             next_tick += 1.0 / POLL_HZ
             ros_io.sleep_until(clock, next_tick)
             now = clock.now()
-            max_gap_s, previous = max(max_gap_s, now - previous), now
+            gap_s, previous = now - previous, now
+            max_gap_s, silent_s = max(max_gap_s, gap_s), silent_s + min(gap_s, AWAKE_POLL_GAP_S)
             for msg, _rx in self.sub_hb.take(clock):
                 if msg.frame_id == ros_io.FINISHED:
                     return stamped(WatchdogResult(False, "the runtime finished"))
-                last_hb = now
+                last_hb, silent_s = now, 0.0
             for msg, _rx in self.sub_cmd.take(clock):
                 commands = (commands + [np.asarray(msg.data, dtype=float)])[-2:]
                 if first_command_s is None:
@@ -121,7 +127,7 @@ class Watchdog:
                 if now - started > self.arm_timeout_s:
                     return stamped(WatchdogResult(False, f"no heartbeat within {self.arm_timeout_s:g} s"))
                 continue
-            if now - last_hb > self.timeout_s:
+            if silent_s > self.timeout_s:
                 if commands:
                     return stamped(self._take_over(commands, now - last_hb))
                 if now - last_hb > self.arm_timeout_s:
