@@ -352,7 +352,7 @@ def test_killed_runtime_is_retracted_by_the_watchdog(tmp_path, serial, mounted):
     assert twin["final_flange_z_m"] >= CHEST_TOP_M + 0.02 - watchdog.ARRIVAL_TOL_M, _diagnosis(twin, tmp_path / "logs")
 
 
-@pytest.mark.parametrize("stall_s", [0.3, 1.5], ids=["announced", "frozen_through_the_take_over"])
+@pytest.mark.parametrize("stall_s", [0.3, 1.5], ids=["wakes_mid_retract", "wakes_after_the_watchdog_exited"])
 def test_a_watchdog_that_takes_over_a_live_runtime_finishes_its_retract(tmp_path, serial, stall_s):
     """A host stall silences the heartbeat of a runtime that is still alive and tracking: the watchdog takes over, and
     the runtime ends without another command, on the watchdog's announcement or, frozen through the whole take-over
