@@ -7,8 +7,8 @@ Sequence (SAFETY.md):
 2. Check before motion: the wrench's frame_id and the TCP pose against the description (§9), the flange on the
    line inside the workspace, a mount's switch open, the program running and speed scaling 1 (§7), and that this
    machine's pipeline fits in the control period (a bundle's rate that cannot be held is refused).
-3. Zero the F/T sensor (if the service exists) only when the arm is still, the force reading steady and the flange
-   above the chest's reference height (§7); then build the pipeline, so the filter starts on zeroed readings.
+3. Build the pipeline (fed from here on), then zero the F/T sensor (if the service exists) only when the arm is
+   still, the force reading steady and the flange above the chest's reference height (§7).
 4. Stream: a monotonic clock ticks the loop (§3); each tick drains the subscriptions, ticks the pipeline and sends
    the checked joint command (§6), the first being the measured joint position (§7), and a heartbeat that the
    watchdog process listens to (§2). The watchdog's announcement of a take-over, or a silence of this runtime's own
@@ -481,10 +481,10 @@ class Runtime:
         try:
             self.connect()
             self.preflight()
-            self.zero_sensor()
-            self.pipeline = self._new_pipeline()  # after zeroing: the filter starts on zeroed readings
+            self.pipeline = self._new_pipeline()
             ros_io.freeze_heap()
             gc.disable()  # no collector pause at all inside the 2 ms cycle (the loop allocates no reference cycles)
+            self.zero_sensor()
             self._seed_pipeline()
             self._stream()
             self.finish()  # at once: the clean-up below may pause longer than the watchdog's timeout
