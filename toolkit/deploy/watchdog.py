@@ -90,7 +90,7 @@ class Watchdog:
                                                      ros_io.qos(transient_local=True))
         self.line = DeployLine(robot, limits)
         self.clock = ros_io.RosClock()
-        self._cmd_cls = Float64MultiArray
+        self._retract_msg = Float64MultiArray()
         self._active, self._announced_s = Bool(), -math.inf
 
     def run(self) -> WatchdogResult:
@@ -144,7 +144,7 @@ class Watchdog:
         goal = float(retract_goal_m(z0, lim.retract.distance_m, line.mount_drop_m, line.top_m))
         smoother = SetpointSmoother(dt, lim.retract.axis_limits(), line.floor_m, line.top_m)
         smoother.reset(z0, speed, 0.0)
-        msg = self._cmd_cls()
+        msg = self._retract_msg
         next_tick = self.clock.now()
         z = z0
         for _ in range(int(10.0 / dt)):  # a 50 mm retract takes < 1 s; this bound only stops a runaway loop
