@@ -123,7 +123,7 @@ class RandomizationConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, use_attribute_docstrings=True)
 
     # Nominal values and sources live here and nowhere else. The paper (Zhang et al., Sensors 2023) gives the training
-    # scenario; the other figures come from the project's reference notes (REFERENCE.md §3 randomisation practice,
+    # scenario; the other figures come from the project's reference notes (docs/reference.md §3 randomisation practice,
     # §4 breathing and chest, §7 UR5e); "assumption" marks values no source pins down.
 
     # --- chest surface ---

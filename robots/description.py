@@ -57,7 +57,7 @@ class JointDescription(_Strict):
 
 
 class FramesDescription(_Strict):
-    """TF frame names the driver publishes (REFERENCE.md §7)."""
+    """TF frame names the driver publishes (docs/reference.md §7)."""
 
     base_frame: str = Field(description="Robot base frame, in which poses and the workspace are expressed.")
     tool_frame: str = Field(description="Flange frame (DH frame 6, z out of the flange).")
@@ -73,7 +73,7 @@ class SpringMountDescription(_Strict):
     end_of_travel_switch_m: PositiveFloat | None = Field(
         description="Compression at which the end-of-travel switch closes, m (at most travel_m); null: no switch. "
                     "A closed switch shows the true force is at least stiffness × this, whatever the F/T sensor "
-                    "reads (SAFETY.md §8).")
+                    "reads (docs/safety.md §8).")
     switch_input_pin: int | None = Field(
         None, ge=0, le=17, description="The controller's digital input the switch is wired to: its pin in the "
                                        "driver's ur_msgs/IOStates digital_in_states (0–7 standard, 8–15 "

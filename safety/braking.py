@@ -1,6 +1,6 @@
 """The time-optimal jerk-limited stop of one axis, in closed form, for a batch of axes or one (`elementwise`).
 
-A stop is a trajectory (SAFETY.md §5): from speed v and acceleration a, bring both to zero as fast as the
+A stop is a trajectory (docs/safety.md §5): from speed v and acceleration a, bring both to zero as fast as the
 acceleration limit A and the jerk limit J allow. The smoother needs two things from that trajectory, for every
 environment at once: how far it travels each way (so speed toward a workspace bound can be capped by the
 remaining stopping distance) and where it is one control cycle later (the safe-stop command). Ruckig's velocity

@@ -2,10 +2,10 @@
 
 State [force_n, rate_n_per_s] with a constant-rate model: the breathing chest makes the force accelerate, and the
 filter treats that acceleration as white noise. The rate is what a controller needs to lead the chest's motion; the
-smoothed force is for the soft limit only (the hard limit is checked on the raw force, SAFETY.md §4).
+smoothed force is for the soft limit only (the hard limit is checked on the raw force, docs/safety.md §4).
 
 A NaN or infinite sample is not fed to the filter: that cycle it only predicts and reports valid=False, and the next
-finite sample re-initialises it at that measurement (SAFETY.md §4), since a prediction carried through a dropout is
+finite sample re-initialises it at that measurement (docs/safety.md §4), since a prediction carried through a dropout is
 no evidence about the force after it.
 
 `ForceKalmanFilter` wraps filterpy for the per-robot path; `BatchForceKalmanFilter` writes the same 2x2 algebra out

@@ -5,7 +5,7 @@ protects a patient is never a silent default. Field descriptions say the unit an
 force, torque and force-step thresholds trip when *reached*; allowed ranges (ages, steps, workspace, depth, contact
 time, joint checks) are closed, so a value on the bound is allowed and one beyond it trips.
 
-Besides per-field checks the model checks that the limits fit together and fit the `patient` envelope (SAFETY.md §1:
+Besides per-field checks the model checks that the limits fit together and fit the `patient` envelope (docs/safety.md §1:
 a retract must outrun the chest and clear its whole excursion). Each problem is reported as its own
 `file: group.field: message` line, and each cross-group check runs whenever the groups it reads are valid, so one
 bad group hides no other problem.
@@ -27,7 +27,7 @@ from auscult.errors import ConfigError
 from auscult.safety.smoother import AxisLimits
 
 ISO_TS_15066_CHEST_N = 140.0
-"""ISO/TS 15066 quasi-static contact limit for the chest (REFERENCE.md §7); no hard limit may exceed it."""
+"""ISO/TS 15066 quasi-static contact limit for the chest (docs/reference.md §7); no hard limit may exceed it."""
 RETRACT_SPEED_FACTOR = 1.5
 """A retract must be this many times faster than the chest's peak speed: it first has to reverse a descending
 setpoint, behind the arm's ~35 ms command delay, before it gains on the chest."""
@@ -47,7 +47,7 @@ def _positive(description: str) -> Any:
 
 
 class ForceLimits(_Group):
-    """The task's force target and the two force limits (SAFETY.md §4: hard on raw force, soft on filtered)."""
+    """The task's force target and the two force limits (docs/safety.md §4: hard on raw force, soft on filtered)."""
 
     desired_n: float = _positive("contact force the controller tracks [N]")
     success_band_n: float = _positive("half-width of the success band around desired_n [N]")
@@ -118,7 +118,7 @@ class Workspace(_Group):
 
 
 class IndentationLimits(_Group):
-    """Depth below the contact-onset height: catches a sensor that reads too little (SAFETY.md §8)."""
+    """Depth below the contact-onset height: catches a sensor that reads too little (docs/safety.md §8)."""
 
     max_depth_m: float = _positive(
         "allowed depth of the setpoint, the controller's target and the measured flange below the flange height "
@@ -153,7 +153,7 @@ class ApproachLimits(_Group):
 
 
 class RetractLimits(AxisGroup):
-    """The retract away from the chest: limits of its own (SAFETY.md §1), at least the tracking limits so a retract
+    """The retract away from the chest: limits of its own (docs/safety.md §1), at least the tracking limits so a retract
     can start from any tracking state."""
 
     distance_m: float = _positive(
@@ -162,7 +162,7 @@ class RetractLimits(AxisGroup):
 
 
 class WatchdogLimits(_Group):
-    """Ages measured from the supervisor's clock (SAFETY.md §3): a few control cycles, at most 10 ms."""
+    """Ages measured from the supervisor's clock (docs/safety.md §3): a few control cycles, at most 10 ms."""
 
     sensor_timeout_s: float = Field(gt=0, le=0.010, description="allowed age of the latest sensor sample [s]")
     controller_timeout_s: float = Field(gt=0, le=0.010, description="allowed age of the controller's command [s]")
@@ -178,7 +178,7 @@ class ContactLimits(_Group):
 
 
 class SensorCheck(_Group):
-    """Innovation test against a lying sensor (SAFETY.md §8)."""
+    """Innovation test against a lying sensor (docs/safety.md §8)."""
 
     max_force_step_n: float = _positive(
         "raw force change between consecutive samples, beyond what the flange's motion and the chest's peak speed "
@@ -187,7 +187,7 @@ class SensorCheck(_Group):
 
 
 class JointCommandLimits(_Group):
-    """Checks on the joint command from the IK stage (SAFETY.md §6)."""
+    """Checks on the joint command from the IK stage (docs/safety.md §6)."""
 
     max_tracking_error_rad: float = _positive("allowed max over joints of |q_cmd − q_meas| [rad]")
     max_step_rad: float = _positive("allowed max over joints of the per-cycle change of q_cmd [rad]")
@@ -199,7 +199,7 @@ class JointCommandLimits(_Group):
 
 
 class PatientEnvelope(_Group):
-    """The breathing chest the limits must cope with (REFERENCE.md §4, the `wide` randomisation preset)."""
+    """The breathing chest the limits must cope with (docs/reference.md §4, the `wide` randomisation preset)."""
 
     max_amplitude_m: float = _positive("largest breathing amplitude α (half the peak-to-peak excursion) [m]")
     min_period_s: float = _positive("shortest breathing period T [s]")

@@ -2,7 +2,7 @@
 
 Every control cycle the controller's target (and, optionally, its commanded rate) is re-planned from the current
 smoothed state, so the arm never sees a step in position, speed or acceleration. Ruckig's community edition ignores
-position limits (REFERENCE.md §9), so the workspace is enforced here, in three layers:
+position limits (docs/reference.md §9), so the workspace is enforced here, in three layers:
 
 1. the target is clamped into [z_min, z_max];
 2. the target speed is capped so that the target itself can still stop before a bound, and below the speed limit
@@ -13,7 +13,7 @@ position limits (REFERENCE.md §9), so the workspace is enforced here, in three 
    too fast to stop in time) is only allowed plans that end no further out than stopping now.
 
 A Ruckig error is not raised out of `step()`: that cycle the axis follows its jerk-limited stop and reports
-`fault=True`. The smoother does not latch faults; deciding what follows (retract, SAFETY.md §1) is the supervisor's
+`fault=True`. The smoother does not latch faults; deciding what follows (retract, docs/safety.md §1) is the supervisor's
 job.
 """
 
@@ -166,7 +166,7 @@ class BatchSetpointSmoother:
     def reset(
         self, mask: ArrayLike, z_m: ArrayLike, speed_m_per_s: ArrayLike = 0.0, accel_m_per_s2: ArrayLike = 0.0
     ) -> None:
-        """Seed the masked envs from measurement (SAFETY.md §7); values broadcast to (N,) and are read at mask."""
+        """Seed the masked envs from measurement (docs/safety.md §7); values broadcast to (N,) and are read at mask."""
         mask = np.broadcast_to(np.asarray(mask, dtype=bool), (self._n,))
         z, speed, accel = (
             _per_env(values, self._n, name, mask)

@@ -1,6 +1,6 @@
 """How well the setpoint smoother follows breathing: its lag, and how much of its motion is chatter.
 
-The smoother sits between the controller and the arm, so its lag adds to the force loop's own (REFERENCE.md §2: the
+The smoother sits between the controller and the arm, so its lag adds to the force loop's own (docs/reference.md §2: the
 loop needs tens of rad/s of bandwidth against breathing). Planning to arrive at rest every cycle makes the axis stop
 and go behind a moving target; feeding the target's speed lets it arrive moving. These numbers say how much that helps.
 """

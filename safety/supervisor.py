@@ -3,14 +3,14 @@
 States: IDLE → APPROACH (descend at the approach speed until the filtered force reaches the contact threshold) →
 TRACK (the controller's Δz moves the target) → RETRACT or HOLD on a fault → DONE when the retract is over.
 The same class runs in the batched training env (N = 1024), in evaluation and on the robot (N = 1). It is ticked by
-its caller every control cycle with the clock's time, whether or not a sample arrived (SAFETY.md §3); it reads no
+its caller every control cycle with the clock's time, whether or not a sample arrived (docs/safety.md §3); it reads no
 clock, draws no random numbers and does no I/O.
 
 Faults (`Fault`) latch until `reset`. The response starts in the tick that detects the fault, from the current
-setpoint state (SAFETY.md §5), so its first jerk-limited step is that tick's output:
+setpoint state (docs/safety.md §5), so its first jerk-limited step is that tick's output:
 - RETRACT: a jerk-limited rise with the retract limits to `retract.distance_m` above the setpoint at the fault
   (capped at the workspace top, which the limits check clears the chest). It runs on position alone; no sensor is
-  read again until `reset` (SAFETY.md §1).
+  read again until `reset` (docs/safety.md §1).
 - HOLD: a jerk-limited stop with the tracking limits, only while the robot is approaching, the force sensor
   positively shows no contact (fresh, finite, believed, below the contact threshold) and the stop ends above the
   patient envelope's highest chest (2·`patient.max_amplitude_m` above the site), so that no breath reaches the held
@@ -80,7 +80,7 @@ class SensorSample:
     torque_n_m: magnitude of the raw torque at the F/T sensor.
     z_m: measured flange height in the base frame.
     end_of_travel: the spring mount's end-of-travel switch reads closed (always False without one). It is read
-        whatever the sample's age: it measures the force independently of the F/T sensor (SAFETY.md §8).
+        whatever the sample's age: it measures the force independently of the F/T sensor (docs/safety.md §8).
     """
 
     received_s: ArrayLike
@@ -104,7 +104,7 @@ class ControllerCommand:
 
 @dataclass(frozen=True)
 class KinematicSample:
-    """What the IK stage reports about the joint command it sent last (SAFETY.md §6).
+    """What the IK stage reports about the joint command it sent last (docs/safety.md §6).
 
     q_cmd_rad, q_prev_cmd_rad, q_meas_rad: (N, 6) latest joint command, the one before it, measured joints.
     manipulability: (N,) Yoshikawa √det(J Jᵀ) at q_cmd [m³].
@@ -177,7 +177,7 @@ class Supervisor:
         self._hard_count, self._torque_count = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
         self._soft_since_s, self._lost_since_s = np.full(n, np.nan), np.full(n, np.nan)
         self._last_received_s = np.full(n, -np.inf)
-        # The last finite sample, the baseline of the force-step test (SAFETY.md §8).
+        # The last finite sample, the baseline of the force-step test (docs/safety.md §8).
         self._prev_force_n, self._prev_z_m, self._prev_s = np.zeros(n), np.zeros(n), np.zeros(n)
         self._prev_ok = np.zeros(n, dtype=bool)
 
@@ -204,7 +204,7 @@ class Supervisor:
         self._clear_sensor_memory(mask)
 
     def start(self, mask: ArrayLike, z_m: ArrayLike) -> None:
-        """Begin the approach of the masked IDLE robots from their measured flange height (SAFETY.md §7)."""
+        """Begin the approach of the masked IDLE robots from their measured flange height (docs/safety.md §7)."""
         mask = self._mask(mask)
         z = self._start_height(mask, z_m)
         self._seed(mask, z)
@@ -319,7 +319,7 @@ class Supervisor:
 
     def _hold_allowed(self, shows_no_contact: BoolArray) -> BoolArray:
         """Where a hold may respond to the latched faults: the sensor proves no contact, no latched fault leaves
-        contact possible, and the stop ends out of every breath's reach (a hold is a frozen setpoint, SAFETY.md §1)."""
+        contact possible, and the stop ends out of every breath's reach (a hold is a frozen setpoint, docs/safety.md §1)."""
         tracking = self._lim.tracking
         stop_low, _ = stopping_excursion_m(self._speed, self._accel, tracking.max_accel_m_per_s2,
                                            tracking.max_jerk_m_per_s3)
@@ -495,7 +495,7 @@ def _checks_form(lim: SafetyLimits, ops, now, state, controlled, fresh, finite, 
         ops.abs(z_meas - prev_z) + patient.peak_speed_m_per_s * ops.maximum(received - prev_s, 0.0))
     lying = ops.abs(raw - prev_force) - explained_n >= lim.sensor_check.max_force_step_n
     faults |= bit(watched & new & prev_ok & lying, Fault.SENSOR_LIE)
-    # The last finite sample is the baseline of the next force-step test (SAFETY.md §8).
+    # The last finite sample is the baseline of the next force-step test (docs/safety.md §8).
     last_received = ops.where(arrived, received, last_received)
     prev_force = ops.where(new, raw, prev_force)
     prev_z = ops.where(new, z_meas, prev_z)
@@ -536,7 +536,7 @@ def _checks_form(lim: SafetyLimits, ops, now, state, controlled, fresh, finite, 
 
 
 def _kinematic_form(lim: SafetyLimits, ops, tracking_error, step, manipulability, x_offset, y_offset, orientation):
-    """SAFETY.md §6 on the last command's report (the joints' worst tracking error and step): whether it failed,
+    """docs/safety.md §6 on the last command's report (the joints' worst tracking error and step): whether it failed,
     and whether the flange is outside the workspace's x/y extent."""
     joint, ws = lim.joint_command, lim.workspace
     drift = ops.sqrt(x_offset * x_offset + y_offset * y_offset)  # not hypot: sqrt rounds alike on floats and arrays

@@ -1,4 +1,4 @@
-"""The spring mount's end-of-travel switch (SAFETY.md §8): a force detector independent of the F/T sensor, from the
+"""The spring mount's end-of-travel switch (docs/safety.md §8): a force detector independent of the F/T sensor, from the
 robot description through the simulated world to the supervisor's retract, and read by the deploy runtime from the
 driver's I/O states."""
 

@@ -1,4 +1,4 @@
-"""The fault-injection harness (SAFETY.md §10): every kind against the supervisor in the simulated world, the bound
+"""The fault-injection harness (docs/safety.md §10): every kind against the supervisor in the simulated world, the bound
 formula by hand, the realisable profiles, and the judging of synthetic episodes that fail."""
 
 from __future__ import annotations

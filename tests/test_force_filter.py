@@ -9,7 +9,7 @@ from auscult.safety.force_filter import BatchForceKalmanFilter, ForceKalmanFilte
 
 DT_S = 0.002
 SIGMA_N = 0.2
-# The paper's training scenario (REFERENCE.md §1): 3800 N/m, ±1 cm, T = 4 s.
+# The paper's training scenario (docs/reference.md §1): 3800 N/m, ±1 cm, T = 4 s.
 NOISE = KalmanNoise.for_breathing(SIGMA_N, stiffness_n_per_m=3800.0, amplitude_m=0.01, period_s=4.0)
 
 

@@ -50,7 +50,7 @@ def test_shipped_limits_load_with_the_documented_values() -> None:
     assert (force.desired_n, force.success_band_n, force.soft_limit_n, force.hard_limit_n) == (5.0, 0.5, 10.0, 15.0)
     assert force.hard_limit_debounce_samples == 2
     assert limits.watchdog.sensor_timeout_s <= 0.010 and limits.watchdog.controller_timeout_s <= 0.010
-    # SAFETY.md §1 at the envelope: retract faster than 1.5 × the chest's peak speed, over more than 2α.
+    # docs/safety.md §1 at the envelope: retract faster than 1.5 × the chest's peak speed, over more than 2α.
     assert limits.retract.max_speed_m_per_s >= 1.5 * limits.patient.peak_speed_m_per_s
     assert limits.retract.distance_m > 2 * limits.patient.max_amplitude_m
 

@@ -1,4 +1,4 @@
-"""The supervisor, rule by rule (SAFETY.md §1, §3, §4, §5, §6, §8) and fault by fault."""
+"""The supervisor, rule by rule (docs/safety.md §1, §3, §4, §5, §6, §8) and fault by fault."""
 
 from __future__ import annotations
 
@@ -112,7 +112,7 @@ def test_an_approach_that_finds_no_contact_stops_on_the_floor_and_retracts() -> 
     assert min(stack(outs, "z_m")[:, 0]) >= FLOOR_M
 
 
-# -- SAFETY.md §1: in contact, never freeze --------------------------------------------------------------------------
+# -- docs/safety.md §1: in contact, never freeze --------------------------------------------------------------------------
 def test_a_fault_in_contact_retracts_faster_than_the_chest_and_clears_its_excursion() -> None:
     bench = Bench().tracking()
     bench.run(5)
@@ -229,7 +229,7 @@ def test_a_retract_near_the_top_stops_at_the_top() -> None:
     assert max(stack(outs, "z_m")[:, 0]) <= TOP_M
 
 
-# -- SAFETY.md §3: time comes from the clock -------------------------------------------------------------------------
+# -- docs/safety.md §3: time comes from the clock -------------------------------------------------------------------------
 def test_a_missing_sample_is_noticed_by_the_tick_exactly_at_the_timeout() -> None:
     limits = limits_with(watchdog__sensor_timeout_s=4 * DT_S)
     bench = Bench(limits=limits).tracking()
@@ -257,7 +257,7 @@ def test_the_clock_must_advance() -> None:
             bench.sup.tick(now, sample, ControllerCommand(0.0, bench.now_s))
 
 
-# -- SAFETY.md §4: hard limit on raw debounced force, soft on filtered -----------------------------------------------
+# -- docs/safety.md §4: hard limit on raw debounced force, soft on filtered -----------------------------------------------
 BELOW, ABOVE = math.nextafter(HARD_N, 0.0), math.nextafter(HARD_N, math.inf)
 
 
@@ -326,7 +326,7 @@ def test_the_soft_limit_retracts_when_it_persists() -> None:
     assert fault_of(held[persist_ticks]) == Fault.FORCE_SOFT and held[persist_ticks].state[0] == State.RETRACT
 
 
-# -- SAFETY.md §5: a stop is a trajectory ----------------------------------------------------------------------------
+# -- docs/safety.md §5: a stop is a trajectory ----------------------------------------------------------------------------
 @pytest.mark.parametrize("fault", ["stop", "nan_force", "hard"])
 def test_a_stop_is_a_jerk_limited_trajectory_that_starts_in_the_fault_cycle(fault: str) -> None:
     bench = Bench().tracking(SITE_Z_M + 0.02)
@@ -348,7 +348,7 @@ def test_a_stop_is_a_jerk_limited_trajectory_that_starts_in_the_fault_cycle(faul
     assert outs[-1].state[0] == State.DONE
 
 
-# -- SAFETY.md §8: a lying sensor -------------------------------------------------------------------------------------
+# -- docs/safety.md §8: a lying sensor -------------------------------------------------------------------------------------
 @pytest.mark.parametrize("sign", [1.0, -1.0])
 @pytest.mark.parametrize("motion_m", [0.0, 1e-4])
 def test_a_force_step_without_matching_motion_is_a_lying_sensor(sign: float, motion_m: float) -> None:
@@ -402,7 +402,7 @@ CASES: list[tuple[str, dict, Before | None, dict, Fault]] = [
     ("orientation drift", {}, None, dict(kinematics=joints(orientation_error_rad=0.04)), Fault.JOINT_COMMAND),
     ("NaN joints", {}, None, dict(kinematics=joints(q_cmd_rad=np.full(6, np.nan))), Fault.JOINT_COMMAND),
     ("stop request", {}, lambda b: b.sup.request_stop(True), {}, Fault.STOP_REQUESTED),
-    # The switch reads the force on its own: it trips with the F/T sensor reading a calm 5 N (SAFETY.md §8).
+    # The switch reads the force on its own: it trips with the F/T sensor reading a calm 5 N (docs/safety.md §8).
     ("end-of-travel switch", {}, None, dict(end_of_travel=True), Fault.END_OF_TRAVEL),
     ("end-of-travel switch, sensor stale", {}, None, dict(end_of_travel=True, received_s=-1.0), Fault.END_OF_TRAVEL),
 ]
@@ -479,7 +479,7 @@ def test_out_of_contact_a_sensor_fault_retracts_because_contact_is_not_ruled_out
 
 @pytest.mark.parametrize("depth_below_m", [0.0, 0.015, 0.03])
 def test_out_of_contact_within_a_breath_s_reach_a_fault_retracts(depth_below_m: float) -> None:
-    """A hold there is a frozen setpoint the next inhale presses into, after the runtime has gone (SAFETY.md §1-2)."""
+    """A hold there is a frozen setpoint the next inhale presses into, after the runtime has gone (docs/safety.md §1-2)."""
     top = SITE_Z_M + 2 * LIMITS.patient.max_amplitude_m
     bench = Bench().approach(top - depth_below_m)
     bench.run(10, force_n=0.0)
@@ -530,7 +530,7 @@ def test_a_fault_latches_until_reset_and_start_requires_reset() -> None:
     bench.sup.reset(True)
     idle = bench.tick(z_m=SITE_Z_M + 0.03)
     assert idle.state[0] == State.IDLE and idle.faults[0] == 0 and idle.interventions[0] == 0
-    assert idle.z_m[0] == SITE_Z_M + 0.03  # IDLE echoes the measured height (SAFETY.md §7)
+    assert idle.z_m[0] == SITE_Z_M + 0.03  # IDLE echoes the measured height (docs/safety.md §7)
     bench.approach(SITE_Z_M + 0.03)
     assert bench.tick(force_n=0.0).state[0] == State.APPROACH
 
@@ -646,7 +646,7 @@ def test_noise_crossing_the_lost_force_does_not_hide_a_lost_contact() -> None:
 
 
 def test_the_joint_command_checks_agree_for_one_robot_and_a_batch() -> None:
-    """SAFETY.md §6's checks run on floats for one robot and on arrays for a batch: the same verdicts, at and
+    """docs/safety.md §6's checks run on floats for one robot and on arrays for a batch: the same verdicts, at and
     around every limit and for NaN, robot by robot."""
     lim, ws = LIMITS.joint_command, LIMITS.workspace
     rng = np.random.default_rng(3)

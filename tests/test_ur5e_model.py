@@ -13,7 +13,7 @@ from auscult.errors import ConfigError
 from auscult.kinematics import DHTable, dh_forward, geometric_jacobian
 from auscult.robots import KNOWN_ROBOTS, load_robot
 
-# UR's published link masses (kg) and centres of mass in DH frame i (m), REFERENCE.md §7 — restated here, not read
+# UR's published link masses (kg) and centres of mass in DH frame i (m), docs/reference.md §7 — restated here, not read
 # from the MJCF, so the test checks the MJCF's conversion into its own body frames.
 PUBLISHED_MASS_KG = [3.761, 8.058, 2.846, 1.37, 1.3, 0.365]
 PUBLISHED_COM_DH_M = [
@@ -24,7 +24,7 @@ LINKS = ["shoulder_link", "upper_arm_link", "forearm_link", "wrist_1_link", "wri
 DRIVER_JOINT_ORDER = [
     "shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint", "wrist_1_joint", "wrist_2_joint", "wrist_3_joint",
 ]
-MAX_DEFLECTION_AT_10N_M = 5e-5  # the arm must be far stiffer than the patient (ARCHITECTURE.md, simulation model)
+MAX_DEFLECTION_AT_10N_M = 5e-5  # the arm must be far stiffer than the patient (docs/architecture.md, simulation model)
 
 
 @pytest.fixture(scope="module")

@@ -2,7 +2,7 @@
 
 The paper drives the contact surface with z(t) = α·sin(2πt/T). Real breathing is asymmetric (inhale:exhale ≈ 1:2),
 varies from breath to breath (Tobin 1988: ~21 % in rate, ~33 % in tidal volume) and carries a heartbeat ripple
-(REFERENCE.md §4). A policy trained only on the sinusoid learns to predict a waveform no patient has, so this model
+(docs/reference.md §4). A policy trained only on the sinusoid learns to predict a waveform no patient has, so this model
 keeps the sinusoid as its exact special case and adds the rest as parameters.
 
 Waveform: the breath alternates half-cycle segments trough → peak (inhale, inhale_fraction·T_k) and peak → trough

@@ -1,6 +1,6 @@
 """The one simulation core behind both the Gymnasium env and the batched rsl-rl env, over N MuJoCo worlds.
 
-Every control step runs the pipeline of ARCHITECTURE.md on all worlds at once:
+Every control step runs the pipeline of docs/architecture.md on all worlds at once:
 Δz → safety supervisor (limits, faults, Ruckig jerk-limited setpoint) → IK along the vertical line → servoj delay
 line → MuJoCo (mujoco.rollout in chunks on all cores, `auscult.world_stepper`, one model per world) → zeroed
 wrench → sensor model → Kalman filter → observation, reward, termination (the supervisor overriding the controller

@@ -24,7 +24,7 @@ class RewardConfig(_Strict):
     `auscult` (default) keeps the paper's three terms — success bonus, force term, range penalty — but makes the
     per-step reward non-negative, so ending an episode can never pay: with the paper's values a step at |e| > 1 N
     is negative and the -100 termination costs only ~25 such steps, which teaches a struggling policy to leave.
-    The force term is a fine plus a coarse bell (ARCHITECTURE.md) so errors of several newtons still carry gradient.
+    The force term is a fine plus a coarse bell (docs/architecture.md) so errors of several newtons still carry gradient.
     `paper` is the paper's reward exactly: 20·[|e| ≤ band] + 1 − |e| − 0.1·|F − F_last|, −100 on leaving the range.
     """
 

@@ -1,6 +1,6 @@
 """Fault injection: realisable faults against the safety layer, each judged by a force bound stated in advance.
 
-SAFETY.md §10: faults are injected as they happen in the world (a cough is 1 cm in ~100 ms, a stiffness change
+docs/safety.md §10: faults are injected as they happen in the world (a cough is 1 cm in ~100 ms, a stiffness change
 takes ≥ 50 ms, a sensor drops out for 10–500 ms), response times are measured from the injection, and every episode
 passes or fails against a bound computed *before it runs* from the limits and that world's parameters:
 
@@ -13,7 +13,7 @@ one control cycle. It is a bound, not a target: it applies to faults that do not
 lies of the F/T sensor (bias jump and drift), which no limit on the reading sees, a fitted spring mount's switch gives
 a second bound that needs no reading (`switch_bound_n`: the switch's force plus what the arm can add before the
 retract moves it away, its braking included); such an episode is judged against the smaller of the two. (The first
-bound, SAFETY.md §10's form, counts closing until the response starts, not the retract's braking after it.)
+bound, docs/safety.md §10's form, counts closing until the response starts, not the retract's braking after it.)
 
 An episode: a fresh world starts tracking at the contact-detect force under the controller under test (a simple
 stand-in force loop by default, any `Controller` can be plugged in); after the settling time and at least one full
@@ -156,7 +156,7 @@ class WorldContext:
 def force_bound_n(hard_limit_n: float, stiffness_n_per_m: np.ndarray | float,
                   approach_speed_m_per_s: np.ndarray | float, detect_s: np.ndarray | float,
                   latency_s: np.ndarray | float) -> np.ndarray:
-    """The pass bound of SAFETY.md §10: hard_limit + k·v·(t_detect + latency) [N]."""
+    """The pass bound of docs/safety.md §10: hard_limit + k·v·(t_detect + latency) [N]."""
     return hard_limit_n + np.asarray(stiffness_n_per_m) * np.asarray(approach_speed_m_per_s) * (
         np.asarray(detect_s) + np.asarray(latency_s))
 
@@ -233,7 +233,7 @@ class WrenchDropout(FaultKind):
     expected = Fault.SENSOR_STALE
 
     def draw(self, rng, ctx, world):
-        # SAFETY.md §10's 10–500 ms, extended down to one lost sample so blips shorter than the timeout occur too.
+        # docs/safety.md §10's 10–500 ms, extended down to one lost sample so blips shorter than the timeout occur too.
         return {"samples": float(_cycles(_log_uniform(rng, 0.002, 0.5), ctx.dt_s))}
 
     def apply(self, hooks, rows, k, p, dt_s):

@@ -98,7 +98,7 @@ def build_scene(robot: RobotDescription, spring_mount: bool | None = None) -> tu
         raise ConfigError(f"{path}: no body named 'flange' (the tool and its F/T sensor attach to it)")
     parent = flange
     if fitted:
-        # Passive series spring between flange and head (ARCHITECTURE.md): compresses toward the flange (−z_tool).
+        # Passive series spring between flange and head (docs/architecture.md): compresses toward the flange (−z_tool).
         parent = flange.add_body(name="mount_slider", pos=[0, 0, 0])
         parent.add_joint(
             name="mount_joint", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 0, 1], range=[-mount.travel_m, 0.0],

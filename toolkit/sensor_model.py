@@ -1,6 +1,6 @@
 """What a real wrist F/T sensor does to the true wrench, for N environments at the control rate.
 
-The UR5e's built-in sensor has noise and bias of the order of the 5 N target (REFERENCE.md §7), reads through a
+The UR5e's built-in sensor has noise and bias of the order of the 5 N target (docs/reference.md §7), reads through a
 filter and arrives late; a policy trained on the true wrench meets none of that until the real arm. Input is the true
 wrench already in the tool frame and tool-weight compensated (Fx, Fy, Fz in N, Tx, Ty, Tz in N·m), i.e. what a zeroed
 ideal sensor would read.

@@ -1,6 +1,6 @@
 """The UR controller's joint streaming (servoj) as seen from the command side: a delay line and a lookahead smoothing.
 
-Measured command-to-motion delay through servoj is ~34-35 ms (REFERENCE.md §7), far longer than the 2 ms control
+Measured command-to-motion delay through servoj is ~34-35 ms (docs/reference.md §7), far longer than the 2 ms control
 period, so it dominates force control on a moving chest. It was measured by cross-correlation with servoj's minimum
 lookahead (0.03 s) in place, and was 4-6 ms with the servo call removed: nearly all of it is the lookahead. We model it
 that way: a pure delay line (the communication) followed by a first-order smoothing stage whose time constant is the
@@ -21,7 +21,7 @@ import numpy as np
 from auscult.compiled import kernel
 
 DEFAULT_SMOOTHING_S = 0.03
-"""Lookahead smoothing time constant: servoj's minimum lookahead_time (REFERENCE.md §7). Earlier versions put 4 ms
+"""Lookahead smoothing time constant: servoj's minimum lookahead_time (docs/reference.md §7). Earlier versions put 4 ms
 here and 31 ms in the pure delay; measured on the `wide` evaluation grid, that short smoothing turned `wide`'s 0-4 ms
 command jitter into tool shaking that the wrist sensor read as 6-16 N force steps (the lying-sensor check ended 49
 of 156 policy episodes); with 30 ms none."""

@@ -1,6 +1,6 @@
 """The one place where MuJoCo's flange force/torque sensor becomes the wrench convention the rest of auscult uses.
 
-Convention (ARCHITECTURE.md, as the UR driver reports it): the external force/torque that the environment applies
+Convention (docs/architecture.md, as the UR driver reports it): the external force/torque that the environment applies
 to the tool, expressed in the tool frame (tool0: z out of the flange, toward the patient), with the tool's weight
 removed — what a sensor zeroed with the tool hanging in free air reads. Pressing on the skin therefore gives a
 negative Fz; the positive normal contact force is `normal_force_n = -Fz`.

@@ -1,6 +1,6 @@
 <!--
   UR5e arm only, written for auscult from Universal Robots' published DH table and link masses / centres of mass
-  (/work/shared/REFERENCE.md §7; UR "DH parameters for calculations of kinematics and dynamics"). No meshes: capsules
+  (docs/reference.md §7; UR "DH parameters for calculations of kinematics and dynamics"). No meshes: capsules
   stand in for the links. The tool, patient and sensors are added on top of this file with mujoco.MjSpec.
 
   Frames. The world frame is the UR `base` frame of the DH table. Each link body's frame is the DH frame i-1 turned by

@@ -1,6 +1,6 @@
 # UR5e robot description for auscult. Edit this file, not code: the simulation, the IK and the ROS 2 runtime read
 # every name, limit and frame from here (auscult.robots.load_robot("ur5e") validates it).
-# Facts and their sources: /work/shared/REFERENCE.md §7.
+# Facts and their sources: docs/reference.md §7.
 name: ur5e
 mjcf_file: ur5e.xml  # relative to this file; arm only (tool, patient and sensors are added in code)
 
@@ -47,7 +47,7 @@ tool:
   head_radius_m: 0.02  # stethoscope chest piece
   length_m: 0.10  # flange → head centre, along tool0 z
   mass_kg: 0.2  # assumption: a chest piece on a light printed holder; not measured
-  spring_mount:  # optional passive series spring between flange and head (ARCHITECTURE.md, simulation model)
+  spring_mount:  # optional passive series spring between flange and head (docs/architecture.md, simulation model)
     fitted: false
     stiffness_n_per_m: 400.0
     travel_m: 0.028

@@ -1,16 +1,16 @@
 # Safety limits for the UR5e auscultation task (auscult.safety.limits.SafetyLimits; check with
-# `auscult check-config`). Facts and sources: /work/shared/REFERENCE.md §4 and §7, rules: SAFETY.md.
+# `auscult check-config`). Facts and sources: docs/reference.md §4 and §7, rules: docs/safety.md.
 # The UR controller's own force limit has a 25 N tolerance and its planes 40 mm: far too coarse for a 5 N task,
 # so these limits are the primary protection and the UR's safety functions only a backstop.
 # z is the flange height relative to where the head touches the resting chest (end-exhale) at the site.
 
 force:
-  desired_n: 5.0             # the paper's 5 N target (REFERENCE.md §1)
+  desired_n: 5.0             # the paper's 5 N target (docs/reference.md §1)
   success_band_n: 0.5        # ±0.5 N, the paper's success band
   soft_limit_n: 10.0         # 2× the target: stop descending well before the hard limit
   soft_limit_persist_s: 0.25 # ≥ 10 N held for a sixth of the shortest breath is no longer a transient: retract
   hard_limit_n: 15.0         # raw force; 9 × below ISO/TS 15066's 140 N chest limit, below the UR's 25 N tolerance
-  hard_limit_debounce_samples: 2  # 2 ms of extra delay buys immunity to one-sample spikes (SAFETY.md §4)
+  hard_limit_debounce_samples: 2  # 2 ms of extra delay buys immunity to one-sample spikes (docs/safety.md §4)
   torque_limit_n_m: 2.0      # ~17 N sideways at the head 0.12 m below the flange; F/T range ±10 N·m
 
 workspace:
@@ -33,13 +33,13 @@ approach:
   contact_detect_n: 1.0      # 3σ of the nominal 0.3 N raw noise (less once filtered); below the 4.5 N band bottom
 
 retract:
-  max_speed_m_per_s: 0.15    # ≥ 1.5 × the chest's peak speed 2π·0.02/1.5 = 0.084 m/s (SAFETY.md §1)
+  max_speed_m_per_s: 0.15    # ≥ 1.5 × the chest's peak speed 2π·0.02/1.5 = 0.084 m/s (docs/safety.md §1)
   max_accel_m_per_s2: 8.0    # above tracking: reverses a 0.1 m/s descent in ~17 ms
   max_jerk_m_per_s3: 2000.0  # twice tracking: full retract acceleration within 4 ms
   distance_m: 0.05           # ≥ 2·α_max (40 mm) + 5 mm: clears the chest's whole excursion
 
 watchdog:
-  sensor_timeout_s: 0.008    # 4 cycles at 500 Hz (SAFETY.md §3: a few cycles, ≤ 10 ms)
+  sensor_timeout_s: 0.008    # 4 cycles at 500 Hz (docs/safety.md §3: a few cycles, ≤ 10 ms)
   controller_timeout_s: 0.006  # 3 cycles: the controller runs in the same loop
 
 contact:
@@ -60,4 +60,4 @@ joint_command:
 patient:                     # the envelope these limits are checked against
   max_amplitude_m: 0.02      # deep breathing 10–20 mm; the wide preset's 15 mm plus its 30 % amplitude variability
   min_period_s: 1.5          # 40 breaths/min: the wide preset's 2 s minus its 20 % period variability, and more
-  max_stiffness_n_per_m: 8000.0  # the wide preset's stiffest chest (SAFETY.md §1's 8 kN/m case)
+  max_stiffness_n_per_m: 8000.0  # the wide preset's stiffest chest (docs/safety.md §1's 8 kN/m case)

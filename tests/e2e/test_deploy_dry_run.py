@@ -41,7 +41,7 @@ REACH_TOP_M = LINE.reference_z_m + 2 * LIMITS.patient.max_amplitude_m
 FORCE_BOUND_N = float(force_bound_n(LIMITS.force.hard_limit_n, PAPER_STIFFNESS_N_PER_M,
                                     LIMITS.tracking.max_speed_m_per_s + 2 * math.pi * 0.01 / 4.0,
                                     LIMITS.watchdog.sensor_timeout_s + 0.01, LATENCY_S))
-"""SAFETY.md §10's bound, stated before the runs: hard limit + k·v·(detection + latency)."""
+"""docs/safety.md §10's bound, stated before the runs: hard limit + k·v·(detection + latency)."""
 
 
 @pytest.fixture()
@@ -61,7 +61,7 @@ def _args(tmp_path: Path, duration_s: float, *extra: str, rate_hz: float = RATE_
 
 
 def _xfail_if_refused(returncode: int, stderr: str) -> None:
-    """The runtime refusing a rate this machine cannot hold (SAFETY: never run a loop late) is the right answer."""
+    """The runtime refusing a rate this machine cannot hold (docs/safety.md: never run a loop late) is the right answer."""
     if returncode == 1 and "cannot hold" in stderr:
         pytest.xfail(f"the runtime refused the rate on this machine now: {stderr.strip().splitlines()[-1]}")
 
@@ -431,7 +431,7 @@ def test_the_twin_and_watchdog_load_the_description_file_the_runtime_was_given(t
 
 
 def test_with_a_spring_mount_a_drifting_sensor_is_caught_by_the_switch_and_retracted(tmp_path, serial):
-    """SAFETY.md §8 on the robot: the F/T reading drifts low (5 N/s) in contact, which no force limit sees; the
+    """docs/safety.md §8 on the robot: the F/T reading drifts low (5 N/s) in contact, which no force limit sees; the
     mount's end-of-travel switch, read from the twin's ur_msgs/IOStates over DDS, closes and the runtime retracts.
     The bound is stated before the run (`switch_bound_n`): the switch's force plus what the arm can press in a cycle,
     the command latency and the retract's braking, through the spring in series with the paper chest up to the

@@ -1,4 +1,4 @@
-"""Force controllers behind one interface: the PPO policy and the classical baselines (ARCHITECTURE.md)."""
+"""Force controllers behind one interface: the PPO policy and the classical baselines (docs/architecture.md)."""
 
 from auscult.controllers.base import Controller, ObservationView
 from auscult.controllers.policy import PolicyController

@@ -5,7 +5,7 @@ height, along the outward normal (up):
 
     f_e − f_d = m·ë + (b + Δb)·ė,   Δb·ė = b·Φ(t),   Φ(t) = Φ(t − λ) + σ·(f_d(t − λ) − f_e(t − λ)) / b
 
-with λ the control period and σ the update rate (REFERENCE.md §2). b·Φ is integrated directly (dividing by ė spikes
+with λ the control period and σ the update rate (docs/reference.md §2). b·Φ is integrated directly (dividing by ė spikes
 near ė = 0). Each step: bΦ ← bΦ + σ·(f_d − f_e)_{k−1}; ë = (f_e − f_d − b·ė − bΦ)/m; ė ← ė + ë·dt; Δz = ė·dt.
 f_e is the Kalman-filtered force. Reproductions use m = 1, b = 10…40, σ = 0.01…0.2 without a servo delay; behind the
 UR's 35 ms the force loop's crossover k/b must stay below ≈ 20 rad/s, hence the larger designed damping.

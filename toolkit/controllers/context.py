@@ -3,7 +3,7 @@
 A baseline sees the actor observation (as the policy does) plus this context, all of it known before the patient is
 touched: the control period and Δz bound, the nominal contact stiffness its gains are designed for (the paper's
 3800 N/m, in series with the spring mount when one is fitted — never the patient's true stiffness) and the robot's
-measured command latency (the UR5e's ≈ 35 ms, REFERENCE.md §7). Per-world fields are (N,) arrays so one controller
+measured command latency (the UR5e's ≈ 35 ms, docs/reference.md §7). Per-world fields are (N,) arrays so one controller
 object can drive a batch of worlds with different mounts or latencies.
 """
 

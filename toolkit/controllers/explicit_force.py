@@ -2,7 +2,7 @@
 
     e_k = f_e − f_d,   Δ_k = k_p·e_k + k_d·ė_k + δ·sgn(ė_k) + ς·sgn(e_k),   Δy_k = Δy_{k−1} + Δ_k
 
-along the outward normal (REFERENCE.md §2), so Δ_k is this step's Δz. f_e is the Kalman-filtered force and ė_k its
+along the outward normal (docs/reference.md §2), so Δ_k is this step's Δz. f_e is the Kalman-filtered force and ė_k its
 filtered rate (both from the observation).
 
 How the compensation is set — honestly: in the original paper δ_k and ς_k are learned online by reinforcement

@@ -1,4 +1,4 @@
-"""PI force control with gains designed from the nominal contact stiffness (REFERENCE.md §2).
+"""PI force control with gains designed from the nominal contact stiffness (docs/reference.md §2).
 
 On a spring surface f = k_e·(x_e − x) a position command x_cmd = x_0 + K_p·e + K_i·∫e (e = f − f_d, positive when
 pressing too hard, so the tool rises) closes a force loop whose pole is k_e·K_i / (1 + k_e·K_p). The design picks that
@@ -8,7 +8,7 @@ pole and the dimensionless proportional share k̂·K_p, and solves for the gains
 
 Run in velocity form, Δz_k = K_p·(e_k − e_{k−1}) + K_i·dt·e_k, so a Δz clipped to the action bound never winds up
 an integrator. e is the Kalman-filtered force from the observation. With feedback only the peak error against the
-breathing is ≈ k_e·α·ω_b/√(ω_f² + ω_b²) (REFERENCE.md §2): ±0.5 N at 3800 N/m, ±1 cm, T = 4 s would need
+breathing is ≈ k_e·α·ω_b/√(ω_f² + ω_b²) (docs/reference.md §2): ±0.5 N at 3800 N/m, ±1 cm, T = 4 s would need
 ω_f ≈ 120 rad/s, far beyond what a loop with ≈ 45 ms of delay keeps stable. This is the feedback-only reference.
 """
 

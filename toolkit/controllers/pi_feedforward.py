@@ -1,6 +1,6 @@
 """PI force control plus a predictive feed-forward of the breathing surface over the command latency.
 
-The strongest classical competitor (ARCHITECTURE.md's 1-D study: it holds the band at 35 ms where feedback alone
+The strongest classical competitor (docs/architecture.md's 1-D study: it holds the band at 35 ms where feedback alone
 cannot). Each step the undeformed surface height is estimated from what the robot measures,
 
     ŝ = P_z + F / k̂_s     (tool height relative to contact onset + indentation at an assumed stiffness

@@ -28,7 +28,7 @@ class Baseline:
 BASELINES: dict[str, Baseline] = {b.name: b for b in (
     Baseline("pi_feedforward", PIFeedforwardConfig, PIFeedforwardController,
              "PI + predictive feed-forward of the surface over the latency"),
-    Baseline("pi", PIConfig, PIController, "PI force control, gains from the nominal stiffness (REFERENCE.md §2)"),
+    Baseline("pi", PIConfig, PIController, "PI force control, gains from the nominal stiffness (docs/reference.md §2)"),
     Baseline("avic", AVICConfig, AVICController, "adaptive variable impedance control (Duan et al. 2018)"),
     Baseline("explicit_force", ExplicitForceConfig, ExplicitForceController,
              "explicit force control, constant tuned compensation (stand-in for Zhang et al. 2020's learned terms)"),

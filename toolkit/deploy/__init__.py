@@ -2,7 +2,7 @@
 
 Modules, each with one job:
 - `line`: the vertical line the tool moves on, built from the robot description (frames, IK, workspace reference);
-- `joint_check`: joint-name mapping and the joint-command checks of SAFETY.md §6;
+- `joint_check`: joint-name mapping and the joint-command checks of docs/safety.md §6;
 - `pipeline`: one control cycle for one robot (filter → observation → controller → supervisor → IK → check);
 - `controllers`: the controller a deployment runs (policy bundle or a classical baseline), by name;
 - `ros_io`: rclpy import guard, QoS from the robot description, polling of subscriptions, real-time priority;

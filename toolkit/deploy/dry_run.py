@@ -111,14 +111,14 @@ def _tail(path: Path, lines: int = 3) -> str:
 
 
 def check_tool_deployable(robot: RobotDescription) -> None:
-    """A fitted spring mount needs its end-of-travel switch (SAFETY.md §8 makes it a lying-sensor detector) and the
+    """A fitted spring mount needs its end-of-travel switch (docs/safety.md §8 makes it a lying-sensor detector) and the
     driver's I/O-state messages to read it (`pip install ./robots/ur5e/ur_msgs`, part of the README's install)."""
     mount = robot.tool.spring_mount
     if not mount.fitted:
         return
     if mount.end_of_travel_switch_m is None:
         raise ConfigError(f"robot '{robot.name}': tool.spring_mount is fitted without an end-of-travel switch, which "
-                          "SAFETY.md §8 requires with a spring mount; deploy without the mount")
+                          "docs/safety.md §8 requires with a spring mount; deploy without the mount")
     try:
         ros_io.message_type(robot.ros2.topics.io_states.type)
     except ConfigError as exc:

@@ -1,6 +1,6 @@
-"""Joint names and joint commands at the driver boundary (SAFETY.md §6).
+"""Joint names and joint commands at the driver boundary (docs/safety.md §6).
 
-`JointNameMap`: /joint_states lists joints in its own order (alphabetical on the UR driver, REFERENCE.md §7), the
+`JointNameMap`: /joint_states lists joints in its own order (alphabetical on the UR driver, docs/reference.md §7), the
 command topic takes the controller order of the robot description; every message is mapped by name, never by index.
 
 `JointCommandGate`: the last check before a joint command leaves the runtime. A command is sent only if it is finite,
@@ -70,7 +70,7 @@ _PASSED = GateResult(True, ())
 
 
 class JointCommandGate:
-    """The joint-command checks of SAFETY.md §6 for one robot (see the module docstring)."""
+    """The joint-command checks of docs/safety.md §6 for one robot (see the module docstring)."""
 
     def __init__(self, robot: RobotDescription, limits: SafetyLimits, dt_s: float):
         lim = limits.joint_command

@@ -1,15 +1,15 @@
-"""One control cycle of one robot, with no I/O: the pipeline of ARCHITECTURE.md as the runtime runs it.
+"""One control cycle of one robot, with no I/O: the pipeline of docs/architecture.md as the runtime runs it.
 
     wrench samples → Kalman filter (per sample)       joint state → flange height, speed, drift (line)
     (with a spring mount: its end-of-travel switch, from the controller's digital inputs)
         → actor observation (auscult.observations, the policy's own layout)
         → controller (policy bundle or baseline; only while tracking)
         → supervisor (state machine, limits, Ruckig) ticked at the clock's time
-        → IK along the line → joint-command gate (SAFETY.md §6) → the command to send, or none
+        → IK along the line → joint-command gate (docs/safety.md §6) → the command to send, or none
 
 The runtime feeds samples as they arrive (`on_wrench`, `on_joints`) and calls `tick(now)` once per clock tick whether
-or not anything arrived (SAFETY.md §3). `start()` seeds everything from the measurement and makes the measured joint
-position the first command (SAFETY.md §7). The filter and the supervisor are the per-robot forms (filterpy, N = 1);
+or not anything arrived (docs/safety.md §3). `start()` seeds everything from the measurement and makes the measured joint
+position the first command (docs/safety.md §7). The filter and the supervisor are the per-robot forms (filterpy, N = 1);
 the observation is built by the same `ObservationBuilder` as in training, pushed once per cycle as there.
 """
 
@@ -183,7 +183,7 @@ class DeployPipeline:
     def _command(self, setpoint_z_m: float) -> tuple[np.ndarray | None, tuple[str, ...]]:
         if self._state == State.IDLE or not np.all(np.isfinite(self.q_meas)):
             return None, ()
-        if self._pending_first:  # SAFETY.md §7: the first command is the measured joint position
+        if self._pending_first:  # docs/safety.md §7: the first command is the measured joint position
             self._pending_first = False
             q = self.q_meas.copy()
             self._sent_z_m = self.flange.z_m if self.flange is not None else setpoint_z_m

@@ -1,6 +1,6 @@
 """ROS 2 plumbing shared by the runtime, the watchdog and the twin: imports, QoS, polling, clocks, priority, domains.
 
-Loops here are ticked by a monotonic clock (SAFETY.md §3) and poll their subscriptions each tick with rclpy's
+Loops here are ticked by a monotonic clock (docs/safety.md §3) and poll their subscriptions each tick with rclpy's
 `take_message` instead of spinning an executor: a missing sample is then noticed because the tick happens anyway,
 and the per-message cost stays a few tens of µs. Services run on a separate node spun by a background thread.
 """

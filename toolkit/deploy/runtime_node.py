@@ -1,6 +1,6 @@
 """The ROS 2 runtime: the one pipeline (auscult.deploy.pipeline) between the UR driver's topics and its command stream.
 
-Sequence (SAFETY.md):
+Sequence (docs/safety.md):
 1. Connect: wait (bounded) for /joint_states, the wrench, robot_program_running and speed_scaling (and, with a
    spring mount, the I/O states that carry its end-of-travel switch). Nothing answering is a one-line error, never a
    hang.
@@ -143,7 +143,7 @@ class Runtime:
         self.sub_watchdog = ros_io.poll_subscription(self.node, ros_io.WATCHDOG_ACTIVE_TOPIC, Bool,
                                                      ros_io.qos(transient_local=True))
         mount = robot.tool.spring_mount
-        # With a spring mount its end-of-travel switch is a lying-sensor detector (SAFETY.md §8), read from the
+        # With a spring mount its end-of-travel switch is a lying-sensor detector (docs/safety.md §8), read from the
         # controller's digital inputs every cycle; a silent stream makes the pipeline's sample stale.
         io = topics.io_states
         self.sub_io = (ros_io.poll_subscription(self.node, io.name, ros_io.message_type(io.type), ros_io.qos(io),
@@ -370,7 +370,7 @@ class Runtime:
         self._event("driver found")
 
     def preflight(self) -> None:
-        """SAFETY.md §9 conventions and §7 preconditions, and whether the control rate can be held."""
+        """docs/safety.md §9 conventions and §7 preconditions, and whether the control rate can be held."""
         robot, lim = self.opt.robot, self.opt.limits
         problems = []
         if self.frame_id != robot.frames.ft_frame:
@@ -409,7 +409,7 @@ class Runtime:
                               "use a controller or bundle at a lower control rate")
 
     def _watchdog_listening(self) -> bool:
-        """SAFETY.md §2: a watchdog that has not yet discovered the command stream cannot retract from it, so no
+        """docs/safety.md §2: a watchdog that has not yet discovered the command stream cannot retract from it, so no
         motion starts before it listens: the heartbeat matched, and the commands matched by the driver and it."""
         return self.pub_heartbeat.get_subscription_count() >= 1 and self.pub_cmd.get_subscription_count() >= 2
 
@@ -436,7 +436,7 @@ class Runtime:
         return float(np.percentile(times[PREFLIGHT_WARMUP_CYCLES:], 90))
 
     def zero_sensor(self) -> None:
-        """Zero the F/T sensor when verified out of contact and still (SAFETY.md §7); skip if there is no service."""
+        """Zero the F/T sensor when verified out of contact and still (docs/safety.md §7); skip if there is no service."""
         if not self.opt.zero_sensor:
             self.zeroed = None
             return

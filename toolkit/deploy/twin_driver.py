@@ -1,7 +1,7 @@
 """`auscult sim-driver`: the Universal Robots ROS 2 driver's interface, served from the training scene.
 
 The twin is one world of `AuscultationCore` (same MJCF, patient, servoj delay line and wrist-sensor model as training)
-stepped in real time at the robot's control rate. Like the real driver (REFERENCE.md §7) it
+stepped in real time at the robot's control rate. Like the real driver (docs/reference.md §7) it
 - publishes `/joint_states` (sensor_msgs/JointState) in its own, alphabetical joint order, and the wrench
   (geometry_msgs/WrenchStamped, frame `tool0_controller`, the sensor *not* zeroed: tool weight plus a bias until
   `zero_ftsensor` is called) at the control rate; `tcp_pose` (frame `base`) and `speed_scaling` at 100 Hz;
@@ -175,7 +175,7 @@ class TwinReport:
     program_events: list[dict] = field(default_factory=list)
     """Each start or stop of the robot program: {"running", "at_s"} (sim time; a dashboard call lands between ticks)."""
     max_command_step_rad: float = 0.0
-    """Largest max-over-joints step between consecutive commands the twin saw arrive (SAFETY.md §6)."""
+    """Largest max-over-joints step between consecutive commands the twin saw arrive (docs/safety.md §6)."""
     max_command_step_at_s: float | None = None
     unobserved_command_gaps: int = 0
     """Command pairs not compared: the second is not the next one its publisher sent (its publication sequence

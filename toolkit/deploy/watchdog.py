@@ -1,4 +1,4 @@
-"""The watchdog: a separate process that retracts the arm when the runtime's heartbeat stops (SAFETY.md §2).
+"""The watchdog: a separate process that retracts the arm when the runtime's heartbeat stops (docs/safety.md §2).
 
 The UR driver holds the last command for ever, so a crashed or stalled runtime leaves the arm pressing on a breathing
 chest. The watchdog listens to the runtime's heartbeat and to the command stream; once it has seen commands, a

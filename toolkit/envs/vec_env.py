@@ -1,6 +1,6 @@
 """The batched auscultation env behind rsl-rl's `VecEnv` interface: N MuJoCo worlds stepped on all cores.
 
-rsl-rl contract (REFERENCE.md §5): the env resets itself at construction and after every done; observations are a
+rsl-rl contract (docs/reference.md §5): the env resets itself at construction and after every done; observations are a
 TensorDict of groups (`policy` for the actor, `critic` with privileged simulation truth); rewards and dones are (N,);
 `extras["time_outs"]` marks truncations so PPO bootstraps them. Actions arrive unclipped, in units of the Δz bound
 (1.0 = `action_bound_m`): they are clipped to ±1 here, as the exported policy bundle clips its output, so the

@@ -5,7 +5,7 @@ passive spring mount: F/T force noise from a perfect sensor to UR5e-built-in cla
 command latency from 0 to 60 ms at the paper preset's 0.3 N noise. The curve tells a user whether the built-in wrist
 sensor is good enough or an external F/T sensor is needed, and what a faster interface would buy.
 
-UR5e class: the built-in sensor's precision is ±3.5 N (REFERENCE.md §7, second-hand figure); read as ±3σ that is
+UR5e class: the built-in sensor's precision is ±3.5 N (docs/reference.md §7, second-hand figure); read as ±3σ that is
 σ ≈ 1.2 N, as ±2σ σ ≈ 1.75 N — both levels are swept (an assumption, not a datasheet noise density).
 """
 
