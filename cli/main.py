@@ -122,7 +122,7 @@ def bench_sim(
                                           "alternately, and print the speed-up.")] = False,
 ) -> None:
     """Raw MuJoCo step rate, batched env throughput for several N, and the ratio to the raw ceiling."""
-    from auscult.bench_sim import format_sim_benchmark, run_sim_benchmark
+    from auscult.sim.bench_sim import format_sim_benchmark, run_sim_benchmark
 
     try:
         counts = tuple(int(v) for v in envs.split(","))

@@ -10,7 +10,7 @@ def rngs(seed: int, n: int = 64) -> list[np.random.Generator]:
     return [np.random.default_rng([seed, i]) for i in range(n)]
 import pytest
 
-from auscult.breathing import BatchBreathing, BreathingParams, peak_speed_m_per_s
+from auscult.sim.breathing import BatchBreathing, BreathingParams, peak_speed_m_per_s
 from auscult.errors import ConfigError
 
 DT_S = 0.002

@@ -11,7 +11,7 @@ import numpy as np
 import pydantic
 import pytest
 
-from auscult.core import AuscultationCore
+from auscult.sim.core import AuscultationCore
 from auscult.deploy.dry_run import check_tool_deployable
 from auscult.env_config import EnvConfig
 from auscult.errors import ConfigError

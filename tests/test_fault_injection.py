@@ -11,7 +11,7 @@ import pytest
 from typer.testing import CliRunner
 
 from auscult.cli.main import app
-from auscult.core import FaultHooks
+from auscult.sim.core import FaultHooks
 from auscult.fault_injection import (
     KINDS,
     EpisodeResult,

@@ -6,8 +6,8 @@ import pytest
 
 from auscult.kinematics import DHTable, dh_forward, ik_newton_step
 from auscult.robots import load_robot
-from auscult.scene import build_scene
-from auscult.wrench import external_wrench_tool, normal_force_n
+from auscult.sim.scene import build_scene
+from auscult.sim.wrench import external_wrench_tool, normal_force_n
 
 STIFFNESS_N_PER_M = 3800.0  # the paper's surface
 TARGET_N = 5.0
@@ -110,7 +110,7 @@ def test_spring_mount_compresses_by_force_over_its_stiffness():
 def _true_force_following_the_chest(breathing_amplitude_m: float, arm_amplitude_m: float) -> np.ndarray:
     """True contact force while the flange follows the chest's own motion exactly (plus an optional motion of its
     own), under a slow integral loop to 5 N: ideal regime, 1500 N/m, a 0.5 s breath."""
-    from auscult.core import AuscultationCore
+    from auscult.sim.core import AuscultationCore
     from auscult.env_config import EnvConfig
     from auscult.randomization import load_randomization
 

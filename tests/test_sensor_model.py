@@ -12,7 +12,7 @@ def step_with(model, wrench, rng):
 import pytest
 
 from auscult.errors import ConfigError
-from auscult.sensor_model import FORCE_Z, BatchSensorModel, SensorParams
+from auscult.sim.sensor_model import FORCE_Z, BatchSensorModel, SensorParams
 
 DT_S = 0.002
 

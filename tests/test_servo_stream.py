@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from auscult.robots import load_robot
-from auscult.scene import build_scene
-from auscult.servo_stream import DEFAULT_SMOOTHING_S, ServoStream
+from auscult.sim.scene import build_scene
+from auscult.sim.servo_stream import DEFAULT_SMOOTHING_S, ServoStream
 
 DT_CONTROL_S = 0.002
 SUBSTEPS = 4

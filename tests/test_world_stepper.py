@@ -14,11 +14,11 @@ import numpy as np
 import pytest
 from mujoco import rollout
 
-from auscult.core import CONTROL_SPEC, AuscultationCore
+from auscult.sim.core import CONTROL_SPEC, AuscultationCore
 from auscult.env_config import EnvConfig
 from auscult.randomization import load_randomization
 from auscult.robots import load_robot
-from auscult.world_stepper import WorldStepper
+from auscult.sim.world_stepper import WorldStepper
 
 WORLDS = 13  # not a multiple of any chunk count
 

@@ -44,8 +44,8 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from auscult.breathing import BreathingParams, peak_speed_m_per_s
-from auscult.core import AuscultationCore, available_cores
+from auscult.sim.breathing import BreathingParams, peak_speed_m_per_s
+from auscult.sim.core import AuscultationCore, available_cores
 from auscult.env_config import EnvConfig
 from auscult.errors import ConfigError
 from auscult.randomization import load_randomization
@@ -54,7 +54,7 @@ from auscult.safety.braking import stopping_excursion_m
 from auscult.safety.fault import Fault
 from auscult.safety.limits import ISO_TS_15066_CHEST_N, SafetyLimits
 from auscult.safety.supervisor import State, retract_goal_m
-from auscult.wrench import normal_force_n
+from auscult.sim.wrench import normal_force_n
 
 TIME_TOL_S = 1e-9
 """Slack on time comparisons: tick times are sums of 2 ms steps, so ages carry rounding of ~1e-15 s."""

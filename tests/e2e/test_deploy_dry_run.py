@@ -440,7 +440,7 @@ def test_with_a_spring_mount_a_drifting_sensor_is_caught_by_the_switch_and_retra
 
     import numpy as np
 
-    from auscult.core import AuscultationCore
+    from auscult.sim.core import AuscultationCore
     from auscult.env_config import EnvConfig
     from auscult.fault_injection import WorldContext, switch_bound_n
     from auscult.randomization import load_randomization

@@ -1,7 +1,7 @@
 """The one line the stethoscope moves on, as the deploy side knows it: from the robot description alone.
 
 The flange moves along base z above the auscultation site with the home pose's orientation (the same line the training
-env's IK uses, auscult.core). The runtime, the watchdog and the twin all build it here so they agree on the joint
+env's IK uses, auscult.sim.core). The runtime, the watchdog and the twin all build it here so they agree on the joint
 command for a height, on the measured height of a joint state and on the workspace reference.
 
 Workspace reference (`reference_z_m`): the flange height at which the head touches the resting chest at the site —

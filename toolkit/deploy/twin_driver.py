@@ -38,14 +38,14 @@ from pathlib import Path
 
 import numpy as np
 
-from auscult.core import AuscultationCore
+from auscult.sim.core import AuscultationCore
 from auscult.deploy import ros_io
 from auscult.deploy.joint_check import JointNameMap
 from auscult.deploy.line import DeployLine
 from auscult.env_config import EnvConfig
 from auscult.errors import ConfigError
 from auscult.robots import RobotDescription
-from auscult.wrench import gravity_in_frame
+from auscult.sim.wrench import gravity_in_frame
 
 FAULT_KINDS = ("drop_wrench", "delay_wrench", "spike_force", "stop_program", "speed_scaling", "move_patient",
                "kill_runtime", "drift_force")

@@ -53,7 +53,7 @@ import gymnasium as gym
 import numpy as np
 
 from auscult.config_io import load_yaml_model
-from auscult.core import AuscultationCore
+from auscult.sim.core import AuscultationCore
 from auscult.env_config import EnvConfig
 from auscult.envs.overrides import resolve_randomization
 from auscult.randomization import RandomizationConfig

@@ -18,7 +18,7 @@ from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
 from auscult.action_filter import ActionFilter
-from auscult.core import AuscultationCore
+from auscult.sim.core import AuscultationCore
 from auscult.env_config import EnvConfig
 from auscult.envs.gym_env import load_env_config
 from auscult.envs.overrides import resolve_randomization

@@ -12,7 +12,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from auscult.core import available_cores
+from auscult.sim.core import available_cores
 from auscult.evaluation.evaluate import EvalRequest, run_evaluation
 
 

@@ -24,7 +24,7 @@ from auscult.errors import ConfigError
 from auscult.evaluation import achievable_band
 from auscult.evaluation.baselines import BASELINES_FILE, POLICY_NAME, baseline_factory, load_baselines, policy_factory
 from auscult.evaluation.metrics import BAND_N, METRICS, summarize
-from auscult.core import available_cores
+from auscult.sim.core import available_cores
 from auscult.evaluation.runner import EVAL_STREAM, ScenarioResult, controller_context, run_scenarios
 from auscult.evaluation.report import RESULTS_SCHEMA, grid_means, offset_ceiling_line, paired_difference, write_report
 from auscult.evaluation.scenarios import load_grid

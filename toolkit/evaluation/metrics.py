@@ -109,7 +109,7 @@ def offset_ceiling_pct(trace: EpisodeTrace, bias_n: float, drift_n_per_s: float,
     """% of the settled window with |bias + drift·t| ≤ band (see the module docstring); None without a window.
 
     t of sample k is (k + 1)·dt: the sensor model's clock starts at the hand-over and its k-th reading carries
-    (k + 1) steps of drift (auscult.sensor_model).
+    (k + 1) steps of drift (auscult.sim.sensor_model).
     """
     n = np.asarray(trace.force_n).size
     start = _window_start(trace, n)

@@ -32,7 +32,7 @@ import numpy as np
 
 from auscult.controllers.base import Controller
 from auscult.controllers.context import ControllerContext, series_stiffness_n_per_m
-from auscult.core import AuscultationCore
+from auscult.sim.core import AuscultationCore
 from auscult.env_config import EnvConfig
 from auscult.evaluation.metrics import EpisodeTrace, episode_metrics, offset_ceiling_pct
 from auscult.evaluation.scenarios import Scenario

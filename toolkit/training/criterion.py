@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from auscult.controllers.policy import PolicyController
-from auscult.core import AuscultationCore
+from auscult.sim.core import AuscultationCore
 from auscult.env_config import EnvConfig
 from auscult.envs.overrides import resolve_randomization
 from auscult.evaluation.metrics import EpisodeTrace, episode_metrics

@@ -5,7 +5,7 @@ All figures come from one run, side by side, on the same scene in contact:
 - raw ceiling: N worlds' recorded env controls replayed in one long mujoco.rollout on all cores — the same
   physics (motion, contacts, solver work) with no env logic and no per-control-step calls;
 - the batched env (full pipeline, 2 ms control steps) for several N, its physics steps/s and the ratio to the ceiling;
-- with `vs_pool`, the same env on mujoco.rollout's own thread pool (`auscult.world_stepper.PoolStepper`, what the env
+- with `vs_pool`, the same env on mujoco.rollout's own thread pool (`auscult.sim.world_stepper.PoolStepper`, what the env
   used before) in windows alternating with the env's, and the speed-up of the env's stepper over it.
 Machines are noisy: a raw rate is the best of `REPEATS` replays, the env's ratio the median over `ROUNDS` rounds that
 alternate a ceiling and an env window, and the ratios are what to read, not the absolute numbers.
@@ -20,11 +20,11 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from auscult.core import CONTROL_SPEC, AuscultationCore, available_cores
+from auscult.sim.core import CONTROL_SPEC, AuscultationCore, available_cores
 from auscult.env_config import EnvConfig
 from auscult.randomization import load_randomization
 from auscult.robots import load_robot
-from auscult.world_stepper import PoolStepper
+from auscult.sim.world_stepper import PoolStepper
 
 REPEATS = 3
 ROUNDS = 9

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from auscult.batch_params import finite_and, freeze_validated_arrays
+from auscult.sim.batch_params import finite_and, freeze_validated_arrays
 
 MIN_PERIOD_FRACTION = 0.4
 """Shortest breath allowed, as a fraction of the nominal period: keeps a large variability draw from a 0 s breath."""

@@ -2,7 +2,7 @@
 
 Every control step runs the pipeline of docs/architecture.md on all worlds at once:
 Δz → safety supervisor (limits, faults, Ruckig jerk-limited setpoint) → IK along the vertical line → servoj delay
-line → MuJoCo (mujoco.rollout in chunks on all cores, `auscult.world_stepper`, one model per world) → zeroed
+line → MuJoCo (mujoco.rollout in chunks on all cores, `auscult.sim.world_stepper`, one model per world) → zeroed
 wrench → sensor model → Kalman filter → observation, reward, termination (the supervisor overriding the controller
 ends an episode).
 Both envs are thin adapters over this class, so they cannot drift apart.
@@ -20,25 +20,25 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from auscult.breathing import BatchBreathing, BreathingParams
+from auscult.sim.breathing import BatchBreathing, BreathingParams
 from auscult.compiled import kernel
 from auscult.env_config import EnvConfig
 from auscult.kinematics import DHTable, dh_forward
 from auscult.line_ik import VerticalLineIK
 from auscult.observations import ObservationBuilder
 from auscult.randomization import RandomizationConfig
-from auscult.rewards import compute_rewards
+from auscult.sim.rewards import compute_rewards
 from auscult.robots import RobotDescription
 from auscult.robots.description import mount_workspace_drop_m
 from auscult.safety.force_filter import BatchForceKalmanFilter, KalmanNoise
 from auscult.safety.limits import require_action_bound, resolve_safety_limits
 from auscult.safety.supervisor import ControllerCommand, SensorSample, Supervisor
-from auscult.scene import build_scene
-from auscult.sensor_model import BatchSensorModel, SensorParams
-from auscult.servo_stream import ServoStream
-from auscult.world_params import apply_world_params
-from auscult.world_stepper import PoolStepper, WorldStepper
-from auscult.wrench import external_wrench_tool, normal_force_n
+from auscult.sim.scene import build_scene
+from auscult.sim.sensor_model import BatchSensorModel, SensorParams
+from auscult.sim.servo_stream import ServoStream
+from auscult.sim.world_params import apply_world_params
+from auscult.sim.world_stepper import PoolStepper, WorldStepper
+from auscult.sim.wrench import external_wrench_tool, normal_force_n
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 CONTROL_SPEC = mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_MOCAP_POS
@@ -87,7 +87,7 @@ class AuscultationCore:
                  stepper: type[WorldStepper] | type[PoolStepper] = WorldStepper):
         """randomization: one config for every world, or one per world (evaluation grids pin each world to its own
         scenario); `self.randomization` is then the first world's. stepper: what steps the worlds' physics
-        (`auscult.world_stepper`; `auscult bench sim --vs-pool` passes the pool baseline)."""
+        (`auscult.sim.world_stepper`; `auscult bench sim --vs-pool` passes the pool baseline)."""
         self.robot = robot
         if isinstance(randomization, RandomizationConfig):
             self.world_randomizations = [randomization] * num_worlds
@@ -305,7 +305,7 @@ class AuscultationCore:
         (the height the safety workspace is measured from), and how much lower a fitted spring mount's compression
         at the hard limit puts the workspace floor (0 without a mount)."""
         p = self.params
-        # Breath levels are truncated at 3 sigma of their variability (auscult.breathing), so this is a true bound.
+        # Breath levels are truncated at 3 sigma of their variability (auscult.sim.breathing), so this is a true bound.
         trough_m = (p["amplitude_m"][rows] * (1.0 + 3.0 * p["amplitude_variability"][rows])
                     + p["heartbeat_amplitude_m"][rows])
         drop = np.zeros(rows.size)

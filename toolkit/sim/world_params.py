@@ -10,7 +10,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from auscult.scene import SceneLayout
+from auscult.sim.scene import SceneLayout
 
 
 def tilt_quaternion(tilt_deg: float, azimuth_rad: float) -> np.ndarray:

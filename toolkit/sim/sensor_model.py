@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from auscult.batch_params import finite_and, freeze_validated_arrays
+from auscult.sim.batch_params import finite_and, freeze_validated_arrays
 from auscult.compiled import kernel
 from auscult.errors import ConfigError
 
