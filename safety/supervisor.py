@@ -75,7 +75,7 @@ class SensorSample:
 
     received_s: when it was received, on the clock that ticks the supervisor (NaN: nothing received yet). With the
         wrench and the joint state on separate topics, pass the older of the two receive times.
-    force_raw_n: normal contact force as read, positive when pressing (`auscult.wrench.normal_force_n`).
+    force_raw_n: normal contact force as read, positive when pressing (`auscult.sim.wrench.normal_force_n`).
     force_filtered_n: the Kalman-filtered normal force (`auscult.safety.force_filter`).
     torque_n_m: magnitude of the raw torque at the F/T sensor.
     z_m: measured flange height in the base frame.
