@@ -213,7 +213,8 @@ def export(
                                              "the manifest.")] = True,
 ) -> None:
     """Export a chosen checkpoint as a policy bundle (e.g. the best one by evaluation, not the last)."""
-    from auscult.training.bundle import MANIFEST_FILE, load_bundle, write_atomic
+    from auscult.config_io import write_atomic
+    from auscult.controllers.bundle import MANIFEST_FILE, load_bundle
     from auscult.training.criterion import CRITERIA, paper_grid_metrics
     from auscult.training.train import export_checkpoint
 

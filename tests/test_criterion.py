@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from auscult.training.bundle import DEFAULT_BUNDLE_DIR, load_bundle
+from auscult.controllers.bundle import DEFAULT_BUNDLE_DIR, load_bundle
 from auscult.evaluation.metrics import EpisodeTrace, episode_metrics
 from auscult.training.criterion import CRITERIA, score
 

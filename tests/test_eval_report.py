@@ -13,7 +13,7 @@ from auscult.cli.main import app
 from auscult.evaluation.achievable_band import band_points
 from auscult.evaluation.evaluate import EvalRequest, format_summary, run_evaluation
 from auscult.evaluation.report import grid_means, load_results, offset_ceiling_line, paired_difference, write_report
-from auscult.training.bundle import DEFAULT_BUNDLE_DIR, MANIFEST_FILE
+from auscult.controllers.bundle import DEFAULT_BUNDLE_DIR, MANIFEST_FILE
 
 TINY_GRID = """\
 description: two short scenarios for the tests

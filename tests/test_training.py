@@ -24,7 +24,7 @@ from auscult.config_io import load_yaml_model
 from auscult.envs.vec_env import AuscultationVecEnv
 from auscult.errors import ConfigError
 from auscult.randomization import RandomizationConfig, load_randomization
-from auscult.training.bundle import MANIFEST_FILE, POLICY_FILE, load_bundle
+from auscult.controllers.bundle import MANIFEST_FILE, POLICY_FILE, load_bundle
 from auscult.training.config import TrainConfig, load_train_config, runner_config
 from auscult.training.train import Distributed, resolve_device, resume, train
 from auscult.training import train as train_module
@@ -353,7 +353,7 @@ def test_the_policy_controller_applies_the_action_filter_the_env_trained_with(ru
 def test_bound_buffers_give_the_sessions_own_outputs_call_after_call():
     """The bundle runs its session on buffers bound per batch size: every call must still answer its own input
     (not an earlier call's, nor a view a later call overwrites), at every batch size, as a plain session.run does."""
-    from auscult.training.bundle import DEFAULT_BUNDLE_DIR, MAX_BOUND_BATCH_SIZES, ONNX_INPUT
+    from auscult.controllers.bundle import DEFAULT_BUNDLE_DIR, MAX_BOUND_BATCH_SIZES, ONNX_INPUT
 
     bundle = load_bundle(DEFAULT_BUNDLE_DIR)
     rng = np.random.default_rng(0)
@@ -374,7 +374,7 @@ def test_bound_buffers_give_the_sessions_own_outputs_call_after_call():
 def test_bundle_loads_and_acts_with_torch_unimportable(run):
     code = ("import sys; sys.modules['torch'] = None\n"
             "import numpy as np\n"
-            "from auscult.training.bundle import load_bundle\n"
+            "from auscult.controllers.bundle import load_bundle\n"
             f"b = load_bundle({str(run.bundle_dir)!r})\n"
             "print(b.act(np.zeros(b.obs_size)))\n")
     result = subprocess.run([sys.executable, "-c", code], check=False, capture_output=True, text=True, timeout=60)

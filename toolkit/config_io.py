@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import difflib
 import json
+import os
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -145,3 +146,10 @@ def _model_at(model_cls: type[BaseModel] | None, loc: tuple[Any, ...]) -> type[B
         if not (isinstance(model_cls, type) and issubclass(model_cls, BaseModel)):
             return None
     return model_cls
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Write via a temporary file and rename, so a crash never leaves a half-written file."""
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from auscult.action_filter import ActionFilter
-from auscult.training.bundle import PolicyBundle
+from auscult.controllers.bundle import PolicyBundle
 
 
 class PolicyController:

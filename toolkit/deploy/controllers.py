@@ -42,7 +42,7 @@ def load_controller(name: str, policy_dir: Path | None, robot: RobotDescription,
     must have been trained at the safety file's desired force."""
     env = EnvConfig()
     if name == "policy":
-        from auscult.training.bundle import DEFAULT_BUNDLE_DIR, load_bundle
+        from auscult.controllers.bundle import DEFAULT_BUNDLE_DIR, load_bundle
 
         bundle_dir = policy_dir or DEFAULT_BUNDLE_DIR
         bundle = load_bundle(bundle_dir)

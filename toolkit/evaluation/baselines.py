@@ -19,7 +19,7 @@ from auscult.controllers.policy import PolicyController
 from auscult.controllers.registry import BASELINES
 from auscult.errors import ConfigError
 from auscult.evaluation.runner import ControllerFactory
-from auscult.training.bundle import PolicyBundle
+from auscult.controllers.bundle import PolicyBundle
 
 BASELINES_FILE = Path(__file__).resolve().parent / "configs" / "baselines.yaml"
 POLICY_NAME = "ppo"

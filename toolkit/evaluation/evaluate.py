@@ -31,7 +31,7 @@ from auscult.evaluation.scenarios import load_grid
 from auscult.safety.limits import require_action_bound, resolve_safety_limits
 
 if TYPE_CHECKING:
-    from auscult.training.bundle import BundleManifest
+    from auscult.controllers.bundle import BundleManifest
 
 
 @dataclass(frozen=True)
@@ -88,7 +88,7 @@ def _factories(bundle, policy_dir: Path, baselines: dict, controllers: tuple[str
 
 def run_evaluation(request: EvalRequest, progress: bool = False) -> dict:
     """Run the request; write results.json, report.md and report.html into request.out_dir; return the results."""
-    from auscult.training.bundle import DEFAULT_BUNDLE_DIR, load_bundle
+    from auscult.controllers.bundle import DEFAULT_BUNDLE_DIR, load_bundle
 
     start = time.monotonic()
     policy_dir = Path(request.policy_dir) if request.policy_dir is not None else DEFAULT_BUNDLE_DIR

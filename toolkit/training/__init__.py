@@ -1,5 +1,6 @@
 """Training: rsl-rl PPO on the batched auscultation env, run directories, and the deployable policy bundle.
 
-`config` (TrainConfig and its rsl-rl mapping), `train` (train/resume a run), `bundle` (export and load a policy
-bundle). Nothing is imported here so that `auscult.training.bundle.load_bundle` stays free of torch.
+`config` (TrainConfig and its rsl-rl mapping), `train` (train/resume a run), `export` (write a policy bundle, which
+`auscult.controllers.bundle` reads). Nothing is imported here, so that importing a submodule pulls in no torch it
+does not need.
 """

@@ -11,7 +11,7 @@ import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from auscult.training.bundle import load_bundle
+from auscult.controllers.bundle import load_bundle
 from auscult.training.config import TrainConfig
 from auscult.training.criterion import CRITERIA, ScenarioScore, score
 from auscult.training.train import resume, train

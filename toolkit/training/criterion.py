@@ -17,7 +17,7 @@ from auscult.env_config import EnvConfig
 from auscult.envs.overrides import resolve_randomization
 from auscult.evaluation.metrics import EpisodeTrace, episode_metrics
 from auscult.robots.description import load_robot
-from auscult.training.bundle import PolicyBundle
+from auscult.controllers.bundle import PolicyBundle
 
 PAPER_SCENARIO = {"stiffness": 3800.0, "period": 4.0}
 """Zhang et al. 2023's training scenario (±1 cm and 5 N come from the presets)."""

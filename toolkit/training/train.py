@@ -34,13 +34,14 @@ from rsl_rl.runners import OnPolicyRunner
 from tqdm import tqdm
 
 import auscult
-from auscult.config_io import load_yaml_model, read_json
+from auscult.config_io import load_yaml_model, read_json, write_atomic
+from auscult.controllers.bundle import TrainingRecord
 from auscult.env_config import EnvConfig
 from auscult.envs.vec_env import AuscultationVecEnv
 from auscult.errors import ConfigError
 from auscult.randomization import RandomizationConfig, load_randomization
-from auscult.training.bundle import TrainingRecord, export_bundle, write_atomic
 from auscult.training.config import TrainConfig, runner_config
+from auscult.training.export import export_bundle
 from auscult.training.progress import GracefulStop, StopTraining, TrainingMonitor
 from auscult.training.warm_start import added_terms, warm_start
 

@@ -3,31 +3,29 @@
 A bundle directory holds `policy.onnx` (one file; input "obs" [1, D], output "actions" [1, 1] in units of the Δz
 bound, the observation normaliser folded in) and `manifest.json` (`BundleManifest`: observation layout with units,
 action scale and filter, control rate, history settings, the randomisation trained on and the training record). Loading imports
-no torch, so the ROS 2 runtime and evaluation machines need onnxruntime and numpy only; only `export_bundle` imports
-torch.
+no torch, so the ROS 2 runtime and evaluation machines need onnxruntime and numpy only. The reader lives beside the
+controllers that run it; training writes bundles (`auscult.training.export`).
 """
 
 from __future__ import annotations
 
-import os
-import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 import onnxruntime as ort
-from onnxruntime.capi.onnxruntime_pybind11_state import Fail, InvalidArgument, InvalidProtobuf, NoSuchFile
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
-
 from auscult.config_io import read_json, validation_problems
 from auscult.env_config import EnvConfig
 from auscult.errors import ConfigError
 from auscult.observations import LATENCY_TERM
-from auscult.randomization import RandomizationConfig
-
-if TYPE_CHECKING:
-    from rsl_rl.models import MLPModel
+from onnxruntime.capi.onnxruntime_pybind11_state import (
+    Fail,
+    InvalidArgument,
+    InvalidProtobuf,
+    NoSuchFile,
+)
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 MANIFEST_VERSION = 2
 """Bumped whenever a reader of an older manifest would misread a newer one."""
@@ -272,55 +270,6 @@ def read_manifest(path: Path) -> BundleManifest:
         raise ConfigError("; ".join(validation_problems(exc, str(path), BundleManifest))) from None
 
 
-def export_bundle(policy: MLPModel, bundle_dir: Path, env_config: EnvConfig, randomization: RandomizationConfig,
-                  randomization_name: str, training: TrainingRecord) -> Path:
-    """Write policy.onnx (legacy exporter: one file, unlike dynamo's .onnx.data) and manifest.json; return the dir."""
-    import torch  # only here: loading a bundle must not need torch
-
-    onnx_model = policy.as_onnx(verbose=False).to("cpu").eval()
-    bundle_dir.mkdir(parents=True, exist_ok=True)
-    tmp = bundle_dir / f".{POLICY_FILE}.tmp"
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", DeprecationWarning)  # the legacy exporter warns about its own deprecation
-        torch.onnx.export(onnx_model, onnx_model.get_dummy_inputs(), str(tmp), export_params=True,
-                          opset_version=ONNX_OPSET, input_names=[ONNX_INPUT], output_names=[ONNX_OUTPUT],
-                          dynamic_axes={ONNX_INPUT: {0: "batch"}, ONNX_OUTPUT: {0: "batch"}}, dynamo=False)
-    os.replace(tmp, bundle_dir / POLICY_FILE)
-    manifest = build_manifest(policy, env_config, randomization, randomization_name, training)
-    write_atomic(bundle_dir / MANIFEST_FILE, manifest.model_dump_json(indent=2) + "\n")
-    return bundle_dir
-
-
-def build_manifest(policy: MLPModel, env_config: EnvConfig, randomization: RandomizationConfig,
-                   randomization_name: str, training: TrainingRecord) -> BundleManifest:
-    """The manifest describing `policy` trained on `env_config` and `randomization`."""
-    terms = env_config.actor_terms()
-    if policy.obs_normalization:
-        norm = policy.obs_normalizer
-        normalization = Normalization(folded_into_onnx=True, mean=norm.mean.tolist(), std=norm.std.tolist(),
-                                      eps=float(norm.eps))
-    else:
-        normalization = Normalization(folded_into_onnx=False)
-    desired = randomization.desired_force_n
-    return BundleManifest(
-        manifest_version=MANIFEST_VERSION,
-        observation=[ObservationEntry(name=t.name, size=t.size, unit=t.unit, description=t.description)
-                     for t in terms],
-        obs_size=policy.obs_dim,
-        normalization=normalization,
-        action=ActionSpec(scale_m_per_unit=env_config.action_bound_m, bound_m=env_config.action_bound_m,
-                          filter_time_constant_s=env_config.action_filter_time_constant_s),
-        control_rate_hz=1.0 / env_config.control_dt_s,
-        history=HistorySpec(history_len=env_config.history_len, history_stride=env_config.history_stride,
-                            span_s=env_config.history_len * env_config.history_stride * env_config.control_dt_s,
-                            pz_history_len=env_config.pz_history_len,
-                            pz_history_stride=env_config.pz_history_stride),
-        desired_force=DesiredForceSpec(training_range_n=(desired.min, desired.max)),
-        randomization=RandomizationRecord(preset=randomization_name, values=randomization.model_dump(mode="json")),
-        training=training,
-    )
-
-
 def _require_inside(trained: tuple[float, float], low: float, high: float, scale: float, unit: str, asks: str,
                     what: str) -> None:
     """ConfigError unless [low, high] lies inside the trained range, all in SI; `scale` converts to the `unit` the
@@ -332,13 +281,6 @@ def _require_inside(trained: tuple[float, float], low: float, high: float, scale
         span = f"{lo:g} {unit}" if lo == hi else f"{lo:g}–{hi:g} {unit}"
         raise ConfigError(f"{asks} {asked}, but this policy was trained at {span} only; use a policy trained on "
                           f"that range or {what} inside it")
-
-
-def write_atomic(path: Path, text: str) -> None:
-    """Write via a temporary file and rename, so a crash never leaves a half-written file."""
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
 
 
 def _first_line(exc: BaseException) -> str:
