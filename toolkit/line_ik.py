@@ -8,12 +8,45 @@ worlds, accurate to ~1e-12 rad (tests/test_line_ik.py checks it against the Newt
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from auscult.compiled import kernel
-from auscult.kinematics import DHTable, geometric_jacobian, pose_error, solve_ik
+from auscult.kinematics import DHTable, dh_forward, geometric_jacobian, pose_error, solve_ik
+from auscult.robots import RobotDescription
 
 GRID_SPACING_M = 5e-4
+IK_MARGIN_M = 0.01
+"""An IK table extends this far beyond the heights it must serve, so rounding at a bound never leaves it."""
+
+
+@dataclass(frozen=True)
+class ToolLine:
+    """The line of a robot description: base z above the site's xy, at the home pose's orientation.
+
+    Training's core, the deploy runtime, the watchdog and the twin build it here, so they agree on the joint command
+    for a height; each asks `ik` for the heights it must serve.
+    """
+
+    dh: DHTable
+    home_q: np.ndarray
+    rotation: np.ndarray
+    """The flange's orientation all along the line (the home pose's)."""
+    xy_m: np.ndarray
+    home_z_m: float
+
+    @classmethod
+    def of(cls, robot: RobotDescription, xy_m: np.ndarray) -> ToolLine:
+        dh = DHTable.from_description(robot)
+        home_q = np.asarray(robot.home_joint_positions_rad, dtype=float)
+        home = dh_forward(home_q, dh)
+        return cls(dh, home_q, home[:3, :3].copy(), np.asarray(xy_m, dtype=float)[:2].copy(), float(home[2, 3]))
+
+    def ik(self, low_m: float, high_m: float) -> VerticalLineIK:
+        """The IK table serving flange heights [low_m, high_m], `IK_MARGIN_M` beyond either end."""
+        return VerticalLineIK(self.dh, self.home_q, self.xy_m, self.rotation, low_m - IK_MARGIN_M,
+                              high_m + IK_MARGIN_M)
 
 
 class VerticalLineIK:

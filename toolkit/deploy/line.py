@@ -1,7 +1,7 @@
 """The one line the stethoscope moves on, as the deploy side knows it: from the robot description alone.
 
 The flange moves along base z above the auscultation site with the home pose's orientation (the same line the training
-env's IK uses, auscult.sim.core). The runtime, the watchdog and the twin all build it here so they agree on the joint
+env's IK uses: `auscult.line_ik.ToolLine`). The runtime, the watchdog and the twin all build it here so they agree on the joint
 command for a height, on the measured height of a joint state and on the workspace reference.
 
 Workspace reference (`reference_z_m`): the flange height at which the head touches the resting chest at the site —
@@ -18,15 +18,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from auscult.kinematics import DHTable, dh_forward, flange_pose_and_jacobian, geometric_jacobian
-from auscult.line_ik import VerticalLineIK
+from auscult.kinematics import flange_pose_and_jacobian, geometric_jacobian
+from auscult.line_ik import ToolLine
 from auscult.robots import RobotDescription
 from auscult.robots.description import mount_workspace_drop_m
 from auscult.safety.limits import SafetyLimits
-
-IK_MARGIN_M = 0.01
-"""The IK table extends this far beyond the workspace box, so rounding at a bound never leaves it."""
-
 
 @dataclass(frozen=True)
 class FlangeState:
@@ -43,22 +39,18 @@ class DeployLine:
 
     def __init__(self, robot: RobotDescription, limits: SafetyLimits):
         self.robot = robot
-        self.dh = DHTable.from_description(robot)
-        self.home_q = np.asarray(robot.home_joint_positions_rad, dtype=float)
-        home = dh_forward(self.home_q, self.dh)
-        self.rotation = home[:3, :3].copy()
         site = np.asarray(robot.auscultation_site_m, dtype=float)
-        self.xy_m = site[:2].copy()
+        line = ToolLine.of(robot, site[:2])
+        self.dh, self.home_q, self.rotation, self.xy_m, self.home_z_m = (line.dh, line.home_q, line.rotation,
+                                                                        line.xy_m, line.home_z_m)
         self.reference_z_m = float(site[2] + robot.tool.head_radius_m + robot.tool.length_m)
         mount = robot.tool.spring_mount
         drop = (float(mount_workspace_drop_m(limits.force.hard_limit_n, mount.stiffness_n_per_m, mount.travel_m))
                 if mount.fitted else 0.0)
         self.mount_drop_m = drop
         self.floor_m, self.top_m = limits.workspace.z_box_m(self.reference_z_m, drop)
-        self.home_z_m = float(home[2, 3])
-        low = min(self.floor_m, self.home_z_m) - IK_MARGIN_M
-        high = max(self.top_m, self.home_z_m) + IK_MARGIN_M
-        self.ik = VerticalLineIK(self.dh, self.home_q, self.xy_m, self.rotation, low, high)
+        self.ik = line.ik(min(self.floor_m, self.home_z_m), max(self.top_m, self.home_z_m))
+        low, high = self.ik.z_min_m, self.ik.z_max_m
         # Manipulability along the line: q_cmd is always ik(z), so a table over z is exact at its grid points.
         self._grid_z = np.linspace(low, high, int(np.ceil((high - low) / 1e-3)) + 1)
         jac = geometric_jacobian(self.ik(self._grid_z), self.dh)

@@ -23,8 +23,7 @@ import numpy as np
 from auscult.sim.breathing import BatchBreathing, BreathingParams
 from auscult.compiled import kernel
 from auscult.env_config import EnvConfig
-from auscult.kinematics import DHTable, dh_forward
-from auscult.line_ik import VerticalLineIK
+from auscult.line_ik import ToolLine
 from auscult.observations import ObservationBuilder
 from auscult.randomization import RandomizationConfig
 from auscult.sim.rewards import compute_rewards
@@ -42,6 +41,8 @@ from auscult.sim.wrench import external_wrench_tool, normal_force_n
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 CONTROL_SPEC = mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_MOCAP_POS
+MAX_AMPLITUDE_M = RandomizationConfig.specs()["amplitude_m"].le
+"""The deepest exhale any randomisation may ask for: the IK table covers it."""
 NOISE_BLOCK_STEPS = 512
 """Per-world noise is drawn in blocks of this many steps: one generator call per world per block, not per step."""
 
@@ -126,19 +127,16 @@ class AuscultationCore:
         self._control = np.zeros((n, self.substeps, nu + 3 * self.nominal_model.nmocap))
         self._mocap_cols = slice(nu + 3 * self.layout.chest_mocap_id, nu + 3 * self.layout.chest_mocap_id + 3)
 
-        self.dh = DHTable.from_description(robot)
         home = np.asarray(robot.home_joint_positions_rad, dtype=float)
-        home_pose = dh_forward(home, self.dh)
-        self._tool_rot = home_pose[:3, :3].copy()
         site = self.layout.chest_base_pos_m
         z_nominal = site[2] + self.layout.head_radius_m + self.layout.tool_length_m
         self._z_touch_nominal_m = z_nominal
         ws = self.limits.workspace
-        # Every setpoint the workspace allows, for any breathing amplitude the randomisation accepts (≤ 5 cm),
-        # with or without the spring mount's travel.
+        # Every setpoint the workspace allows, for any breathing amplitude the randomisation accepts, with or
+        # without the spring mount's travel.
         mount_travel = robot.tool.spring_mount.travel_m
-        self.ik = VerticalLineIK(self.dh, home, site[:2], self._tool_rot,
-                                 z_nominal - 0.05 - mount_travel + ws.z_min_m - 0.01, z_nominal + ws.z_max_m + 0.01)
+        self.ik = ToolLine.of(robot, site[:2]).ik(z_nominal - MAX_AMPLITUDE_M - mount_travel + ws.z_min_m,
+                                                  z_nominal + ws.z_max_m)
         self._head_com_m = np.array([0.0, 0.0, self.layout.tool_length_m])
 
         p = config.pipeline
