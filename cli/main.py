@@ -487,7 +487,8 @@ def report(
     out: Annotated[Path | None, typer.Option(help="Output directory (default: the results file's).")] = None,
 ) -> None:
     """Re-render report.md and report.html from a results file without re-running anything."""
-    from auscult.evaluation.report import load_results, write_report
+    from auscult.evaluation.report import write_report
+    from auscult.evaluation.results import load_results
 
     if out is not None and out.exists() and not out.is_dir():
         raise ConfigError(f"--out {out}: is a file, not a folder")

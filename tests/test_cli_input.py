@@ -78,7 +78,7 @@ def test_outputs_that_exist_are_not_overwritten(tmp_path):
 
 
 def test_a_damaged_results_file_writes_no_part_of_a_report(tmp_path):
-    from auscult.evaluation.report import RESULTS_SCHEMA
+    from auscult.evaluation.results import RESULTS_SCHEMA
 
     damaged = tmp_path / "results.json"
     damaged.write_text(f'{{"schema": "{RESULTS_SCHEMA}", "grid": null}}')

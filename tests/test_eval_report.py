@@ -12,7 +12,8 @@ from typer.testing import CliRunner
 from auscult.cli.main import app
 from auscult.evaluation.achievable_band import band_points
 from auscult.evaluation.evaluate import EvalRequest, format_summary, run_evaluation
-from auscult.evaluation.report import grid_means, load_results, offset_ceiling_line, paired_difference, write_report
+from auscult.evaluation.report import offset_ceiling_line, paired_difference, write_report
+from auscult.evaluation.results import grid_means, load_results
 from auscult.controllers.bundle import DEFAULT_BUNDLE_DIR, MANIFEST_FILE
 
 TINY_GRID = """\

@@ -26,7 +26,8 @@ from auscult.evaluation.baselines import BASELINES_FILE, POLICY_NAME, baseline_f
 from auscult.evaluation.metrics import BAND_N, METRICS, summarize
 from auscult.sim.core import available_cores
 from auscult.evaluation.runner import EVAL_STREAM, ScenarioResult, controller_context, run_scenarios
-from auscult.evaluation.report import RESULTS_SCHEMA, grid_means, offset_ceiling_line, paired_difference, write_report
+from auscult.evaluation.report import offset_ceiling_line, paired_difference, write_report
+from auscult.evaluation.results import RESULTS_SCHEMA, grid_means
 from auscult.evaluation.scenarios import load_grid
 from auscult.safety.limits import require_action_bound, resolve_safety_limits
 
