@@ -9,6 +9,10 @@ Both envs are thin adapters over this class, so they cannot drift apart.
 
 Each world draws its randomisation, patient phase and noise from its own generator seeded by (seed, world index), so
 a world's trajectory does not depend on how many other worlds run beside it.
+
+At ~570 lines this is longer than the project's other modules on purpose: `step` reads top to bottom in the data
+flow's order, and each stage's maths already lives in its own module (scene, breathing, servo stream, sensor model,
+wrench, rewards, the safety layer); what remains is the batch's state and the order the stages run in.
 """
 
 from __future__ import annotations
