@@ -11,6 +11,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from auscult.errors import ConfigError
 from auscult.observations import ObservationTerm, actor_terms
 
 
@@ -69,6 +70,17 @@ class EnvConfig(_Strict):
     spring_mount: bool | None = Field(None, description="fit the spring mount; None uses the robot description")
     reward: RewardConfig = RewardConfig()
     pipeline: PipelineConfig = PipelineConfig()
+
+    def fixed_by_policy(self, fixed: dict[str, float | bool], source: str) -> EnvConfig:
+        """These settings with a policy's fixed fields (`BundleManifest.fixed_env`: history, control rate, inputs)
+        taken over; a field `source` set explicitly to another value is refused, since the policy's observation
+        layout and training fix it."""
+        clashes = [f"{name} = {getattr(self, name):g} (the policy's is {value:g})" for name, value in fixed.items()
+                   if name in self.model_fields_set and abs(getattr(self, name) - value) > 1e-12]
+        if clashes:
+            raise ConfigError(f"{source}: {', '.join(clashes)}: the policy bundle fixes its observation history and "
+                              "control rate")
+        return self.model_copy(update=fixed)
 
     def actor_terms(self) -> tuple[ObservationTerm, ...]:
         """The actor observation layout these settings give (auscult.observations.actor_terms)."""

@@ -37,6 +37,11 @@ class ObservationView:
             start += term.size
         self.size = start
 
+    @property
+    def slices(self) -> dict[str, slice]:
+        """Each term's columns, by name."""
+        return dict(self._slices)
+
     def __call__(self, obs: np.ndarray, name: str) -> np.ndarray:
         """The named term: (N,) for one-column terms, (N, size) otherwise."""
         block = obs[:, self._slices[name]]

@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 from auscult.action_filter import ActionFilter
-from auscult.training.bundle import PolicyBundle
+from auscult.controllers.base import ObservationView
+from auscult.env_config import EnvConfig
+from auscult.training.bundle import DEFAULT_BUNDLE_DIR, BundleManifest, PolicyBundle, load_bundle
 
 
 class PolicyController:
@@ -25,3 +29,50 @@ class PolicyController:
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         return self.action_filter(np.atleast_1d(self.bundle.act(np.atleast_2d(obs))))
+
+
+class Policy:
+    """One bundle driving one env (`auscult.load_policy`): `act(obs)` → the Δz [m] to pass to `env.step`, shape (1,),
+    scaled, clipped and low-passed exactly as in training and deployment (by `PolicyController`).
+
+    The action filter is state carried from step to step, so it must start from rest with each episode. `reset()`
+    does that; `act` also does it by itself on an observation with no Δz in its history, which is what every
+    episode's first observation shows (the env's reset empties the history), so the plain Gymnasium loop is correct
+    without a `reset()` call. Mid-episode an all-zero Δz history means every Δz sent over the history's span was zero
+    (barring an exact cancellation inside a window), so the filter is at rest already and the reset changes nothing.
+    A bundle without a Δz history (history_len 0) needs the explicit `reset()`.
+    """
+
+    def __init__(self, bundle: PolicyBundle):
+        self.bundle = bundle
+        self.controller = PolicyController(bundle)
+        self._dz_history = ObservationView(EnvConfig(**bundle.manifest.fixed_env()).actor_terms()).slices.get(
+            "dz_history_m")
+        self.reset()
+
+    @property
+    def manifest(self) -> BundleManifest:
+        return self.bundle.manifest
+
+    def reset(self) -> None:
+        """Start the action filter from rest: call at each episode start."""
+        self.controller.reset(np.ones(1, dtype=bool))
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        """One observation (D,) → Δz (1,) [m]."""
+        obs = np.asarray(obs, dtype=float)
+        if obs.shape != (self.bundle.obs_size,):
+            raise ValueError(f"observation shape {obs.shape}: this policy takes ({self.bundle.obs_size},); make the "
+                             f"env with policy_bundle= so its observation layout is the policy's")
+        history = self._dz_history
+        if history is not None and history.stop > history.start and not obs[history].any():
+            self.reset()
+        return self.controller.act(obs)
+
+
+def load_policy(bundle_dir: str | Path | None = None) -> Policy:
+    """The policy bundle at `bundle_dir` (default: the shipped policy) ready for `gym.make(..., policy_bundle=)`'s
+    env; a missing or corrupt bundle raises ConfigError (one line)."""
+    bundle = load_bundle(DEFAULT_BUNDLE_DIR if bundle_dir is None else bundle_dir)
+    bundle.require_observation_layout(str(bundle_dir or DEFAULT_BUNDLE_DIR))
+    return Policy(bundle)

@@ -35,13 +35,27 @@ after `episode_length_s` (default 12 s = 3 nominal breaths).
 `overridden`, `physics_error` and `reward_<term>`.
 
 ## Arguments
-`gym.make("auscult/UR5eAuscultation-v0", randomize="none", robot="ur5e", config=None, **overrides)`:
-`randomize` a preset (`ideal`, `none`, `paper`, `paper_forces`, `paper_robot`, `narrow`, `wide`) or a YAML path;
-`config` an EnvConfig or YAML path; overrides pin randomised parameters by field name or alias (`stiffness=5000`,
-`period=3`, `noise=0`).
+`gym.make("auscult/UR5eAuscultation-v0", render_mode=None, randomize="none", robot="ur5e", config=None,
+policy_bundle=None, **overrides)`:
+`render_mode` None, `"rgb_array"` (`render()` returns the world as an H×W×3 uint8 frame, 480×640, from MuJoCo's
+offscreen renderer; EGL where no display is set) or `"human"` (MuJoCo's passive viewer, updated on every step; needs
+a display); `randomize` a preset (`ideal`, `none`, `paper`, `paper_forces`, `paper_robot`, `narrow`, `wide`) or a
+YAML path; `config` an EnvConfig or YAML path; `policy_bundle` a policy bundle directory (e.g.
+`auscult.DEFAULT_POLICY_DIR`) whose manifest fixes the observation layout (history lengths,
+`observe_command_latency`) and control rate, so the observation is the one `auscult.load_policy(dir).act` takes
+(a `config` that sets those fields otherwise, or a randomisation outside the policy's trained desired force or
+latency, is refused); overrides pin randomised parameters by field name or alias (`stiffness=5000`, `period=3`,
+`noise=0`).
+
+## Rendering
+`metadata["render_fps"]` = 25: one frame per 20 control steps (40 ms) is real time. Gymnasium's `RecordVideo` grabs a
+frame on every 2 ms step and writes it at that rate, so its clips play 20× slower than real time (pass it `fps=500`
+for real time); `auscult play --video out.mp4` records real time at 25 fps with the force drawn over the picture.
 
 ## Version history
-v0: first release.
+v0: first release. Since then, within v0 (no change to dynamics, observations or rewards): `render_mode` and
+`metadata["render_modes"]`/`render_fps` (before, rendering was not offered and `render_mode` was refused as an
+unknown randomisation parameter), and `policy_bundle`.
 """
 
 from __future__ import annotations
@@ -53,11 +67,14 @@ import gymnasium as gym
 import numpy as np
 
 from auscult.config_io import load_yaml_model
-from auscult.sim.core import AuscultationCore
 from auscult.env_config import EnvConfig
 from auscult.envs.overrides import resolve_randomization
+from auscult.envs.render import RENDER_FPS, RENDER_MODES, WorldRenderer, WorldViewer
+from auscult.errors import ConfigError
 from auscult.randomization import RandomizationConfig
 from auscult.robots import load_robot
+from auscult.sim.core import AuscultationCore
+from auscult.training.bundle import load_bundle
 
 
 def load_env_config(config: EnvConfig | str | Path | None) -> EnvConfig:
@@ -72,12 +89,18 @@ def load_env_config(config: EnvConfig | str | Path | None) -> EnvConfig:
 class UR5eAuscultationEnv(gym.Env):
     """Single-world Gymnasium adapter over `AuscultationCore` (see the module docstring for the contract)."""
 
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": list(RENDER_MODES), "render_fps": RENDER_FPS}
 
-    def __init__(self, randomize: str | Path | RandomizationConfig = "none", robot: str = "ur5e",
-                 config: EnvConfig | str | Path | None = None, **overrides: float):
+    def __init__(self, render_mode: str | None = None, randomize: str | Path | RandomizationConfig = "none",
+                 robot: str = "ur5e", config: EnvConfig | str | Path | None = None,
+                 policy_bundle: str | Path | None = None, **overrides: float):
+        if render_mode is not None and render_mode not in RENDER_MODES:
+            raise ConfigError(f"render_mode {render_mode!r}: expected None or one of {', '.join(RENDER_MODES)}")
+        self.render_mode = render_mode
         self.env_config = load_env_config(config)
         self.randomization = resolve_randomization(randomize, **overrides)
+        if policy_bundle is not None:
+            self.env_config = _fit_to_policy(policy_bundle, self.env_config, self.randomization)
         self.core = AuscultationCore(load_robot(robot), self.randomization, self.env_config, num_worlds=1,
                                      num_threads=1)
         bound = self.env_config.action_bound_m
@@ -85,15 +108,21 @@ class UR5eAuscultationEnv(gym.Env):
         size = self.core.observations.size
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(size,), dtype=np.float64)
         self._all = np.ones(1, dtype=bool)
+        self._renderer: WorldRenderer | None = None
+        self._viewer: WorldViewer | None = None
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         self.core.reset(self._all, seed=seed)
+        if self.render_mode == "human":
+            self.render()
         return self.core.actor_observation()[0], self._info_at_reset()
 
     def step(self, action):
         result = self.core.step(np.asarray(action, dtype=float).reshape(1))
         info = {k: v[0].item() for k, v in result.info.items()}
+        if self.render_mode == "human":
+            self.render()
         return (self.core.actor_observation()[0], float(result.reward[0]), bool(result.terminated[0]),
                 bool(result.truncated[0]), info)
 
@@ -101,3 +130,40 @@ class UR5eAuscultationEnv(gym.Env):
         return {"contact_force_n": float(self.core.contact_force_n[0]),
                 "deformation_m": float(self.core.deformation_m[0]),
                 "desired_force_n": float(self.core.params["desired_force_n"][0])}
+
+    def render(self) -> np.ndarray | None:
+        """`rgb_array`: the world now, H×W×3 uint8; `human`: the viewer window shows it; no render_mode: None."""
+        if self.render_mode == "rgb_array":
+            if self._renderer is None:
+                self._renderer = WorldRenderer(self.core)
+            return self._renderer.render()
+        if self.render_mode == "human":
+            if self._viewer is None:
+                self._viewer = WorldViewer(self.core)
+            self._viewer.sync()
+        return None
+
+    def close(self) -> None:
+        """Free the offscreen renderer's GL context and close the viewer window."""
+        for drawer in (self._renderer, self._viewer):
+            if drawer is not None:
+                drawer.close()
+        self._renderer = self._viewer = None
+        super().close()
+
+
+def _fit_to_policy(bundle_dir: str | Path, env_config: EnvConfig, randomization: RandomizationConfig) -> EnvConfig:
+    """The env settings a bundle's policy runs in (its manifest's observation layout and control rate), after
+    refusing a bundle or randomisation it cannot run on: the checks `auscult eval` makes."""
+    bundle = load_bundle(bundle_dir)
+    source = f"policy_bundle {bundle_dir}"
+    env_config = env_config.fixed_by_policy(bundle.manifest.fixed_env(), source)
+    bundle.require_observation_layout(source)
+    if bundle.manifest.action.bound_m > env_config.action_bound_m:
+        raise ConfigError(f"{source}: the policy's Δz bound {bundle.manifest.action.bound_m:g} m exceeds the env's "
+                          f"action_bound_m {env_config.action_bound_m:g} m")
+    desired, latency = randomization.desired_force_n, randomization.command_latency_s
+    bundle.require_trained_desired_force(desired.min, desired.max, "the env's randomisation")
+    for latency_s in (latency.min, latency.max):
+        bundle.require_trained_command_latency(latency_s, "the env's randomisation")
+    return env_config

@@ -55,13 +55,7 @@ def _env_config(env_file: Path | None, manifest: BundleManifest) -> EnvConfig:
     fixed = manifest.fixed_env()
     if env_file is None:
         return EnvConfig(**fixed)
-    env = load_yaml_model(env_file, EnvConfig)
-    clashes = [f"{name} = {getattr(env, name):g} (the policy's is {value:g})" for name, value in fixed.items()
-               if name in env.model_fields_set and abs(getattr(env, name) - value) > 1e-12]
-    if clashes:
-        raise ConfigError(f"{env_file}: {', '.join(clashes)}: the policy bundle fixes its observation history and "
-                          "control rate")
-    return env.model_copy(update=fixed)
+    return load_yaml_model(env_file, EnvConfig).fixed_by_policy(fixed, str(env_file))
 
 
 def scenario_bar(total: int, desc: str, enabled: bool = True):

@@ -481,6 +481,12 @@ class AuscultationCore:
         self.contact_force_n[rows] = self.deformation_m[rows] = self.flange_vz_m_per_s[rows] = 0.0
         self.end_of_travel[rows] = False
 
+    def load_world(self, world: int, data: mujoco.MjData) -> None:
+        """Put world `world`'s current physics state into `data` (for `models[world]`) with its kinematics computed:
+        what a renderer or viewer draws, without touching the stepped state."""
+        mujoco.mj_setState(self.models[world], data, self._state[world], STATE_SPEC)
+        mujoco.mj_forward(self.models[world], data)
+
     @property
     def joint_positions_rad(self) -> np.ndarray:
         """(N, 6) measured arm joint angles, in the robot description's joint order."""
