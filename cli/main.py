@@ -458,25 +458,57 @@ def evaluate(
                                           "spring mount).")] = False,
     env: Annotated[Path | None, typer.Option(help="YAML of env settings to change, as a training config's `env:` "
                                              "(e.g. pipeline: {servo_smoothing_s: 0.004}).")] = None,
+    video: Annotated[float | None, typer.Option("--video", help="Also film this many seconds of the policy in the "
+                                               "grid's first traced scenario (clip.mp4, shown in report.html; "
+                                               "needs the video extra).")] = None,
 ) -> None:
     """Run every controller on every scenario of a grid; write results.json, report.md and report.html."""
     from datetime import datetime
 
     from auscult.evaluation.evaluate import EvalRequest, format_summary, run_evaluation
 
+    _require("--video", video, above=0.0)
     out = out or Path("eval") / f"{datetime.now():%Y%m%d-%H%M%S}-{Path(grid).stem}"
     if out.exists() and (not out.is_dir() or (out / "results.json").exists()):
         raise ConfigError(f"--out {out}: {'holds results already' if out.is_dir() else 'is a file'}; choose another "
                           "--out (nothing is overwritten; `auscult report` re-renders a results file)")
     request = EvalRequest(policy_dir=policy, grid=grid, out_dir=out, baselines_file=baselines,
                           controllers=tuple(c.strip() for c in controllers.split(",")) if controllers else None,
-                          band=not no_band, command=shlex.join(["auscult", *sys.argv[1:]]), env_file=env)
+                          band=not no_band, command=shlex.join(["auscult", *sys.argv[1:]]), env_file=env,
+                          clip_seconds=video)
     doc = run_evaluation(request, progress=True)
     typer.echo(format_summary(doc))
     failed = [s for s in doc["scenarios"] if s["error"]]
     if failed:  # the results and report are written; the exit status says they are incomplete
         _fail([f"{len(failed)} of {len(doc['scenarios'])} scenarios failed ({failed[0]['name']}: "
                f"{failed[0]['error']}); see the report's Failed scenarios"])
+
+
+@app.command("play")
+@user_errors
+def play(
+    policy: Annotated[Path | None, typer.Option(help="Policy bundle directory (default: the shipped policy); it fixes "
+                                                "the observation layout for every controller.")] = None,
+    controller: Annotated[str, typer.Option(help="ppo (the policy) or a baseline: pi_feedforward, pi, avic, "
+                                                 "explicit_force (paper-tuned parameters).")] = "ppo",
+    randomize: Annotated[str, typer.Option(help="Randomisation preset or YAML file the patient is drawn from.")
+                         ] = "paper",
+    video: Annotated[Path | None, typer.Option(help="Write an MP4 (25 fps, the force and band drawn under the "
+                                               "picture) instead of opening the viewer.")] = None,
+    seconds: Annotated[float, typer.Option(help="Rollout length [s].")] = 8.0,
+    seed: Annotated[int, typer.Option(help="The episode's world seed.")] = 0,
+) -> None:
+    """Run one episode and show it: rendered offscreen to --video, else live in MuJoCo's viewer (needs a display)."""
+    from auscult.evaluation.play import PlaySettings, play as run_play
+
+    _require("--seconds", seconds, above=0.0)
+    settings = PlaySettings.parse(policy_dir=policy, controller=controller, randomize=randomize, video=video,
+                                  seconds=seconds, seed=seed)
+    result = run_play(settings, progress=True)
+    ended = "" if result.ended_at_s is None else f"; the supervisor ended the episode at {result.ended_at_s:.2f} s"
+    where = f"wrote {video} ({result.frames} frames)" if video is not None else f"showed {result.frames} frames"
+    typer.echo(f"{where}: {len(result.force_n) * result.dt_s:.2f} s of {settings.controller} in "
+               f"{result.wall_s:.1f} s{ended}")
 
 
 @app.command("report")

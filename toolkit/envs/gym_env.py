@@ -39,7 +39,8 @@ after `episode_length_s` (default 12 s = 3 nominal breaths).
 policy_bundle=None, **overrides)`:
 `render_mode` None, `"rgb_array"` (`render()` returns the world as an H×W×3 uint8 frame, 480×640, from MuJoCo's
 offscreen renderer; EGL where no display is set) or `"human"` (MuJoCo's passive viewer, updated on every step; needs
-a display); `randomize` a preset (`ideal`, `none`, `paper`, `paper_forces`, `paper_robot`, `narrow`, `wide`) or a
+a display: without one, the first reset raises a one-line ConfigError, and `metadata["render_modes"]` lists
+`rgb_array` only); `randomize` a preset (`ideal`, `none`, `paper`, `paper_forces`, `paper_robot`, `narrow`, `wide`) or a
 YAML path; `config` an EnvConfig or YAML path; `policy_bundle` a policy bundle directory (e.g.
 `auscult.DEFAULT_POLICY_DIR`) whose manifest fixes the observation layout (history lengths,
 `observe_command_latency`) and control rate, so the observation is the one `auscult.load_policy(dir).act` takes
@@ -69,7 +70,7 @@ import numpy as np
 from auscult.config_io import load_yaml_model
 from auscult.env_config import EnvConfig
 from auscult.envs.overrides import resolve_randomization
-from auscult.envs.render import RENDER_FPS, RENDER_MODES, WorldRenderer, WorldViewer
+from auscult.envs.render import RENDER_FPS, RENDER_MODES, WorldRenderer, WorldViewer, available_render_modes
 from auscult.errors import ConfigError
 from auscult.randomization import RandomizationConfig
 from auscult.robots import load_robot
@@ -89,7 +90,7 @@ def load_env_config(config: EnvConfig | str | Path | None) -> EnvConfig:
 class UR5eAuscultationEnv(gym.Env):
     """Single-world Gymnasium adapter over `AuscultationCore` (see the module docstring for the contract)."""
 
-    metadata = {"render_modes": list(RENDER_MODES), "render_fps": RENDER_FPS}
+    metadata = {"render_modes": available_render_modes(), "render_fps": RENDER_FPS}
 
     def __init__(self, render_mode: str | None = None, randomize: str | Path | RandomizationConfig = "none",
                  robot: str = "ur5e", config: EnvConfig | str | Path | None = None,

@@ -17,6 +17,7 @@ from auscult.errors import ConfigError
 from auscult.sim.core import AuscultationCore
 
 RENDER_MODES = ("rgb_array", "human")
+"""Every render mode the env accepts."""
 RENDER_FPS = 25
 """Frames per second of a real-time clip: one frame every 20 control steps of 2 ms (40 ms)."""
 FRAME_WIDTH_PX, FRAME_HEIGHT_PX = 640, 480
@@ -31,6 +32,13 @@ LOOKAT_ABOVE_SITE_M = 0.10
 def display_available() -> bool:
     """Whether a window can be opened (an X11 or Wayland display is set)."""
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def available_render_modes() -> list[str]:
+    """The modes this machine can show: `human` needs a display. The env's metadata lists these, so tools that try
+    every listed mode (Gymnasium's `check_env`) pass on a headless machine; `human` there is still accepted and fails
+    with a one-line error when the window would open."""
+    return [mode for mode in RENDER_MODES if mode != "human" or display_available()]
 
 
 def _aim(camera: mujoco.MjvCamera, option: mujoco.MjvOption, core: AuscultationCore) -> None:

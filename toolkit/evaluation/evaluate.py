@@ -25,7 +25,7 @@ from auscult.evaluation import achievable_band
 from auscult.evaluation.baselines import BASELINES_FILE, POLICY_NAME, baseline_factory, load_baselines, policy_factory
 from auscult.evaluation.metrics import BAND_N, METRICS, summarize
 from auscult.sim.core import available_cores
-from auscult.evaluation.runner import EVAL_STREAM, ScenarioResult, controller_context, run_scenarios
+from auscult.evaluation.runner import EVAL_STREAM, ScenarioResult, controller_context, episode_seed, run_scenarios
 from auscult.evaluation.report import RESULTS_SCHEMA, grid_means, offset_ceiling_line, paired_difference, write_report
 from auscult.evaluation.scenarios import load_grid
 from auscult.safety.limits import require_action_bound, resolve_safety_limits
@@ -47,6 +47,9 @@ class EvalRequest:
     """EnvConfig fields to change (YAML, as a training config's `env:`), e.g. the servo model for a sensitivity study."""
     workers: int | None = None
     """Evaluation processes (default: one per available core, `auscult.evaluation.runner`)."""
+    clip_seconds: float | None = None
+    """Render this many seconds of the policy in the grid's first traced scenario (its first seed) to clip.mp4 and
+    embed it in report.html; None (default) renders nothing."""
 
 
 def _env_config(env_file: Path | None, manifest: BundleManifest) -> EnvConfig:
@@ -107,6 +110,8 @@ def run_evaluation(request: EvalRequest, progress: bool = False) -> dict:
     for build in factories.values():
         build(controller_context(grid.scenarios[:1], env_config))
 
+    clip = _clip_setup(request, grid, policy_dir, env_config) if request.clip_seconds is not None else None
+
     band_scenarios = achievable_band.band_scenarios() if request.band else []
     if POLICY_NAME in factories:
         for scenario in [*grid.scenarios, *band_scenarios]:
@@ -155,12 +160,40 @@ def run_evaluation(request: EvalRequest, progress: bool = False) -> dict:
                                  if name in band_factories},
             "scenarios": [_scenario_record(r, factories) for r in band]},
     }
-    doc["wall_s"] = round(time.monotonic() - start, 1)
     out = Path(request.out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    if clip is not None:
+        doc["clip"] = _write_clip(clip, request.clip_seconds, out, progress)
+    doc["wall_s"] = round(time.monotonic() - start, 1)
     (out / "results.json").write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
     doc["written"] = [str(out / "results.json"), *map(str, write_report(doc, out))]
     return doc
+
+
+CLIP_FILE = "clip.mp4"
+
+
+def _clip_setup(request: EvalRequest, grid, policy_dir: Path, env_config: EnvConfig):
+    """The clip's rollout, built (and its inputs refused in one line) before any evaluation runs."""
+    from auscult.evaluation.play import PlaySettings, setup, video_writer
+
+    video_writer()
+    if not grid.traces:
+        raise ConfigError(f"--video: grid {grid.name} traces no scenario to film")
+    if request.controllers is not None and POLICY_NAME not in request.controllers:
+        raise ConfigError(f"--video films the policy; add {POLICY_NAME} to --controllers")
+    scenario = next(s for s in grid.scenarios if s.name == grid.traces[0])
+    settings = PlaySettings.parse(policy_dir=policy_dir, seconds=request.clip_seconds,
+                                  baselines_file=request.baselines_file)
+    return setup(settings, scenario, env_config, episode_seed(scenario, grid.seeds[0]))
+
+
+def _write_clip(clip, seconds: float, out: Path, progress: bool) -> dict:
+    from auscult.evaluation.play import write_video
+
+    rec = write_video(clip, seconds, out / CLIP_FILE, progress)
+    return {"file": CLIP_FILE, "scenario": clip.scenario.name, "seed": clip.world_seed[0], "controller": POLICY_NAME,
+            "seconds": round(len(rec.force_n) * rec.dt_s, 3), "frames": rec.frames, "ended_at_s": rec.ended_at_s}
 
 
 def _scenario_record(result: ScenarioResult, factories) -> dict:

@@ -206,7 +206,7 @@ class StripChart:
 
 def write_video(run: _Setup, seconds: float, path: Path, progress: bool = False) -> Rollout:
     """Render the rollout offscreen into an H.264 MP4 at RENDER_FPS (picture over chart); return what it recorded."""
-    frames_writer = _video_writer()
+    frames_writer = video_writer()
     renderer = WorldRenderer(run.env.core)
     breathing_span_m = 1.2 * run.scenario.randomization.amplitude_m.max
     from tqdm import tqdm
@@ -259,7 +259,7 @@ def watch(run: _Setup, seconds: float) -> Rollout:
         viewer.close()
 
 
-def _video_writer():
+def video_writer():
     """imageio-ffmpeg's frame writer, or a one-line error naming the extra that installs it."""
     try:
         from imageio_ffmpeg import write_frames
@@ -277,7 +277,7 @@ def play(settings: PlaySettings, progress: bool = False) -> Rollout:
             raise ConfigError(f"--video {settings.video}: expected an .mp4 path")
         if not settings.video.parent.is_dir():
             raise ConfigError(f"--video {settings.video}: folder {settings.video.parent} does not exist")
-        _video_writer()
+        video_writer()
     run = setup(settings)
     if settings.video is None:
         return watch(run, settings.seconds)

@@ -473,6 +473,7 @@ def write_report(doc: dict, out_dir: str | Path) -> list[Path]:
     """Render report.md (with figures/*.png) and a self-contained report.html into out_dir; return their paths."""
     out = Path(out_dir)
     sections: list[tuple] = []  # ("h", level, text) | ("p", text) | ("table", rows) | ("img", name, png, caption)
+    # | ("video", file beside the report, caption)
 
     def fig(name: str, png: bytes | None, caption: str) -> None:
         if png is not None:
@@ -510,6 +511,10 @@ def write_report(doc: dict, out_dir: str | Path) -> list[Path]:
         fig(f"fig8_errors_{i}", fig_error_overlay(doc, name), f"Force error of every controller: {name}.")
         fig(f"fig7_deformation_{i}", fig_deformation(doc, name), f"Surface deformation like the paper's Fig. 7: {name}.")
     fig("fig9_heatmaps", fig_heatmaps(doc), "% within band and RMSE over stiffness × period like the paper's Fig. 9.")
+    if (clip := doc.get("clip")) and (out / clip["file"]).is_file():
+        ended = "" if clip["ended_at_s"] is None else f"; the supervisor ended it at {clip['ended_at_s']:.2f} s"
+        sections.append(("video", clip["file"], f"The policy in {clip['scenario']}, seed {clip['seed']}: the first "
+                                                f"{clip['seconds']:g} s of the traced episode{ended}."))
     sections.append(("h", 2, "Achievable band"))
     if doc.get("achievable_band"):
         band = doc["achievable_band"]
@@ -554,6 +559,8 @@ def _render_md(sections) -> str:
             parts.append(rest[0] + "\n")
         elif kind == "table":
             parts.append(_md_table(rest[0]))
+        elif kind == "video":
+            parts.append(f"[{rest[1]}]({rest[0]})\n")
         else:
             name, _, caption = rest
             parts.append(f"![{caption}](figures/{name}.png)\n\n*{caption}*\n")
@@ -571,6 +578,9 @@ def _render_html(sections, title: str) -> str:
             body.append(f'<p class="note">{_inline(rest[0])}</p>')
         elif kind == "table":
             body.append(_html_table(rest[0]))
+        elif kind == "video":
+            body.append(f'<figure><video controls muted src="{html.escape(rest[0])}" width="640"></video>'
+                        f"<figcaption>{html.escape(rest[1])}</figcaption></figure>")
         else:
             _, png, caption = rest
             data = base64.b64encode(png).decode("ascii")
