@@ -495,7 +495,7 @@ def play(
                          ] = "paper",
     video: Annotated[Path | None, typer.Option(help="Write an MP4 (25 fps, the force and band drawn under the "
                                                "picture) instead of opening the viewer.")] = None,
-    seconds: Annotated[float, typer.Option(help="Rollout length [s].")] = 8.0,
+    seconds: Annotated[float, typer.Option(help="Rollout length \\[s].")] = 8.0,
     seed: Annotated[int, typer.Option(help="The episode's world seed.")] = 0,
 ) -> None:
     """Run one episode and show it: rendered offscreen to --video, else live in MuJoCo's viewer (needs a display)."""
