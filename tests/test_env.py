@@ -36,7 +36,7 @@ def test_env_passes_gymnasium_checker_without_warnings_that_matter():
     env = gym.make(ENV_ID, randomize="paper")
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        check_env(env.unwrapped, skip_render_check=True)
+        check_env(env.unwrapped)
     # Unbounded observations are normal for physical quantities (Gymnasium's own MuJoCo envs declare ±inf).
     relevant = [w for w in caught if "infinity" not in str(w.message)]
     assert relevant == []
