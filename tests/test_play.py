@@ -12,7 +12,7 @@ from typer.testing import CliRunner
 from auscult.cli.main import app
 from auscult.evaluation.evaluate import EvalRequest, run_evaluation
 from auscult.evaluation.play import PlaySettings, StripChart, rollout, setup
-from auscult.training.bundle import DEFAULT_BUNDLE_DIR, MANIFEST_FILE
+from auscult.training.bundle import DEFAULT_BUNDLE_DIR
 
 imageio = pytest.importorskip("imageio")
 pytest.importorskip("imageio_ffmpeg")

@@ -2,8 +2,9 @@
 
 Both draw a copy of the world's state (`AuscultationCore.load_world`), so looking never changes a trajectory. The
 scene has no camera of its own; both use a free camera aimed at the stethoscope's head on the chest, from the side
-away from the arm's base and a little above, and hide the sites (the skin's touch-sensor box would cover the skin). Headless machines render through EGL
-(`auscult/__init__.py` sets `MUJOCO_GL=egl` when no display is set, unless the user chose a backend).
+away from the arm's base and a little above, and hide the sites (the skin's touch-sensor box would cover the skin).
+Headless machines render through EGL (`auscult/__init__.py` sets `MUJOCO_GL=egl` when no display is set, unless the
+user chose a backend).
 """
 
 from __future__ import annotations
