@@ -1,6 +1,6 @@
 """Force controllers behind one interface: the PPO policy and the classical baselines (docs/architecture.md)."""
 
 from auscult.controllers.base import Controller, ObservationView
-from auscult.controllers.policy import PolicyController
+from auscult.controllers.policy import Policy, PolicyController, load_policy
 
-__all__ = ["Controller", "ObservationView", "PolicyController"]
+__all__ = ["Controller", "ObservationView", "Policy", "PolicyController", "load_policy"]
