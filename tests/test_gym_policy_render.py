@@ -3,6 +3,8 @@ render modes, RecordVideo, and the refusals of a bundle or render mode the env c
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -16,20 +18,10 @@ from auscult.errors import ConfigError
 from auscult.evaluation.metrics import EpisodeTrace, episode_metrics
 from auscult.randomization import load_randomization
 
-README_SNIPPET = '''\
-import gymnasium as gym
-import auscult
-
-DIR = auscult.DEFAULT_POLICY_DIR  # or the folder `auscult train` / `auscult export` wrote
-env = gym.make("auscult/UR5eAuscultation-v0", policy_bundle=DIR, randomize="paper")
-policy = auscult.load_policy(DIR)
-obs, info = env.reset(seed=0)
-done = False
-while not done:
-    action = policy.act(obs)  # Δz [m] for this 2 ms step, the bundle's action filter applied
-    obs, reward, terminated, truncated, info = env.step(action)
-    done = terminated or truncated
-'''
+README = Path(__file__).resolve().parents[1] / "README.md"
+README_SNIPPET = README.read_text(encoding="utf-8").split("## The environment", 1)[1].split("```python\n", 1)[1].split(
+    "```", 1)[0]
+"""The README's policy-in-env snippet, read from the README itself so the two cannot drift apart."""
 
 
 def test_the_readme_snippet_holds_the_force_on_the_paper_patient(monkeypatch):
