@@ -22,8 +22,8 @@ extreme its level is ±α·max(1 + amplitude_variability·n, 0) with n ~ N(0,1) 
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -59,6 +59,12 @@ class BreathingParams:
             "heartbeat_amplitude_m": (non_negative, "finite and >= 0"),
             "heartbeat_rate_hz": (non_negative, "finite and >= 0"),
         })
+
+    @classmethod
+    def of_world_params(cls, params: Mapping[str, np.ndarray]) -> BreathingParams:
+        """The breathing fields of a batch's world parameters (`AuscultationCore.params`): the core's patients and the
+        fault harness's bounds are built from the same draw."""
+        return cls(**{f.name: params[f.name] for f in fields(cls)})
 
     @classmethod
     def sinusoid(cls, n: int, amplitude_m: float | np.ndarray, period_s: float | np.ndarray) -> BreathingParams:

@@ -228,11 +228,8 @@ class AuscultationCore:
         self._noise_index[rows] = NOISE_BLOCK_STEPS  # the new episode's noise starts from the (re)seeded stream
         self._noise_steps_left = 0
         prm = self.params
-        self.breathing.reset(mask, BreathingParams(
-            amplitude_m=prm["amplitude_m"], period_s=prm["period_s"], inhale_fraction=prm["inhale_fraction"],
-            period_variability=prm["period_variability"], amplitude_variability=prm["amplitude_variability"],
-            heartbeat_amplitude_m=prm["heartbeat_amplitude_m"], heartbeat_rate_hz=prm["heartbeat_rate_hz"]),
-            self._rngs, phase=np.array([self._rngs[i].random() if mask[i] else 0.0 for i in range(self.num_worlds)]))
+        self.breathing.reset(mask, BreathingParams.of_world_params(prm), self._rngs,
+            phase=np.array([self._rngs[i].random() if mask[i] else 0.0 for i in range(self.num_worlds)]))
         base_z = self.breathing.displacement_m
 
         layout = self.layout
