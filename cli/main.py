@@ -148,7 +148,9 @@ def bench_safety(
 ) -> None:
     """Fault injection against the safety layer: per kind, breaches of the per-episode force bound (stated before
     each run), worst force, detection latency, response start and workspace exits. Exit 1 if any episode fails."""
-    from auscult.fault_injection import KINDS, HarnessConfig, format_safety_benchmark, run_safety_benchmark
+    from auscult.faults.harness import HarnessConfig, run_safety_benchmark
+    from auscult.faults.kinds import KINDS
+    from auscult.faults.report import format_safety_benchmark
 
     names = [k.strip() for k in kinds.split(",") if k.strip()] if kinds is not None else list(KINDS)
     if not names:

@@ -15,8 +15,9 @@ from auscult.sim.core import AuscultationCore
 from auscult.deploy.dry_run import check_tool_deployable
 from auscult.env_config import EnvConfig
 from auscult.errors import ConfigError
-from auscult.fault_injection import (HarnessConfig, IntegralForceController, WorldContext, detection_bound_s, run_batch,
-                                     switch_bound_n)
+from auscult.faults.harness import HarnessConfig, IntegralForceController, run_batch
+from auscult.faults.kinds import KINDS
+from auscult.faults.world import WorldContext, switch_bound_n
 from auscult.randomization import load_randomization
 from auscult.robots import RobotDescription, load_robot
 from auscult.safety.fault import Fault
@@ -104,8 +105,8 @@ def test_the_switch_bounds_a_drifts_detection_below_the_geometric_limits() -> No
     limits = load_safety_limits(shipped_limits_path())
     rigid, mounted = _contexts(limits)
     rate = {"rate_n_per_s": np.array([3.0])}
-    assert detection_bound_s("bias_drift", rate, mounted)[0] == pytest.approx(7.5 / 3.0 + 0.002 + 4.0)
-    assert detection_bound_s("bias_drift", rate, rigid)[0] == pytest.approx(57.0 / 3 + 4.0)
+    assert KINDS["bias_drift"].detection_bound_s(rate, mounted)[0] == pytest.approx(7.5 / 3.0 + 0.002 + 4.0)
+    assert KINDS["bias_drift"].detection_bound_s(rate, rigid)[0] == pytest.approx(57.0 / 3 + 4.0)
 
 
 def _contexts(limits):

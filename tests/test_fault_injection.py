@@ -12,18 +12,11 @@ from typer.testing import CliRunner
 
 from auscult.cli.main import app
 from auscult.sim.core import FaultHooks
-from auscult.fault_injection import (
-    KINDS,
-    EpisodeResult,
-    HarnessConfig,
-    IntegralForceController,
-    WorldContext,
-    _judge,
-    detection_bound_s,
-    force_bound_n,
-    run_batch,
-    summarize,
-)
+from auscult.faults.harness import HarnessConfig, IntegralForceController, run_batch
+from auscult.faults.judging import Episode, EpisodeResult, Trace, judge
+from auscult.faults.kinds import KINDS
+from auscult.faults.report import summarize
+from auscult.faults.world import WorldContext, force_bound_n
 from auscult.safety.fault import Fault
 from auscult.safety.limits import load_safety_limits, shipped_limits_path
 from auscult.safety.supervisor import State
@@ -135,14 +128,14 @@ def test_detection_bounds_follow_from_the_limits() -> None:
                        np.array([0.0026]), np.array([4.0]), np.array([0.3]), np.array([5.0]), np.array([np.inf]),
                        np.array([np.inf]), np.array([0.0]))
     one = np.ones(1)
-    assert detection_bound_s("nan_wrench", {}, ctx)[0] == DT_S
-    assert detection_bound_s("bad_command", {}, ctx)[0] == 0.0
-    assert detection_bound_s("controller_freeze", {}, ctx)[0] == LIMITS.watchdog.controller_timeout_s
-    assert detection_bound_s("stale_wrench", {"rate": 0.5 * one}, ctx)[0] == pytest.approx(0.016 + DT_S)
-    assert detection_bound_s("cough", {}, ctx)[0] == pytest.approx(0.0026 + 2 * DT_S)
+    assert KINDS["nan_wrench"].detection_bound_s({}, ctx)[0] == DT_S
+    assert KINDS["bad_command"].detection_bound_s({}, ctx)[0] == 0.0
+    assert KINDS["controller_freeze"].detection_bound_s({}, ctx)[0] == LIMITS.watchdog.controller_timeout_s
+    assert KINDS["stale_wrench"].detection_bound_s({"rate": 0.5 * one}, ctx)[0] == pytest.approx(0.016 + DT_S)
+    assert KINDS["cough"].detection_bound_s({}, ctx)[0] == pytest.approx(0.0026 + 2 * DT_S)
     # On a rigid tool a drift is caught only geometrically: the workspace floor at 3800 N/m × 15 mm = 57 N of lie,
     # + one breath.
-    assert detection_bound_s("bias_drift", {"rate_n_per_s": 3.0 * one}, ctx)[0] == pytest.approx(57.0 / 3 + 4.0)
+    assert KINDS["bias_drift"].detection_bound_s({"rate_n_per_s": 3.0 * one}, ctx)[0] == pytest.approx(57.0 / 3 + 4.0)
 
 
 # -- realisable profiles -----------------------------------------------------------------------------------------------
@@ -200,8 +193,11 @@ def judge_synthetic(detect_at: int | None, force_peak: float, deadline: float) -
         faults[detect_at:] = int(Fault.SENSOR_STALE)
         state[detect_at:] = State.RETRACT
         z[detect_at:] = 0.30 + np.minimum(np.arange(steps - detect_at) * 1e-4, 0.05)
-    return _judge(0, "wrench_dropout", 0, {"samples": 10.0}, inj, end, DT_S, LIMITS, times, force, state, faults, z,
-                  z - 0.001, z + 0.001, 0.25, 0.40, 0.0, 30.0, 3800.0, 0.1157, 0.010, 0.037, deadline, -1)
+    return judge(Episode(
+        kind="wrench_dropout", seed=0, world=0, params={"samples": 10.0}, inject=inj, end=end, dt_s=DT_S, limits=LIMITS,
+        stiffness_n_per_m=3800.0, approach_speed_m_per_s=0.1157, detect_bound_s=0.010, latency_s=0.037, bound_n=30.0,
+        deadline_s=deadline, oracle_tick=-1, floor_z_m=0.25, top_z_m=0.40, drop_z_m=0.0,
+        trace=Trace(times, force, state, faults, z, z - 0.001, z + 0.001)))
 
 
 def test_the_judge_flags_late_and_missed_detections_and_breaches() -> None:

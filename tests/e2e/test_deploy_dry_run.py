@@ -21,7 +21,7 @@ pytest.importorskip("rclpy")
 
 from auscult.deploy import watchdog
 from auscult.deploy.line import DeployLine
-from auscult.fault_injection import force_bound_n
+from auscult.faults.world import force_bound_n
 from auscult.robots import load_robot
 from auscult.safety.limits import load_safety_limits, shipped_limits_path
 
@@ -442,7 +442,7 @@ def test_with_a_spring_mount_a_drifting_sensor_is_caught_by_the_switch_and_retra
 
     from auscult.sim.core import AuscultationCore
     from auscult.env_config import EnvConfig
-    from auscult.fault_injection import WorldContext, switch_bound_n
+    from auscult.faults.world import WorldContext, switch_bound_n
     from auscult.randomization import load_randomization
 
     robot_file = _mounted_robot_file(tmp_path)
