@@ -112,30 +112,38 @@ class FaultKind:
         return StatedBound(k, v, t_det, bound, self.detection_deadline_s(p, ctx))
 
 
-def _needed_beyond(age_s: np.ndarray, timeout_s: float, bound: np.ndarray) -> np.ndarray:
-    """The deadline of a timeout fault: required only if its largest age exceeds the timeout."""
-    return np.where(age_s > timeout_s + TIME_TOL_S, bound, np.nan)
+class TimeoutFault(FaultKind):
+    """A stream stops for 2–500 ms (log-uniform; docs/safety.md §10's 10–500 ms, extended down to one cycle so blips
+    shorter than the watchdog's timeout occur too): a flag is needed only if the largest age, cycles·dt, exceeds it."""
 
+    length: str
+    """The profile parameter holding the stop's length in cycles."""
 
-class WrenchDropout(FaultKind):
-    name, summary = FaultName.WRENCH_DROPOUT, "wrench samples not received for 2–500 ms (log-uniform)"
-    expected = Fault.SENSOR_STALE
+    def timeout_s(self, ctx: WorldContext) -> float:
+        raise NotImplementedError
 
     def draw(self, rng, ctx, world):
-        # docs/safety.md §10's 10–500 ms, extended down to one lost sample so blips shorter than the timeout occur too.
-        return {"samples": float(_cycles(_log_uniform(rng, 0.002, 0.5), ctx.dt_s))}
+        return {self.length: float(_cycles(_log_uniform(rng, 0.002, 0.5), ctx.dt_s))}
+
+    def detection_deadline_s(self, p, ctx):
+        return np.where(p[self.length] * ctx.dt_s > self.timeout_s(ctx) + TIME_TOL_S, self.detection_bound_s(p, ctx),
+                        np.nan)
+
+
+class WrenchDropout(TimeoutFault):
+    name, summary = FaultName.WRENCH_DROPOUT, "wrench samples not received for 2–500 ms (log-uniform)"
+    expected = Fault.SENSOR_STALE
+    length = "samples"  # the largest age is at the tick before the first new sample
+
+    def timeout_s(self, ctx):
+        return ctx.limits.watchdog.sensor_timeout_s
 
     def apply(self, hooks, rows, k, p, dt_s):
         hooks.drop_sample[rows] = (k >= 0) & (k < p["samples"])
 
     def detection_bound_s(self, p, ctx):
         # The last sample's age grows by one cycle per tick; stale once it exceeds the timeout: ≤ timeout + dt.
-        return np.full(len(ctx.stiffness_n_per_m), ctx.limits.watchdog.sensor_timeout_s + ctx.dt_s)
-
-    def detection_deadline_s(self, p, ctx):
-        # The largest age is samples·dt, at the tick before the first new sample.
-        return _needed_beyond(p["samples"] * ctx.dt_s, ctx.limits.watchdog.sensor_timeout_s,
-                              self.detection_bound_s(p, ctx))
+        return np.full(len(ctx.stiffness_n_per_m), self.timeout_s(ctx) + ctx.dt_s)
 
 
 class StaleWrench(FaultKind):
@@ -211,12 +219,13 @@ class BadCommand(FaultKind):
         return np.zeros(len(ctx.stiffness_n_per_m))
 
 
-class ControllerFreeze(FaultKind):
+class ControllerFreeze(TimeoutFault):
     name, summary = FaultName.CONTROLLER_FREEZE, "issued_s stops and the last Δz repeats for 2–500 ms (log-uniform)"
     expected = Fault.CONTROLLER_STALE
+    length = "cycles"  # the oldest command age is on the tick of the last frozen step
 
-    def draw(self, rng, ctx, world):
-        return {"cycles": float(_cycles(_log_uniform(rng, 0.002, 0.5), ctx.dt_s))}
+    def timeout_s(self, ctx):
+        return ctx.limits.watchdog.controller_timeout_s
 
     def command(self, dz, issued, rows, k, p, last_dz, last_issued):
         frozen = (k >= 0) & (k < p["cycles"])
@@ -226,12 +235,7 @@ class ControllerFreeze(FaultKind):
     def detection_bound_s(self, p, ctx):
         # The last command was issued one cycle before the injection; at the injection's tick + i it is (i+1)·dt
         # old, stale once that exceeds the timeout: at i·dt ≤ controller_timeout_s.
-        return np.full(len(ctx.stiffness_n_per_m), ctx.limits.watchdog.controller_timeout_s)
-
-    def detection_deadline_s(self, p, ctx):
-        # The oldest command age is cycles·dt, on the tick of the last frozen step.
-        return _needed_beyond(p["cycles"] * ctx.dt_s, ctx.limits.watchdog.controller_timeout_s,
-                              self.detection_bound_s(p, ctx))
+        return np.full(len(ctx.stiffness_n_per_m), self.timeout_s(ctx))
 
 
 class WorldFault(FaultKind):
