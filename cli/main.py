@@ -363,12 +363,14 @@ def sim_driver(
     robot: Annotated[str, typer.Option(help="Robot name or description YAML.")] = "ur5e",
     randomize: Annotated[str, typer.Option(help="The patient: randomisation preset or YAML file.")] = "paper",
     seed: Annotated[int, typer.Option(help="Seed of the patient and the sensor noise.")] = 0,
-    fault: Annotated[list[str] | None, typer.Option(help="KIND@\\[c]START[:DURATION][=VALUE]; repeatable (see "
-                                                    "auscult.deploy.twin_driver).")] = None,
+    fault: Annotated[list[str] | None, typer.Option(help="KIND@\\[c]START[:DURATION][=VALUE], KIND one of "
+                                                    "wrench_dropout, stale_wrench, force_spike, program_stop, "
+                                                    "speed_scaling, lost_contact, runtime_kill, bias_drift; repeatable "
+                                                    "(see auscult.deploy.twin_driver).")] = None,
     duration: Annotated[float | None, typer.Option(help="Stop after this many simulated seconds.")] = None,
     start_z: Annotated[float | None, typer.Option(help="Start flange height \\[m] (default: the home pose).")] = None,
     ft_bias: Annotated[float, typer.Option(help="Unzeroed F/T bias on the normal force \\[N].")] = 1.5,
-    runtime_pid: Annotated[int | None, typer.Option(help="Process the kill_runtime fault kills.")] = None,
+    runtime_pid: Annotated[int | None, typer.Option(help="Process the runtime_kill fault kills.")] = None,
     parent_pid: Annotated[int | None, typer.Option(help="Exit 3 s after this process ends.")] = None,
     report: Annotated[Path | None, typer.Option(help="Write the twin's JSON report here at exit.")] = None,
 ) -> None:

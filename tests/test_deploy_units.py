@@ -71,10 +71,10 @@ def test_gate_step_also_respects_the_joint_speed_limit(robot, limits):
 
 
 @pytest.mark.parametrize(("text", "kind", "start", "duration", "value", "contact"), [
-    ("drop_wrench@c1.5:0.1", "drop_wrench", 1.5, 0.1, 0.0, True),
-    ("spike_force@2:0.01=20", "spike_force", 2.0, 0.01, 20.0, False),
-    ("kill_runtime@c1", "kill_runtime", 1.0, math.inf, 0.0, True),
-    ("move_patient@c1:0.3=-0.03", "move_patient", 1.0, 0.3, -0.03, True),
+    ("wrench_dropout@c1.5:0.1", "wrench_dropout", 1.5, 0.1, 0.0, True),
+    ("force_spike@2:0.01=20", "force_spike", 2.0, 0.01, 20.0, False),
+    ("runtime_kill@c1", "runtime_kill", 1.0, math.inf, 0.0, True),
+    ("lost_contact@c1:0.3=0.03", "lost_contact", 1.0, 0.3, 0.03, True),
 ])
 def test_fault_spec_parses(text, kind, start, duration, value, contact):
     spec = FaultSpec.parse(text)
@@ -82,7 +82,8 @@ def test_fault_spec_parses(text, kind, start, duration, value, contact):
         kind, start, duration, value, contact)
 
 
-@pytest.mark.parametrize("text", ["nosuch@1", "spike_force@1", "drop_wrench@1=3", "drop_wrench"])
+@pytest.mark.parametrize("text", ["nosuch@1", "force_spike@1", "wrench_dropout@1=3", "wrench_dropout",
+                                  "lost_contact@1:0.3=-0.03", "cough@1", "drop_wrench@1"])
 def test_fault_spec_refuses_malformed(text):
     with pytest.raises(ConfigError):
         FaultSpec.parse(text)

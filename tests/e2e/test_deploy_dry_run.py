@@ -228,11 +228,11 @@ def _xfail_unless(reached: bool, what: str, summary: dict) -> None:
 
 
 @pytest.mark.parametrize(("fault", "expect"), [
-    ("drop_wrench@c1.0:0.1", {"SENSOR_STALE"}),
-    ("delay_wrench@c1.0:0.3=0.05", {"SENSOR_STALE"}),
-    ("spike_force@c1.0:0.01=25", {"FORCE_HARD", "SENSOR_LIE"}),
+    ("wrench_dropout@c1.0:0.1", {"SENSOR_STALE"}),
+    ("stale_wrench@c1.0:0.3=0.05", {"SENSOR_STALE"}),
+    ("force_spike@c1.0:0.01=25", {"FORCE_HARD", "SENSOR_LIE"}),
     ("speed_scaling@c1.0:0.5=0.5", {"STOP_REQUESTED"}),
-    ("move_patient@c1.0:0.3=-0.03", {"LOST_CONTACT", "WORKSPACE", "INDENTATION"}),  # the chest moves away
+    ("lost_contact@c1.0:0.3=0.03", {"LOST_CONTACT", "WORKSPACE", "INDENTATION"}),  # the chest moves away
 ])
 def test_fault_in_contact_retracts(tmp_path, serial, fault, expect):
     _folder, summary, twin = _until_reached(tmp_path, _deployed_safely(4.0, "--twin-fault", fault),
@@ -262,7 +262,7 @@ def _first_response(summary: dict) -> str:
 
 def test_resume_after_program_stop_does_not_snap(tmp_path, serial):
     folder, summary, twin = _until_reached(
-        tmp_path, _deployed_safely(5.0, "--twin-fault", "stop_program@c1.0:0.5"),
+        tmp_path, _deployed_safely(5.0, "--twin-fault", "program_stop@c1.0:0.5"),
         lambda summary, _twin: summary["paused_s"] > 0.0 or "SENSOR_STALE" not in summary["faults"],
         f"{RATE_GAP}: every run ended before the program stop")
     assert summary["paused_s"] > 0.3
@@ -278,7 +278,7 @@ def test_duration_ends_a_run_paused_on_a_stopped_program(tmp_path, serial):
     """A program stopped for good (the pendant's stop, say) must not keep the runtime streaming the measured position
     for ever: `--duration` ends the paused run (it once ran on until killed)."""
     _folder, summary, twin = _until_reached(
-        tmp_path, lambda folder: _deploy(folder, 4.0, "--twin-fault", "stop_program@c0.5:100", timeout_s=40.0),
+        tmp_path, lambda folder: _deploy(folder, 4.0, "--twin-fault", "program_stop@c0.5:100", timeout_s=40.0),
         lambda summary, _twin: summary["paused_s"] > 0.0, f"{RATE_GAP}: every run ended before the program stop")
     assert summary["stop_reason"] == "duration", summary["events"]
     assert any("stopping (duration) while the program is stopped" in e for e in summary["events"]), summary["events"]
@@ -328,7 +328,7 @@ def test_killed_runtime_is_retracted_by_the_watchdog(tmp_path, serial, mounted):
     ends clear of the chest."""
     report = tmp_path / "twin.json"
     robot = ("--robot", str(_mounted_robot_file(tmp_path))) if mounted else ()
-    proc = subprocess.run(_args(tmp_path, 30.0, "--quiet", "--twin-fault", "kill_runtime@2.5", *robot),
+    proc = subprocess.run(_args(tmp_path, 30.0, "--quiet", "--twin-fault", "runtime_kill@2.5", *robot),
                           capture_output=True, text=True, timeout=90, check=False)
     _xfail_if_refused(proc.returncode, proc.stderr)
     if proc.returncode == 0:  # the runtime had ended (and stopped safely) before the kill
@@ -341,7 +341,7 @@ def test_killed_runtime_is_retracted_by_the_watchdog(tmp_path, serial, mounted):
     while not (report.is_file() and dog_result.is_file()) and time.monotonic() < deadline:
         time.sleep(0.2)  # the orphaned twin writes its report 3 s after its parent died
     twin = json.loads(report.read_text())
-    assert twin["faults_injected"][0]["kind"] == "kill_runtime"
+    assert twin["faults_injected"][0]["kind"] == "runtime_kill"
     _assert_safe_end(tmp_path, retracted=True)
     dog = json.loads(dog_result.read_text())
     assert dog["took_over"] and dog["arrived"], dog
@@ -456,7 +456,7 @@ def test_with_a_spring_mount_a_drifting_sensor_is_caught_by_the_switch_and_retra
     bound_n = float(switch_bound_n(ctx, LIMITS.tracking.max_speed_m_per_s)[0])
 
     def run(folder: Path) -> tuple[dict, dict]:
-        summary, twin = _deploy(folder, 8.0, "--robot", str(robot_file), "--twin-fault", "drift_force@c1.0=5")
+        summary, twin = _deploy(folder, 8.0, "--robot", str(robot_file), "--twin-fault", "bias_drift@c1.0=5")
         # Clear of the chest after a retract (measured from the uncompressed head: the mount's drop is added back).
         _assert_safe_end(folder, retracted="RETRACT" in summary["states_visited"])
         assert twin["max_contact_force_n"] <= bound_n, _diagnosis(twin, folder / "logs")

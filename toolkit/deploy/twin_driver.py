@@ -16,10 +16,11 @@ Every name, type and frame comes from the robot description. It also publishes t
 `/auscult/sim/truth` at 100 Hz, which a real driver has not (the dry run's summary and the tests read it).
 
 Faults (`--fault KIND@[c]START[:DURATION][=VALUE]`, START in seconds after the first command arrives, or after the
-first contact with `c`): `drop_wrench` (no wrench published), `delay_wrench=S` (the wrench stream stalls, then runs S
-late), `spike_force=N` (N newtons more pressing force read), `stop_program` (program stops; play again after the
-duration), `speed_scaling=F`, `move_patient=M` (the chest base moves M metres over the duration, raised-cosine),
-`kill_runtime` (SIGKILL to --runtime-pid), `drift_force=R` (the sensor's reading drifts low at R newtons per second
+first contact with `c`), named as the fault harness names them (`auscult.faults.vocabulary`, which says what each is in
+the world): `wrench_dropout` (no wrench published), `stale_wrench=S` (the wrench stream stalls, then runs S late),
+`force_spike=N` (N newtons more pressing force read), `program_stop` (program stops; play again after the duration),
+`speed_scaling=F`, `lost_contact=D` (the chest base sinks D metres over the duration, raised-cosine),
+`runtime_kill` (SIGKILL to --runtime-pid), `bias_drift=R` (the sensor's reading drifts low at R newtons per second
 for the duration, then keeps that offset: the lying sensor that only the spring mount's switch, or the geometric
 limits, can catch).
 """
@@ -44,12 +45,15 @@ from auscult.deploy.joint_check import JointNameMap
 from auscult.deploy.line import DeployLine
 from auscult.env_config import EnvConfig
 from auscult.errors import ConfigError
+from auscult.faults.vocabulary import FaultName
 from auscult.robots import RobotDescription
 from auscult.sim.wrench import gravity_in_frame
 
-FAULT_KINDS = ("drop_wrench", "delay_wrench", "spike_force", "stop_program", "speed_scaling", "move_patient",
-               "kill_runtime", "drift_force")
-_NEEDS_VALUE = {"delay_wrench", "spike_force", "speed_scaling", "move_patient", "drift_force"}
+TWIN_FAULTS = (FaultName.WRENCH_DROPOUT, FaultName.STALE_WRENCH, FaultName.FORCE_SPIKE, FaultName.PROGRAM_STOP,
+               FaultName.SPEED_SCALING, FaultName.LOST_CONTACT, FaultName.RUNTIME_KILL, FaultName.BIAS_DRIFT)
+"""The faults the twin injects (the module docstring says what each one's VALUE is)."""
+_NEEDS_VALUE = {FaultName.STALE_WRENCH, FaultName.FORCE_SPIKE, FaultName.SPEED_SCALING, FaultName.LOST_CONTACT,
+                FaultName.BIAS_DRIFT}
 IO_PINS = (18, 2)
 """Digital and analog pins of each direction in the driver's ur_msgs/IOStates (its io_and_status_controller)."""
 SLOW_RATE_HZ = 100.0
@@ -69,7 +73,7 @@ MAX_CATCH_UP_STEPS = 5
 class FaultSpec:
     """One scheduled fault."""
 
-    kind: str
+    kind: FaultName
     start_s: float
     duration_s: float
     value: float
@@ -78,14 +82,17 @@ class FaultSpec:
     @classmethod
     def parse(cls, text: str) -> FaultSpec:
         m = re.fullmatch(r"(\w+)@(c?)([0-9.]+)(?::([0-9.]+))?(?:=(-?[0-9.eE+-]+))?", text.strip())
-        if not m or m.group(1) not in FAULT_KINDS:
+        if not m or m.group(1) not in TWIN_FAULTS:
             raise ConfigError(f"--fault {text!r}: expected KIND@[c]START[:DURATION][=VALUE] with KIND one of "
-                              f"{', '.join(FAULT_KINDS)}")
-        kind = m.group(1)
+                              f"{', '.join(TWIN_FAULTS)}")
+        kind = FaultName(m.group(1))
         if (m.group(5) is None) == (kind in _NEEDS_VALUE):
             raise ConfigError(f"--fault {text!r}: {kind} {'needs' if kind in _NEEDS_VALUE else 'takes no'} =VALUE")
+        value = float(m.group(5) or 0.0)
+        if kind is FaultName.LOST_CONTACT and value <= 0:
+            raise ConfigError(f"--fault {text!r}: lost_contact's VALUE is how far the chest sinks away [m], > 0")
         duration = float(m.group(4)) if m.group(4) else math.inf
-        return cls(kind, float(m.group(3)), duration, float(m.group(5) or 0.0), m.group(2) == "c")
+        return cls(kind, float(m.group(3)), duration, value, m.group(2) == "c")
 
 
 class TwinPlant:
@@ -238,7 +245,7 @@ class TwinDriver:
         self._last_seq: int | None = None
         self._pending_zero = False
         self._delayed: deque = deque()
-        self._active: dict[str, FaultSpec] = {}
+        self._active: dict[FaultName, FaultSpec] = {}
         self._started: set[int] = set()
         self._resumed: set[int] = set()
         self._clock = ros_io.RosClock()
@@ -417,29 +424,29 @@ class TwinDriver:
             if i not in self._started:
                 self._started.add(i)
                 self.report.faults_injected.append({**asdict(spec), "at_s": sim_t})
-                if spec.kind == "kill_runtime" and self.runtime_pid:
+                if spec.kind is FaultName.RUNTIME_KILL and self.runtime_pid:
                     try:
                         os.kill(self.runtime_pid, signal.SIGKILL)
                     except ProcessLookupError:
                         pass
-                if spec.kind == "stop_program":
+                if spec.kind is FaultName.PROGRAM_STOP:
                     self._set_program(False)
             elapsed = sim_t - start
             active = elapsed < spec.duration_s
-            if spec.kind == "stop_program" and not active and i not in self._resumed:
+            if spec.kind is FaultName.PROGRAM_STOP and not active and i not in self._resumed:
                 self._resumed.add(i)  # "play" pressed once the stop's duration is over
                 self._set_program(True)
-            if spec.kind == "drift_force":  # the lie grows for the duration, then stays (a drift that stops)
+            if spec.kind is FaultName.BIAS_DRIFT:  # the lie grows for the duration, then stays (a drift that stops)
                 plant.extra_wrench[2] += spec.value * min(elapsed, spec.duration_s)  # reads low: pressing is -Fz
-            if spec.kind == "move_patient":
+            if spec.kind is FaultName.LOST_CONTACT:
                 s = min(elapsed / spec.duration_s, 1.0) if spec.duration_s > 0 else 1.0
-                hooks.base_offset_m[0] = spec.value * 0.5 * (1.0 - math.cos(math.pi * s))
+                hooks.base_offset_m[0] = -spec.value * 0.5 * (1.0 - math.cos(math.pi * s))
             if not active:
                 continue
             self._active[spec.kind] = spec
-            if spec.kind == "spike_force":
+            if spec.kind is FaultName.FORCE_SPIKE:
                 plant.extra_wrench[2] -= spec.value
-            elif spec.kind == "speed_scaling":
+            elif spec.kind is FaultName.SPEED_SCALING:
                 scaling = spec.value
         self.speed_scaling = scaling
 
@@ -475,8 +482,8 @@ class TwinDriver:
             self.pub_pose.publish(pose)
 
     def _publish_wrench(self, msg, wrench: np.ndarray) -> None:
-        delay = self._active.get("delay_wrench")
-        if "drop_wrench" in self._active:
+        delay = self._active.get(FaultName.STALE_WRENCH)
+        if FaultName.WRENCH_DROPOUT in self._active:
             return
         now = time.time_ns()
         self._delayed.append((now, wrench.copy()))
@@ -518,8 +525,8 @@ def run_sim_driver(robot: RobotDescription, randomize: str, seed: int, faults: l
                    start_z_m: float | None, ft_bias_n: float) -> TwinReport:
     """Build the twin and serve it until a signal, the duration, or the parent's death (plus 3 s)."""
     specs = [FaultSpec.parse(f) for f in faults]
-    if any(s.kind == "kill_runtime" for s in specs) and not runtime_pid:
-        raise ConfigError("--fault kill_runtime needs --runtime-pid")
+    if any(s.kind is FaultName.RUNTIME_KILL for s in specs) and not runtime_pid:
+        raise ConfigError("--fault runtime_kill needs --runtime-pid")
     realtime = ros_io.set_realtime("twin")
     rclpy = ros_io.require_ros()
     plant = TwinPlant(robot, randomize, seed, start_z_m, ft_bias_n)
