@@ -340,7 +340,8 @@ def deploy(
     quiet: Annotated[bool, typer.Option("--quiet", help="No live status line.")] = False,
 ) -> None:
     """Run the safety-supervised force loop over ROS 2: against the MuJoCo twin with --dry-run, else the UR driver."""
-    from auscult.deploy.dry_run import DeployRequest, format_summary, run_deploy
+    from auscult.deploy.dry_run import DeployRequest, run_deploy
+    from auscult.deploy.summary import format_summary
 
     _require("--rate-hz", rate_hz, above=0.0)
     _require("--connect-timeout", connect_timeout, above=0.0)

@@ -7,6 +7,7 @@ Modules, each with one job:
 - `controllers`: the controller a deployment runs (policy bundle or a classical baseline), by name;
 - `ros_io`: rclpy import guard, QoS from the robot description, polling of subscriptions, real-time priority;
 - `runtime_node`: the runtime (start-up checks, clock-ticked loop, shutdown paths, heartbeat);
+- `summary`: what a run reports: the runtime's record, the summary built from it, the status line and printout;
 - `watchdog`: the separate process that retracts when the runtime's heartbeat stops;
 - `twin_driver`: `auscult sim-driver`, the UR driver's interface served from the training scene;
 - `recorder`: the MCAP log; `dry_run`: `auscult deploy`; `bench_loop`: `auscult bench loop`.

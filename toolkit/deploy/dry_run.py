@@ -27,7 +27,8 @@ from typing import Any
 
 from auscult.deploy import ros_io
 from auscult.deploy.controllers import load_controller
-from auscult.deploy.runtime_node import Runtime, RuntimeOptions, print_status, summarize
+from auscult.deploy.runtime_node import Runtime, RuntimeOptions
+from auscult.deploy.summary import RunSummary, print_status
 from auscult.deploy.watchdog import DEFAULT_HEARTBEAT_TIMEOUT_S
 from auscult.errors import ConfigError
 from auscult.robots import KNOWN_ROBOTS, RobotDescription, load_robot
@@ -230,7 +231,7 @@ def run_deploy(req: DeployRequest) -> dict[str, Any]:
                 error = _run_runtime(runtime)
                 if req.status:
                     sys.stderr.write("\n")
-                summary.update(summarize(runtime.stats, limits, rate))
+                summary.update(RunSummary.of(runtime.stats, limits, rate).as_dict())
                 summary.update({"realtime": realtime, "preflight_compute_p90_ms": 1e3 * runtime.preflight_p90_s,
                                 "ft_zeroed": runtime.zeroed, "watchdog_took_over": runtime.watchdog_active,
                                 "stop_reason": runtime.stop_reason})
@@ -269,32 +270,3 @@ def _normal_priority() -> None:
         os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
     except (OSError, AttributeError):
         pass
-
-
-def format_summary(summary: dict[str, Any]) -> str:
-    """The human-readable summary the command prints."""
-    lines = [(f"{summary['mode']} on ROS_DOMAIN_ID={summary.get('ros_domain_id')}: {summary['controller']} at "
-              f"{summary['rate_hz']:g} Hz, realtime scheduling {'on' if summary.get('realtime') else 'off'}")]
-    lines.append(f"states visited: {' → '.join(summary.get('states_visited', []))}; faults: "
-                 f"{', '.join(summary.get('faults', [])) or 'none'}")
-    for key, label in (("filtered_force", "filtered force"), ("true_force", "true force (twin)")):
-        f = summary.get(key)
-        if f:
-            lines.append(f"{label} over {summary['settled_steps']} settled steps: mean {f['mean_n']:.2f} N, std "
-                         f"{f['std_n']:.2f} N, range [{f['min_n']:.2f}, {f['max_n']:.2f}] N, RMSE {f['rmse_n']:.2f} N, "
-                         f"{f['within_band_pct']:.1f} % within band")
-    if "true_force_max_n" in summary:
-        lines.append(f"largest true force: {summary['true_force_max_n']:.2f} N")
-    loop = summary.get("loop")
-    if loop:
-        lines.append(f"loop: {loop['achieved_hz']:.1f} Hz achieved of {loop['target_hz']:g} Hz (jitter std "
-                     f"{loop['jitter_std_ms']:.3f} ms, p99 period {loop['period_p99_ms']:.2f} ms, max "
-                     f"{loop['period_max_ms']:.2f} ms, {loop['overruns']} overruns); compute p50 "
-                     f"{loop['compute_p50_ms']:.3f} ms, p99 {loop['compute_p99_ms']:.3f} ms, max "
-                     f"{loop['compute_max_ms']:.3f} ms")
-        if not loop["rate_held"]:
-            lines.append("warning: the control rate was not held within 2 %")
-    if summary.get("record"):
-        lines.append(f"log: {summary['record']['path']} ({summary['record']['messages']} messages)")
-    lines.append(f"twin and watchdog logs: {summary['log_dir']}")
-    return "\n".join(lines)

@@ -21,6 +21,10 @@ Sequence (docs/safety.md):
    retract or hold to rest, so the last command sent is a safe one, then heartbeats FINISHED so the watchdog stands
    down. A second exception in that path, a SIGKILL, or a take-over leaves it to the watchdog. `--duration` also ends
    a run paused on a stopped program.
+
+What it records goes to `auscult.deploy.summary`, which builds and prints the summary; this module is the loop and its
+I/O only. It stays one module above 500 lines because it is one node: connecting, the checks before motion, zeroing
+and streaming all read the same subscriptions, clock and heartbeat state, in the order above.
 """
 
 from __future__ import annotations
@@ -28,11 +32,11 @@ from __future__ import annotations
 import gc
 import math
 import signal
-import sys
 import time
 from collections import deque
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
@@ -44,6 +48,7 @@ from auscult.deploy.joint_check import JointNameMap
 from auscult.deploy.line import DeployLine
 from auscult.deploy.pipeline import Cycle, DeployPipeline
 from auscult.deploy.recorder import RunLog
+from auscult.deploy.summary import RunStats, status_line
 from auscult.deploy.watchdog import DEFAULT_HEARTBEAT_TIMEOUT_S
 from auscult.errors import ConfigError
 from auscult.robots import RobotDescription
@@ -74,6 +79,16 @@ SETTLE_S = 1.0
 STATUS_PERIOD_S = 0.5
 
 
+class Mode(StrEnum):
+    """What the runtime is doing outside the supervisor's states; its heartbeat carries it (the supervisor's state
+    name while streaming, PAUSED while a stopped program latches)."""
+
+    CONNECTING = "CONNECTING"
+    ZEROING = "ZEROING"
+    RUNNING = "RUNNING"
+    PAUSED = "PAUSED"
+
+
 @dataclass
 class RuntimeOptions:
     robot: RobotDescription
@@ -92,23 +107,6 @@ class RuntimeOptions:
     read_truth: bool = False
     record: bool = False
     status: Callable[[str], None] | None = None
-
-
-@dataclass
-class RunStats:
-    """Per-cycle records the summary is computed from."""
-
-    t_s: list[float] = field(default_factory=list)
-    state: list[int] = field(default_factory=list)
-    filtered_n: list[float] = field(default_factory=list)
-    true_n: list[float] = field(default_factory=list)
-    compute_s: list[float] = field(default_factory=list)
-    settled: list[bool] = field(default_factory=list)
-    faults: int = 0
-    gate_refusals: int = 0
-    commands_sent: int = 0
-    paused_s: float = 0.0
-    events: list[str] = field(default_factory=list)
 
 
 class Runtime:
@@ -179,7 +177,7 @@ class Runtime:
         self._stop_reason: str | None = None
         self._signals = 0
         self.pipeline: DeployPipeline | None = None
-        self.mode = "CONNECTING"
+        self.mode = Mode.CONNECTING
         self.zeroed: bool | None = None
         self.preflight_p90_s = math.nan
         self.finished = False
@@ -349,7 +347,7 @@ class Runtime:
 
     def connect(self) -> None:
         topics = self.opt.robot.ros2.topics
-        self.mode = "CONNECTING"
+        self.mode = Mode.CONNECTING
 
         def missing() -> list[str]:
             return [name for name, ok in ((topics.joint_states.name, self._joint_msg is not None),
@@ -440,7 +438,7 @@ class Runtime:
         if not self.opt.zero_sensor:
             self.zeroed = None
             return
-        self.mode = "ZEROING"
+        self.mode = Mode.ZEROING
         t_end = self.clock.now() + STILL_WINDOW_S
         start_q = self._measured_q()
         self._tick_until(lambda: self.clock.now() >= t_end, STILL_WINDOW_S + 1.0, "checking the arm is still")
@@ -509,7 +507,7 @@ class Runtime:
         clock = self.clock
         t_start = clock.now()
         end_at = t_start + self.opt.duration_s
-        self.mode = "RUNNING"
+        self.mode = Mode.RUNNING
         self._heartbeat(self.mode, always=True)  # silence is measured from a beat: there is one before any command
         pipe.start()
         self._event("motion started from the measured joints")
@@ -529,10 +527,10 @@ class Runtime:
                 self._event("the watchdog has taken over the command stream: ending")
                 self._stop_reason = self._stop_reason or "watchdog"
                 return
-            if self.program_running is False and self.mode != "PAUSED":
-                self.mode, latched = "PAUSED", "program stopped"
+            if self.program_running is False and self.mode is not Mode.PAUSED:
+                self.mode, latched = Mode.PAUSED, "program stopped"
                 self._event("robot program stopped: streaming the measured position (fault latched)")
-            if self.mode == "PAUSED":
+            if self.mode is Mode.PAUSED:
                 if not self.program_running:  # running again, it resumes below and then stops: no ending here
                     if self._stop_reason is None and now >= end_at:
                         self._stop_reason = "duration"
@@ -545,7 +543,7 @@ class Runtime:
                     self._send(q, now)
                 self.stats.paused_s += dt
                 if self.program_running:
-                    self.mode = "RUNNING"
+                    self.mode = Mode.RUNNING
                     pipe.start()  # from measurement: seeds smoother, IK and the first command
                     if not (self.opt.auto_rearm and self._stop_reason is None):
                         pipe.request_stop()
@@ -553,7 +551,7 @@ class Runtime:
                                     "(retract in contact or within a breath's reach, else hold); re-arm to track again")
                     else:
                         self._event("program running again: re-armed (--auto-rearm), approaching from measurement")
-                self._heartbeat("PAUSED")
+                self._heartbeat(Mode.PAUSED)
                 continue
             if self.speed_scaling is not None and self.speed_scaling < 1.0 - 1e-6 and latched is None:
                 latched = f"speed scaling {self.speed_scaling:g}"
@@ -586,7 +584,7 @@ class Runtime:
             self._record(cycle, now, hand_over_t, time.perf_counter() - t0)
             if self.opt.status is not None and now - last_status >= STATUS_PERIOD_S:
                 last_status = now
-                self.opt.status(self._status_line(cycle))
+                self.opt.status(status_line(cycle, self.opt.limits, self.true_force_n))
             if pipe.at_rest and state != State.IDLE:
                 if stopping_since is not None:
                     return
@@ -634,15 +632,6 @@ class Runtime:
                                 ("state", float(cycle.state)), ("faults", float(cycle.faults)),
                                 ("sample_age_s", cycle.sample_age_s)):
                 self.log.add(f"{ros_io.AUSCULT_NAMESPACE}/log/{name}", "std_msgs/msg/Float64", t_ns, float(value))
-
-    def _status_line(self, cycle: Cycle) -> str:
-        band = self.opt.limits.force.success_band_n
-        desired = self.opt.limits.force.desired_n
-        f = cycle.filtered_force_n
-        inside = "in band" if abs(f - desired) <= band else "out of band"
-        truth = f", true {self.true_force_n:5.2f} N" if math.isfinite(self.true_force_n) else ""
-        return (f"{cycle.now_s:7.2f} s  {State(cycle.state).name:<8} force {f:5.2f} N ({inside}, "
-                f"{desired:g} ± {band:g} N){truth}  z {cycle.setpoint_z_m:.4f} m")
 
     @property
     def stop_reason(self) -> str | None:
@@ -692,50 +681,6 @@ def _domain() -> str:
     import os
 
     return os.environ.get("ROS_DOMAIN_ID", "0")
-
-
-def summarize(stats: RunStats, limits: SafetyLimits, rate_hz: float) -> dict[str, Any]:
-    """The run summary: force statistics, % of settled steps in band, states, faults and loop-rate statistics."""
-    desired, band = limits.force.desired_n, limits.force.success_band_n
-    t = np.asarray(stats.t_s)
-    settled = np.asarray(stats.settled, dtype=bool)
-    out: dict[str, Any] = {"cycles": int(t.size), "commands_sent": stats.commands_sent,
-                           "states_visited": sorted({State(s).name for s in stats.state},
-                                                    key=lambda n: State[n].value),
-                           "faults": [f.name for f in Fault if stats.faults & f],
-                           "gate_refusals": stats.gate_refusals, "paused_s": round(stats.paused_s, 3),
-                           "events": stats.events, "settled_steps": int(settled.sum())}
-    for key, values in (("filtered_force", stats.filtered_n), ("true_force", stats.true_n)):
-        f = np.asarray(values, dtype=float)[settled] if settled.any() else np.array([])
-        f = f[np.isfinite(f)]
-        if f.size:
-            out[key] = {"mean_n": float(f.mean()), "std_n": float(f.std()), "min_n": float(f.min()),
-                        "max_n": float(f.max()), "rmse_n": float(np.sqrt(np.mean((f - desired) ** 2))),
-                        "within_band_pct": float(100.0 * np.mean(np.abs(f - desired) <= band))}
-    all_true = np.asarray(stats.true_n, dtype=float)
-    if np.isfinite(all_true).any():
-        out["true_force_max_n"] = float(np.nanmax(all_true))
-    if t.size > 2:
-        period = np.diff(t)
-        compute = np.asarray(stats.compute_s)
-        out["loop"] = {"target_hz": rate_hz, "achieved_hz": float(1.0 / period.mean()),
-                       "period_mean_ms": float(1e3 * period.mean()), "jitter_std_ms": float(1e3 * period.std()),
-                       "period_p99_ms": float(1e3 * np.percentile(period, 99)), "period_max_ms": float(1e3 * period.max()),
-                       "overruns": int(np.sum(period > 1.5 / rate_hz)),
-                       "compute_p50_ms": float(1e3 * np.percentile(compute, 50)),
-                       "compute_p99_ms": float(1e3 * np.percentile(compute, 99)),
-                       "compute_max_ms": float(1e3 * compute.max())}
-        out["loop"]["rate_held"] = bool(abs(out["loop"]["achieved_hz"] - rate_hz) <= 0.02 * rate_hz)
-    return out
-
-
-def print_status(text: str) -> None:
-    """Live status on stderr: one rewritten line on a terminal, plain lines otherwise."""
-    if sys.stderr.isatty():
-        sys.stderr.write("\r\033[K" + text)
-    else:
-        sys.stderr.write(text + "\n")
-    sys.stderr.flush()
 
 
 def write_log(runtime: Runtime, path: Path) -> int:
