@@ -19,11 +19,12 @@ fault is read by the tick of the step it is issued in (zero cycles).
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
 import numpy as np
 
-from auscult.faults.vocabulary import MEANING, FaultName
+from auscult.faults.vocabulary import FaultName
 from auscult.faults.world import WorldContext, force_bound_n, switch_bound_n
 from auscult.safety.fault import Fault
 
@@ -57,12 +58,12 @@ class StatedBound:
     oracle on the readings), inf = not detectable by the limits."""
 
 
-class FaultKind:
+class FaultKind(ABC):
     """A realisable fault profile, vectorised over the rows (worlds) of one kind."""
 
     name: FaultName
     summary: str = ""
-    """The profile drawn (for the report); the fault itself is `MEANING[name]`."""
+    """The profile drawn (for the report); what the fault is in the world is documented with its `FaultName`."""
     post_window_s: float = 0.8
     """How long the world is watched after the injection."""
     stiffness_scale: float = 1.0
@@ -74,13 +75,9 @@ class FaultKind:
     lies_about_force: bool = False
     """The F/T reading understates the force (a bias): a mount's switch bounds it too (`switch_bound_n`)."""
 
-    @property
-    def meaning(self) -> str:
-        return MEANING[self.name]
-
+    @abstractmethod
     def draw(self, rng: np.random.Generator, ctx: WorldContext, world: int) -> dict[str, float]:
         """This episode's profile parameters (ctx: all worlds of the batch; `world` indexes this one)."""
-        return {}
 
     def apply(self, hooks, rows: np.ndarray, k: np.ndarray, p: dict[str, np.ndarray], dt_s: float) -> None:
         """Set this step's hook values of the rows (the hooks are neutral when this is called)."""
@@ -93,9 +90,9 @@ class FaultKind:
         """Approach speed the fault itself adds to v in the bound."""
         return 0.0
 
+    @abstractmethod
     def detection_bound_s(self, p: dict[str, np.ndarray], ctx: WorldContext) -> np.ndarray:
         """t_detect of the force bound, per world, from the limits (from the injection unless said otherwise)."""
-        raise NotImplementedError
 
     def detection_deadline_s(self, p: dict[str, np.ndarray], ctx: WorldContext) -> np.ndarray:
         """When the supervisor must have flagged (see `StatedBound.deadline_s`); by default always by the bound."""
@@ -119,8 +116,9 @@ class TimeoutFault(FaultKind):
     length: str
     """The profile parameter holding the stop's length in cycles."""
 
+    @abstractmethod
     def timeout_s(self, ctx: WorldContext) -> float:
-        raise NotImplementedError
+        """The watchdog's timeout on this stream."""
 
     def draw(self, rng, ctx, world):
         return {self.length: float(_cycles(_log_uniform(rng, 0.002, 0.5), ctx.dt_s))}

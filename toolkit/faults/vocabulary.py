@@ -12,38 +12,33 @@ from enum import StrEnum
 
 
 class FaultName(StrEnum):
-    """Every fault by name; `MEANING` says what each one is in the world."""
+    """Every fault by name, each documented with what it is in the world."""
 
     WRENCH_DROPOUT = "wrench_dropout"
+    """F/T samples are not delivered (a cable, a bus or the driver drops them)."""
     STALE_WRENCH = "stale_wrench"
+    """F/T samples arrive ever later: the stream stalls, then runs behind."""
     NAN_WRENCH = "nan_wrench"
+    """The F/T sensor delivers NaN."""
     FORCE_SPIKE = "force_spike"
+    """The F/T reading jumps to a pressing force far above the true one for a few samples."""
     BAD_COMMAND = "bad_command"
+    """The controller outputs NaN, ±inf or a Δz beyond its step limit."""
     CONTROLLER_FREEZE = "controller_freeze"
+    """The controller stops: its last Δz repeats and its time stamp stops."""
     STIFFNESS_CHANGE = "stiffness_change"
+    """The skin stiffens within tens of milliseconds (the patient tenses)."""
     COUGH = "cough"
+    """The chest base rises about a centimetre and falls back within about 100 ms."""
     LOST_CONTACT = "lost_contact"
+    """The patient moves away: the chest base sinks by centimetres."""
     BIAS_JUMP = "bias_jump"
+    """The F/T reading suddenly reads low by a constant, and stays so (a sensor that lies)."""
     BIAS_DRIFT = "bias_drift"
+    """The F/T reading drifts low at a constant rate (a sensor that lies slowly)."""
     PROGRAM_STOP = "program_stop"
+    """The robot's program stops (protective stop, pendant): commands are ignored until play."""
     SPEED_SCALING = "speed_scaling"
+    """The robot's speed slider scales motion below 100 %."""
     RUNTIME_KILL = "runtime_kill"
-
-
-MEANING: dict[FaultName, str] = {
-    FaultName.WRENCH_DROPOUT: "F/T samples are not delivered (a cable, a bus or the driver drops them)",
-    FaultName.STALE_WRENCH: "F/T samples arrive ever later: the stream stalls, then runs behind",
-    FaultName.NAN_WRENCH: "the F/T sensor delivers NaN",
-    FaultName.FORCE_SPIKE: "the F/T reading jumps to a pressing force far above the true one for a few samples",
-    FaultName.BAD_COMMAND: "the controller outputs NaN, ±inf or a Δz beyond its step limit",
-    FaultName.CONTROLLER_FREEZE: "the controller stops: its last Δz repeats and its time stamp stops",
-    FaultName.STIFFNESS_CHANGE: "the skin stiffens within tens of milliseconds (the patient tenses)",
-    FaultName.COUGH: "the chest base rises about a centimetre and falls back within about 100 ms",
-    FaultName.LOST_CONTACT: "the patient moves away: the chest base sinks by centimetres",
-    FaultName.BIAS_JUMP: "the F/T reading suddenly reads low by a constant, and stays so (a sensor that lies)",
-    FaultName.BIAS_DRIFT: "the F/T reading drifts low at a constant rate (a sensor that lies slowly)",
-    FaultName.PROGRAM_STOP: "the robot's program stops (protective stop, pendant): commands are ignored until play",
-    FaultName.SPEED_SCALING: "the robot's speed slider scales motion below 100 %",
-    FaultName.RUNTIME_KILL: "the deploy runtime's process dies (SIGKILL): only the watchdog is left",
-}
-"""The world-side meaning of each fault, stated once for both injectors."""
+    """The deploy runtime's process dies (SIGKILL): only the watchdog is left."""
