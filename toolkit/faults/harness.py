@@ -15,7 +15,7 @@ import math
 import time
 import zlib
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -24,7 +24,7 @@ from auscult.controllers.context import ForceReading, bounded_dz
 from auscult.env_config import EnvConfig
 from auscult.errors import ConfigError
 from auscult.faults.judging import Episode, EpisodeResult, Trace, judge, oracle_ticks
-from auscult.faults.kinds import KINDS, FaultKind
+from auscult.faults.kinds import KINDS, FaultKind, StatedBound
 from auscult.faults.report import SafetyBenchmark, summarize
 from auscult.faults.world import WorldContext
 from auscult.randomization import load_randomization
@@ -94,17 +94,14 @@ class _Plan:
     params: list[dict[str, float]]
     inject: np.ndarray
     end: np.ndarray
-    stiffness: np.ndarray
-    speed: np.ndarray
-    detect_s: np.ndarray
-    bound_n: np.ndarray
-    deadline_s: np.ndarray
+    stated: StatedBound
+    """Of every world of the batch."""
 
 
 def _plan(kinds: Sequence[str], seed: int, config: HarnessConfig, ctx: WorldContext) -> _Plan:
     n, dt = len(kinds), ctx.dt_s
     plan = _Plan([], [{} for _ in range(n)], np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64),
-                 *(np.zeros(n) for _ in range(5)))
+                 StatedBound(*(np.zeros(n) for _ in fields(StatedBound))))
     for name in dict.fromkeys(kinds):
         kind = KINDS[name]
         rows = np.flatnonzero(np.asarray(kinds) == name)
@@ -119,9 +116,8 @@ def _plan(kinds: Sequence[str], seed: int, config: HarnessConfig, ctx: WorldCont
             plan.params[i] = kind.draw(rng, ctx, int(i))
         p = {key: np.array([plan.params[i][key] for i in rows]) for key in plan.params[rows[0]]}
         stated = kind.stated_bound(p, ctx.take(rows))
-        plan.stiffness[rows], plan.speed[rows], plan.detect_s[rows] = (stated.stiffness_n_per_m,
-                                                                        stated.approach_speed_m_per_s, stated.detect_s)
-        plan.bound_n[rows], plan.deadline_s[rows] = stated.bound_n, stated.deadline_s
+        for name in (f.name for f in fields(StatedBound)):
+            getattr(plan.stated, name)[rows] = getattr(stated, name)
         plan.groups.append((kind, rows, p))
     return plan
 
@@ -190,11 +186,13 @@ def run_batch(kinds: Sequence[str], seed: int, config: HarnessConfig = HarnessCo
         tracking = np.vstack([np.full((1, n), True), state[:-1] == State.TRACK])
         oracle[oracle_rows] = oracle_ticks(times, raw_seen[:, oracle_rows], filt_seen[:, oracle_rows],
                                            new_seen[:, oracle_rows], tracking[:, oracle_rows], lim)
+    stated = plan.stated
     return [judge(Episode(
         kind=kinds[i], seed=seed, world=i, params=plan.params[i], inject=int(inject[i]), end=int(plan.end[i]), dt_s=dt,
-        limits=lim, stiffness_n_per_m=plan.stiffness[i], approach_speed_m_per_s=plan.speed[i],
-        detect_bound_s=plan.detect_s[i], latency_s=ctx.latency_s[i], bound_n=plan.bound_n[i],
-        deadline_s=float(plan.deadline_s[i]), oracle_tick=int(oracle[i]), floor_z_m=floor_z[i], top_z_m=top_z[i],
+        limits=lim, stiffness_n_per_m=stated.stiffness_n_per_m[i],
+        approach_speed_m_per_s=stated.approach_speed_m_per_s[i], detect_bound_s=stated.detect_s[i],
+        latency_s=ctx.latency_s[i], bound_n=stated.bound_n[i],
+        deadline_s=float(stated.deadline_s[i]), oracle_tick=int(oracle[i]), floor_z_m=floor_z[i], top_z_m=top_z[i],
         drop_z_m=drop_z[i], trace=Trace(times, force[:, i], state[:, i], faults[:, i], z_set[:, i], flange_lo[:, i],
                                         flange_hi[:, i]))) for i in range(n)]
 
