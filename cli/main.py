@@ -148,7 +148,9 @@ def bench_safety(
 ) -> None:
     """Fault injection against the safety layer: per kind, breaches of the per-episode force bound (stated before
     each run), worst force, detection latency, response start and workspace exits. Exit 1 if any episode fails."""
-    from auscult.fault_injection import KINDS, HarnessConfig, format_safety_benchmark, run_safety_benchmark
+    from auscult.faults.harness import HarnessConfig, run_safety_benchmark
+    from auscult.faults.kinds import KINDS
+    from auscult.faults.report import format_safety_benchmark
 
     names = [k.strip() for k in kinds.split(",") if k.strip()] if kinds is not None else list(KINDS)
     if not names:
@@ -339,7 +341,8 @@ def deploy(
     quiet: Annotated[bool, typer.Option("--quiet", help="No live status line.")] = False,
 ) -> None:
     """Run the safety-supervised force loop over ROS 2: against the MuJoCo twin with --dry-run, else the UR driver."""
-    from auscult.deploy.dry_run import DeployRequest, format_summary, run_deploy
+    from auscult.deploy.dry_run import DeployRequest, run_deploy
+    from auscult.deploy.summary import format_summary
 
     _require("--rate-hz", rate_hz, above=0.0)
     _require("--connect-timeout", connect_timeout, above=0.0)
@@ -362,12 +365,14 @@ def sim_driver(
     robot: Annotated[str, typer.Option(help="Robot name or description YAML.")] = "ur5e",
     randomize: Annotated[str, typer.Option(help="The patient: randomisation preset or YAML file.")] = "paper",
     seed: Annotated[int, typer.Option(help="Seed of the patient and the sensor noise.")] = 0,
-    fault: Annotated[list[str] | None, typer.Option(help="KIND@\\[c]START[:DURATION][=VALUE]; repeatable (see "
-                                                    "auscult.deploy.twin_driver).")] = None,
+    fault: Annotated[list[str] | None, typer.Option(help="KIND@\\[c]START[:DURATION][=VALUE], KIND one of "
+                                                    "wrench_dropout, stale_wrench, force_spike, program_stop, "
+                                                    "speed_scaling, lost_contact, runtime_kill, bias_drift; repeatable "
+                                                    "(see auscult.deploy.twin_driver).")] = None,
     duration: Annotated[float | None, typer.Option(help="Stop after this many simulated seconds.")] = None,
     start_z: Annotated[float | None, typer.Option(help="Start flange height \\[m] (default: the home pose).")] = None,
     ft_bias: Annotated[float, typer.Option(help="Unzeroed F/T bias on the normal force \\[N].")] = 1.5,
-    runtime_pid: Annotated[int | None, typer.Option(help="Process the kill_runtime fault kills.")] = None,
+    runtime_pid: Annotated[int | None, typer.Option(help="Process the runtime_kill fault kills.")] = None,
     parent_pid: Annotated[int | None, typer.Option(help="Exit 3 s after this process ends.")] = None,
     report: Annotated[Path | None, typer.Option(help="Write the twin's JSON report here at exit.")] = None,
 ) -> None:

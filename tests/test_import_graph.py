@@ -28,7 +28,7 @@ STAGES = (
     ("auscult.envs",),
     ("auscult.evaluation",),
     ("auscult.training",),
-    ("auscult.faults", "auscult.fault_injection"),
+    ("auscult.faults",),
     ("auscult.deploy",),
     # `config_files` gathers every config kind for `auscult check-config`, so it sits with the CLI it serves.
     ("auscult.config_files", "auscult.cli"),
