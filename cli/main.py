@@ -458,7 +458,7 @@ def evaluate(
     no_band: Annotated[bool, typer.Option("--no-band", help="Skip the achievable-band sweeps (noise, latency, "
                                           "spring mount).")] = False,
     env: Annotated[Path | None, typer.Option(help="YAML of env settings to change, as a training config's `env:` "
-                                             "(e.g. pipeline: {servo_smoothing_s: 0.004}).")] = None,
+                                             "(e.g. pipeline: {filter_measurement_noise_n: 1.0}).")] = None,
 ) -> None:
     """Run every controller on every scenario of a grid; write results.json, report.md and report.html."""
     from datetime import datetime

@@ -29,6 +29,8 @@ PRESETS: tuple[str, ...] = ("ideal", "none", "paper", "paper_forces", "paper_rob
 PRESET_DIR = Path(__file__).resolve().parent / "presets"
 
 ZHANG = "Zhang et al. 2023"
+SERVO_NOMINAL_DEAD_TIME_FRACTION = 0.005 / 0.035
+"""The servo member every release before the family had: 5 ms of dead time and 30 ms of smoothing in 35 ms."""
 
 
 class ParamRange(BaseModel):
@@ -101,6 +103,11 @@ class ParamSpec:
     gt: float | None = None
     ge: float | None = None
     le: float | None = None
+    own_stream: bool = False
+    """Drawn from a child stream of the world's generator, not the main one: parameters added after the shipped
+    policy take it, so every seed's older parameters and everything drawn after them stay what they were."""
+    probability: bool = False
+    """The range is a probability: each draw is 1.0 with the drawn probability, else 0.0 (a world's either/or)."""
 
     def violation(self, value: float) -> str | None:
         """Why `value` is physically impossible for this parameter, or None if it is allowed."""
@@ -183,6 +190,18 @@ class RandomizationConfig(BaseModel):
     """Delay between a commanded position and the arm starting to move."""
     command_latency_jitter_s: Annotated[ParamRange, ParamSpec("s", 0.0, "assumption", ge=0)]
     """Random extra command delay per step, on top of `command_latency_s`."""
+    servo_dead_time_fraction: Annotated[ParamRange, ParamSpec(
+        "fraction", SERVO_NOMINAL_DEAD_TIME_FRACTION, "5 ms of 35 ms: 4–6 ms measured without the servoj call "
+        "(Client Library issue #86); the split inside servoj is not published", ge=0, le=1, own_stream=True)]
+    """Share of `command_latency_s` that is pure dead time (never below one control period); servoj's smoothing
+    (auscult.sim.servo_stream) takes the rest."""
+    servo_second_order_share: Annotated[ParamRange, ParamSpec(
+        "probability", 0.0, "assumption: servoj's loop form is not published", ge=0, le=1, own_stream=True,
+        probability=True)]
+    """Probability that a world's smoothing is the second-order position loop instead of the first-order lag."""
+    servo_damping_ratio: Annotated[ParamRange, ParamSpec(
+        "–", 0.7, "assumption: a position loop tuned for little overshoot", gt=0, own_stream=True)]
+    """Damping ratio ζ of the second-order form (0.5–1 overshoots a step by 16 %–0 %); unused by first-order worlds."""
     servo_gain_scale: Annotated[
         ParamRange, ParamSpec("×", 1.0, "walk-these-ways Kp ×0.8–1.3; FORGE gains ±41 %", gt=0)
     ]
@@ -257,9 +276,17 @@ class RandomizationConfig(BaseModel):
         """Draw `n` independent values of every parameter, each as a float array of shape (n,).
 
         Every parameter consumes `n` uniform draws in declaration order, pinned or not, so pinning one parameter
-        leaves the samples of all the others unchanged for the same seed (clean one-factor ablations).
+        leaves the samples of all the others unchanged for the same seed (clean one-factor ablations); parameters
+        with `ParamSpec.own_stream` draw the same way from one child stream of `rng` (`Generator.spawn`, which leaves
+        `rng` where it was), and a `ParamSpec.probability` parameter turns each drawn probability into 0.0 or 1.0.
         """
-        return {name: getattr(self, name).quantile(rng.random(n)) for name in type(self).model_fields}
+        child = rng.spawn(1)[0]
+        draws = {}
+        for name, spec in self.specs().items():
+            stream = child if spec.own_stream else rng
+            value = getattr(self, name).quantile(stream.random(n))
+            draws[name] = (stream.random(n) < value).astype(float) if spec.probability else value
+        return draws
 
 
 def preset_path(name: str) -> Path:

@@ -147,7 +147,8 @@ def test_auscult_report_rerenders_the_achievable_band_and_failed_scenarios(evalu
     (["report", "BADJSON"], "not readable JSON"),
     (["eval", "--grid", "HARDGRID"], "asks a desired force of 9 N, but this policy was trained at"),
     (["eval", "--env", "ENVHISTORY"], "history_len = 3 (the policy's is 25): the policy bundle fixes"),
-    (["eval", "--env", "ENVTYPO"], "pipeline.servo_smoothing: unknown key; did you mean 'servo_smoothing_s'"),
+    (["eval", "--env", "ENVTYPO"], "pipeline.filter_measurement_noise: unknown key; did you mean "
+                                   "'filter_measurement_noise_n'"),
     (["eval", "--env", "ENVBOUND"], "action_bound_m: the Δz bound 0.001 m exceeds the safety limit"),
     (["eval", "--policy", "SWAPPED"], "observation layout is not the one this auscult builds"),
     (["tune-baselines", "--randomize", "NOWHERE"], "neither a preset"),
@@ -161,7 +162,7 @@ def test_cli_errors_are_one_line_without_traceback(tmp_path, args, message):
     bad = tmp_path / "results.json"
     bad.write_text("{")
     (tmp_path / "history.yaml").write_text("history_len: 3\n")
-    (tmp_path / "typo.yaml").write_text("pipeline: {servo_smoothing: 0.004}\n")
+    (tmp_path / "typo.yaml").write_text("pipeline: {filter_measurement_noise: 1.0}\n")
     (tmp_path / "bound.yaml").write_text("action_bound_m: 0.001\n")
     swapped = tmp_path / "swapped"
     shutil.copytree(DEFAULT_BUNDLE_DIR, swapped)
@@ -185,20 +186,20 @@ def test_results_json_round_trips(evaluated):
 
 
 def test_an_env_file_changes_the_simulation_and_the_results_say_so(tmp_path):
-    """A sensitivity study: the servo model's 4 ms smoothing of earlier versions, for one controller."""
+    """A sensitivity study of the simulator: a Kalman filter told of 1 N of sensor noise, for one controller."""
     grid = tmp_path / "one.yaml"
     grid.write_text(TINY_GRID.replace("stiffness: [3800, 5000]", "stiffness: [3800]"))
-    env = tmp_path / "servo4ms.yaml"
-    env.write_text("pipeline: {servo_smoothing_s: 0.004}\n")
+    env = tmp_path / "noisy_filter.yaml"
+    env.write_text("pipeline: {filter_measurement_noise_n: 1.0}\n")
     runs = {}
-    for name, env_file in (("default", None), ("4 ms", env)):
+    for name, env_file in (("default", None), ("1 N", env)):
         runs[name] = run_evaluation(EvalRequest(policy_dir=None, grid=str(grid), out_dir=tmp_path / name, band=False,
                                                 controllers=("pi_feedforward",), env_file=env_file))
-    assert runs["4 ms"]["env"]["pipeline"]["servo_smoothing_s"] == 0.004
-    assert runs["default"]["env"]["pipeline"]["servo_smoothing_s"] == 0.03
-    assert runs["4 ms"]["env"]["history_len"] == runs["default"]["env"]["history_len"]  # the policy's, kept
+    assert runs["1 N"]["env"]["pipeline"]["filter_measurement_noise_n"] == 1.0
+    assert runs["default"]["env"]["pipeline"]["filter_measurement_noise_n"] == 0.3
+    assert runs["1 N"]["env"]["history_len"] == runs["default"]["env"]["history_len"]  # the policy's, kept
     episodes = [r["scenarios"][0]["controllers"]["pi_feedforward"]["episodes"][0] for r in runs.values()]
-    assert episodes[0]["rmse_n"] != episodes[1]["rmse_n"]  # the plant really changed
+    assert episodes[0]["rmse_n"] != episodes[1]["rmse_n"]  # the simulation really changed
 
 
 def test_a_grids_baselines_file_drives_its_scenarios_and_the_band_keeps_the_paper_tuned_one(tmp_path):

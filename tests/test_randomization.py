@@ -118,11 +118,14 @@ def test_sampling_is_deterministic_shaped_and_bounded() -> None:
     a = cfg.sample(np.random.default_rng(7), 500)
     b = cfg.sample(np.random.default_rng(7), 500)
     assert list(a) == FIELDS
-    for name in FIELDS:
+    for name, spec in RandomizationConfig.specs().items():
         r = getattr(cfg, name)
         assert a[name].shape == (500,)
         np.testing.assert_array_equal(a[name], b[name])
-        assert r.min <= a[name].min() < a[name].max() <= r.max, name
+        if spec.probability:  # each world's either/or, with the probability drawn from the range
+            assert set(np.unique(a[name])) == {0.0, 1.0} and r.min <= a[name].mean() <= r.max, name
+        else:
+            assert r.min <= a[name].min() < a[name].max() <= r.max, name
     assert not np.array_equal(a["period_s"], cfg.sample(np.random.default_rng(8), 500)["period_s"])
 
 

@@ -43,9 +43,6 @@ class PipelineConfig(_Strict):
 
     filter_measurement_noise_n: float = Field(0.3, gt=0, description="Kalman measurement noise std [N]")
     filter_force_rate_noise_n_per_s2: float = Field(3000.0, gt=0, description="Kalman process noise [N/s²]")
-    servo_smoothing_s: float = Field(0.03, ge=0, description=(
-        "servoj lookahead smoothing time constant, part of the command latency (servoj's minimum lookahead_time; "
-        "auscult.sim.servo_stream) [s]"))
 
 
 class EnvConfig(_Strict):

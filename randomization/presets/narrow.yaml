@@ -22,6 +22,9 @@ ft_bandwidth_hz: {min: 200, max: 300}             # Hz, around 250 (assumption)
 obs_latency_s: {min: 0.001, max: 0.003}           # s, around one 500 Hz cycle
 command_latency_s: {min: 0.030, max: 0.040}       # s, around UR servoj ≈ 35 ms
 command_latency_jitter_s: {min: 0.0, max: 0.002}  # s, up to one control cycle (assumption)
+servo_dead_time_fraction: {min: 0.1, max: 1.0}    # fraction of the latency: mostly smoothing to all dead time
+servo_second_order_share: {min: 0.0, max: 0.5}    # probability of the second-order (overshooting) form: 1 in 4 (assumption)
+servo_damping_ratio: {min: 0.5, max: 1.0}         # ζ, 16 % to no step overshoot (assumption)
 servo_gain_scale: {min: 0.9, max: 1.1}            # ×, ±10 % (assumption)
 tool_mass_kg: {min: 0.18, max: 0.22}              # kg, ±10 % around 0.2 (assumption)
 # placement and contact

@@ -22,6 +22,9 @@ ft_bandwidth_hz: 250              # Hz, first-order low-pass cutoff (assumption)
 obs_latency_s: 0.002              # s, one 500 Hz cycle (assumption)
 command_latency_s: 0.035          # s, UR servoj delay ≈ 34–35 ms (UR driver issues #86, #1311)
 command_latency_jitter_s: 0.0     # s
+servo_dead_time_fraction: 0.14285714285714285  # fraction of the latency, 5 ms of 35 ms: the one member before the family
+servo_second_order_share: 0.0     # probability, first-order smoothing only
+servo_damping_ratio: 0.7          # ζ of the second-order form (unused while its share is 0)
 servo_gain_scale: 1.0             # ×, nominal servo gains
 tool_mass_kg: 0.2                 # kg, stethoscope and holder (assumption)
 # placement and contact

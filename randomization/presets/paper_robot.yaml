@@ -26,6 +26,9 @@ ft_bandwidth_hz: {min: 100, max: 500}             # Hz (assumption)  (as wide)
 obs_latency_s: {min: 0.0, max: 0.004}             # s, up to two 500 Hz cycles  (as wide)
 command_latency_s: 0.035          # s, UR servoj delay ≈ 34–35 ms (UR driver issues #86, #1311)
 command_latency_jitter_s: {min: 0.0, max: 0.004}  # s, up to two control cycles (assumption)  (as wide)
+servo_dead_time_fraction: 0.14285714285714285  # fraction of the latency, 5 ms of 35 ms: the one member before the family
+servo_second_order_share: 0.0     # probability, first-order smoothing only
+servo_damping_ratio: 0.7          # ζ of the second-order form (unused while its share is 0)
 servo_gain_scale: {min: 0.8, max: 1.3}            # ×, walk-these-ways Kp ×0.8–1.3  (as wide)
 tool_mass_kg: {min: 0.15, max: 0.3}               # kg, different stethoscopes and holders (assumption)  (as wide)
 # placement and contact

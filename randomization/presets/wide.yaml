@@ -22,6 +22,9 @@ ft_bandwidth_hz: {min: 100, max: 500}             # Hz (assumption)
 obs_latency_s: {min: 0.0, max: 0.004}             # s, up to two 500 Hz cycles
 command_latency_s: {min: 0.020, max: 0.060}       # s, around UR servoj ≈ 35 ms, lookahead 0.03 s and up
 command_latency_jitter_s: {min: 0.0, max: 0.004}  # s, up to two control cycles (assumption)
+servo_dead_time_fraction: {min: 0.1, max: 1.0}    # fraction of the latency: mostly smoothing to all dead time
+servo_second_order_share: {min: 0.0, max: 0.5}    # probability of the second-order (overshooting) form: 1 in 4 (assumption)
+servo_damping_ratio: {min: 0.5, max: 1.0}         # ζ, 16 % to no step overshoot (assumption)
 servo_gain_scale: {min: 0.8, max: 1.3}            # ×, walk-these-ways Kp ×0.8–1.3
 tool_mass_kg: {min: 0.15, max: 0.3}               # kg, different stethoscopes and holders (assumption)
 # placement and contact

@@ -277,7 +277,8 @@ class AuscultationCore:
         self.q_cmd[rows] = q
         self.end_of_travel[rows] = self.switch_at_m is not None and -mount_q >= self.switch_at_m
         self.servo.configure(mask, prm["command_latency_s"], prm["command_latency_jitter_s"],
-                             self.config.pipeline.servo_smoothing_s)
+                             prm["servo_dead_time_fraction"], prm["servo_second_order_share"] > 0.5,
+                             prm["servo_damping_ratio"])
         self.servo.reset(mask, self.q_cmd)
         self.z_onset[rows] = flange_pos[:, 2]
         self._stiffness_applied[rows] = 1.0

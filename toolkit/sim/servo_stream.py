@@ -1,15 +1,20 @@
-"""The UR controller's joint streaming (servoj) as seen from the command side: a delay line and a lookahead smoothing.
+"""The UR controller's joint streaming (servoj) as seen from the command side: a dead time and servoj's smoothing.
 
 Measured command-to-motion delay through servoj is ~34-35 ms (docs/reference.md §7), far longer than the 2 ms control
 period, so it dominates force control on a moving chest. It was measured by cross-correlation with servoj's minimum
-lookahead (0.03 s) in place, and was 4-6 ms with the servo call removed: nearly all of it is the lookahead. We model it
-that way: a pure delay line (the communication) followed by a first-order smoothing stage whose time constant is the
-lookahead time, so that a slow motion lags by the configured latency (delay + time constant), as cross-correlation
-measures it. A step starts moving after the delay line's delay (latency − lookahead, ~5 ms at the defaults) and is
-half-way at latency − lookahead·(1 − ln 2) − period/2 (~25 ms). The delay is at least one control period, because
-the stream is interpolated toward the newest command; latencies below ~2 ms therefore become ~2 ms and have no
-smoothing. The stiff joint servo that follows (robots/ur5e/ur5e.xml) is fed both the smoothed angle and its rate, so
-it adds almost no lag of its own.
+lookahead (0.03 s) in place, and was 4-6 ms with the servo call removed; how servoj splits the rest (and how that
+moves with lookahead_time and gain) is not published. So the model is a family: a pure dead time (a share of the
+latency, `servo_dead_time_fraction`, never below one control period, because the stream is interpolated toward the
+newest command) followed by a smoothing stage that takes the rest of the latency, in one of two forms:
+
+- first order, time constant τ = latency − dead time: a slow motion lags by dead time + τ = the latency, as
+  cross-correlation measures it; a step starts moving after the dead time and is half-way at
+  dead time + τ·ln 2 − period/2. Its nominal member (5 ms + 30 ms) is the only one earlier releases had.
+- second order, a position loop x'' = ω²(u − x) − 2ζω·x' with ω = 2ζ/τ, so a ramp again lags by the latency; a step
+  overshoots by exp(−πζ/√(1−ζ²)) for ζ < 1. Discretised exactly (zero-order hold per physics substep).
+
+Latencies below one period become one period of dead time and no smoothing. The stiff joint servo that follows
+(robots/ur5e/ur5e.xml) is fed both the smoothed angle and its rate, so it adds almost no lag of its own.
 """
 
 from __future__ import annotations
@@ -20,12 +25,6 @@ import numpy as np
 
 from auscult.compiled import kernel
 
-DEFAULT_SMOOTHING_S = 0.03
-"""Lookahead smoothing time constant: servoj's minimum lookahead_time (docs/reference.md §7). Earlier versions put 4 ms
-here and 31 ms in the pure delay; measured on the `wide` evaluation grid, that short smoothing turned `wide`'s 0-4 ms
-command jitter into tool shaking that the wrist sensor read as 6-16 N force steps (the lying-sensor check ended 49
-of 156 policy episodes); with 30 ms none."""
-
 
 class ServoStream:
     """Delay line + smoothing for N arms, producing per-physics-substep joint targets and rates.
@@ -35,7 +34,9 @@ class ServoStream:
     latest-command read does. The received stream then passes the fixed pure delay and the interpolation, so jitter
     changes the playback's speed for a period, never moves it back (jittering the playback clock instead fed the
     servo rate kicks 8x the punctual stream's; this model ~2x). The lookahead smoothing then spreads each
-    catch-up over its time constant (see DEFAULT_SMOOTHING_S for what a short one did).
+    catch-up over its time constant: earlier versions put 4 ms of smoothing after 31 ms of dead time, and on the
+    `wide` grid that short smoothing turned 0-4 ms command jitter into tool shaking the wrist sensor read as 6-16 N
+    force steps (the lying-sensor check ended 49 of 156 policy episodes); with 30 ms none.
     """
 
     def __init__(self, num_worlds: int, num_joints: int, substeps: int, substep_dt_s: float, max_latency_s: float):
@@ -53,28 +54,43 @@ class ServoStream:
         self._alpha = np.ones(num_worlds)
         self._inv_tau = np.zeros(num_worlds)
         self._smoothed = np.zeros(num_worlds, dtype=bool)
+        self._second_order = np.zeros(num_worlds, dtype=bool)
+        self._phi = np.zeros((num_worlds, 2, 2))
+        self._gamma = np.zeros((num_worlds, 2))
         self._y = np.zeros((num_worlds, num_joints))
+        self._v = np.zeros((num_worlds, num_joints))
         self._max_latency_s = max_latency_s
 
     def configure(self, mask: np.ndarray, latency_s: np.ndarray, jitter_s: np.ndarray,
-                  smoothing_s: float = DEFAULT_SMOOTHING_S) -> None:
-        """Set each masked world's total latency (pure delay + smoothing) and its peak per-packet jitter."""
+                  dead_time_fraction: np.ndarray, second_order: np.ndarray, damping_ratio: np.ndarray) -> None:
+        """Set each masked world's member: total latency, the share of it that is dead time, the smoothing's form
+        (second_order: bool) and, for the second-order form, its damping ratio; and its peak per-packet jitter."""
         latency = np.asarray(latency_s, dtype=float)[mask]
         jitter = np.asarray(jitter_s, dtype=float)[mask]
+        fraction = np.asarray(dead_time_fraction, dtype=float)[mask]
+        second = np.asarray(second_order, dtype=bool)[mask]
+        zeta = np.asarray(damping_ratio, dtype=float)[mask]
         if np.any(latency + jitter > self._max_latency_s):
             raise ValueError(f"latency + jitter up to {np.max(latency + jitter):.3f} s exceeds the servo stream's "
                              f"max_latency_s={self._max_latency_s:.3f} s")
+        if np.any((fraction < 0) | (fraction > 1)) or np.any(second & ~(zeta > 0)):
+            raise ValueError("servo member: dead_time_fraction must lie in [0, 1] and a second-order damping ratio "
+                             "be > 0")
         period_s = self.substeps * self.substep_dt_s
         # Interpolating toward the newest command needs it to be one control period old: that is the floor of the
-        # pure delay, and the smoothing gets what is left of the latency above it.
-        tau = np.minimum(smoothing_s, np.maximum(latency - period_s, 0.0))
-        delay = latency - tau  # a slow motion then lags by the latency, as UR measured it (cross-correlation)
-        self._delay_sub[mask] = np.round(np.maximum(delay, period_s) / self.substep_dt_s).astype(np.int64)
+        # dead time, and the smoothing gets what is left of the latency above it.
+        delay = np.maximum(fraction * latency, period_s)
+        tau = np.maximum(latency - delay, 0.0)  # a slow motion then lags by the latency, as UR measured it
+        self._delay_sub[mask] = np.round(delay / self.substep_dt_s).astype(np.int64)
         self._jitter_sub[mask] = np.round(jitter / self.substep_dt_s).astype(np.int64)
-        with np.errstate(divide="ignore"):
-            self._inv_tau[mask] = np.where(tau > 0, 1.0 / np.maximum(tau, 1e-12), 0.0)
+        self._inv_tau[mask] = np.where(tau > 0, 1.0 / np.maximum(tau, 1e-12), 0.0)
         self._alpha[mask] = np.where(tau > 0, -np.expm1(-self.substep_dt_s / np.maximum(tau, 1e-12)), 1.0)
         self._smoothed[mask] = tau > 0
+        self._second_order[mask] = second & (tau > 0)
+        rows = np.flatnonzero(mask)
+        for r, i in enumerate(rows):
+            if self._second_order[i]:
+                self._phi[i], self._gamma[i] = _zoh_position_loop(2.0 * zeta[r] / tau[r], zeta[r], self.substep_dt_s)
 
     def reset(self, mask: np.ndarray, q: np.ndarray) -> None:
         """Fill the masked worlds' whole history with `q` (the measured pose), so nothing old is ever replayed."""
@@ -83,6 +99,7 @@ class ServoStream:
         self._arrival_step[:, mask] = -np.inf
         self._newest[mask] = self._step - 1
         self._y[mask] = q[mask]
+        self._v[mask] = 0.0
 
     def push(self, q_cmd: np.ndarray, jitter_uniform: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Queue this control step's command; return targets and rates for each substep, shape (N, substeps, J).
@@ -101,7 +118,8 @@ class ServoStream:
         jitter = _NO_JITTER if jitter_uniform is None else np.ascontiguousarray(jitter_uniform, dtype=float)
         _push(self._step, self.substeps, self.substeps * self.substep_dt_s, np.ascontiguousarray(q_cmd, dtype=float),
               jitter, self._history, self._received, self._arrival_step, self._newest, self._delay_sub,
-              self._jitter_sub, self._alpha, self._inv_tau, self._smoothed, self._y, q_des, qdot_des)
+              self._jitter_sub, self._alpha, self._inv_tau, self._smoothed, self._second_order, self._phi, self._gamma,
+              self._y, self._v, q_des, qdot_des)
         self._step += 1
         return q_des, qdot_des
 
@@ -109,9 +127,23 @@ class ServoStream:
 _NO_JITTER = np.zeros(0)
 
 
+def _zoh_position_loop(omega: float, zeta: float, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """Exact one-substep transition of x'' = ω²(u − x) − 2ζω·x' with u held: (Φ 2×2, Γ 2) on the state (x, x')."""
+    m = np.array([[0.0, 1.0, 0.0], [-omega**2, -2.0 * zeta * omega, omega**2], [0.0, 0.0, 0.0]]) * dt_s
+    squarings = max(0, math.ceil(math.log2(max(np.abs(m).sum(axis=1).max(), 1e-300) / 0.25)))
+    m /= 2.0**squarings
+    e, term = np.eye(3), np.eye(3)
+    for k in range(1, 14):  # Taylor series of exp(m), ‖m‖ ≤ 0.25: the last term is below 1e-16
+        term = term @ m / k
+        e += term
+    for _ in range(squarings):
+        e = e @ e
+    return e[:2, :2], e[:2, 2]
+
+
 @kernel
 def _push(step, substeps, period_s, q_cmd, jitter_uniform, history, received, arrival_step, newest, delay_sub,
-          jitter_sub, alpha, inv_tau, smoothed, y, q_des, qdot_des):
+          jitter_sub, alpha, inv_tau, smoothed, second_order, phi, gamma, y, v, q_des, qdot_des):
     """`ServoStream.push` for every world: queue, receive, interpolate the delayed stream, smooth."""
     capacity = history.shape[0]
     worlds, joints = q_cmd.shape
@@ -146,6 +178,13 @@ def _push(step, substeps, period_s, q_cmd, jitter_uniform, history, received, ar
             q_old, q_new = received[older % capacity, i], received[newer % capacity, i]
             for k in range(joints):
                 x = q_old[k] + frac * (q_new[k] - q_old[k])
+                if second_order[i]:  # the position loop, exactly over the substep with x held
+                    y_k, v_k = y[i, k], v[i, k]
+                    y[i, k] = phi[i, 0, 0] * y_k + phi[i, 0, 1] * v_k + gamma[i, 0] * x
+                    v[i, k] = phi[i, 1, 0] * y_k + phi[i, 1, 1] * v_k + gamma[i, 1] * x
+                    q_des[i, j, k] = y[i, k]
+                    qdot_des[i, j, k] = v[i, k]
+                    continue
                 y[i, k] += alpha[i] * (x - y[i, k])  # the first-order smoothing: a recursion over substeps
                 q_des[i, j, k] = y[i, k]
                 qdot_des[i, j, k] = (x - y[i, k]) * inv_tau[i] if smoothed[i] else (q_new[k] - q_old[k]) / period_s
