@@ -75,9 +75,9 @@ def main() -> None:
 @user_errors
 def check_config(
     files: Annotated[list[Path], typer.Argument(help="YAML files: randomisation presets, env configs, "
-                                                        "safety-limit files, training configs, evaluation grids "
-                                                        "or baseline parameter files.")],
-    kind: Annotated[str, typer.Option(help="auto | randomization | env | safety | train | baselines | grid")
+                                                        "safety-limit files, training configs, evaluation grids, "
+                                                        "baseline parameter files or robot descriptions.")],
+    kind: Annotated[str, typer.Option(help="auto | randomization | env | safety | train | baselines | grid | robot")
                     ] = "auto",
 ) -> None:
     """Validate configuration files without running anything; report every problem at once."""
@@ -331,6 +331,8 @@ def deploy(
                                                          "KIND@\\[c]START[:DURATION][=VALUE]; repeatable.")] = None,
     twin_randomize: Annotated[str, typer.Option(help="Dry run: the twin's patient (randomisation preset).")] = "paper",
     twin_seed: Annotated[int, typer.Option(help="Dry run: the twin's seed.")] = 0,
+    twin_servo: Annotated[str | None, typer.Option(help="Dry run: the twin's servo member (as sim-driver --servo); "
+                                                   "default: the robot description's.")] = None,
     twin_start_z: Annotated[float | None, typer.Option(help="Dry run: the twin's start flange height \\[m] "
                                                        "(default: the home pose).")] = None,
     twin_report: Annotated[Path | None, typer.Option(help="Dry run: where the twin writes its report.")] = None,
@@ -352,8 +354,13 @@ def deploy(
         summary_json=summary_json, domain_id=domain_id, connect_timeout_s=connect_timeout,
         watchdog_timeout_s=watchdog_timeout, auto_rearm=auto_rearm, twin_faults=list(twin_fault or []),
         twin_randomize=twin_randomize, twin_seed=twin_seed, twin_start_z_m=twin_start_z, twin_report=twin_report,
-        log_dir=log_dir, status=not quiet))
+        twin_servo=twin_servo, log_dir=log_dir, status=not quiet))
     typer.echo(format_summary(summary))
+
+
+SERVO_MEMBER_HELP = ("The servo member the twin runs instead of the robot description's control.servo_model, e.g. "
+                     "dead_time_fraction=0.9,form=second_order,damping=0.6 (keys: dead_time_fraction, dead_time_s, "
+                     "form, damping).")
 
 
 @app.command("sim-driver")
@@ -370,6 +377,7 @@ def sim_driver(
     runtime_pid: Annotated[int | None, typer.Option(help="Process the kill_runtime fault kills.")] = None,
     parent_pid: Annotated[int | None, typer.Option(help="Exit 3 s after this process ends.")] = None,
     report: Annotated[Path | None, typer.Option(help="Write the twin's JSON report here at exit.")] = None,
+    servo: Annotated[str | None, typer.Option(help=SERVO_MEMBER_HELP)] = None,
 ) -> None:
     """Serve the UR driver's ROS 2 topics and services from the MuJoCo patient scene (the dry run's twin)."""
     from auscult.deploy.twin_driver import run_sim_driver
@@ -379,7 +387,10 @@ def sim_driver(
     _require("--duration", duration, above=0.0)
     _require("--start-z", start_z)
     _require("--ft-bias", ft_bias)
-    run_sim_driver(load_robot(robot), randomize, seed, list(fault or []), runtime_pid, parent_pid, duration, report,
+    desc = load_robot(robot)
+    if servo is not None:
+        desc = desc.model_copy(update={"control": desc.control.with_servo_member(servo, "--servo")})
+    run_sim_driver(desc, randomize, seed, list(fault or []), runtime_pid, parent_pid, duration, report,
                    start_z, ft_bias)
 
 

@@ -10,9 +10,9 @@ from pathlib import Path
 from typing import Annotated, Final, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, PositiveFloat, PrivateAttr, model_validator
+from pydantic import BaseModel, ConfigDict, Field, PositiveFloat, PrivateAttr, ValidationError, model_validator
 
-from auscult.config_io import load_yaml_model
+from auscult.config_io import load_yaml_model, validation_problems
 from auscult.errors import ConfigError
 
 _ROBOTS_DIR = Path(__file__).resolve().parent
@@ -176,6 +176,27 @@ class ServojSettings(_Strict):
     receive_timeout_s: PositiveFloat = Field(description="Robot-side timeout for a missing command, s.")
 
 
+ServoForm = Literal["first_order", "second_order"]
+
+
+class ServoModelDescription(_Strict):
+    """How servoj splits this arm's command latency (the servo-model family of auscult.sim.servo_stream): a pure dead
+    time, then a smoothing taking the rest of the latency, first order or a second-order position loop. Stated for
+    the servoj settings it was measured (or assumed) with, because lookahead_time and gain move the split."""
+
+    dead_time_s: float = Field(ge=0.0, description="Pure dead time inside control.command_latency_s, s (the "
+                                                   "simulation never uses less than one control period).")
+    form: ServoForm = Field(description="The smoothing's form: first_order (a lag of time constant latency − dead "
+                                        "time) or second_order (a position loop lagging a ramp by as much).")
+    damping_ratio: PositiveFloat = Field(description="Damping ratio ζ of the second-order form, dimensionless "
+                                                     "(unused by first_order).")
+    servoj_gain: float = Field(ge=100.0, le=3000.0, description="The servoj gain this member applies to, "
+                                                                "dimensionless.")
+    servoj_lookahead_time_s: float = Field(ge=0.03, le=0.2, description="The servoj lookahead_time this member "
+                                                                        "applies to, s.")
+    source: str = Field(description="Where the member comes from.")
+
+
 class ControlDescription(_Strict):
     """Timing of the real robot's command path."""
 
@@ -183,6 +204,58 @@ class ControlDescription(_Strict):
     servoj: ServojSettings = Field(description="servoj settings.")
     command_latency_s: float = Field(ge=0.0, description="Nominal delay from a joint command to the motion, s.")
     command_latency_source: str = Field(description="Where the latency figure comes from.")
+    servo_model: ServoModelDescription = Field(description="How the latency splits into dead time and smoothing.")
+
+    @model_validator(mode="after")
+    def _servo_model_fits(self) -> ControlDescription:
+        member, servoj = self.servo_model, self.servoj
+        if member.dead_time_s > self.command_latency_s:
+            raise ValueError(f"servo_model.dead_time_s: {member.dead_time_s:g} s is longer than the command latency "
+                             f"({self.command_latency_s:g} s) it is part of")
+        if (member.servoj_gain, member.servoj_lookahead_time_s) != (servoj.gain, servoj.lookahead_time_s):
+            raise ValueError(f"servo_model applies to servoj gain {member.servoj_gain:g}, lookahead_time "
+                             f"{member.servoj_lookahead_time_s:g} s, but servoj sets gain {servoj.gain:g}, "
+                             f"lookahead_time {servoj.lookahead_time_s:g} s: state the member for these settings")
+        return self
+
+    def servo_randomization(self) -> dict[str, float]:
+        """This arm's latency and servo member as the randomisation parameters that pin them."""
+        member = self.servo_model
+        latency = self.command_latency_s
+        return {"command_latency_s": latency,
+                "servo_dead_time_fraction": member.dead_time_s / latency if latency > 0 else 1.0,
+                "servo_second_order_share": 1.0 if member.form == "second_order" else 0.0,
+                "servo_damping_ratio": member.damping_ratio}
+
+    def with_servo_member(self, text: str, option: str) -> ControlDescription:
+        """A copy running the member `text` gives over this one, e.g. `dead_time_fraction=0.9,form=second_order,
+        damping=0.6` (keys: dead_time_fraction, dead_time_s, form, damping); ConfigError names `option`."""
+        keys = {"dead_time_fraction", "dead_time_s", "form", "damping"}
+        member = self.servo_model.model_dump()
+        problems = []
+        for item in filter(None, (part.strip() for part in text.split(","))):
+            key, sep, value = (part.strip() for part in item.partition("="))
+            if not sep or key not in keys:
+                problems.append(f"{option}: {item!r}: expected KEY=VALUE with KEY one of {', '.join(sorted(keys))}")
+            elif key == "form":
+                member["form"] = value
+            else:
+                try:
+                    number = float(value)
+                except ValueError:
+                    problems.append(f"{option}: {key}: expected a number, got {value!r}")
+                    continue
+                if key == "dead_time_fraction" and not 0.0 <= number <= 1.0:
+                    problems.append(f"{option}: dead_time_fraction: {number:g} is outside [0, 1] (the dead time's "
+                                    "share of the latency)")
+                member["dead_time_s" if key.startswith("dead") else "damping_ratio"] = (
+                    number * self.command_latency_s if key == "dead_time_fraction" else number)
+        if problems:
+            raise ConfigError(problems)
+        try:
+            return type(self).model_validate(self.model_dump() | {"servo_model": member})
+        except ValidationError as exc:
+            raise ConfigError(validation_problems(exc, option)) from None
 
 
 class RobotDescription(_Strict):

@@ -13,6 +13,7 @@ from auscult.errors import ConfigError
 from auscult.evaluation.baselines import BaselinesFile, load_baselines
 from auscult.evaluation.scenarios import GridFile, load_grid
 from auscult.randomization import RandomizationConfig, load_randomization
+from auscult.robots.description import RobotDescription, load_robot
 from auscult.safety.limits import SafetyLimits
 from auscult.training.config import TrainConfig
 
@@ -23,6 +24,7 @@ SCHEMAS: dict[str, type[BaseModel]] = {
     "train": TrainConfig,
     "baselines": BaselinesFile,  # before "grid": a baselines file's two keys are also a grid's
     "grid": GridFile,
+    "robot": RobotDescription,
 }
 """Every kind `auscult check-config` knows; on a tie of shared keys, detection takes the first."""
 
@@ -77,4 +79,5 @@ def _stage_problems(path: Path) -> list[str]:
     return problems
 
 
-_LOADERS = {"train": _stage_problems, "grid": _loads(load_grid), "baselines": _loads(load_baselines)}
+_LOADERS = {"train": _stage_problems, "grid": _loads(load_grid), "baselines": _loads(load_baselines),
+            "robot": _loads(lambda path: load_robot(str(path)))}

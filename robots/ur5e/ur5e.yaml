@@ -88,3 +88,12 @@ control:
     ≈35 ms from forward_position_controller command to /joint_states on a UR5 CB3 (Universal_Robots_ROS2_Driver
     issue #1311); ≈34 ms command-to-motion with servoj lookahead 0.03 s on a UR10e (Universal_Robots_Client_Library
     issue #86)
+  servo_model:  # how servoj splits command_latency_s (auscult.sim.servo_stream; randomization/README.md)
+    dead_time_s: 0.005  # s; the rest (30 ms) is servoj's smoothing
+    form: first_order  # first_order | second_order
+    damping_ratio: 0.7  # ζ of the second-order form (unused by first_order)
+    servoj_gain: 2000.0  # the servoj settings this member applies to: must be control.servoj's
+    servoj_lookahead_time_s: 0.03
+    source: >-
+      assumption fitted to the figures above: 4-6 ms command-to-motion with the servo call removed (Client Library
+      issue #86), the rest the 0.03 s lookahead; the split inside servoj is not published

@@ -19,6 +19,8 @@ from auscult.config_io import read_json, validation_problems
 from auscult.env_config import EnvConfig
 from auscult.errors import ConfigError
 from auscult.observations import LATENCY_TERM
+from auscult.randomization import RandomizationConfig
+from auscult.robots.description import ControlDescription
 from onnxruntime.capi.onnxruntime_pybind11_state import (
     Fail,
     InvalidArgument,
@@ -36,6 +38,12 @@ DEFAULT_BUNDLE_DIR = Path(__file__).resolve().parent.parent / "policies" / "defa
 ONNX_OPSET = 18
 ONNX_INPUT = "obs"
 ONNX_OUTPUT = "actions"
+SERVO_MEMBER_FIELDS = ("servo_dead_time_fraction", "servo_second_order_share", "servo_damping_ratio")
+"""The randomisation parameters that make a servo member (besides the latency)."""
+SIMULATED_SERVOJ = (2000.0, 0.03)
+"""servoj (gain, lookahead_time [s]) every simulated member stands for: the driver defaults with which the UR's
+≈ 35 ms was measured (robots/ur5e/ur5e.yaml). The randomisation does not model the settings, so another gain or
+lookahead lies outside every trained family until someone measures its member."""
 
 
 class _Strict(BaseModel):
@@ -223,6 +231,35 @@ class PolicyBundle:
             r = self.manifest.randomization.values["command_latency_s"]
             _require_inside((r["min"], r["max"]), latency_s, latency_s, 1e3, "ms",
                             f"{asked_by} gives a command latency of", "an arm's latency")
+
+    def require_trained_servo_member(self, control: ControlDescription, asked_by: str) -> None:
+        """Refuse an arm whose servo member (the latency's split, the smoothing's form and damping) or servoj settings
+        lie outside the family the policy trained on: the measured figures say the member decides whether the
+        policy holds the band (docs/evaluation.md, the `servo` grid). A bundle from before the family trained on
+        its nominal member only."""
+        values = self.manifest.randomization.values
+        trained = {name: values.get(name, {"min": spec.nominal, "max": spec.nominal})
+                   for name, spec in RandomizationConfig.specs().items() if name in SERVO_MEMBER_FIELDS}
+        servoj = control.servoj
+        if (servoj.gain, servoj.lookahead_time_s) != SIMULATED_SERVOJ:
+            raise ConfigError(f"{asked_by} sets servoj gain {servoj.gain:g}, lookahead_time {servoj.lookahead_time_s:g} "
+                              f"s, but this policy's servo family was simulated for gain {SIMULATED_SERVOJ[0]:g}, "
+                              f"lookahead_time {SIMULATED_SERVOJ[1]:g} s only; drive the arm with those settings")
+        member = control.servo_randomization()
+        fraction = trained["servo_dead_time_fraction"]
+        _require_inside((fraction["min"], fraction["max"]), member["servo_dead_time_fraction"],
+                        member["servo_dead_time_fraction"], 100.0, "% of the latency",
+                        f"{asked_by} gives a servo dead time (control.servo_model.dead_time_s) of",
+                        "an arm whose dead time's share of the latency is")
+        share = trained["servo_second_order_share"]
+        form = "second_order" if member["servo_second_order_share"] else "first_order"
+        if share["max" if form == "second_order" else "min"] == (0.0 if form == "second_order" else 1.0):
+            raise ConfigError(f"{asked_by} gives a {form} servo (control.servo_model.form), but this policy was "
+                              f"trained on the other form only; use a policy trained on {form} servos")
+        if form == "second_order":
+            zeta = trained["servo_damping_ratio"]
+            _require_inside((zeta["min"], zeta["max"]), member["servo_damping_ratio"], member["servo_damping_ratio"],
+                            1.0, "", f"{asked_by} gives a servo damping ratio of", "a damping ratio")
 
     def act(self, obs: np.ndarray) -> float | np.ndarray:
         """Δz [m] clipped to the trained bound, before the stateful action filter (`PolicyController` applies it):

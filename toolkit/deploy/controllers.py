@@ -53,6 +53,8 @@ def load_controller(name: str, policy_dir: Path | None, robot: RobotDescription,
         latency_s = robot.control.command_latency_s
         bundle.require_trained_command_latency(
             latency_s, f"the robot description ({robot.name}: control.command_latency_s) for policy {bundle_dir}")
+        bundle.require_trained_servo_member(robot.control, f"the robot description ({robot.name}) for policy "
+                                                           f"{bundle_dir}")
         return DeployController(PolicyController(bundle), m.control_rate_hz, m.history.history_len,
                                 m.history.history_stride, m.action.bound_m, f"policy {bundle_dir}",
                                 latency_s if m.observes_command_latency else None, m.history.pz_history_len,

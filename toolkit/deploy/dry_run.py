@@ -59,6 +59,7 @@ class DeployRequest:
     twin_seed: int = 0
     twin_start_z_m: float | None = None
     twin_report: Path | None = None
+    twin_servo: str | None = None
     log_dir: Path | None = None
     status: bool = True
 
@@ -141,8 +142,12 @@ def _validate(req: DeployRequest):
     if not req.dry_run and not req.shadow and (req.safety is None or not req.confirm_motion):
         raise ConfigError("refusing to command a real robot: a live run needs --confirm-motion and an explicit "
                               "--safety FILE (try --dry-run against the twin, or --shadow)")
-    if not req.dry_run and (req.twin_faults or req.twin_report or req.auto_rearm or req.twin_start_z_m is not None):
-        raise ConfigError("--twin-fault, --twin-report, --twin-start-z and --auto-rearm are for --dry-run only")
+    if not req.dry_run and (req.twin_faults or req.twin_report or req.auto_rearm or req.twin_start_z_m is not None
+                            or req.twin_servo is not None):
+        raise ConfigError("--twin-fault, --twin-report, --twin-start-z, --twin-servo and --auto-rearm are for "
+                          "--dry-run only")
+    if req.twin_servo is not None:
+        robot.control.with_servo_member(req.twin_servo, "--twin-servo")  # a bad member fails before anything starts
     limits = load_safety_limits(req.safety if req.safety is not None else shipped_limits_path(robot.name))
     rate = req.rate_hz or robot.control.rate_hz
     controller = load_controller(req.controller, req.policy, robot, rate, limits.force.desired_n)
@@ -209,6 +214,8 @@ def run_deploy(req: DeployRequest) -> dict[str, Any]:
             args += [a for f in req.twin_faults for a in ("--fault", f)]
             if req.twin_start_z_m is not None:
                 args += ["--start-z", str(req.twin_start_z_m)]
+            if req.twin_servo is not None:
+                args += ["--servo", req.twin_servo]
             twin = _child(args, env, workdir / "twin.log")
         if not req.shadow:
             dog = _child(["watchdog", "--robot", robot_arg, *safety_args, "--rate-hz", str(rate), "--timeout",

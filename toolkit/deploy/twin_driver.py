@@ -97,7 +97,9 @@ class TwinPlant:
 
         self.robot = robot
         self.config = EnvConfig()
-        self.core = AuscultationCore(robot, resolve_randomization(randomize), self.config, 1, seed, num_threads=1)
+        # The arm is the description's: its latency and servo member, whatever the patient's preset says.
+        randomization = resolve_randomization(randomize).pinned(**robot.control.servo_randomization())
+        self.core = AuscultationCore(robot, randomization, self.config, 1, seed, num_threads=1)
         self.line = DeployLine(robot, self.core.limits)
         z0 = self.line.home_z_m if start_z_m is None else start_z_m
         self.core.rest_arm_at(np.array([True]), self.line.joints_at(z0)[None])
