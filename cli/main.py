@@ -423,7 +423,7 @@ def watchdog(
 @user_errors
 def bench_eval(
     json_out: Annotated[bool, typer.Option("--json", help="Print JSON instead of text.")] = False,
-    grid: Annotated[str, typer.Option(help="paper | wide | sensitivity | a grid YAML file.")] = "paper",
+    grid: Annotated[str, typer.Option(help="paper | wide | sensitivity | servo | a grid YAML file.")] = "paper",
     repeats: Annotated[int, typer.Option(min=1, help="Runs of each worker count, alternated.")] = 2,
 ) -> None:
     """An evaluation grid with one worker process and with one per core, side by side: wall times, their ratio, and
@@ -459,7 +459,7 @@ def bench_loop(
 @user_errors
 def evaluate(
     policy: Annotated[Path | None, typer.Option(help="Policy bundle directory (default: the shipped policy).")] = None,
-    grid: Annotated[str, typer.Option(help="paper | wide | sensitivity | a grid YAML file.")] = "paper",
+    grid: Annotated[str, typer.Option(help="paper | wide | sensitivity | servo | a grid YAML file.")] = "paper",
     out: Annotated[Path | None, typer.Option(help="Output directory (default: eval/<time>-<grid>).")] = None,
     baselines: Annotated[Path | None, typer.Option(help="Baseline parameter file (default: the one the grid names, "
                                                  "tuned on its distribution, else the shipped paper-tuned one)."

@@ -13,6 +13,9 @@ SHORT_NAMES = {
     "amplitude": "amplitude_m",
     "noise": "ft_force_noise_n",
     "latency": "command_latency_s",
+    "dead_time": "servo_dead_time_fraction",
+    "second_order": "servo_second_order_share",
+    "zeta": "servo_damping_ratio",
     "tilt": "surface_tilt_deg",
     "desired_force": "desired_force_n",
 }

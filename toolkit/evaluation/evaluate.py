@@ -112,7 +112,7 @@ def run_evaluation(request: EvalRequest, progress: bool = False) -> dict:
         bundle.require_observation_layout(str(policy_dir))
         require_action_bound(bundle.manifest.action.bound_m, limits, f"policy {policy_dir}")
     for build in factories.values():
-        build(controller_context(grid.scenarios[:1], env_config))
+        build(controller_context(grid.scenarios[:1], env_config, grid.scenarios[0].latency_s))
 
     band_scenarios = achievable_band.band_scenarios() if request.band else []
     if POLICY_NAME in factories:

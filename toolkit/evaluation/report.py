@@ -94,6 +94,53 @@ def other_metrics_table(doc: dict) -> list[list[str]]:
     return rows
 
 
+def ended_text(episodes: Sequence[dict]) -> str:
+    """`1/3: FORCE_HARD 1` — the episodes the supervisor ended, out of all, by the fault kind that ended them."""
+    kinds: dict[str, int] = {}
+    for e in episodes:
+        if e["ended_by_supervisor"]:
+            for kind in [f.split(":")[0] for f in e["faults"]] + (["physics error"] if e["physics_error"] else []):
+                kinds[kind] = kinds.get(kind, 0) + 1
+    ended = sum(bool(e["ended_by_supervisor"]) for e in episodes)
+    return f"{ended}/{len(episodes)}" + (": " + ", ".join(f"{k} {n}" for k, n in kinds.items()) if kinds else "")
+
+
+def terminations_table(doc: dict) -> list[list[str]] | None:
+    """Per scenario and controller, the episodes the supervisor ended and the fault kinds; None when none ended."""
+    ok = [s for s in doc["scenarios"] if not s["error"]]
+    if not any(e["ended_by_supervisor"] for s in ok for c in s["controllers"].values() for e in c["episodes"]):
+        return None
+    rows = [["scenario", *map(label, doc["controllers"])]]
+    for s in ok:
+        rows.append([s["name"], *(ended_text(s["controllers"][c]["episodes"]) if c in s["controllers"] else "–"
+                                  for c in doc["controllers"])])
+    return rows
+
+
+def calibration_table(doc: dict) -> list[list[str]] | None:
+    """Each cell of a grid run in both calibration modes, the controllers' % within band side by side (episodes the
+    supervisor ended in brackets); None for a grid run in one mode."""
+    cells: dict[str, dict[bool, dict]] = {}
+    for s in doc["scenarios"]:
+        cells.setdefault(s.get("cell") or s["name"], {})[s.get("calibrated", True)] = s
+    if not any(len(modes) == 2 for modes in cells.values()):
+        return None
+    rows = [["cell", *(f"{label(c)} {mode}" for c in doc["controllers"] for mode in ("calibrated", "uncalibrated"))]]
+    for cell, modes in cells.items():
+        row = [cell]
+        for c in doc["controllers"]:
+            for calibrated in (True, False):
+                s = modes.get(calibrated)
+                if s is None or s["error"] or c not in s["controllers"]:
+                    row.append("–" if s is None or not s["error"] else "failed")
+                    continue
+                episodes = s["controllers"][c]["episodes"]
+                ended = sum(bool(e["ended_by_supervisor"]) for e in episodes)
+                row.append(f"{_fmt(mean_of(s, c, 'within_band_pct'), 1)} ({ended}/{len(episodes)} ended)")
+        rows.append(row)
+    return rows
+
+
 def conditions_table(scenarios: Sequence[dict]) -> list[list[str]]:
     rows = [["scenario", "base preset", "pinned", "latency [ms]", "F/T noise [N]", "mount", "event",
              "still randomised"]]
@@ -255,11 +302,22 @@ def write_report(doc: dict, out_dir: str | Path) -> list[Path]:
                             "scenario, seed and patient draw, so the differences pair up. ± is a 95 % interval "
                             "over the pairs; RMSE pairs only where both controllers settled.")),
                      ("table", paired)]
+    if (calibration := calibration_table(doc)) is not None:
+        sections += [("h", 2, "Calibrated against uncalibrated"),
+                     ("p", ("Each cell run twice on the same episodes: every controller told the cell's true command "
+                            "latency (calibrated), and told the robot description's nominal one (uncalibrated, an "
+                            "arm nobody measured). % of settled steps within ±0.5 N, mean over seeds; in brackets "
+                            "the episodes the supervisor ended.")),
+                     ("table", calibration)]
     sections += [("h", 2, "% of settled steps within ±0.5 N"), ("table", scenario_table(doc, doc["scenarios"],
                                                                                       "within_band_pct", 1)),
                  ("h", 2, "RMSE of the force error [N]"), ("table", scenario_table(doc, doc["scenarios"], "rmse_n", 3)),
-                 ("h", 2, "Other metrics (mean over scenarios)"), ("table", other_metrics_table(doc)),
-                 ("h", 2, "Figures")]
+                 ("h", 2, "Other metrics (mean over scenarios)"), ("table", other_metrics_table(doc))]
+    if (terminations := terminations_table(doc)) is not None:
+        sections += [("h", 2, "Supervisor terminations by kind"),
+                     ("p", "Episodes the supervisor ended, out of all, and the fault kinds that ended them."),
+                     ("table", terminations)]
+    sections.append(("h", 2, "Figures"))
     for i, name in enumerate(grid["traces"]):
         fig(f"fig6_traces_{i}", fig_traces(doc, name), f"Force tracking like the paper's Fig. 6: {name}.")
     fig("fig8_comparison", fig_comparison(doc), "Controller comparison like the paper's Fig. 8.")

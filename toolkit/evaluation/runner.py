@@ -36,6 +36,7 @@ from auscult.sim.core import AuscultationCore
 from auscult.env_config import EnvConfig
 from auscult.evaluation.metrics import EpisodeTrace, episode_metrics, offset_ceiling_pct
 from auscult.evaluation.scenarios import Scenario
+from auscult.observations import LATENCY_TERM
 from auscult.randomization import RandomizationConfig
 from auscult.robots import load_robot
 from auscult.safety.fault import describe as describe_faults
@@ -187,7 +188,14 @@ def _steps(scenario: Scenario, env_config: EnvConfig) -> int:
     return round(scenario.duration_s / env_config.control_dt_s)
 
 
-def controller_context(rows_scenarios: Sequence[Scenario], env_config: EnvConfig) -> ControllerContext:
+def told_latency_s(scenario: Scenario, nominal_latency_s: float) -> float:
+    """The command latency the controllers are told: the scenario's own when calibrated, else the robot
+    description's nominal one (an arm nobody measured)."""
+    return scenario.latency_s if scenario.calibrated else nominal_latency_s
+
+
+def controller_context(rows_scenarios: Sequence[Scenario], env_config: EnvConfig,
+                       nominal_latency_s: float) -> ControllerContext:
     skin = NOMINAL["stiffness_n_per_m"].nominal
     mount = NOMINAL["mount_stiffness_n_per_m"].nominal
     return ControllerContext(
@@ -195,7 +203,7 @@ def controller_context(rows_scenarios: Sequence[Scenario], env_config: EnvConfig
         terms=env_config.actor_terms(),
         nominal_stiffness_n_per_m=np.array([series_stiffness_n_per_m(skin, mount if s.spring_mount else None)
                                             for s in rows_scenarios]),
-        latency_s=np.array([s.latency_s for s in rows_scenarios]))
+        latency_s=np.array([told_latency_s(s, nominal_latency_s) for s in rows_scenarios]))
 
 
 def _run_batch(indices, scenarios, seeds, controllers, env_config, traces, progress, robot, results, done,
@@ -208,17 +216,23 @@ def _run_batch(indices, scenarios, seeds, controllers, env_config, traces, progr
     cfg = env_config.model_copy(update={"spring_mount": first.spring_mount,
                                         "episode_length_s": max(scenarios[i].duration_s for i in indices) + 1.0,
                                         "max_latency_s": max(env_config.max_latency_s, slowest_s + 0.01)})
-    core = AuscultationCore(load_robot(robot), [scenarios[j.scenario].randomization for j in jobs], cfg,
+    description = load_robot(robot)
+    nominal_latency_s = description.control.command_latency_s
+    core = AuscultationCore(description, [scenarios[j.scenario].randomization for j in jobs], cfg,
                             num_worlds=n, num_threads=threads)
     everyone = np.ones(n, dtype=bool)
     core.reset(everyone, world_seeds=[episode_seed(scenarios[j.scenario], j.seed) for j in jobs])
     drivers = []
     for key in controllers:
         rows = np.array([r for r, j in enumerate(jobs) if j.controller == key])
-        ctrl = controllers[key](controller_context([scenarios[jobs[r].scenario] for r in rows], cfg))
+        ctrl = controllers[key](controller_context([scenarios[jobs[r].scenario] for r in rows], cfg,
+                                                   nominal_latency_s))
         ctrl.reset(np.ones(rows.size, dtype=bool))
         drivers.append((rows, ctrl))
 
+    # The policy's latency input says what it is told, as the feed-forward's horizon does (controller_context).
+    latency_column = _latency_column(cfg)
+    uncalibrated = np.array([not scenarios[j.scenario].calibrated for j in jobs])
     dt = cfg.control_dt_s
     lengths = np.array([_steps(scenarios[j.scenario], cfg) for j in jobs])
     steps = int(lengths.max())
@@ -241,6 +255,8 @@ def _run_batch(indices, scenarios, seeds, controllers, env_config, traces, progr
         if hit.any():
             core.hooks.stiffness_scale[hit] = step_scale[hit]
         obs = core.actor_observation()
+        if latency_column is not None:
+            obs[uncalibrated, latency_column] = nominal_latency_s
         for rows, ctrl in drivers:
             dz[rows] = ctrl.act(obs[rows])
         result = core.step(dz)
@@ -285,6 +301,16 @@ def _run_batch(indices, scenarios, seeds, controllers, env_config, traces, progr
                 "force_n": _rounded(force[r, :length:TRACE_DECIMATION], 4),
                 "deformation_m": _rounded(deformation[r, :length:TRACE_DECIMATION], 7),
                 "ended_at_s": record["ended_at_s"]}
+
+
+def _latency_column(cfg: EnvConfig) -> int | None:
+    """The actor observation's column of the command-latency input, or None when it has none."""
+    offset = 0
+    for term in cfg.actor_terms():
+        if term.name == LATENCY_TERM.name:
+            return offset
+        offset += term.size
+    return None
 
 
 def _rounded(values: np.ndarray, digits: int) -> list[float]:

@@ -8,8 +8,11 @@ randomised stays randomised, the same draw for every controller: with `draws: pe
 seed shared by every scenario, so scenarios differ by their pinned values alone; with `draws: per_scenario` a draw
 per seed and scenario (salted with the scenario's name), so a grid of many scenarios covers many draws of the
 terms it leaves random. `baselines:` names the baselines file tuned for the grid's distribution (relative paths
-start at the grid's folder; default: the paper-tuned shipped file). A file that cannot be used raises ConfigError
-naming the file, the field and the problem.
+start at the grid's folder; default: the paper-tuned shipped file). `calibration:` says what every controller is told of
+the arm's command latency (the policy's latency input, the feed-forward's horizon): `calibrated` the scenario's
+true one, `uncalibrated` the robot description's nominal one, as on an arm nobody measured; a grid listing both runs
+every scenario in each (named `<scenario> · <mode>`, the same episodes). A file that cannot be used raises
+ConfigError naming the file, the field and the problem.
 """
 
 from __future__ import annotations
@@ -31,7 +34,7 @@ from auscult.errors import ConfigError
 from auscult.randomization import PRESETS, RandomizationConfig, load_randomization
 
 GRID_DIR = Path(__file__).resolve().parent / "grids"
-SHIPPED_GRIDS = ("paper", "wide", "sensitivity")
+SHIPPED_GRIDS = ("paper", "wide", "sensitivity", "servo")
 ALIASES = {full: short for short, full in SHORT_NAMES.items()}
 """Full field name → short alias, for scenario names."""
 
@@ -61,6 +64,9 @@ class ScenarioEntry(_Strict):
     stiffness_step: StiffnessStep | None = None
 
 
+Calibration = Literal["calibrated", "uncalibrated"]
+
+
 class GridFile(_Strict):
     """A grid file's schema."""
 
@@ -78,6 +84,9 @@ class GridFile(_Strict):
     traces: list[str] = Field(default_factory=list, description="scenarios whose first seed's traces are kept")
     baselines: str | None = Field(None, description="the baselines' tuned parameters for this grid (a file, relative "
                                                     "to the grid's folder; default: the paper-tuned shipped file)")
+    calibration: list[Calibration] = Field(["calibrated"], min_length=1, description=(
+        "what the controllers are told of the latency: the true one, the robot description's nominal one, or both "
+        "(each scenario run in each)"))
 
 
 @dataclass(frozen=True)
@@ -94,6 +103,10 @@ class Scenario:
     cycles: int = 3
     draw_salt: int | None = None
     """Mixed into every episode seed of this scenario (`draws: per_scenario`); None: the seed alone."""
+    calibrated: bool = True
+    """Whether the controllers are told the true latency (else the robot description's nominal one)."""
+    cell: str = ""
+    """The scenario's name without its calibration mode (its name where the grid has one mode)."""
 
     @property
     def period_s(self) -> float:
@@ -123,7 +136,8 @@ class Scenario:
                 "stiffness_step": self.stiffness_step.model_dump() if self.stiffness_step else None,
                 "cycles": self.cycles, "period_s": self.period_s, "latency_s": self.latency_s,
                 "ft_force_noise_n": self.value("ft_force_noise_n"),
-                "randomized_terms": self.randomization.randomized_fields(), "draw_salt": self.draw_salt}
+                "randomized_terms": self.randomization.randomized_fields(), "draw_salt": self.draw_salt,
+                "calibrated": self.calibrated, "cell": self.cell or self.name}
 
 
 @dataclass(frozen=True)
@@ -176,6 +190,8 @@ def load_grid(name_or_path: str | Path) -> Grid:
                         f"{', '.join(map(repr, names[:6]))}{', ...' if len(names) > 6 else ''}")
     if len(set(spec.seeds)) != len(spec.seeds):
         problems.append(f"{source}: seeds: repeated seed(s) in {spec.seeds}")
+    if len(set(spec.calibration)) != len(spec.calibration):
+        problems.append(f"{source}: calibration: repeated mode(s) in {spec.calibration}")
     baselines = None
     if spec.baselines is not None:
         baselines = _beside(path, spec.baselines)
@@ -187,6 +203,12 @@ def load_grid(name_or_path: str | Path) -> Grid:
     if spec.draws == "per_scenario":
         scenarios = [dataclasses.replace(s, draw_salt=scenario_salt(s.name)) for s in scenarios]
     traces = tuple(spec.traces) or (names[0],)
+    if len(spec.calibration) > 1:
+        scenarios = [dataclasses.replace(s, name=f"{s.name} · {mode}", cell=s.name, calibrated=mode == "calibrated")
+                     for s in scenarios for mode in spec.calibration]
+        traces = tuple(f"{t} · {mode}" for t in traces for mode in spec.calibration)
+    else:
+        scenarios = [dataclasses.replace(s, calibrated=spec.calibration[0] == "calibrated") for s in scenarios]
     name = path.stem if path.parent != GRID_DIR else str(name_or_path)
     return Grid(name, source, spec.description, tuple(scenarios), tuple(spec.seeds), traces, baselines)
 
