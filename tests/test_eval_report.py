@@ -226,3 +226,32 @@ def test_the_terminal_summary_says_when_a_baseline_ran_untuned(evaluated):
     doc = copy.deepcopy(doc)
     doc["baselines"][baseline]["tuning"] = None
     assert f"note: {baseline} ran on designed defaults, untuned" in format_summary(doc)
+
+
+def _episode(ended: bool, faults=(), physics_error=False, band=50.0):
+    return {"ended_by_supervisor": ended, "faults": list(faults), "physics_error": physics_error,
+            "within_band_pct": band}
+
+
+def test_terminations_are_reported_by_the_fault_kind_that_ended_them():
+    from auscult.evaluation.report import ended_text
+
+    episodes = [_episode(True, ["FORCE_HARD: contact force above the hard limit"]), _episode(False),
+                _episode(True, ["FORCE_HARD: x", "SENSOR_LIE: y"]), _episode(True, [], physics_error=True)]
+    assert ended_text(episodes) == "3/4: FORCE_HARD 2, SENSOR_LIE 1, physics error 1"
+    assert ended_text([_episode(False)]) == "0/1"
+
+
+def test_a_grid_in_both_calibration_modes_reports_them_side_by_side():
+    from auscult.evaluation.report import calibration_table
+
+    def scenario(cell, calibrated, band, ended):
+        episodes = [_episode(ended, ["FORCE_HARD: x"] if ended else [], band=band)]
+        return {"name": f"{cell} · {'calibrated' if calibrated else 'uncalibrated'}", "cell": cell,
+                "calibrated": calibrated, "error": None,
+                "controllers": {"ppo": {"episodes": episodes, "summary": {"within_band_pct": {"mean": band}}}}}
+
+    doc = {"controllers": ["ppo"], "scenarios": [scenario("a", True, 99.0, False), scenario("a", False, 10.0, True)]}
+    assert calibration_table(doc) == [["cell", "PPO policy calibrated", "PPO policy uncalibrated"],
+                                      ["a", "99.0 (0/1 ended)", "10.0 (1/1 ended)"]]
+    assert calibration_table({"controllers": ["ppo"], "scenarios": doc["scenarios"][:1]}) is None

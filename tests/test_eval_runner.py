@@ -126,3 +126,38 @@ def test_a_worker_that_dies_loses_only_its_own_scenarios():
     assert died.error == "evaluation worker died (exit code 3)" and not died.episodes
     assert fine.error is None and fine.episodes["dies"][0]["seed"] == 7
     assert bar.n == pytest.approx(2.0)
+
+
+class _Recorder:
+    """Records what a controller is told: its context's latency and the observation's latency input."""
+
+    name = "recorder"
+    seen: list = []
+
+    def __init__(self, context: ControllerContext):
+        self.context = context
+        _Recorder.seen.append(self)
+        self.latency_inputs = []
+
+    def reset(self, mask):
+        pass
+
+    def act(self, obs):
+        self.latency_inputs.append(obs[:, -1].copy())
+        return np.zeros(obs.shape[0])
+
+
+def test_uncalibrated_scenarios_tell_every_controller_the_nominal_latency_not_the_true_one():
+    """The feed-forward's horizon (the context) and the policy's latency input (the observation) both read the
+    robot description's 35 ms in an uncalibrated scenario, the scenario's own latency in a calibrated one; the
+    plant is the scenario's either way, so the two modes meet the same episode."""
+    true = _scenario("true", latency=0.05)
+    told = dataclasses.replace(true, name="told", calibrated=False)
+    _Recorder.seen = []
+    results = run_scenarios([true, told], seeds=(7,), controllers={"r": _Recorder},
+                            env_config=EnvConfig(observe_command_latency=True))
+    assert all(r.error is None for r in results)
+    (recorder,) = _Recorder.seen
+    np.testing.assert_array_equal(recorder.context.latency_s, [0.05, 0.035])
+    np.testing.assert_array_equal(recorder.latency_inputs[0], [0.05, 0.035])
+    assert [r.episodes["r"][0]["drawn"] for r in results] == [{}, {}]

@@ -92,3 +92,28 @@ def test_a_grid_names_its_baselines_file_relative_to_its_own_folder(tmp_path, mo
     (tmp_path / "grids" / "mine.yaml").write_text("seeds: [1]\nbaselines: ../tuned.yaml\naxes: {period: [3]}\n")
     monkeypatch.chdir(tmp_path / "grids")  # wherever it is run from
     assert load_grid(tmp_path / "grids" / "mine.yaml").baselines.resolve() == (tmp_path / "tuned.yaml").resolve()
+
+
+def test_servo_grid_runs_every_cell_calibrated_and_uncalibrated_on_the_same_episodes():
+    grid = load_grid("servo")
+    assert len(grid.scenarios) == 2 * (4 * 3 + 4) and set(grid.seeds).isdisjoint({0, 1, 2, 1000, 2000, 3000})
+    cells = {}
+    for s in grid.scenarios:
+        cells.setdefault(s.cell, []).append(s)
+        assert s.name == f"{s.cell} · {'calibrated' if s.calibrated else 'uncalibrated'}"
+        assert s.draw_salt is None  # both modes meet the same episode
+        r = s.randomization
+        assert r.randomized_fields() == [] and r.stiffness_n_per_m.min == 3800 and r.period_s.min == 4
+    assert all([m.calibrated for m in modes] == [True, False] for modes in cells.values())
+    latencies = sorted({s.latency_s for s in grid.scenarios})
+    assert latencies == [0.02, 0.035, 0.05, 0.06]
+    second = [s for s in grid.scenarios if s.value("servo_second_order_share") == 1.0]
+    assert len(second) == 8 and {s.value("servo_damping_ratio") for s in second} == {0.6}
+    assert {s.value("servo_dead_time_fraction") for s in grid.scenarios} == {0.1, 0.5, 0.9}
+
+
+def test_a_repeated_calibration_mode_is_one_line(tmp_path):
+    path = tmp_path / "g.yaml"
+    path.write_text("seeds: [1]\naxes: {period: [3]}\ncalibration: [calibrated, calibrated]\n")
+    with pytest.raises(ConfigError, match="calibration: repeated mode"):
+        load_grid(path)
