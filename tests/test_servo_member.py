@@ -147,3 +147,36 @@ def test_a_bundle_trained_on_the_family_accepts_members_inside_it():
     trained.require_trained_servo_member(control, "desc")
     with pytest.raises(ConfigError, match="damping ratio of 0.3"):
         trained.require_trained_servo_member(control.with_servo_member("damping=0.3", "x"), "desc")
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--dry-run", "--twin-servo", "dead_time_fraction=2"], "--twin-servo: dead_time_fraction: 2 is outside [0, 1]"),
+    (["--twin-servo", "form=second_order", "--shadow"], "--twin-servo and --auto-rearm are for --dry-run only"),
+])
+def test_deploy_refuses_a_bad_twin_servo_in_one_line_before_anything_starts(args, message):
+    result = CliRunner().invoke(app, ["deploy", "--robot", "ur5e", "--duration", "1", *args])
+    assert result.exit_code == 1
+    lines = result.output.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], result.output
+
+
+def test_the_dry_run_hands_the_twin_its_servo_member(monkeypatch, tmp_path):
+    import os
+
+    from auscult.deploy import dry_run, ros_io
+
+    for key in ros_io.localhost_only_env(0):  # the dry run sets these for its children: restored after the test
+        monkeypatch.setenv(key, os.environ.get(key, ""))
+    started = []
+
+    def child(args, env, log):
+        started.append(args)
+        raise RuntimeError("stop after the twin's command line")
+
+    monkeypatch.setattr(dry_run, "_child", child)
+    request = dry_run.DeployRequest(robot="ur5e", dry_run=True, duration_s=1.0, log_dir=tmp_path,
+                                    twin_servo="dead_time_fraction=0.9,form=second_order,damping=0.6", status=False)
+    with pytest.raises(RuntimeError, match="twin's command line"):
+        dry_run.run_deploy(request)
+    assert started[0][0] == "sim-driver"
+    assert started[0][started[0].index("--servo") + 1] == "dead_time_fraction=0.9,form=second_order,damping=0.6"
