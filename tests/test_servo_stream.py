@@ -91,7 +91,8 @@ def test_a_ramp_lags_by_the_total_latency_in_either_form(latency_s, fraction, se
     t_s = substep_times(out.size)
     rate_per_s = 1e-3 / DT_CONTROL_S
     lag_s = (rate_per_s * t_s[-1] - out[-1]) / rate_per_s  # command k was issued at k·period
-    assert lag_s == pytest.approx(latency_s, abs=DT_CONTROL_S / SUBSTEPS)
+    # The smoothing reads each substep's input at its end: half a substep ahead of a continuous lag.
+    assert lag_s == pytest.approx(latency_s, abs=0.5 * DT_CONTROL_S / SUBSTEPS + 1e-6)
 
 
 def _ramp_punctual_and_jittered(steps: int, seed: int, smoothing_s: float = NOMINAL_SMOOTHING_S

@@ -79,13 +79,14 @@ class ServoStream:
         period_s = self.substeps * self.substep_dt_s
         # Interpolating toward the newest command needs it to be one control period old: that is the floor of the
         # dead time, and the smoothing gets what is left of the latency above it.
-        delay = np.maximum(fraction * latency, period_s)
-        # A slow motion then lags by the latency, as UR measured it. Rounded to 1 ps: latency − dead time leaves a
-        # 1-ulp remainder (0.035 − 0.005 = 0.030000000000000002), and in the closed loop such a difference grows into
-        # visibly different episodes (0.2 points in band); rounded, the nominal member is bit for bit the 0.03 s of
-        # the releases before the family.
-        tau = np.round(np.maximum(latency - delay, 0.0), 12)
-        self._delay_sub[mask] = np.round(delay / self.substep_dt_s).astype(np.int64)
+        delay_sub = np.round(np.maximum(fraction * latency, period_s) / self.substep_dt_s).astype(np.int64)
+        # The smoothing takes the latency left after the dead time as the substeps play it, so a slow motion lags by
+        # the latency exactly, as UR measured it. Rounded to 1 ps: latency − dead time leaves a 1-ulp remainder
+        # (0.035 − 0.005 = 0.030000000000000002), and in the closed loop such a difference grows into visibly
+        # different episodes (0.2 points in band); rounded, the nominal member is bit for bit the 0.03 s of the
+        # releases before the family.
+        tau = np.round(np.maximum(latency - delay_sub * self.substep_dt_s, 0.0), 12)
+        self._delay_sub[mask] = delay_sub
         self._jitter_sub[mask] = np.round(jitter / self.substep_dt_s).astype(np.int64)
         self._inv_tau[mask] = np.where(tau > 0, 1.0 / np.maximum(tau, 1e-12), 0.0)
         self._alpha[mask] = np.where(tau > 0, -np.expm1(-self.substep_dt_s / np.maximum(tau, 1e-12)), 1.0)
