@@ -75,9 +75,9 @@ def main() -> None:
 @user_errors
 def check_config(
     files: Annotated[list[Path], typer.Argument(help="YAML files: randomisation presets, env configs, "
-                                                        "safety-limit files, training configs, evaluation grids "
-                                                        "or baseline parameter files.")],
-    kind: Annotated[str, typer.Option(help="auto | randomization | env | safety | train | baselines | grid")
+                                                        "safety-limit files, training configs, evaluation grids, "
+                                                        "baseline parameter files or robot descriptions.")],
+    kind: Annotated[str, typer.Option(help="auto | randomization | env | safety | train | baselines | grid | robot")
                     ] = "auto",
 ) -> None:
     """Validate configuration files without running anything; report every problem at once."""
@@ -333,6 +333,8 @@ def deploy(
                                                          "KIND@\\[c]START[:DURATION][=VALUE]; repeatable.")] = None,
     twin_randomize: Annotated[str, typer.Option(help="Dry run: the twin's patient (randomisation preset).")] = "paper",
     twin_seed: Annotated[int, typer.Option(help="Dry run: the twin's seed.")] = 0,
+    twin_servo: Annotated[str | None, typer.Option(help="Dry run: the twin's servo member (as sim-driver --servo); "
+                                                   "default: the robot description's.")] = None,
     twin_start_z: Annotated[float | None, typer.Option(help="Dry run: the twin's start flange height \\[m] "
                                                        "(default: the home pose).")] = None,
     twin_report: Annotated[Path | None, typer.Option(help="Dry run: where the twin writes its report.")] = None,
@@ -355,8 +357,13 @@ def deploy(
         summary_json=summary_json, domain_id=domain_id, connect_timeout_s=connect_timeout,
         watchdog_timeout_s=watchdog_timeout, auto_rearm=auto_rearm, twin_faults=list(twin_fault or []),
         twin_randomize=twin_randomize, twin_seed=twin_seed, twin_start_z_m=twin_start_z, twin_report=twin_report,
-        log_dir=log_dir, status=not quiet))
+        twin_servo=twin_servo, log_dir=log_dir, status=not quiet))
     typer.echo(format_summary(summary))
+
+
+SERVO_MEMBER_HELP = ("The servo member the twin runs instead of the robot description's control.servo_model, e.g. "
+                     "dead_time_fraction=0.9,form=second_order,damping=0.6 (keys: dead_time_fraction, dead_time_s, "
+                     "form, damping).")
 
 
 @app.command("sim-driver")
@@ -375,6 +382,7 @@ def sim_driver(
     runtime_pid: Annotated[int | None, typer.Option(help="Process the runtime_kill fault kills.")] = None,
     parent_pid: Annotated[int | None, typer.Option(help="Exit 3 s after this process ends.")] = None,
     report: Annotated[Path | None, typer.Option(help="Write the twin's JSON report here at exit.")] = None,
+    servo: Annotated[str | None, typer.Option(help=SERVO_MEMBER_HELP)] = None,
 ) -> None:
     """Serve the UR driver's ROS 2 topics and services from the MuJoCo patient scene (the dry run's twin)."""
     from auscult.deploy.twin_driver import run_sim_driver
@@ -384,7 +392,10 @@ def sim_driver(
     _require("--duration", duration, above=0.0)
     _require("--start-z", start_z)
     _require("--ft-bias", ft_bias)
-    run_sim_driver(load_robot(robot), randomize, seed, list(fault or []), runtime_pid, parent_pid, duration, report,
+    desc = load_robot(robot)
+    if servo is not None:
+        desc = desc.model_copy(update={"control": desc.control.with_servo_member(servo, "--servo")})
+    run_sim_driver(desc, randomize, seed, list(fault or []), runtime_pid, parent_pid, duration, report,
                    start_z, ft_bias)
 
 
@@ -417,7 +428,7 @@ def watchdog(
 @user_errors
 def bench_eval(
     json_out: Annotated[bool, typer.Option("--json", help="Print JSON instead of text.")] = False,
-    grid: Annotated[str, typer.Option(help="paper | wide | sensitivity | a grid YAML file.")] = "paper",
+    grid: Annotated[str, typer.Option(help="paper | wide | sensitivity | servo | a grid YAML file.")] = "paper",
     repeats: Annotated[int, typer.Option(min=1, help="Runs of each worker count, alternated.")] = 2,
 ) -> None:
     """An evaluation grid with one worker process and with one per core, side by side: wall times, their ratio, and
@@ -453,7 +464,7 @@ def bench_loop(
 @user_errors
 def evaluate(
     policy: Annotated[Path | None, typer.Option(help="Policy bundle directory (default: the shipped policy).")] = None,
-    grid: Annotated[str, typer.Option(help="paper | wide | sensitivity | a grid YAML file.")] = "paper",
+    grid: Annotated[str, typer.Option(help="paper | wide | sensitivity | servo | a grid YAML file.")] = "paper",
     out: Annotated[Path | None, typer.Option(help="Output directory (default: eval/<time>-<grid>).")] = None,
     baselines: Annotated[Path | None, typer.Option(help="Baseline parameter file (default: the one the grid names, "
                                                  "tuned on its distribution, else the shipped paper-tuned one)."
@@ -463,7 +474,7 @@ def evaluate(
     no_band: Annotated[bool, typer.Option("--no-band", help="Skip the achievable-band sweeps (noise, latency, "
                                           "spring mount).")] = False,
     env: Annotated[Path | None, typer.Option(help="YAML of env settings to change, as a training config's `env:` "
-                                             "(e.g. pipeline: {servo_smoothing_s: 0.004}).")] = None,
+                                             "(e.g. pipeline: {filter_measurement_noise_n: 1.0}).")] = None,
     video: Annotated[float | None, typer.Option("--video", help="Also film this many seconds of the policy in the "
                                                "grid's first traced scenario (clip.mp4, shown in report.html; "
                                                "needs the video extra).")] = None,

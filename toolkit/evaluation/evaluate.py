@@ -109,7 +109,7 @@ def run_evaluation(request: EvalRequest, progress: bool = False) -> dict:
         bundle.require_observation_layout(str(policy_dir))
         require_action_bound(bundle.manifest.action.bound_m, limits, f"policy {policy_dir}")
     for build in factories.values():
-        build(controller_context(grid.scenarios[:1], env_config))
+        build(controller_context(grid.scenarios[:1], env_config, grid.scenarios[0].latency_s))
 
     clip = _clip_setup(request, grid, policy_dir, env_config) if request.clip_seconds is not None else None
 
