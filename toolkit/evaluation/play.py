@@ -100,7 +100,8 @@ def setup(settings: PlaySettings, scenario: Scenario | None = None, env_config: 
         scenario = Scenario("play", {}, resolve_randomization(settings.randomize), settings.randomize)
     config = (env_config or EnvConfig()).model_copy(update={"spring_mount": scenario.spring_mount})
     env = UR5eAuscultationEnv(randomize=scenario.randomization, config=config, policy_bundle=settings.policy_dir)
-    controller = factories[settings.controller](controller_context([scenario], env.env_config))
+    controller = factories[settings.controller](controller_context([scenario], env.env_config,
+                                                                   env.core.robot.control.command_latency_s))
     return _Setup(env, controller, scenario, world_seed if world_seed is not None else [settings.seed])
 
 
