@@ -23,6 +23,9 @@ the world): `wrench_dropout` (no wrench published), `stale_wrench=S` (the wrench
 `runtime_kill` (SIGKILL to --runtime-pid), `bias_drift=R` (the sensor's reading drifts low at R newtons per second
 for the duration, then keeps that offset: the lying sensor that only the spring mount's switch, or the geometric
 limits, can catch).
+
+One module above 500 lines: the plant without ROS (`TwinPlant`) and the node serving it share the driver's interface
+from the description, and the fault schedule acts on both within one tick.
 """
 
 from __future__ import annotations

@@ -83,7 +83,7 @@ def _fault_rng(core_seed: int, world: int, kind: str) -> np.random.Generator:
 def _check_kinds(kinds: Sequence[str], what: str) -> None:
     unknown = [k for k in dict.fromkeys(kinds) if k not in KINDS]
     if unknown:
-        raise ConfigError(f"{what}unknown fault kind(s) {', '.join(sorted(unknown))}; known: {', '.join(KINDS)}")
+        raise ConfigError(f"{what}unknown fault kind(s) {', '.join(unknown)}; known: {', '.join(KINDS)}")
 
 
 @dataclass
