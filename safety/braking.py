@@ -18,68 +18,92 @@ excursion exists only when the axis starts moving backwards while accelerating f
 
 from __future__ import annotations
 
-from types import ModuleType
+import math
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .elementwise import FloatOps, evaluate
+from auscult.compiled import kernel
+
+from .elementwise import cbrt, flat_inputs, maximum, minimum, power
 
 Array = NDArray[np.float64]
-Ops = type[FloatOps] | ModuleType  # numpy, or its float twin (`auscult.safety.elementwise`)
 
 
+@kernel
 def _advance(x, v, a, jerk, t):
     """State after t seconds at constant jerk."""
     return x + t * (v + t * (a / 2 + t * jerk / 6)), v + t * (a + t * jerk / 2), a + jerk * t
 
 
-def _mirrored(ops: Ops, v, a, jerk):
+@kernel
+def _mirrored(v, a, jerk):
     """Sign s and (s·v, s·a) such that the stop lowers s·v (see the module docstring)."""
-    sign = ops.where(v + a * ops.abs(a) / (2 * jerk) < 0, -1.0, 1.0)
+    sign = -1.0 if v + a * abs(a) / (2 * jerk) < 0 else 1.0
     return sign, sign * v, sign * a
 
 
-def _segments(ops: Ops, v, a, accel, jerk):
+@kernel
+def _segments(v, a, accel, jerk):
     """(jerk, duration) of the three segments of the stop, for mirrored states."""
-    peak_sq = ops.maximum(a * a / 2 + v * jerk, 0.0)
-    a_peak = -ops.sqrt(ops.minimum(peak_sq, accel * accel))
-    hold_s = ops.maximum((peak_sq - accel * accel) / (jerk * accel), 0.0)
-    return ((-jerk, ops.maximum((a - a_peak) / jerk, 0.0)), (0.0, hold_s), (jerk, -a_peak / jerk))
+    peak_sq = maximum(a * a / 2 + v * jerk, 0.0)
+    a_peak = -math.sqrt(minimum(peak_sq, accel * accel))
+    hold_s = maximum((peak_sq - accel * accel) / (jerk * accel), 0.0)
+    return ((-jerk, maximum((a - a_peak) / jerk, 0.0)), (0.0, hold_s), (jerk, -a_peak / jerk))
 
 
-def excursion_form(ops: Ops, speed, accel, max_accel, jerk):
-    """`stopping_excursion_m` as a closed form for `elementwise.evaluate`."""
-    sign, v, a = _mirrored(ops, speed, accel, jerk)
+@kernel
+def excursion_form(speed, accel, max_accel, jerk):
+    """`stopping_excursion_m` of one axis."""
+    sign, v, a = _mirrored(speed, accel, jerk)
     state = (0.0, v, a)
-    for seg_jerk, seg_s in _segments(ops, v, a, max_accel, jerk):
+    for seg_jerk, seg_s in _segments(v, a, max_accel, jerk):
         state = _advance(*state, seg_jerk, seg_s)
     # Starting backwards (v < 0 < a): the lowest point is where the speed first reaches zero, early in segment one.
-    crossing_s = ops.where(v < 0, (a - ops.sqrt(ops.maximum(a * a + 2 * v * jerk, 0.0))) / jerk, 0.0)
+    crossing_s = (a - math.sqrt(maximum(a * a + 2 * v * jerk, 0.0))) / jerk if v < 0 else 0.0
     back = _advance(0.0, v, a, -jerk, crossing_s)[0]
-    lowest, highest = ops.minimum(back, 0.0), ops.maximum(state[0], 0.0)
-    return ops.where(sign > 0, lowest, -highest), ops.where(sign > 0, highest, -lowest)
+    lowest, highest = minimum(back, 0.0), maximum(state[0], 0.0)
+    return (lowest, highest) if sign > 0 else (-highest, -lowest)
+
+
+@kernel
+def _excursions(speed, accel, max_accel, jerk):
+    lowest, highest = np.empty(speed.size), np.empty(speed.size)
+    for i in range(speed.size):
+        lowest[i], highest[i] = excursion_form(speed[i], accel[i], max_accel[i], jerk[i])
+    return lowest, highest
 
 
 def stopping_excursion_m(
     speed_m_per_s: ArrayLike, accel_m_per_s2: ArrayLike, max_accel_m_per_s2: ArrayLike, max_jerk_m_per_s3: ArrayLike
 ) -> tuple[Array, Array]:
     """(lowest, highest) position offset reached during the stop; lowest ≤ 0 ≤ highest."""
-    return evaluate(excursion_form, speed_m_per_s, accel_m_per_s2, max_accel_m_per_s2, max_jerk_m_per_s3)
+    shape, inputs = flat_inputs(speed_m_per_s, accel_m_per_s2, max_accel_m_per_s2, max_jerk_m_per_s3)
+    return tuple(x.reshape(shape) for x in _excursions(*inputs))
 
 
-def brake_form(ops: Ops, speed, accel, dt_s, max_accel, jerk):
-    """`brake_step` as a closed form."""
-    sign, v, a = _mirrored(ops, speed, accel, jerk)
+@kernel
+def brake_form(speed, accel, dt_s, max_accel, jerk):
+    """`brake_step` of one axis."""
+    sign, v, a = _mirrored(speed, accel, jerk)
     state = (0.0, v, a)
     left_s = dt_s
-    for seg_jerk, seg_s in _segments(ops, v, a, max_accel, jerk):
-        step_s = ops.minimum(left_s, seg_s)
+    for seg_jerk, seg_s in _segments(v, a, max_accel, jerk):
+        step_s = minimum(left_s, seg_s)
         state = _advance(*state, seg_jerk, step_s)
         left_s = left_s - step_s
-    stopped = left_s > 0
     dz, v_new, a_new = state
-    return sign * dz, ops.where(stopped, 0.0, sign * v_new), ops.where(stopped, 0.0, sign * a_new)
+    if left_s > 0:  # stopped within the cycle
+        return sign * dz, 0.0, 0.0
+    return sign * dz, sign * v_new, sign * a_new
+
+
+@kernel
+def _brake_steps(speed, accel, dt_s, max_accel, jerk):
+    dz, v, a = np.empty(speed.size), np.empty(speed.size), np.empty(speed.size)
+    for i in range(speed.size):
+        dz[i], v[i], a[i] = brake_form(speed[i], accel[i], dt_s[i], max_accel[i], jerk[i])
+    return dz, v, a
 
 
 def brake_step(
@@ -90,19 +114,30 @@ def brake_step(
     max_jerk_m_per_s3: ArrayLike,
 ) -> tuple[Array, Array, Array]:
     """(Δz, speed, accel) one cycle into the stop; exactly at rest once the stop is over."""
-    return evaluate(brake_form, speed_m_per_s, accel_m_per_s2, dt_s, max_accel_m_per_s2, max_jerk_m_per_s3)
+    shape, inputs = flat_inputs(speed_m_per_s, accel_m_per_s2, dt_s, max_accel_m_per_s2, max_jerk_m_per_s3)
+    return tuple(x.reshape(shape) for x in _brake_steps(*inputs))
 
 
-def stoppable_form(ops: Ops, distance, accel, jerk):
-    """`stoppable_speed_m_per_s` as a closed form."""
-    d = ops.maximum(distance, 0.0)
-    short = ops.cbrt(jerk * d * d)
-    long = ops.sqrt(accel**4 / (4 * jerk**2) + 2 * d * accel) - accel**2 / (2 * jerk)
-    return ops.where(d <= accel**3 / jerk**2, short, long)
+@kernel
+def stoppable_form(distance, accel, jerk):
+    """`stoppable_speed_m_per_s` of one axis."""
+    d = maximum(distance, 0.0)
+    if d <= power(accel, 3) / power(jerk, 2):
+        return cbrt(jerk * d * d)
+    return math.sqrt(power(accel, 4) / (4 * power(jerk, 2)) + 2 * d * accel) - power(accel, 2) / (2 * jerk)
+
+
+@kernel
+def _stoppable_speeds(distance, accel, jerk):
+    speed = np.empty(distance.size)
+    for i in range(distance.size):
+        speed[i] = stoppable_form(distance[i], accel[i], jerk[i])
+    return speed
 
 
 def stoppable_speed_m_per_s(
     distance_m: ArrayLike, max_accel_m_per_s2: ArrayLike, max_jerk_m_per_s3: ArrayLike
 ) -> Array:
     """Highest steady speed (a = 0) whose stop fits in distance_m: the inverse of D(v) in the module docstring."""
-    return evaluate(stoppable_form, distance_m, max_accel_m_per_s2, max_jerk_m_per_s3)
+    shape, inputs = flat_inputs(distance_m, max_accel_m_per_s2, max_jerk_m_per_s3)
+    return _stoppable_speeds(*inputs).reshape(shape)

@@ -9,7 +9,7 @@ finite sample re-initialises it at that measurement (docs/safety.md §4), since 
 no evidence about the force after it.
 
 `ForceKalmanFilter` wraps filterpy for the per-robot path; `BatchForceKalmanFilter` writes the same 2x2 algebra out
-for N environments at once, where a Python call per env would cost too much.
+for N environments at once, as one compiled loop (`elementwise`), where a Python call per env would cost too much.
 """
 
 from __future__ import annotations
@@ -23,7 +23,9 @@ from filterpy.common import Q_continuous_white_noise
 from filterpy.kalman import KalmanFilter
 from numpy.typing import ArrayLike, NDArray
 
-from .elementwise import evaluate, per_element
+from auscult.compiled import kernel
+
+from .elementwise import per_element, power
 
 Array = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -160,31 +162,35 @@ class BatchForceKalmanFilter:
     def update(self, measured_force_n: ArrayLike) -> FilterOutput:
         """Filter one sample per env; NaN/inf entries predict only and re-initialise at their next finite sample."""
         z = per_element(measured_force_n, self._n)
-        *state, valid = evaluate(_kalman_step, z, self._force, self._rate, self._p11, self._p12, self._p22,
-                                 self._initialised, self._r, self._q, self._p_rate0, self._dt_s)
+        state, valid = _kalman_step(z, self._force, self._rate, self._p11, self._p12, self._p22, self._initialised,
+                                    self._r, self._q, self._p_rate0, self._dt_s)
         self._force, self._rate, self._p11, self._p12, self._p22 = state
         self._initialised = valid
         return FilterOutput(self._force.copy(), self._rate.copy(), valid.copy())
 
 
-def _kalman_step(ops, z, force, rate, p11, p12, p22, initialised, r, q, p_rate0, dt):
-    """One predict + update of the 2x2 filter in closed form (`elementwise.evaluate`): the new state and covariance,
-    and whether z was finite."""
-    valid = abs(z) < math.inf  # False for NaN and ±inf
-    # Predict: x ← F x, P ← F P Fᵀ + Q.
-    force = force + dt * rate
-    p11 = p11 + dt * (2 * p12 + dt * p22) + q * dt**3 / 3
-    p12 = p12 + dt * p22 + q * dt**2 / 2
-    p22 = p22 + q * dt
-    # Update with H = [1, 0]: S = p11 + R, K = [p11, p12] / S, P ← (I − K H) P.
-    s = p11 + r
-    k1, k2 = p11 / s, p12 / s
-    innovation = ops.where(valid, z, force) - force
-    update = valid & initialised
-    start = valid & (initialised == False)  # noqa: E712 (not `~`: on a Python bool it is an int)
-    return (ops.where(update, force + k1 * innovation, ops.where(start, z, force)),
-            ops.where(update, rate + k2 * innovation, ops.where(start, 0.0, rate)),
-            ops.where(update, k1 * r, ops.where(start, r, p11)),
-            ops.where(update, k2 * r, ops.where(start, 0.0, p12)),
-            ops.where(update, p22 - k2 * p12, ops.where(start, p_rate0, p22)),
-            valid)
+@kernel
+def _kalman_step(z, force, rate, p11, p12, p22, initialised, r, q, p_rate0, dt):
+    """One predict + update of each env's 2x2 filter in closed form: the new state and covariance, and whether its
+    sample was finite."""
+    n = z.size
+    new = np.empty((5, n))
+    valid = np.empty(n, dtype=np.bool_)
+    for i in range(n):
+        valid[i] = abs(z[i]) < math.inf  # False for NaN and ±inf
+        # Predict: x ← F x, P ← F P Fᵀ + Q.
+        f = force[i] + dt * rate[i]
+        s11 = p11[i] + dt * (2 * p12[i] + dt * p22[i]) + q[i] * power(dt, 3) / 3
+        s12 = p12[i] + dt * p22[i] + q[i] * power(dt, 2) / 2
+        s22 = p22[i] + q[i] * dt
+        if valid[i] and initialised[i]:
+            # Update with H = [1, 0]: S = p11 + R, K = [p11, p12] / S, P ← (I − K H) P.
+            s = s11 + r[i]
+            k1, k2 = s11 / s, s12 / s
+            innovation = z[i] - f
+            new[:, i] = f + k1 * innovation, rate[i] + k2 * innovation, k1 * r[i], k2 * r[i], s22 - k2 * s12
+        elif valid[i]:  # the first finite sample since a (re)start: the filter starts at it
+            new[:, i] = z[i], 0.0, r[i], 0.0, p_rate0[i]
+        else:
+            new[:, i] = f, rate[i], s11, s12, s22
+    return new, valid

@@ -27,8 +27,10 @@ import numpy as np
 import ruckig
 from numpy.typing import ArrayLike, NDArray
 
+from auscult.compiled import kernel
+
 from .braking import brake_step, excursion_form, stoppable_form, stopping_excursion_m
-from .elementwise import evaluate
+from .elementwise import maximum, minimum, per_element
 
 Array = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -183,14 +185,15 @@ class BatchSetpointSmoother:
         """Advance every env one cycle toward its target; NaN or other invalid targets give a fault and a stop."""
         if not self._seeded.all():
             raise RuntimeError("reset() every env from measurement before the first step()")
-        goal_z, goal_speed, clamped, *relative = evaluate(
-            _goal_form, target_z_m, target_speed_m_per_s, self._z, self._speed, self._accel, self._z_min, self._z_max,
-            self._max_speed, self._max_accel, self._max_jerk, self._dt_s)
-        planned, ok = self._plan(relative[:3], relative[3:])
+        n = self._n
+        goal_z, goal_speed, clamped, relative, speed_band = _goal_form(
+            per_element(target_z_m, n), per_element(target_speed_m_per_s, n), self._z, self._speed, self._accel,
+            self._z_min, self._z_max, self._max_speed, self._max_accel, self._max_jerk, self._dt_s)
+        planned, ok = self._plan(relative, speed_band)
         # Accept a plan whose stop ends inside the bounds, or at least no further out than stopping now.
-        *new, inside, reach_lo, reach_hi = evaluate(
-            _accept_form, ok, *planned, goal_z, goal_speed, self._z_min, self._z_max, self._reach_lo_m,
-            self._reach_hi_m, self._max_accel, self._max_jerk)
+        *new, inside, reach_lo, reach_hi = _accept_form(
+            ok, *planned, goal_z, goal_speed, self._z_min, self._z_max, self._reach_lo_m, self._reach_hi_m,
+            self._max_accel, self._max_jerk)
         if not inside.all():
             dz, speed, accel = brake_step(self._speed, self._accel, self._dt_s, self._max_accel, self._max_jerk)
             new = [np.where(inside, p, b) for p, b in zip(new, (self._z + dz, speed, accel))]
@@ -202,7 +205,7 @@ class BatchSetpointSmoother:
             self._z.copy(), self._speed.copy(), self._accel.copy(), clamped | (ok & ~inside), ~ok
         )
 
-    def _plan_rows(self, rows: Array, state: list[Array], band: list[Array]) -> tuple[Array, ...] | None:
+    def _plan_rows(self, rows: Array, state: Sequence[Array], band: Sequence[Array]) -> tuple[Array, ...] | None:
         """Ruckig for the given rows only. Planners come in power-of-two sizes (made once each, so at most
         log2(N) + 1 of them); the spare axes are padded at rest on target, which plans to exactly zero."""
         k = rows.size
@@ -218,7 +221,7 @@ class BatchSetpointSmoother:
         result = self._planners[size].plan(state, band, accel, jerk)
         return None if result is None else tuple(x[:k] for x in result)
 
-    def _plan(self, relative: list[Array], speed_band: list[Array]) -> tuple[tuple[Array, Array, Array], BoolArray]:
+    def _plan(self, relative: Array, speed_band: Array) -> tuple[tuple[Array, Array, Array], BoolArray]:
         """Ruckig's state after one cycle relative to the goal (see `_goal_form`) per env, and where it planned
         (elsewhere: NaN)."""
         # An axis already at rest on its target stays there exactly; only the others need Ruckig (in the batched
@@ -250,31 +253,43 @@ class BatchSetpointSmoother:
         return planned, ok
 
 
-def _goal_form(ops, target_z, target_speed, z, speed, accel, z_min, z_max, max_speed, max_accel, max_jerk, dt_s):
+@kernel
+def _goal_form(target_z, target_speed, z, speed, accel, z_min, z_max, max_speed, max_accel, max_jerk, dt_s):
     """Layers 1 and 2 of the module docstring, and the state to plan from.
 
-    Returns the goal (z, speed), whether it differs from the target, the axis state relative to a reference that
-    passes the goal z at the end of this cycle at the goal speed (so an axis that can reach its target within the
-    cycle plans to exactly the target), and the speed band in that moving frame.
+    Returns the goal (z, speed), whether it differs from the target, the axis state (z, speed, accel) relative to a
+    reference that passes the goal z at the end of this cycle at the goal speed (so an axis that can reach its target
+    within the cycle plans to exactly the target), and the speed band (min, max) in that moving frame.
     """
-    goal_z = ops.minimum(ops.maximum(target_z, z_min), z_max)
-    cruise = (1 - _CATCH_UP_FRACTION) * max_speed
-    up = ops.minimum(cruise, stoppable_form(ops, z_max - goal_z, max_accel, max_jerk))
-    down = ops.minimum(cruise, stoppable_form(ops, goal_z - z_min, max_accel, max_jerk))
-    goal_speed = ops.minimum(ops.maximum(target_speed, -down), up)
-    clamped = (goal_z != target_z) | (goal_speed != target_speed)
-    return (goal_z, goal_speed, clamped, z - (goal_z - goal_speed * dt_s), speed - goal_speed, accel,
-            -max_speed - goal_speed, max_speed - goal_speed)
+    n = z.size
+    goal_z, goal_speed, clamped = np.empty(n), np.empty(n), np.empty(n, dtype=np.bool_)
+    relative, band = np.empty((3, n)), np.empty((2, n))
+    for i in range(n):
+        gz = minimum(maximum(target_z[i], z_min[i]), z_max[i])
+        cruise = (1 - _CATCH_UP_FRACTION) * max_speed[i]
+        up = minimum(cruise, stoppable_form(z_max[i] - gz, max_accel[i], max_jerk[i]))
+        down = minimum(cruise, stoppable_form(gz - z_min[i], max_accel[i], max_jerk[i]))
+        gs = minimum(maximum(target_speed[i], -down), up)
+        goal_z[i], goal_speed[i] = gz, gs
+        clamped[i] = (gz != target_z[i]) | (gs != target_speed[i])
+        relative[0, i], relative[1, i], relative[2, i] = z[i] - (gz - gs * dt_s), speed[i] - gs, accel[i]
+        band[0, i], band[1, i] = -max_speed[i] - gs, max_speed[i] - gs
+    return goal_z, goal_speed, clamped, relative, band
 
 
-def _accept_form(ops, ok, z_rel, speed_rel, accel, goal_z, goal_speed, z_min, z_max, reach_lo, reach_hi, max_accel,
+@kernel
+def _accept_form(ok, z_rel, speed_rel, accel, goal_z, goal_speed, z_min, z_max, reach_lo, reach_hi, max_accel,
                  max_jerk):
     """Layer 3: the plan back in the base frame, whether its stop stays inside the bounds (or no further out than
     stopping now does), and the stop's reach from it."""
-    z, speed = goal_z + z_rel, goal_speed + speed_rel
-    lo, hi = excursion_form(ops, speed, accel, max_accel, max_jerk)
-    inside = ok & (z + lo >= ops.minimum(z_min, reach_lo)) & (z + hi <= ops.maximum(z_max, reach_hi))
-    return z, speed, accel, inside, z + lo, z + hi
+    n = ok.size
+    z, speed, inside, lo, hi = np.empty(n), np.empty(n), np.empty(n, dtype=np.bool_), np.empty(n), np.empty(n)
+    for i in range(n):
+        z[i], speed[i] = goal_z[i] + z_rel[i], goal_speed[i] + speed_rel[i]
+        low, high = excursion_form(speed[i], accel[i], max_accel[i], max_jerk[i])
+        lo[i], hi[i] = z[i] + low, z[i] + high
+        inside[i] = ok[i] & (lo[i] >= minimum(z_min[i], reach_lo[i])) & (hi[i] <= maximum(z_max[i], reach_hi[i]))
+    return z, speed, accel.copy(), inside, lo, hi
 
 
 class SetpointSmoother:

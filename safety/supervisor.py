@@ -27,15 +27,17 @@ mode starts within the new mode's limits.
 from __future__ import annotations
 
 import enum
-import functools
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from auscult.compiled import kernel
+
 from .braking import brake_step, stopping_excursion_m
-from .elementwise import evaluate, per_element
+from .elementwise import maximum, per_element
 from .fault import CONTACT_NOT_RULED_OUT, Fault
 from .limits import SafetyLimits
 from .smoother import BatchSetpointSmoother, SmootherOutput
@@ -154,8 +156,7 @@ class Supervisor:
         if min(watchdog.sensor_timeout_s, watchdog.controller_timeout_s) < dt_s:
             raise ValueError(f"watchdog timeouts {watchdog} must be at least one control cycle ({dt_s} s)")
         self._n, self._dt_s, self._lim = n, dt_s, limits
-        self._sense, self._checks = functools.partial(_sense_form, limits), functools.partial(_checks_form, limits)
-        self._kinematic = functools.partial(_kinematic_form, limits)
+        self._check_limits = _CheckLimits.of(limits)
         self._floor_m, self._top_m, self._hold_above_m = np.zeros(n), np.zeros(n), np.zeros(n)
         self._mount_drop_m = np.zeros(n)
         self._site_to_box(np.ones(n, dtype=bool), site_z_m, mount_drop_m)
@@ -174,12 +175,7 @@ class Supervisor:
         self._z_measured = np.full(n, np.nan)
         self._target_m, self._onset_z_m, self._contact_since_s = np.zeros(n), np.zeros(n), np.zeros(n)
         self._retract_goal_m = np.zeros(n)
-        self._hard_count, self._torque_count = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
-        self._soft_since_s, self._lost_since_s = np.full(n, np.nan), np.full(n, np.nan)
-        self._last_received_s = np.full(n, -np.inf)
-        # The last finite sample, the baseline of the force-step test (docs/safety.md §8).
-        self._prev_force_n, self._prev_z_m, self._prev_s = np.zeros(n), np.zeros(n), np.zeros(n)
-        self._prev_ok = np.zeros(n, dtype=bool)
+        self._memory = _SensorMemory.zeros(n)
 
     # -- commands from the caller ------------------------------------------------------------------------------------
     def reset(
@@ -221,8 +217,9 @@ class Supervisor:
             raise ValueError(f"start_tracking() needs a finite time and measured force, got {now_s!r}, {force[mask]}")
         self._seed(mask, z)
         self._begin_contact(mask, float(now_s), z)
-        self._prev_force_n[mask], self._prev_z_m[mask], self._prev_s[mask] = force[mask], z[mask], now_s
-        self._prev_ok[mask] = True
+        memory = self._memory
+        memory.prev_force_n[mask], memory.prev_z_m[mask], memory.prev_s[mask] = force[mask], z[mask], now_s
+        memory.prev_ok[mask] = True
 
     def request_stop(self, mask: ArrayLike) -> None:
         """Ask the masked robots to stop; the next tick latches STOP_REQUESTED and responds (even after a start)."""
@@ -247,32 +244,25 @@ class Supervisor:
             )
         self._last_now_s = now
         n = self._n
-        received, raw, filtered, torque, z_meas = (
-            per_element(getattr(sample, name), n)
-            for name in ("received_s", "force_raw_n", "force_filtered_n", "torque_n_m", "z_m")
-        )
-        fresh, finite, trusted, arrived, self._z_measured, controlled, contact = evaluate(
-            self._sense, now, received, raw, filtered, torque, z_meas, self._last_received_s, self._z_measured,
-            self._state)
-        self._begin_contact(contact, now, z_meas)
-        end_of_travel = sample.end_of_travel
-        if not isinstance(end_of_travel, bool):
-            end_of_travel = np.asarray(end_of_travel, dtype=bool)
-            if end_of_travel.shape != (n,):  # broadcast only when needed: it costs ~10 µs a tick
-                end_of_travel = np.broadcast_to(end_of_travel, (n,))
-
-        joint_bad, outside_xy = (False, False) if kinematics is None else self._kinematic_faults(kinematics)
-        (faults, self._hard_count, self._torque_count, self._last_received_s, self._prev_force_n, self._prev_z_m,
-         self._prev_s, self._prev_ok, self._soft_since_s, self._lost_since_s, soft, dz, shows_no_contact) = evaluate(
-            self._checks, now, self._state, controlled, fresh, finite, trusted, arrived, received, raw, filtered,
-            torque, z_meas, end_of_travel, self._hard_count, self._torque_count, self._prev_force_n, self._prev_z_m,
-            self._prev_s, self._prev_ok, self._last_received_s, self._stop_pending, joint_bad, outside_xy, self._z,
-            self._speed, self._accel, self._floor_m, self._top_m, self._soft_since_s, self._lost_since_s,
-            self._contact_since_s, self._onset_z_m, self._target_m, per_element(command.dz_m, n),
-            per_element(command.issued_s, n))
-        self._faults |= faults
-        self._respond(shows_no_contact)
-        self._move(soft, dz)
+        reading = _Reading(*(per_element(getattr(sample, name), n)
+                             for name in ("received_s", "force_raw_n", "force_filtered_n", "torque_n_m", "z_m")),
+                           per_element(sample.end_of_travel, n, dtype=bool))
+        sensed, contact = _sense(self._check_limits, now, self._state, reading, self._memory.last_received_s,
+                                 self._z_measured)
+        self._begin_contact(contact, now, reading.z_m)
+        if kinematics is None:
+            joint_bad = outside_xy = np.zeros(n, dtype=bool)
+        else:
+            joint_bad, outside_xy = self._kinematic_faults(kinematics)
+        verdict = _checks(
+            self._check_limits, now, self._state, reading, sensed, self._memory,
+            _Motion(self._z, self._speed, self._accel, self._floor_m, self._top_m),
+            _Contact(self._contact_since_s, self._onset_z_m, self._target_m),
+            _Command(per_element(command.dz_m, n), per_element(command.issued_s, n)),
+            _Requests(self._stop_pending, joint_bad, outside_xy))
+        self._faults |= verdict.faults
+        self._respond(verdict.shows_no_contact)
+        self._move(verdict.soft, verdict.dz_m)
         return SupervisorOutput(
             self._z.copy(),
             self._speed.copy(),
@@ -291,11 +281,9 @@ class Supervisor:
         xy = per_element(kin.xy_offset_m, n, 2)
         # The joints' worst errors per robot (a NaN joint makes its maximum NaN, which fails the checks below).
         tracking_error, step = np.abs(q_cmd - q_meas).max(axis=1), np.abs(q_cmd - q_prev).max(axis=1)
-        return evaluate(self._kinematic, tracking_error, step, per_element(kin.manipulability, n), xy[:, 0], xy[:, 1],
-                        per_element(kin.orientation_error_rad, n))
-
-    def _at_rest(self, z_m: Array) -> BoolArray:
-        return evaluate(_at_rest_form, self._z, self._speed, self._accel, z_m)
+        return _kinematic(self._check_limits, tracking_error, step, per_element(kin.manipulability, n),
+                          np.ascontiguousarray(xy[:, 0]), np.ascontiguousarray(xy[:, 1]),
+                          per_element(kin.orientation_error_rad, n))
 
     # -- responses and motion ----------------------------------------------------------------------------------------
     def _respond(self, shows_no_contact: BoolArray) -> None:
@@ -356,7 +344,7 @@ class Supervisor:
         retract = state == _RETRACT
         if retract.any():
             self._apply(retract, self._run(self._retract, retract, self._retract_goal_m, 0.0))
-            done = retract & self._at_rest(self._retract_goal_m)
+            done = retract & _at_rest(self._z, self._speed, self._accel, self._retract_goal_m)
             self._state[done] = _DONE
             self._z = np.where(done, self._retract_goal_m, self._z)
             self._speed[done] = self._accel[done] = 0.0
@@ -421,10 +409,11 @@ class Supervisor:
         self._clear_sensor_memory(mask)
 
     def _clear_sensor_memory(self, mask: BoolArray) -> None:
-        self._hard_count[mask] = self._torque_count[mask] = 0
-        self._soft_since_s[mask] = self._lost_since_s[mask] = np.nan
-        self._last_received_s[mask] = -np.inf
-        self._prev_ok[mask] = False
+        memory = self._memory
+        memory.hard_count[mask] = memory.torque_count[mask] = 0
+        memory.soft_since_s[mask] = memory.lost_since_s[mask] = np.nan
+        memory.last_received_s[mask] = -np.inf
+        memory.prev_ok[mask] = False
 
     def _site_to_box(self, mask: BoolArray, site_z_m: ArrayLike, mount_drop_m: ArrayLike) -> None:
         site = np.broadcast_to(np.asarray(site_z_m, dtype=float), (self._n,))
@@ -451,106 +440,284 @@ def _clip(x: Array, low: Array, high: Array) -> Array:
     return np.minimum(np.maximum(x, low), high)
 
 
-# -- the tick's elementwise stages, written once for numpy arrays and one robot's floats (`elementwise.evaluate`) ---
+# -- the tick's elementwise stages, one compiled kernel each for N robots or one (`elementwise`) ----------------------
 # Comparisons are written so that NaN compares as failing: a NaN age is stale, a NaN reading invalid.
 
 
-def _sense_form(lim: SafetyLimits, ops, now, received, raw, filtered, torque, z_meas, last_received, z_measured,
-                state):
-    """What the sample is worth (fresh, finite, trusted, newly arrived), the last finite height, which robots the
-    controller commands this tick, and which approaching robots touched the chest."""
-    fresh = (received <= now) & (now - received <= lim.watchdog.sensor_timeout_s)
-    finite = ops.isfinite(raw) & ops.isfinite(filtered) & ops.isfinite(torque) & ops.isfinite(z_meas)
-    trusted = fresh & finite
-    contact = (state == _APPROACH) & trusted & (filtered >= lim.approach.contact_detect_n)
-    return (fresh, finite, trusted, received > last_received, ops.where(ops.isfinite(z_meas), z_meas, z_measured),
-            state == _TRACK, contact)
+class _CheckLimits(NamedTuple):
+    """The numbers of `SafetyLimits` the checks read (a kernel takes numbers, not the limits' model)."""
+
+    sensor_timeout_s: float
+    controller_timeout_s: float
+    contact_detect_n: float
+    hard_limit_n: float
+    torque_limit_n_m: float
+    hard_limit_debounce_samples: int
+    max_stiffness_n_per_m: float
+    peak_speed_m_per_s: float
+    max_force_step_n: float
+    soft_limit_n: float
+    soft_limit_persist_s: float
+    lost_force_n: float
+    lost_duration_s: float
+    max_contact_s: float
+    max_depth_m: float
+    max_step_m: float
+    max_tracking_error_rad: float
+    max_joint_step_rad: float
+    min_manipulability: float
+    max_xy_drift_m: float
+    max_orientation_drift_rad: float
+    half_width_x_m: float
+    half_width_y_m: float
+
+    @classmethod
+    def of(cls, lim: SafetyLimits) -> _CheckLimits:
+        force, contact, patient, joint = lim.force, lim.contact, lim.patient, lim.joint_command
+        return cls(
+            lim.watchdog.sensor_timeout_s, lim.watchdog.controller_timeout_s, lim.approach.contact_detect_n,
+            force.hard_limit_n, force.torque_limit_n_m, int(force.hard_limit_debounce_samples),
+            patient.max_stiffness_n_per_m, patient.peak_speed_m_per_s, lim.sensor_check.max_force_step_n,
+            force.soft_limit_n, force.soft_limit_persist_s, contact.lost_force_n, contact.lost_duration_s,
+            contact.max_duration_s, lim.indentation.max_depth_m, lim.tracking.max_step_m,
+            joint.max_tracking_error_rad, joint.max_step_rad, joint.min_manipulability, joint.max_xy_drift_m,
+            joint.max_orientation_drift_rad, lim.workspace.half_width_x_m, lim.workspace.half_width_y_m,
+        )
 
 
-def _checks_form(lim: SafetyLimits, ops, now, state, controlled, fresh, finite, trusted, arrived, received, raw,
-                 filtered, torque, z_meas, end_of_travel, hard_count, torque_count, prev_force, prev_z, prev_s, prev_ok,
-                 last_received, stop_pending, joint_bad, outside_xy, z, speed, accel, floor, top, soft_since,
-                 lost_since, contact_since, onset_z, target, dz, issued):
-    """Every fault check of one tick, after the contact hand-over: the raised fault bits, the sensor memory and
-    clocks carried to the next tick, the soft-limit restriction, the controller's usable Δz, and whether the sensor
-    positively shows no contact (what a HOLD needs)."""
-    not_ = ops.logical_not
+class _Reading(NamedTuple):
+    """The tick's `SensorSample`, as (N,) arrays."""
 
-    def bit(condition, fault: Fault):
-        return ops.where(condition, int(fault), 0)
-
-    force, contact, detect_n = lim.force, lim.contact, lim.approach.contact_detect_n
-    watched = (state == _APPROACH) | (state == _TRACK) | (state == _HOLD)
-    tracking = state == _TRACK
-    new = arrived & finite
-    faults = bit(watched & not_(fresh), Fault.SENSOR_STALE) | bit(watched & not_(finite), Fault.SENSOR_INVALID)
-    hard_count = ops.where(new, ops.where(raw >= force.hard_limit_n, hard_count + 1, 0), hard_count)
-    torque_count = ops.where(new, ops.where(torque >= force.torque_limit_n_m, torque_count + 1, 0), torque_count)
-    faults |= bit(watched & (hard_count >= force.hard_limit_debounce_samples), Fault.FORCE_HARD)
-    faults |= bit(watched & (torque_count >= force.hard_limit_debounce_samples), Fault.TORQUE)
-    # The innovation test: a raw force step beyond what the stiffest chest could produce from the flange's measured
-    # motion plus the chest's peak speed over the time between the samples.
-    patient = lim.patient
-    explained_n = patient.max_stiffness_n_per_m * (
-        ops.abs(z_meas - prev_z) + patient.peak_speed_m_per_s * ops.maximum(received - prev_s, 0.0))
-    lying = ops.abs(raw - prev_force) - explained_n >= lim.sensor_check.max_force_step_n
-    faults |= bit(watched & new & prev_ok & lying, Fault.SENSOR_LIE)
-    # The last finite sample is the baseline of the next force-step test (docs/safety.md §8).
-    last_received = ops.where(arrived, received, last_received)
-    prev_force = ops.where(new, raw, prev_force)
-    prev_z = ops.where(new, z_meas, prev_z)
-    prev_s = ops.where(new, received, prev_s)
-    prev_ok = ops.where(arrived, new, prev_ok)
-    faults |= bit(watched & stop_pending, Fault.STOP_REQUESTED)
-    faults |= bit(watched & end_of_travel, Fault.END_OF_TRAVEL)
-    faults |= bit(watched & joint_bad, Fault.JOINT_COMMAND) | bit(watched & outside_xy, Fault.WORKSPACE)
-    faults |= bit((state == _APPROACH) & _at_rest_form(ops, z, speed, accel, floor), Fault.NO_CONTACT_FOUND)
-
-    soft = tracking & trusted & (filtered >= force.soft_limit_n)
-    soft_since = _since(ops, soft, now, soft_since)
-    faults |= bit(soft & (now - soft_since >= force.soft_limit_persist_s), Fault.FORCE_SOFT)
-    # Hysteresis: the lost-contact clock starts below lost_force_n and only a force back at the contact-detect
-    # level stops it, so filtered noise (~0.25 N at 0.3 N raw) crossing lost_force_n cannot keep it at zero.
-    regained = not_(tracking & trusted) | (filtered >= detect_n)
-    lost = not_(regained) & ((filtered < contact.lost_force_n) | not_(ops.isnan(lost_since)))
-    lost_since = _since(ops, lost, now, lost_since)
-    faults |= bit(lost & (now - lost_since >= contact.lost_duration_s), Fault.LOST_CONTACT)
-    faults |= bit(tracking & (now - contact_since > contact.max_duration_s), Fault.CONTACT_TIMEOUT)
-    too_deep = lim.indentation.max_depth_m
-    faults |= bit(tracking & ((onset_z - z > too_deep) | (trusted & (onset_z - z_meas > too_deep))),
-                  Fault.INDENTATION)
-
-    dz_finite = ops.isfinite(dz)
-    fresh_command = (issued <= now) & (now - issued <= lim.watchdog.controller_timeout_s)
-    faults |= bit(controlled & not_(fresh_command), Fault.CONTROLLER_STALE)
-    faults |= bit(controlled & not_(dz_finite), Fault.CONTROLLER_INVALID)
-    faults |= bit(controlled & dz_finite & (ops.abs(dz) > lim.tracking.max_step_m), Fault.CONTROLLER_RANGE)
-    # Robots handed over this tick take their first command next tick.
-    dz = ops.where(controlled & dz_finite, dz, 0.0)
-    wanted = target + dz
-    faults |= bit(controlled & dz_finite & ((wanted < floor) | (wanted > top)), Fault.WORKSPACE)
-    faults |= bit(controlled & dz_finite & (onset_z - wanted > too_deep), Fault.INDENTATION)
-    shows_no_contact = trusted & not_(end_of_travel) & (raw < detect_n) & (filtered < detect_n)
-    return (faults, hard_count, torque_count, last_received, prev_force, prev_z, prev_s, prev_ok, soft_since,
-            lost_since, soft, dz, shows_no_contact)
+    received_s: Array
+    force_raw_n: Array
+    force_filtered_n: Array
+    torque_n_m: Array
+    z_m: Array
+    end_of_travel: BoolArray
 
 
-def _kinematic_form(lim: SafetyLimits, ops, tracking_error, step, manipulability, x_offset, y_offset, orientation):
+class _Sensed(NamedTuple):
+    """What the reading is worth, and who commands: (N,) masks from `_sense`."""
+
+    fresh: BoolArray
+    finite: BoolArray
+    trusted: BoolArray
+    arrived: BoolArray
+    """Received after the last reading that arrived."""
+    controlled: BoolArray
+    """Tracking at the tick's start: the controller's command is read."""
+
+
+class _SensorMemory(NamedTuple):
+    """What the checks carry from tick to tick per robot; `_checks` updates it in place."""
+
+    hard_count: NDArray[np.int64]
+    torque_count: NDArray[np.int64]
+    last_received_s: Array
+    prev_force_n: Array
+    """The last finite sample, the baseline of the force-step test (docs/safety.md §8)."""
+    prev_z_m: Array
+    prev_s: Array
+    prev_ok: BoolArray
+    """Whether the last sample that arrived was finite."""
+    soft_since_s: Array
+    lost_since_s: Array
+
+    @classmethod
+    def zeros(cls, n: int) -> _SensorMemory:
+        return cls(np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64), np.full(n, -np.inf), np.zeros(n),
+                   np.zeros(n), np.zeros(n), np.zeros(n, dtype=bool), np.full(n, np.nan), np.full(n, np.nan))
+
+
+class _Motion(NamedTuple):
+    """The setpoint (z, speed, accel) and the workspace box it keeps, (N,) each."""
+
+    z_m: Array
+    speed_m_per_s: Array
+    accel_m_per_s2: Array
+    floor_m: Array
+    top_m: Array
+
+
+class _Contact(NamedTuple):
+    """Since when each robot is in contact, the height of its onset and its target, (N,) each."""
+
+    since_s: Array
+    onset_z_m: Array
+    target_m: Array
+
+
+class _Command(NamedTuple):
+    """The tick's `ControllerCommand`, as (N,) arrays."""
+
+    dz_m: Array
+    issued_s: Array
+
+
+class _Requests(NamedTuple):
+    """Faults reported from outside the tick's sample and command, (N,) masks."""
+
+    stop: BoolArray
+    joint_bad: BoolArray
+    outside_xy: BoolArray
+
+
+class _Verdict(NamedTuple):
+    """What `_checks` found, (N,) each."""
+
+    faults: NDArray[np.int64]
+    """The fault bits raised this tick."""
+    soft: BoolArray
+    """At the soft limit: the target may not descend."""
+    dz_m: Array
+    """The controller's usable Δz (0 where it is not in charge or its Δz is not finite)."""
+    shows_no_contact: BoolArray
+    """The sensor positively shows no contact (what a HOLD needs)."""
+
+
+@kernel
+def _sense(lim, now, state, reading, last_received, z_measured):
+    """What the sample is worth, which robots the controller commands this tick, and which approaching robots
+    touched the chest; the last finite height is kept in z_measured."""
+    n = state.size
+    fresh, finite, trusted = np.empty(n, np.bool_), np.empty(n, np.bool_), np.empty(n, np.bool_)
+    arrived, controlled, contact = np.empty(n, np.bool_), np.empty(n, np.bool_), np.empty(n, np.bool_)
+    for i in range(n):
+        received, filtered, z_meas = reading.received_s[i], reading.force_filtered_n[i], reading.z_m[i]
+        fresh[i] = (received <= now) & (now - received <= lim.sensor_timeout_s)
+        finite[i] = (math.isfinite(reading.force_raw_n[i]) & math.isfinite(filtered)
+                     & math.isfinite(reading.torque_n_m[i]) & math.isfinite(z_meas))
+        trusted[i] = fresh[i] & finite[i]
+        arrived[i] = received > last_received[i]
+        if math.isfinite(z_meas):
+            z_measured[i] = z_meas
+        controlled[i] = state[i] == _TRACK
+        contact[i] = (state[i] == _APPROACH) & trusted[i] & (filtered >= lim.contact_detect_n)
+    return _Sensed(fresh, finite, trusted, arrived, controlled), contact
+
+
+@kernel
+def _checks(lim, now, state, reading, sensed, memory, motion, contact, command, requests):
+    """Every fault check of one tick, after the contact hand-over (a `_Verdict`); the sensor memory and clocks carried
+    to the next tick are updated in `memory`."""
+    n = state.size
+    faults, soft = np.zeros(n, np.int64), np.empty(n, np.bool_)
+    dz, shows_no_contact = np.empty(n), np.empty(n, np.bool_)
+    m = memory
+    for i in range(n):
+        tracking = state[i] == _TRACK
+        watched = (state[i] == _APPROACH) | tracking | (state[i] == _HOLD)
+        received, raw, filtered = reading.received_s[i], reading.force_raw_n[i], reading.force_filtered_n[i]
+        z_meas, end_of_travel = reading.z_m[i], reading.end_of_travel[i]
+        trusted, arrived, controlled = sensed.trusted[i], sensed.arrived[i], sensed.controlled[i]
+        new = arrived & sensed.finite[i]
+        bits = 0
+        if watched and not sensed.fresh[i]:
+            bits |= Fault.SENSOR_STALE.value
+        if watched and not sensed.finite[i]:
+            bits |= Fault.SENSOR_INVALID.value
+        if new:
+            m.hard_count[i] = m.hard_count[i] + 1 if raw >= lim.hard_limit_n else 0
+            m.torque_count[i] = m.torque_count[i] + 1 if reading.torque_n_m[i] >= lim.torque_limit_n_m else 0
+        if watched & (m.hard_count[i] >= lim.hard_limit_debounce_samples):
+            bits |= Fault.FORCE_HARD.value
+        if watched & (m.torque_count[i] >= lim.hard_limit_debounce_samples):
+            bits |= Fault.TORQUE.value
+        # The innovation test: a raw force step beyond what the stiffest chest could produce from the flange's
+        # measured motion plus the chest's peak speed over the time between the samples.
+        explained_n = lim.max_stiffness_n_per_m * (
+            abs(z_meas - m.prev_z_m[i]) + lim.peak_speed_m_per_s * maximum(received - m.prev_s[i], 0.0))
+        lying = abs(raw - m.prev_force_n[i]) - explained_n >= lim.max_force_step_n
+        if watched & new & m.prev_ok[i] & lying:
+            bits |= Fault.SENSOR_LIE.value
+        # The last finite sample is the baseline of the next force-step test (docs/safety.md §8).
+        if arrived:
+            m.last_received_s[i], m.prev_ok[i] = received, new
+        if new:
+            m.prev_force_n[i], m.prev_z_m[i], m.prev_s[i] = raw, z_meas, received
+        if watched & requests.stop[i]:
+            bits |= Fault.STOP_REQUESTED.value
+        if watched & end_of_travel:
+            bits |= Fault.END_OF_TRAVEL.value
+        if watched & requests.joint_bad[i]:
+            bits |= Fault.JOINT_COMMAND.value
+        if watched & requests.outside_xy[i]:
+            bits |= Fault.WORKSPACE.value
+        z, floor, top = motion.z_m[i], motion.floor_m[i], motion.top_m[i]
+        if (state[i] == _APPROACH) & _at_rest_form(z, motion.speed_m_per_s[i], motion.accel_m_per_s2[i], floor):
+            bits |= Fault.NO_CONTACT_FOUND.value
+
+        soft[i] = tracking & trusted & (filtered >= lim.soft_limit_n)
+        m.soft_since_s[i] = _since(soft[i], now, m.soft_since_s[i])
+        if soft[i] & (now - m.soft_since_s[i] >= lim.soft_limit_persist_s):
+            bits |= Fault.FORCE_SOFT.value
+        # Hysteresis: the lost-contact clock starts below lost_force_n and only a force back at the contact-detect
+        # level stops it, so filtered noise (~0.25 N at 0.3 N raw) crossing lost_force_n cannot keep it at zero.
+        regained = not (tracking and trusted) or filtered >= lim.contact_detect_n
+        lost = not regained and (filtered < lim.lost_force_n or not math.isnan(m.lost_since_s[i]))
+        m.lost_since_s[i] = _since(lost, now, m.lost_since_s[i])
+        if lost & (now - m.lost_since_s[i] >= lim.lost_duration_s):
+            bits |= Fault.LOST_CONTACT.value
+        if tracking & (now - contact.since_s[i] > lim.max_contact_s):
+            bits |= Fault.CONTACT_TIMEOUT.value
+        onset_z, too_deep = contact.onset_z_m[i], lim.max_depth_m
+        if tracking & ((onset_z - z > too_deep) | (trusted & (onset_z - z_meas > too_deep))):
+            bits |= Fault.INDENTATION.value
+
+        dz_i, issued = command.dz_m[i], command.issued_s[i]
+        dz_finite = math.isfinite(dz_i)
+        fresh_command = (issued <= now) & (now - issued <= lim.controller_timeout_s)
+        if controlled and not fresh_command:
+            bits |= Fault.CONTROLLER_STALE.value
+        if controlled and not dz_finite:
+            bits |= Fault.CONTROLLER_INVALID.value
+        if controlled & dz_finite & (abs(dz_i) > lim.max_step_m):
+            bits |= Fault.CONTROLLER_RANGE.value
+        # Robots handed over this tick take their first command next tick.
+        dz[i] = dz_i if controlled & dz_finite else 0.0
+        wanted = contact.target_m[i] + dz[i]
+        if controlled & dz_finite & ((wanted < floor) | (wanted > top)):
+            bits |= Fault.WORKSPACE.value
+        if controlled & dz_finite & (onset_z - wanted > too_deep):
+            bits |= Fault.INDENTATION.value
+        faults[i] = bits
+        shows_no_contact[i] = (trusted and not end_of_travel and raw < lim.contact_detect_n
+                               and filtered < lim.contact_detect_n)
+    return _Verdict(faults, soft, dz, shows_no_contact)
+
+
+@kernel
+def _kinematic(lim, tracking_error, step, manipulability, x_offset, y_offset, orientation):
     """docs/safety.md §6 on the last command's report (the joints' worst tracking error and step): whether it failed,
     and whether the flange is outside the workspace's x/y extent."""
-    joint, ws = lim.joint_command, lim.workspace
-    drift = ops.sqrt(x_offset * x_offset + y_offset * y_offset)  # not hypot: sqrt rounds alike on floats and arrays
-    ok = ((tracking_error <= joint.max_tracking_error_rad) & (step <= joint.max_step_rad)
-          & (manipulability >= joint.min_manipulability) & (drift <= joint.max_xy_drift_m)
-          & (orientation <= joint.max_orientation_drift_rad))
-    inside = (ops.abs(x_offset) <= ws.half_width_x_m) & (ops.abs(y_offset) <= ws.half_width_y_m)
-    return ops.logical_not(ok), ops.logical_not(inside)
+    n = step.size
+    joint_bad, outside_xy = np.empty(n, np.bool_), np.empty(n, np.bool_)
+    for i in range(n):
+        x, y = x_offset[i], y_offset[i]
+        drift = math.sqrt(x * x + y * y)
+        joint_bad[i] = not (tracking_error[i] <= lim.max_tracking_error_rad and step[i] <= lim.max_joint_step_rad
+                            and manipulability[i] >= lim.min_manipulability and drift <= lim.max_xy_drift_m
+                            and orientation[i] <= lim.max_orientation_drift_rad)
+        outside_xy[i] = not (abs(x) <= lim.half_width_x_m and abs(y) <= lim.half_width_y_m)
+    return joint_bad, outside_xy
 
 
-def _at_rest_form(ops, z, speed, accel, goal_z):
-    return (ops.abs(z - goal_z) <= _AT_REST_TOL) & (ops.abs(speed) <= _AT_REST_TOL) & (ops.abs(accel) <= _AT_REST_TOL)
+@kernel
+def _at_rest_form(z, speed, accel, goal_z):
+    return (abs(z - goal_z) <= _AT_REST_TOL) & (abs(speed) <= _AT_REST_TOL) & (abs(accel) <= _AT_REST_TOL)
 
 
-def _since(ops, active, now_s, since_s):
-    """When each active condition began (kept while it lasts, NaN where it is not active)."""
-    return ops.where(active, ops.where(ops.isnan(since_s), now_s, since_s), math.nan)
+@kernel
+def _at_rest(z, speed, accel, goal_z):
+    rest = np.empty(z.size, np.bool_)
+    for i in range(z.size):
+        rest[i] = _at_rest_form(z[i], speed[i], accel[i], goal_z[i])
+    return rest
+
+
+@kernel
+def _since(active, now_s, since_s):
+    """When a condition that is active began (kept while it lasts, NaN while it is not active)."""
+    if not active:
+        return math.nan
+    return now_s if math.isnan(since_s) else since_s
