@@ -1,65 +1,151 @@
-"""The float path of `auscult.safety.elementwise` gives numpy's results, so the robot (N = 1) and the batched env
-run the same closed forms with the same answers, edge cases included."""
+"""The safety layer's closed forms (`auscult.safety.elementwise`): each is one compiled kernel, so the robot (N = 1)
+and every element of a batch get the same bits, and that kernel computes what its own Python source computes, edge
+cases (NaN, inf, signed zeros) included."""
+
+from __future__ import annotations
+
+import math
 
 import numpy as np
 import pytest
+from supervisor_bench import LIMITS
 
+from auscult.safety import braking, force_filter, smoother, supervisor
 from auscult.safety.braking import brake_step, stoppable_speed_m_per_s, stopping_excursion_m
-from auscult.safety.elementwise import FloatOps, evaluate
+from auscult.safety.elementwise import cbrt, flat_inputs, maximum, minimum, power
 
 SPECIAL = [0.0, -0.0, 1.0, -1.0, 1e-12, -3.5e-3, 0.2, np.nan, np.inf, -np.inf]
+N = 300
+CHECK_LIMITS = supervisor._CheckLimits.of(LIMITS)
+KERNELS = {
+    "excursion": (braking._excursions, ["float"] * 4),
+    "brake": (braking._brake_steps, ["float"] * 5),
+    "stoppable": (braking._stoppable_speeds, ["float"] * 3),
+    "goal": (smoother._goal_form, ["float"] * 10 + ["dt"]),
+    "accept": (smoother._accept_form, ["bool"] + ["float"] * 11),
+    "kalman": (force_filter._kalman_step, ["float"] * 6 + ["bool"] + ["float"] * 3 + ["dt"]),
+    "sense": (supervisor._sense, [CHECK_LIMITS, "now", "state", supervisor._Reading, "float", "float"]),
+    "checks": (supervisor._checks, [CHECK_LIMITS, "now", "state", supervisor._Reading, supervisor._Sensed,
+                                    supervisor._SensorMemory, supervisor._Motion, supervisor._Contact,
+                                    supervisor._Command, supervisor._Requests]),
+    "kinematic": (supervisor._kinematic, [CHECK_LIMITS] + ["float"] * 6),
+    "at_rest": (supervisor._at_rest, ["float"] * 4),
+}
+"""Every kernel of the safety layer and what each argument holds: per-robot floats, masks, counters or states, a
+group of them (a NamedTuple, by its fields' annotations), or one value for all (limits, the clock, the period)."""
+_KIND_OF_ANNOTATION = {"BoolArray": "bool", "NDArray[np.int64]": "count", "Array": "float"}
 
 
-def _states(rng, count=400):
-    """Speeds and accelerations across the smoother's range, with NaN, inf and signed zeros mixed in."""
-    speed = np.concatenate([rng.uniform(-0.3, 0.3, count), SPECIAL])
-    accel = np.concatenate([rng.uniform(-4.0, 4.0, count), rng.permutation(SPECIAL)])
-    return speed, accel
+def _values(kind, rng: np.random.Generator):
+    if isinstance(kind, type) and issubclass(kind, tuple):
+        fields = kind.__annotations__.values()  # ForwardRefs of the supervisor's type aliases
+        return kind(*(_values(_KIND_OF_ANNOTATION[a.__forward_arg__], rng) for a in fields))
+    if not isinstance(kind, str):
+        return kind
+    if kind in ("now", "dt"):
+        return 0.5 if kind == "now" else 0.002
+    if kind == "bool":
+        return rng.random(N) < 0.5
+    if kind == "count":
+        return rng.integers(0, 4, N)
+    if kind == "state":
+        return rng.integers(0, 6, N).astype(np.int8)
+    values = rng.choice([1e-3, 0.1, 1.0, 10.0, 1e3], N) * rng.normal(size=N)
+    values[rng.permutation(N)[:len(SPECIAL) * 3]] = np.tile(SPECIAL, 3)
+    return values
 
 
-def _same(batch, single):
-    """Each element of the batch result equals the one-element call's result, NaN where NaN."""
-    for b, s in zip(batch, single):
-        np.testing.assert_allclose(s, b, rtol=1e-15, atol=0.0, equal_nan=True)
+def _at(value, i: int | None):
+    """One robot's share of an argument (element i as a 1-element array), or a copy of the whole batch (None)."""
+    if isinstance(value, tuple) and hasattr(value, "_fields"):
+        return type(value)(*(_at(v, i) for v in value))
+    if isinstance(value, np.ndarray):
+        return value.copy() if i is None else value[..., i:i + 1].copy()
+    return value
+
+
+def _arrays(value) -> list[np.ndarray]:
+    """Every array in a result or an argument, in order (an argument's arrays may be written in place)."""
+    if isinstance(value, tuple):
+        return [a for v in value for a in _arrays(v)]
+    return [value] if isinstance(value, np.ndarray) else []
+
+
+def _same_bits(a: np.ndarray, b: np.ndarray) -> bool:
+    """Equal values with equal signs of zero; NaN where NaN (a NaN's sign and payload mean nothing)."""
+    if a.dtype != b.dtype or a.shape != b.shape:
+        return False
+    if a.dtype.kind != "f":
+        return bool(np.array_equal(a, b))
+    nan = np.isnan(a)
+    return bool(np.array_equal(nan, np.isnan(b)) and np.array_equal(a[~nan], b[~nan])
+                and np.array_equal(np.signbit(a[~nan]), np.signbit(b[~nan])))
+
+
+@pytest.mark.parametrize("name", KERNELS)
+def test_one_robot_gets_the_batch_bits_and_the_python_source_computes_them_too(name):
+    kernel, kinds = KERNELS[name]
+    args = [_values(kind, np.random.default_rng(3)) for kind in kinds]
+    batch_args = [_at(a, None) for a in args]
+    batch = _arrays(kernel(*batch_args)) + _arrays(tuple(batch_args))
+    exact = 0
+    with np.errstate(all="ignore"):
+        for i in range(N):
+            one_args = [_at(a, i) for a in args]
+            one = _arrays(kernel(*one_args)) + _arrays(tuple(one_args))
+            element = [b[..., i:i + 1] for b in batch]
+            assert all(_same_bits(b, o) for b, o in zip(element, one, strict=True)), (name, i)
+            python_args = [_at(a, i) for a in args]
+            try:
+                python = _arrays(kernel.py_func(*python_args)) + _arrays(tuple(python_args))
+            except ValueError:  # math.sqrt of a negative number raises in Python; compiled, it is NaN
+                continue
+            exact += 1
+            assert all(_same_bits(p, o) for p, o in zip(python, one, strict=True)), (name, i)
+    assert exact > N // 2
+
+
+def test_cbrt_and_power_are_the_c_library_functions_python_uses():
+    """numba's and numpy's own cbrt, and numba's `**` with an integer exponent, round differently from Python."""
+    rng = np.random.default_rng(11)
+    values = np.concatenate([rng.uniform(-1e3, 1e3, 2000), 10.0 ** rng.uniform(-12, 6, 2000), SPECIAL]).tolist()
+    for x in values:
+        assert _same_bits(np.array(cbrt(x)), np.array(math.cbrt(x))), x
+        for exponent in (2, 3, 4):
+            try:
+                want = x ** exponent
+            except OverflowError:
+                continue
+            assert _same_bits(np.array(power(x, exponent)), np.array(want)), (x, exponent)
+
+
+def test_maximum_and_minimum_propagate_nan_like_numpy():
+    for a in SPECIAL:
+        for b in SPECIAL:
+            for ours, numpy in ((maximum, np.maximum), (minimum, np.minimum)):
+                assert _same_bits(np.array(ours(a, b)), np.array(numpy(a, b))), (ours, a, b)
 
 
 @pytest.mark.parametrize("accel_limit, jerk_limit", [(1.0, 50.0), (0.3, 5.0), (4.0, 400.0)])
 def test_one_robot_stop_matches_the_batch_form_element_by_element(accel_limit, jerk_limit):
-    speed, accel = _states(np.random.default_rng(7))
+    rng = np.random.default_rng(7)
+    speed = np.concatenate([rng.uniform(-0.3, 0.3, 400), SPECIAL])
+    accel = np.concatenate([rng.uniform(-4.0, 4.0, 400), rng.permutation(SPECIAL)])
     with np.errstate(all="ignore"):
-        lo, hi = stopping_excursion_m(speed, accel, accel_limit, jerk_limit)
-        step = brake_step(speed, accel, 0.002, accel_limit, jerk_limit)
-        reach = stoppable_speed_m_per_s(np.abs(speed), accel_limit, jerk_limit)
+        batch = [*stopping_excursion_m(speed, accel, accel_limit, jerk_limit),
+                 *brake_step(speed, accel, 0.002, accel_limit, jerk_limit),
+                 stoppable_speed_m_per_s(np.abs(speed), accel_limit, jerk_limit)]
         for i in range(speed.size):
             one = (np.array([speed[i]]), np.array([accel[i]]))
-            _same((lo[i:i + 1], hi[i:i + 1]), stopping_excursion_m(*one, accel_limit, jerk_limit))
-            _same([x[i:i + 1] for x in step], brake_step(*one, 0.002, accel_limit, jerk_limit))
-            _same([reach[i:i + 1]], [stoppable_speed_m_per_s(np.abs(one[0]), accel_limit, jerk_limit)])
+            single = [*stopping_excursion_m(*one, accel_limit, jerk_limit),
+                      *brake_step(*one, 0.002, accel_limit, jerk_limit),
+                      stoppable_speed_m_per_s(np.abs(one[0]), accel_limit, jerk_limit)]
+            assert all(_same_bits(b[i:i + 1], s) for b, s in zip(batch, single)), i
 
 
-def test_float_ops_propagate_nan_like_numpy():
-    for a in SPECIAL:
-        for b in SPECIAL:
-            for name in ("maximum", "minimum"):
-                want = getattr(np, name)(a, b)
-                got = getattr(FloatOps, name)(a, b)
-                assert (np.isnan(want) and np.isnan(got)) or (got == want and np.signbit(got) == np.signbit(want))
-
-
-def test_arithmetic_that_raises_on_floats_falls_back_to_numpy():
-    def ratio(ops, x, y):
-        return ops.sqrt(x) / y
-
-    with np.errstate(all="ignore"):
-        assert evaluate(ratio, np.array([4.0]), np.array([0.0]))[0] == np.inf  # ZeroDivisionError on floats
-        assert np.isnan(evaluate(ratio, -1.0, 2.0))  # math.sqrt raises ValueError
-    np.testing.assert_array_equal(evaluate(ratio, np.array([4.0, 9.0]), 2.0), [1.0, 1.5])
-
-
-def test_result_shapes_follow_numpy_broadcasting():
-    def add(ops, x, y):
-        return x + y, ops.maximum(x, y)
-
-    assert [r.shape for r in evaluate(add, 1.0, 2.0)] == [(), ()]
-    assert [r.shape for r in evaluate(add, np.array([1.0]), 2.0)] == [(1,), (1,)]
-    assert [r.shape for r in evaluate(add, np.array([1.0, 2.0]), 2.0)] == [(2,), (2,)]
+def test_inputs_broadcast_to_numpy_shapes():
+    shape, inputs = flat_inputs(np.array([1.0, 2.0]), 2, np.array([[3.0], [4.0]]))
+    assert shape == (2, 2) and [x.tolist() for x in inputs] == [[1.0, 2.0, 1.0, 2.0], [2.0] * 4, [3.0, 3.0, 4.0, 4.0]]
+    assert flat_inputs(1.0, 2.0)[0] == ()
+    assert [r.shape for r in stopping_excursion_m(0.1, 0.0, 1.0, 50.0)] == [(), ()]
+    assert [r.shape for r in brake_step(np.array([0.1]), 0.0, 0.002, 1.0, 50.0)] == [(1,)] * 3
