@@ -105,6 +105,27 @@ def test_one_robot_gets_the_batch_bits_and_the_python_source_computes_them_too(n
     assert exact > N // 2
 
 
+SCALAR_FORMS = {f: n for f, n in [(braking._advance, 5), (braking._mirrored, 3), (braking._segments, 4),
+                                   (braking.excursion_form, 4), (braking.brake_form, 5), (braking.stoppable_form, 3),
+                                   (supervisor._at_rest_form, 4)]}
+"""The scalar kernels the batch kernels call, and how many floats each takes."""
+
+
+@pytest.mark.parametrize("form", SCALAR_FORMS, ids=lambda f: f.__name__)
+def test_scalar_forms_compute_what_their_python_source_computes(form):
+    inputs = [_values("float", np.random.default_rng(5)).tolist() for _ in range(SCALAR_FORMS[form])]
+    exact = 0
+    with np.errstate(all="ignore"):
+        for args in zip(*inputs):
+            try:
+                python = form.py_func(*args)
+            except (ArithmeticError, ValueError):  # where Python raises, compiled code gives numpy's inf or NaN
+                continue
+            exact += 1
+            assert _same_bits(np.array(form(*args), dtype=float), np.array(python, dtype=float)), (form, args)
+    assert exact > N // 2
+
+
 def test_cbrt_and_power_are_the_c_library_functions_python_uses():
     """numba's and numpy's own cbrt, and numba's `**` with an integer exponent, round differently from Python."""
     rng = np.random.default_rng(11)
