@@ -110,7 +110,7 @@ def test_reset_rejects_non_finite():
         BatchForceKalmanFilter(2, DT_S, NOISE).reset([True, False], [math.nan, 0.0])
 
 
-@pytest.mark.parametrize("n", [7, 1])  # 1: the robot's float path (auscult.safety.elementwise)
+@pytest.mark.parametrize("n", [7, 1])  # 1: the robot's call of the kernel (auscult.safety.elementwise)
 def test_batch_matches_filterpy(n):
     steps = 600
     rng = np.random.default_rng(3)
