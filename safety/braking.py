@@ -23,9 +23,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from auscult.compiled import kernel
-
-from .elementwise import cbrt, flat_inputs, maximum, minimum, power
+from .elementwise import cbrt, flat_inputs, kernel, maximum, minimum, power
 
 Array = NDArray[np.float64]
 

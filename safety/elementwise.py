@@ -1,7 +1,7 @@
 """The scalar arithmetic of the safety layer's closed forms, compiled by numba, and the arrays their kernels take.
 
 Every closed form of the safety layer (the supervisor's checks, the smoother's guards, the braking stop, the Kalman
-step) is written once, as a numba kernel (`auscult.compiled.kernel`) that loops over per-robot arrays: the batched env
+step) is written once, as a numba kernel (`kernel`) that loops over per-robot arrays: the batched env
 calls it with (N,) arrays, the robot with (1,) arrays, so one robot and every element of a batch run the same machine
 code and agree bit for bit. Numpy would dispatch ~300 calls a control step at 64 worlds (~1-2 µs each, ~0.16 ms of a
 ~2.3 ms env step, measured); Python floats for one robot would be a second path to keep equal to it.
@@ -14,15 +14,54 @@ which rounds differently); `cbrt` is libm's, as `math.cbrt` (numba's and numpy's
 
 from __future__ import annotations
 
+import functools
+import hashlib
 import math
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
 
+import numba
 import numpy as np
 from llvmlite import ir
 from numba.core import cgutils, types
+from numba.core.caching import (
+    CompileResultCacheImpl,
+    FunctionCache,
+    InTreeCacheLocator,
+    UserProvidedCacheLocator,
+    UserWideCacheLocator,
+)
 from numba.extending import intrinsic
 from numpy.typing import ArrayLike
 
-from auscult.compiled import kernel
+
+@functools.cache
+def package_digest(folder: Path = Path(__file__).parent) -> str:
+    """A digest of the modules in folder (the safety layer's, by default)."""
+    return hashlib.sha256(b"".join(p.read_bytes() for p in sorted(folder.glob("*.py")))).hexdigest()
+
+
+class _PackageStamp:
+    """Stamps a cached kernel with every module of the safety layer. numba stamps it with its own file only, but a
+    kernel holds the code of the kernels it calls in other modules (`maximum`, `excursion_form`), which that stamp
+    would keep after they changed (measured: a caller still returned its callee's old result)."""
+
+    def get_source_stamp(self) -> str:
+        return package_digest()
+
+
+class _Cache(FunctionCache):
+    class _impl_class(CompileResultCacheImpl):  # noqa: N801 (numba's name)
+        _locator_classes = [type(f"Package{c.__name__}", (_PackageStamp, c), {})
+                            for c in (UserProvidedCacheLocator, InTreeCacheLocator, UserWideCacheLocator)]
+
+
+def kernel(function: Callable[..., Any]) -> Callable[..., Any]:
+    """Compile `function` as `auscult.compiled.kernel` does, cached with the safety layer's stamp (`_PackageStamp`)."""
+    dispatcher = numba.njit(error_model="numpy")(function)
+    dispatcher._cache = _Cache(function)  # what `cache=True` sets up, with this cache class
+    return dispatcher
 
 
 @kernel

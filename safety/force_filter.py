@@ -23,9 +23,7 @@ from filterpy.common import Q_continuous_white_noise
 from filterpy.kalman import KalmanFilter
 from numpy.typing import ArrayLike, NDArray
 
-from auscult.compiled import kernel
-
-from .elementwise import per_element, power
+from .elementwise import kernel, per_element, power
 
 Array = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]

@@ -27,10 +27,8 @@ import numpy as np
 import ruckig
 from numpy.typing import ArrayLike, NDArray
 
-from auscult.compiled import kernel
-
 from .braking import brake_step, excursion_form, stoppable_form, stopping_excursion_m
-from .elementwise import maximum, minimum, per_element
+from .elementwise import kernel, maximum, minimum, per_element
 
 Array = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]

@@ -34,10 +34,8 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from auscult.compiled import kernel
-
 from .braking import brake_step, stopping_excursion_m
-from .elementwise import maximum, per_element
+from .elementwise import kernel, maximum, per_element
 from .fault import CONTACT_NOT_RULED_OUT, Fault
 from .limits import SafetyLimits
 from .smoother import BatchSetpointSmoother, SmootherOutput

@@ -12,7 +12,7 @@ from supervisor_bench import LIMITS
 
 from auscult.safety import braking, force_filter, smoother, supervisor
 from auscult.safety.braking import brake_step, stoppable_speed_m_per_s, stopping_excursion_m
-from auscult.safety.elementwise import cbrt, flat_inputs, maximum, minimum, power
+from auscult.safety.elementwise import cbrt, flat_inputs, maximum, minimum, package_digest, power
 
 SPECIAL = [0.0, -0.0, 1.0, -1.0, 1e-12, -3.5e-3, 0.2, np.nan, np.inf, -np.inf]
 N = 300
@@ -170,3 +170,14 @@ def test_inputs_broadcast_to_numpy_shapes():
     assert flat_inputs(1.0, 2.0)[0] == ()
     assert [r.shape for r in stopping_excursion_m(0.1, 0.0, 1.0, 50.0)] == [(), ()]
     assert [r.shape for r in brake_step(np.array([0.1]), 0.0, 0.002, 1.0, 50.0)] == [(1,)] * 3
+
+
+def test_a_kernel_cache_goes_stale_when_any_module_of_the_safety_layer_changes(tmp_path):
+    """A kernel's cached code holds its callees' from other modules, so its stamp covers them all."""
+    for name in ("a.py", "b.py"):
+        (tmp_path / name).write_text("x = 1\n")
+    before = package_digest.__wrapped__(tmp_path)
+    (tmp_path / "b.py").write_text("x = 2\n")
+    assert package_digest.__wrapped__(tmp_path) != before
+    kernels = [k for k, _ in KERNELS.values()] + list(SCALAR_FORMS) + [cbrt, power, maximum, minimum]
+    assert {k._cache._impl.locator.get_source_stamp() for k in kernels} == {package_digest()}
