@@ -1,10 +1,11 @@
 """The scalar arithmetic of the safety layer's closed forms, compiled by numba, and the arrays their kernels take.
 
 Every closed form of the safety layer (the supervisor's checks, the smoother's guards, the braking stop, the Kalman
-step) is written once, as a numba kernel (`kernel`) that loops over per-robot arrays: the batched env
-calls it with (N,) arrays, the robot with (1,) arrays, so one robot and every element of a batch run the same machine
-code and agree bit for bit. Numpy would dispatch ~300 calls a control step at 64 worlds (~1-2 µs each, ~0.16 ms of a
-~2.3 ms env step, measured); Python floats for one robot would be a second path to keep equal to it.
+step) is written once, as a numba `kernel` that loops over per-robot arrays: the batched env calls it with (N,)
+arrays, the robot with (1,) arrays, so one robot and every element of a batch run the same machine code and agree bit
+for bit. On numpy the forms were ~300 calls a control step whose dispatch, not the arithmetic, cost ~0.33 ms of a
+~2.3 ms env step at 64 worlds (~0.17 ms compiled, measured side by side); Python floats for one robot would be a
+second path to keep equal to the batch's.
 
 The helpers give the forms Python's float semantics, which the forms were written and checked against
 (tests/test_elementwise.py): `maximum` and `minimum` are numpy's (NaN propagates; of two equal values, 0.0 and -0.0,
