@@ -174,6 +174,11 @@ class Supervisor:
         self._target_m, self._onset_z_m, self._contact_since_s = np.zeros(n), np.zeros(n), np.zeros(n)
         self._retract_goal_m = np.zeros(n)
         self._memory = _SensorMemory.zeros(n)
+        # Compile (or load from numba's cache) the kernels that only a hold or a retract calls, so that a robot's first
+        # fault response does not stall its control cycle on them; the others run from the first tick (a deploy's
+        # preflight ticks a scratch pipeline before any motion).
+        _at_rest(self._z, self._speed, self._accel, self._retract_goal_m)
+        brake_step(self._speed, self._accel, dt_s, tracking.max_accel_m_per_s2, tracking.max_jerk_m_per_s3)
 
     # -- commands from the caller ------------------------------------------------------------------------------------
     def reset(

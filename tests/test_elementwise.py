@@ -5,6 +5,9 @@ cases (NaN, inf, signed zeros) included."""
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -181,3 +184,28 @@ def test_a_kernel_cache_goes_stale_when_any_module_of_the_safety_layer_changes(t
     assert package_digest.__wrapped__(tmp_path) != before
     kernels = [k for k, _ in KERNELS.values()] + list(SCALAR_FORMS) + [cbrt, power, maximum, minimum]
     assert {k._cache._impl.locator.get_source_stamp() for k in kernels} == {package_digest()}
+
+
+FAULT_RESPONSES = """
+import sys
+sys.path.insert(0, "tests")
+from supervisor_bench import SITE_Z_M, Bench
+from auscult.safety import braking, elementwise, force_filter, smoother, supervisor
+from auscult.safety.supervisor import State
+kernels = [v for m in (braking, elementwise, force_filter, smoother, supervisor) for v in vars(m).values()
+           if hasattr(v, "signatures")]
+hold_above_m = float(Bench().sup._hold_above_m[0])  # where a stop out of contact may hold
+for start_m, fault_state in ((hold_above_m + 0.003, State.HOLD), (SITE_Z_M + 0.001, State.RETRACT)):
+    bench = Bench().approach(start_m)
+    bench.tick(force_n=0.0)
+    compiled = {k: len(k.signatures) for k in kernels}
+    bench.sup.request_stop(True)
+    states = {int(bench.tick(force_n=0.0).state[0]) for _ in range(400)}
+    assert int(fault_state) in states, states
+    assert {k: len(k.signatures) for k in kernels} == compiled, "a fault response compiled a kernel"
+"""
+
+
+def test_a_fault_response_compiles_no_kernel_the_first_tick_has_not(tmp_path):
+    """A robot's first hold or retract must not stall its control cycle on a compile or a cache load."""
+    subprocess.run([sys.executable, "-c", FAULT_RESPONSES], check=True, timeout=600, cwd=Path(__file__).parent.parent)
