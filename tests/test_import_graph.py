@@ -132,7 +132,6 @@ def package_graph() -> dict[str, set[str]]:
     return {name: imports_of(name, path, modules) - {ROOT} for name, path in modules.items() if name != ROOT}
 
 
-@pytest.mark.xfail(strict=True, reason="safety.elementwise <-> safety.form_compiler, being replaced")
 def test_the_package_has_no_import_cycle():
     assert cycles(package_graph()) == []
 
