@@ -26,47 +26,26 @@ mode starts within the new mode's limits.
 
 from __future__ import annotations
 
-import enum
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .braking import brake_step, stopping_excursion_m
-from .elementwise import kernel, maximum, per_element
+from .elementwise import per_element
 from .fault import CONTACT_NOT_RULED_OUT, Fault
 from .limits import SafetyLimits
 from .smoother import BatchSetpointSmoother, SmootherOutput
+from .state import APPROACH, DONE, HOLD, IDLE, RETRACT, TRACK
+from .supervisor_checks import (CheckLimits, Command, Contact, Motion, Reading, Requests, SensorMemory, at_rest, checks,
+                                kinematic, sense)
 
 Array = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
-# A smoother that has arrived reports its goal exactly; this only absorbs rounding [m, m/s, m/s²].
-_AT_REST_TOL = 1e-9
 
 
-class State(enum.IntEnum):
-    """Where each robot's state machine is."""
-
-    IDLE = 0
-    """Not started: nothing is planned and the output echoes the last finite measured height."""
-    APPROACH = 1
-    """Descending at approach.speed_m_per_s toward the workspace floor until contact is detected."""
-    TRACK = 2
-    """In contact with the controller in charge."""
-    RETRACT = 3
-    """Rising away from the chest after a fault."""
-    HOLD = 4
-    """Stopping (then stopped) out of contact after a fault."""
-    DONE = 5
-    """The retract is over; at rest until reset."""
-
-
-# The tick compares and writes state arrays with these plain ints: numpy takes an IntEnum operand through a slow
-# generic path (~5 µs per comparison at N = 1, measured), a tenth of the 2 ms control cycle over one tick.
-_IDLE, _APPROACH, _TRACK, _RETRACT, _HOLD, _DONE = (int(s) for s in State)
 
 
 @dataclass(frozen=True)
@@ -154,7 +133,7 @@ class Supervisor:
         if min(watchdog.sensor_timeout_s, watchdog.controller_timeout_s) < dt_s:
             raise ValueError(f"watchdog timeouts {watchdog} must be at least one control cycle ({dt_s} s)")
         self._n, self._dt_s, self._lim = n, dt_s, limits
-        self._check_limits = _CheckLimits.of(limits)
+        self._check_limits = CheckLimits.of(limits)
         self._floor_m, self._top_m, self._hold_above_m = np.zeros(n), np.zeros(n), np.zeros(n)
         self._mount_drop_m = np.zeros(n)
         self._site_to_box(np.ones(n, dtype=bool), site_z_m, mount_drop_m)
@@ -173,11 +152,11 @@ class Supervisor:
         self._z_measured = np.full(n, np.nan)
         self._target_m, self._onset_z_m, self._contact_since_s = np.zeros(n), np.zeros(n), np.zeros(n)
         self._retract_goal_m = np.zeros(n)
-        self._memory = _SensorMemory.zeros(n)
+        self._memory = SensorMemory.zeros(n)
         # Compile (or load from numba's cache) the kernels that only a hold or a retract calls, so that a robot's first
         # fault response does not stall its control cycle on them; the others run from the first tick (a deploy's
         # preflight ticks a scratch pipeline before any motion).
-        _at_rest(self._z, self._speed, self._accel, self._retract_goal_m)
+        at_rest(self._z, self._speed, self._accel, self._retract_goal_m)
         brake_step(self._speed, self._accel, dt_s, tracking.max_accel_m_per_s2, tracking.max_jerk_m_per_s3)
 
     # -- commands from the caller ------------------------------------------------------------------------------------
@@ -194,7 +173,7 @@ class Supervisor:
             self._site_to_box(mask, site_z_m, self._mount_drop_m if mount_drop_m is None else mount_drop_m)
             for smoother in (self._approach, self._retract):
                 smoother.set_bounds(mask, self._floor_m, self._top_m)
-        self._state[mask] = _IDLE
+        self._state[mask] = IDLE
         self._faults[mask] = 0
         self._stop_pending[mask] = False
         self._interventions[mask] = 0
@@ -208,7 +187,7 @@ class Supervisor:
         z = self._start_height(mask, z_m)
         self._seed(mask, z)
         self._approach.reset(mask, z)
-        self._state[mask] = _APPROACH
+        self._state[mask] = APPROACH
 
     def start_tracking(self, mask: ArrayLike, now_s: float, z_m: ArrayLike, force_n: ArrayLike) -> None:
         """Put masked IDLE robots straight into TRACK at rest at their measured height and raw force: the hand-over
@@ -247,22 +226,22 @@ class Supervisor:
             )
         self._last_now_s = now
         n = self._n
-        reading = _Reading(*(per_element(getattr(sample, name), n)
+        reading = Reading(*(per_element(getattr(sample, name), n)
                              for name in ("received_s", "force_raw_n", "force_filtered_n", "torque_n_m", "z_m")),
                            per_element(sample.end_of_travel, n, dtype=bool))
-        sensed, contact = _sense(self._check_limits, now, self._state, reading, self._memory.last_received_s,
+        sensed, contact = sense(self._check_limits, now, self._state, reading, self._memory.last_received_s,
                                  self._z_measured)
         self._begin_contact(contact, now, reading.z_m)
         if kinematics is None:
             joint_bad = outside_xy = np.zeros(n, dtype=bool)
         else:
             joint_bad, outside_xy = self._kinematic_faults(kinematics)
-        verdict = _checks(
+        verdict = checks(
             self._check_limits, now, self._state, reading, sensed, self._memory,
-            _Motion(self._z, self._speed, self._accel, self._floor_m, self._top_m),
-            _Contact(self._contact_since_s, self._onset_z_m, self._target_m),
-            _Command(per_element(command.dz_m, n), per_element(command.issued_s, n)),
-            _Requests(self._stop_pending, joint_bad, outside_xy))
+            Motion(self._z, self._speed, self._accel, self._floor_m, self._top_m),
+            Contact(self._contact_since_s, self._onset_z_m, self._target_m),
+            Command(per_element(command.dz_m, n), per_element(command.issued_s, n)),
+            Requests(self._stop_pending, joint_bad, outside_xy))
         self._faults |= verdict.faults
         self._respond(verdict.shows_no_contact)
         self._move(verdict.soft, verdict.dz_m)
@@ -272,7 +251,7 @@ class Supervisor:
             self._accel.copy(),
             self._state.copy(),
             self._faults.copy(),
-            self._state == _TRACK,
+            self._state == TRACK,
             self._interventions.copy(),
         )
 
@@ -284,7 +263,7 @@ class Supervisor:
         xy = per_element(kin.xy_offset_m, n, 2)
         # The joints' worst errors per robot (a NaN joint makes its maximum NaN, which fails the checks below).
         tracking_error, step = np.abs(q_cmd - q_meas).max(axis=1), np.abs(q_cmd - q_prev).max(axis=1)
-        return _kinematic(self._check_limits, tracking_error, step, per_element(kin.manipulability, n),
+        return kinematic(self._check_limits, tracking_error, step, per_element(kin.manipulability, n),
                           np.ascontiguousarray(xy[:, 0]), np.ascontiguousarray(xy[:, 1]),
                           per_element(kin.orientation_error_rad, n))
 
@@ -294,16 +273,16 @@ class Supervisor:
         state, faulted = self._state, self._faults != 0
         if not faulted.any():
             return
-        approaching, holding = faulted & (state == _APPROACH), faulted & (state == _HOLD)
+        approaching, holding = faulted & (state == APPROACH), faulted & (state == HOLD)
         # Only robots approaching or held may hold; in the batched env they are rare, so the test is skipped there.
         hold_ok = (self._hold_allowed(shows_no_contact) if (approaching | holding).any()
                    else np.zeros(self._n, dtype=bool))
         to_hold = approaching & hold_ok
-        to_retract = faulted & ((state == _TRACK) | (approaching & ~hold_ok) | (holding & ~hold_ok))
+        to_retract = faulted & ((state == TRACK) | (approaching & ~hold_ok) | (holding & ~hold_ok))
         self._interventions += to_hold | to_retract
-        self._state[to_hold] = _HOLD
+        self._state[to_hold] = HOLD
         if to_retract.any():
-            self._state[to_retract] = _RETRACT
+            self._state[to_retract] = RETRACT
             goal = retract_goal_m(self._z, self._lim.retract.distance_m, self._mount_drop_m, self._top_m)
             self._retract_goal_m = np.where(to_retract, goal, self._retract_goal_m)
             self._retract.reset(to_retract, self._z, self._speed, self._accel)
@@ -320,11 +299,11 @@ class Supervisor:
     def _move(self, soft: BoolArray, dz: Array) -> None:
         """Advance every robot's setpoint one cycle in its mode."""
         state = self._state
-        approach = state == _APPROACH
+        approach = state == APPROACH
         if approach.any():
             self._apply(approach, self._run(self._approach, approach, self._floor_m, 0.0))
 
-        track = state == _TRACK
+        track = state == TRACK
         if track.any():
             # Stop pushing at the soft limit: only lifting commands pass, and the target may not sit below the
             # setpoint, so the smoother stops descending instead of chasing an older, lower target.
@@ -335,7 +314,7 @@ class Supervisor:
             self._interventions += track & (soft | out.clamped)
             self._apply(track, out)
 
-        hold = state == _HOLD
+        hold = state == HOLD
         if hold.any():
             tracking = self._lim.tracking
             dz_stop, speed, accel = brake_step(
@@ -344,18 +323,18 @@ class Supervisor:
             self._z = np.where(hold, self._z + dz_stop, self._z)
             self._speed, self._accel = np.where(hold, speed, self._speed), np.where(hold, accel, self._accel)
 
-        retract = state == _RETRACT
+        retract = state == RETRACT
         if retract.any():
             self._apply(retract, self._run(self._retract, retract, self._retract_goal_m, 0.0))
-            done = retract & _at_rest(self._z, self._speed, self._accel, self._retract_goal_m)
-            self._state[done] = _DONE
+            done = retract & at_rest(self._z, self._speed, self._accel, self._retract_goal_m)
+            self._state[done] = DONE
             self._z = np.where(done, self._retract_goal_m, self._z)
             self._speed[done] = self._accel[done] = 0.0
 
         # The last line: the smoother's stop-distance caps keep the box, but its arithmetic can round an ulp past a
         # bound (tests/test_smoother.py finds 3e-18 m); the commanded setpoint never leaves the box.
         inside = _clip(self._z, self._floor_m, self._top_m)
-        self._z = np.where(state == _IDLE, self._z_measured, inside)
+        self._z = np.where(state == IDLE, self._z_measured, inside)
 
     def _run(
         self, smoother: BatchSetpointSmoother, active: BoolArray, target_z: Array, target_speed: Array | float
@@ -387,7 +366,7 @@ class Supervisor:
         if not mask.any():
             return
         onset = np.maximum(np.broadcast_to(np.asarray(z_measured, dtype=float), (self._n,)), self._z)
-        self._state[mask] = _TRACK
+        self._state[mask] = TRACK
         self._onset_z_m[mask] = onset[mask] - self._mount_drop_m[mask]
         self._contact_since_s[mask] = now_s
         self._target_m[mask] = self._z[mask]
@@ -399,7 +378,7 @@ class Supervisor:
         self._track.reset(mask, self._z, self._speed, self._accel)
 
     def _start_height(self, mask: BoolArray, z_m: ArrayLike) -> Array:
-        if np.any(self._state[mask] != _IDLE):
+        if np.any(self._state[mask] != IDLE):
             raise RuntimeError("start a robot only from IDLE: reset() it first, which clears its latched faults")
         z = np.broadcast_to(np.asarray(z_m, dtype=float), (self._n,))
         inside = (z >= self._floor_m) & (z <= self._top_m)
@@ -441,286 +420,3 @@ def retract_goal_m(z_m: ArrayLike, distance_m: float, mount_drop_m: ArrayLike, t
 def _clip(x: Array, low: Array, high: Array) -> Array:
     """np.clip without its Python dispatch (it costs ~6 µs at N = 1; the tick clips every cycle)."""
     return np.minimum(np.maximum(x, low), high)
-
-
-# -- the tick's elementwise stages, one compiled kernel each for N robots or one (`elementwise`) ----------------------
-# Comparisons are written so that NaN compares as failing: a NaN age is stale, a NaN reading invalid.
-
-
-class _CheckLimits(NamedTuple):
-    """The numbers of `SafetyLimits` the checks read (a kernel takes numbers, not the limits' model)."""
-
-    sensor_timeout_s: float
-    controller_timeout_s: float
-    contact_detect_n: float
-    hard_limit_n: float
-    torque_limit_n_m: float
-    hard_limit_debounce_samples: int
-    max_stiffness_n_per_m: float
-    peak_speed_m_per_s: float
-    max_force_step_n: float
-    soft_limit_n: float
-    soft_limit_persist_s: float
-    lost_force_n: float
-    lost_duration_s: float
-    max_contact_s: float
-    max_depth_m: float
-    max_step_m: float
-    max_tracking_error_rad: float
-    max_joint_step_rad: float
-    min_manipulability: float
-    max_xy_drift_m: float
-    max_orientation_drift_rad: float
-    half_width_x_m: float
-    half_width_y_m: float
-
-    @classmethod
-    def of(cls, lim: SafetyLimits) -> _CheckLimits:
-        force, contact, patient, joint = lim.force, lim.contact, lim.patient, lim.joint_command
-        return cls(
-            lim.watchdog.sensor_timeout_s, lim.watchdog.controller_timeout_s, lim.approach.contact_detect_n,
-            force.hard_limit_n, force.torque_limit_n_m, int(force.hard_limit_debounce_samples),
-            patient.max_stiffness_n_per_m, patient.peak_speed_m_per_s, lim.sensor_check.max_force_step_n,
-            force.soft_limit_n, force.soft_limit_persist_s, contact.lost_force_n, contact.lost_duration_s,
-            contact.max_duration_s, lim.indentation.max_depth_m, lim.tracking.max_step_m,
-            joint.max_tracking_error_rad, joint.max_step_rad, joint.min_manipulability, joint.max_xy_drift_m,
-            joint.max_orientation_drift_rad, lim.workspace.half_width_x_m, lim.workspace.half_width_y_m,
-        )
-
-
-class _Reading(NamedTuple):
-    """The tick's `SensorSample`, as (N,) arrays."""
-
-    received_s: Array
-    force_raw_n: Array
-    force_filtered_n: Array
-    torque_n_m: Array
-    z_m: Array
-    end_of_travel: BoolArray
-
-
-class _Sensed(NamedTuple):
-    """What the reading is worth, and who commands: (N,) masks from `_sense`."""
-
-    fresh: BoolArray
-    finite: BoolArray
-    trusted: BoolArray
-    arrived: BoolArray
-    """Received after the last reading that arrived."""
-    controlled: BoolArray
-    """Tracking at the tick's start: the controller's command is read."""
-
-
-class _SensorMemory(NamedTuple):
-    """What the checks carry from tick to tick per robot; `_checks` updates it in place."""
-
-    hard_count: NDArray[np.int64]
-    torque_count: NDArray[np.int64]
-    last_received_s: Array
-    prev_force_n: Array
-    """The last finite sample, the baseline of the force-step test (docs/safety.md §8)."""
-    prev_z_m: Array
-    prev_s: Array
-    prev_ok: BoolArray
-    """Whether the last sample that arrived was finite."""
-    soft_since_s: Array
-    lost_since_s: Array
-
-    @classmethod
-    def zeros(cls, n: int) -> _SensorMemory:
-        return cls(np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64), np.full(n, -np.inf), np.zeros(n),
-                   np.zeros(n), np.zeros(n), np.zeros(n, dtype=bool), np.full(n, np.nan), np.full(n, np.nan))
-
-
-class _Motion(NamedTuple):
-    """The setpoint (z, speed, accel) and the workspace box it keeps, (N,) each."""
-
-    z_m: Array
-    speed_m_per_s: Array
-    accel_m_per_s2: Array
-    floor_m: Array
-    top_m: Array
-
-
-class _Contact(NamedTuple):
-    """Since when each robot is in contact, the height of its onset and its target, (N,) each."""
-
-    since_s: Array
-    onset_z_m: Array
-    target_m: Array
-
-
-class _Command(NamedTuple):
-    """The tick's `ControllerCommand`, as (N,) arrays."""
-
-    dz_m: Array
-    issued_s: Array
-
-
-class _Requests(NamedTuple):
-    """Faults reported from outside the tick's sample and command, (N,) masks."""
-
-    stop: BoolArray
-    joint_bad: BoolArray
-    outside_xy: BoolArray
-
-
-class _Verdict(NamedTuple):
-    """What `_checks` found, (N,) each."""
-
-    faults: NDArray[np.int64]
-    """The fault bits raised this tick."""
-    soft: BoolArray
-    """At the soft limit: the target may not descend."""
-    dz_m: Array
-    """The controller's usable Δz (0 where it is not in charge or its Δz is not finite)."""
-    shows_no_contact: BoolArray
-    """The sensor positively shows no contact (what a HOLD needs)."""
-
-
-@kernel
-def _sense(lim, now, state, reading, last_received, z_measured):
-    """What the sample is worth, which robots the controller commands this tick, and which approaching robots
-    touched the chest; the last finite height is kept in z_measured."""
-    n = state.size
-    fresh, finite, trusted = np.empty(n, np.bool_), np.empty(n, np.bool_), np.empty(n, np.bool_)
-    arrived, controlled, contact = np.empty(n, np.bool_), np.empty(n, np.bool_), np.empty(n, np.bool_)
-    for i in range(n):
-        received, filtered, z_meas = reading.received_s[i], reading.force_filtered_n[i], reading.z_m[i]
-        fresh[i] = (received <= now) & (now - received <= lim.sensor_timeout_s)
-        finite[i] = (math.isfinite(reading.force_raw_n[i]) & math.isfinite(filtered)
-                     & math.isfinite(reading.torque_n_m[i]) & math.isfinite(z_meas))
-        trusted[i] = fresh[i] & finite[i]
-        arrived[i] = received > last_received[i]
-        if math.isfinite(z_meas):
-            z_measured[i] = z_meas
-        controlled[i] = state[i] == _TRACK
-        contact[i] = (state[i] == _APPROACH) & trusted[i] & (filtered >= lim.contact_detect_n)
-    return _Sensed(fresh, finite, trusted, arrived, controlled), contact
-
-
-@kernel
-def _checks(lim, now, state, reading, sensed, memory, motion, contact, command, requests):
-    """Every fault check of one tick, after the contact hand-over (a `_Verdict`); the sensor memory and clocks carried
-    to the next tick are updated in `memory`."""
-    n = state.size
-    faults, soft = np.zeros(n, np.int64), np.empty(n, np.bool_)
-    dz, shows_no_contact = np.empty(n), np.empty(n, np.bool_)
-    m = memory
-    for i in range(n):
-        tracking = state[i] == _TRACK
-        watched = (state[i] == _APPROACH) | tracking | (state[i] == _HOLD)
-        received, raw, filtered = reading.received_s[i], reading.force_raw_n[i], reading.force_filtered_n[i]
-        z_meas, end_of_travel = reading.z_m[i], reading.end_of_travel[i]
-        trusted, arrived, controlled = sensed.trusted[i], sensed.arrived[i], sensed.controlled[i]
-        new = arrived & sensed.finite[i]
-        bits = 0
-        if watched and not sensed.fresh[i]:
-            bits |= Fault.SENSOR_STALE.value
-        if watched and not sensed.finite[i]:
-            bits |= Fault.SENSOR_INVALID.value
-        if new:
-            m.hard_count[i] = m.hard_count[i] + 1 if raw >= lim.hard_limit_n else 0
-            m.torque_count[i] = m.torque_count[i] + 1 if reading.torque_n_m[i] >= lim.torque_limit_n_m else 0
-        if watched & (m.hard_count[i] >= lim.hard_limit_debounce_samples):
-            bits |= Fault.FORCE_HARD.value
-        if watched & (m.torque_count[i] >= lim.hard_limit_debounce_samples):
-            bits |= Fault.TORQUE.value
-        # The innovation test: a raw force step beyond what the stiffest chest could produce from the flange's
-        # measured motion plus the chest's peak speed over the time between the samples.
-        explained_n = lim.max_stiffness_n_per_m * (
-            abs(z_meas - m.prev_z_m[i]) + lim.peak_speed_m_per_s * maximum(received - m.prev_s[i], 0.0))
-        lying = abs(raw - m.prev_force_n[i]) - explained_n >= lim.max_force_step_n
-        if watched & new & m.prev_ok[i] & lying:
-            bits |= Fault.SENSOR_LIE.value
-        # The last finite sample is the baseline of the next force-step test (docs/safety.md §8).
-        if arrived:
-            m.last_received_s[i], m.prev_ok[i] = received, new
-        if new:
-            m.prev_force_n[i], m.prev_z_m[i], m.prev_s[i] = raw, z_meas, received
-        if watched & requests.stop[i]:
-            bits |= Fault.STOP_REQUESTED.value
-        if watched & end_of_travel:
-            bits |= Fault.END_OF_TRAVEL.value
-        if watched & requests.joint_bad[i]:
-            bits |= Fault.JOINT_COMMAND.value
-        if watched & requests.outside_xy[i]:
-            bits |= Fault.WORKSPACE.value
-        z, floor, top = motion.z_m[i], motion.floor_m[i], motion.top_m[i]
-        if (state[i] == _APPROACH) & _at_rest_form(z, motion.speed_m_per_s[i], motion.accel_m_per_s2[i], floor):
-            bits |= Fault.NO_CONTACT_FOUND.value
-
-        soft[i] = tracking & trusted & (filtered >= lim.soft_limit_n)
-        m.soft_since_s[i] = _since(soft[i], now, m.soft_since_s[i])
-        if soft[i] & (now - m.soft_since_s[i] >= lim.soft_limit_persist_s):
-            bits |= Fault.FORCE_SOFT.value
-        # Hysteresis: the lost-contact clock starts below lost_force_n and only a force back at the contact-detect
-        # level stops it, so filtered noise (~0.25 N at 0.3 N raw) crossing lost_force_n cannot keep it at zero.
-        regained = not (tracking and trusted) or filtered >= lim.contact_detect_n
-        lost = not regained and (filtered < lim.lost_force_n or not math.isnan(m.lost_since_s[i]))
-        m.lost_since_s[i] = _since(lost, now, m.lost_since_s[i])
-        if lost & (now - m.lost_since_s[i] >= lim.lost_duration_s):
-            bits |= Fault.LOST_CONTACT.value
-        if tracking & (now - contact.since_s[i] > lim.max_contact_s):
-            bits |= Fault.CONTACT_TIMEOUT.value
-        onset_z, too_deep = contact.onset_z_m[i], lim.max_depth_m
-        if tracking & ((onset_z - z > too_deep) | (trusted & (onset_z - z_meas > too_deep))):
-            bits |= Fault.INDENTATION.value
-
-        dz_i, issued = command.dz_m[i], command.issued_s[i]
-        dz_finite = math.isfinite(dz_i)
-        fresh_command = (issued <= now) & (now - issued <= lim.controller_timeout_s)
-        if controlled and not fresh_command:
-            bits |= Fault.CONTROLLER_STALE.value
-        if controlled and not dz_finite:
-            bits |= Fault.CONTROLLER_INVALID.value
-        if controlled & dz_finite & (abs(dz_i) > lim.max_step_m):
-            bits |= Fault.CONTROLLER_RANGE.value
-        # Robots handed over this tick take their first command next tick.
-        dz[i] = dz_i if controlled & dz_finite else 0.0
-        wanted = contact.target_m[i] + dz[i]
-        if controlled & dz_finite & ((wanted < floor) | (wanted > top)):
-            bits |= Fault.WORKSPACE.value
-        if controlled & dz_finite & (onset_z - wanted > too_deep):
-            bits |= Fault.INDENTATION.value
-        faults[i] = bits
-        shows_no_contact[i] = (trusted and not end_of_travel and raw < lim.contact_detect_n
-                               and filtered < lim.contact_detect_n)
-    return _Verdict(faults, soft, dz, shows_no_contact)
-
-
-@kernel
-def _kinematic(lim, tracking_error, step, manipulability, x_offset, y_offset, orientation):
-    """docs/safety.md §6 on the last command's report (the joints' worst tracking error and step): whether it failed,
-    and whether the flange is outside the workspace's x/y extent."""
-    n = step.size
-    joint_bad, outside_xy = np.empty(n, np.bool_), np.empty(n, np.bool_)
-    for i in range(n):
-        x, y = x_offset[i], y_offset[i]
-        drift = math.sqrt(x * x + y * y)
-        joint_bad[i] = not (tracking_error[i] <= lim.max_tracking_error_rad and step[i] <= lim.max_joint_step_rad
-                            and manipulability[i] >= lim.min_manipulability and drift <= lim.max_xy_drift_m
-                            and orientation[i] <= lim.max_orientation_drift_rad)
-        outside_xy[i] = not (abs(x) <= lim.half_width_x_m and abs(y) <= lim.half_width_y_m)
-    return joint_bad, outside_xy
-
-
-@kernel
-def _at_rest_form(z, speed, accel, goal_z):
-    return (abs(z - goal_z) <= _AT_REST_TOL) & (abs(speed) <= _AT_REST_TOL) & (abs(accel) <= _AT_REST_TOL)
-
-
-@kernel
-def _at_rest(z, speed, accel, goal_z):
-    rest = np.empty(z.size, np.bool_)
-    for i in range(z.size):
-        rest[i] = _at_rest_form(z[i], speed[i], accel[i], goal_z[i])
-    return rest
-
-
-@kernel
-def _since(active, now_s, since_s):
-    """When a condition that is active began (kept while it lasts, NaN while it is not active)."""
-    if not active:
-        return math.nan
-    return now_s if math.isnan(since_s) else since_s

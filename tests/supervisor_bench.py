@@ -8,7 +8,8 @@ from typing import Any
 import numpy as np
 
 from auscult.safety.limits import SafetyLimits, load_safety_limits, shipped_limits_path
-from auscult.safety.supervisor import ControllerCommand, SensorSample, State, Supervisor, SupervisorOutput
+from auscult.safety.state import State
+from auscult.safety.supervisor import ControllerCommand, SensorSample, Supervisor, SupervisorOutput
 
 DT_S = 2.0**-9
 """≈ 1.95 ms (≈ 500 Hz): a binary fraction, so k·DT_S and the ages compared with timeouts are exact."""

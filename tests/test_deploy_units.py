@@ -93,7 +93,7 @@ def test_pipeline_first_command_is_the_measured_position_then_follows_the_line(r
     from auscult.deploy.controllers import load_controller
     from auscult.deploy.line import DeployLine
     from auscult.deploy.pipeline import DeployPipeline
-    from auscult.safety.supervisor import State
+    from auscult.safety.state import State
 
     line = DeployLine(robot, limits)
     pipe = DeployPipeline(line, limits, load_controller("pi", None, robot, 500.0, limits.force.desired_n), DT_S)

@@ -13,13 +13,13 @@ import numpy as np
 import pytest
 from supervisor_bench import LIMITS
 
-from auscult.safety import braking, force_filter, smoother, supervisor
+from auscult.safety import braking, force_filter, smoother, supervisor_checks
 from auscult.safety.braking import brake_step, stoppable_speed_m_per_s, stopping_excursion_m
 from auscult.safety.elementwise import cbrt, flat_inputs, maximum, minimum, package_digest, power
 
 SPECIAL = [0.0, -0.0, 1.0, -1.0, 1e-12, -3.5e-3, 0.2, np.nan, np.inf, -np.inf]
 N = 300
-CHECK_LIMITS = supervisor._CheckLimits.of(LIMITS)
+CHECK_LIMITS = supervisor_checks.CheckLimits.of(LIMITS)
 KERNELS = {
     "excursion": (braking._excursions, ["float"] * 4),
     "brake": (braking._brake_steps, ["float"] * 5),
@@ -27,12 +27,12 @@ KERNELS = {
     "goal": (smoother._goal_form, ["float"] * 10 + ["dt"]),
     "accept": (smoother._accept_form, ["bool"] + ["float"] * 11),
     "kalman": (force_filter._kalman_step, ["float"] * 6 + ["bool"] + ["float"] * 3 + ["dt"]),
-    "sense": (supervisor._sense, [CHECK_LIMITS, "now", "state", supervisor._Reading, "float", "float"]),
-    "checks": (supervisor._checks, [CHECK_LIMITS, "now", "state", supervisor._Reading, supervisor._Sensed,
-                                    supervisor._SensorMemory, supervisor._Motion, supervisor._Contact,
-                                    supervisor._Command, supervisor._Requests]),
-    "kinematic": (supervisor._kinematic, [CHECK_LIMITS] + ["float"] * 6),
-    "at_rest": (supervisor._at_rest, ["float"] * 4),
+    "sense": (supervisor_checks.sense, [CHECK_LIMITS, "now", "state", supervisor_checks.Reading, "float", "float"]),
+    "checks": (supervisor_checks.checks, [CHECK_LIMITS, "now", "state", supervisor_checks.Reading, supervisor_checks.Sensed,
+                                    supervisor_checks.SensorMemory, supervisor_checks.Motion, supervisor_checks.Contact,
+                                    supervisor_checks.Command, supervisor_checks.Requests]),
+    "kinematic": (supervisor_checks.kinematic, [CHECK_LIMITS] + ["float"] * 6),
+    "at_rest": (supervisor_checks.at_rest, ["float"] * 4),
 }
 """Every kernel of the safety layer and what each argument holds: per-robot floats, masks, counters or states, a
 group of them (a NamedTuple, by its fields' annotations), or one value for all (limits, the clock, the period)."""
@@ -110,7 +110,7 @@ def test_one_robot_gets_the_batch_bits_and_the_python_source_computes_them_too(n
 
 SCALAR_FORMS = {f: n for f, n in [(braking._advance, 5), (braking._mirrored, 3), (braking._segments, 4),
                                    (braking.excursion_form, 4), (braking.brake_form, 5), (braking.stoppable_form, 3),
-                                   (supervisor._at_rest_form, 4)]}
+                                   (supervisor_checks.at_rest_form, 4)]}
 """The scalar kernels the batch kernels call, and how many floats each takes."""
 
 
@@ -190,9 +190,9 @@ FAULT_RESPONSES = """
 import sys
 sys.path.insert(0, "tests")
 from supervisor_bench import SITE_Z_M, Bench
-from auscult.safety import braking, elementwise, force_filter, smoother, supervisor
-from auscult.safety.supervisor import State
-kernels = [v for m in (braking, elementwise, force_filter, smoother, supervisor) for v in vars(m).values()
+from auscult.safety import braking, elementwise, force_filter, smoother, supervisor_checks
+from auscult.safety.state import State
+kernels = [v for m in (braking, elementwise, force_filter, smoother, supervisor_checks) for v in vars(m).values()
            if hasattr(v, "signatures")]
 hold_above_m = float(Bench().sup._hold_above_m[0])  # where a stop out of contact may hold
 for start_m, fault_state in ((hold_above_m + 0.003, State.HOLD), (SITE_Z_M + 0.001, State.RETRACT)):

@@ -22,7 +22,7 @@ from auscult.randomization import load_randomization
 from auscult.robots import RobotDescription, load_robot
 from auscult.safety.fault import Fault
 from auscult.safety.limits import load_safety_limits, shipped_limits_path
-from auscult.safety.supervisor import State
+from auscult.safety.state import State
 
 ROBOT = load_robot("ur5e")
 MOUNT = ROBOT.tool.spring_mount

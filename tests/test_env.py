@@ -14,7 +14,7 @@ from auscult.envs.vec_env import AuscultationVecEnv
 from auscult.errors import ConfigError
 from auscult.observations import actor_terms
 from auscult.safety.fault import Fault
-from auscult.safety.supervisor import State
+from auscult.safety.state import State
 
 STEPS = 150
 

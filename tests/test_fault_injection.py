@@ -19,7 +19,7 @@ from auscult.faults.report import summarize
 from auscult.faults.world import WorldContext, force_bound_n
 from auscult.safety.fault import Fault
 from auscult.safety.limits import load_safety_limits, shipped_limits_path
-from auscult.safety.supervisor import State
+from auscult.safety.state import State
 
 LIMITS = load_safety_limits(shipped_limits_path())
 DT_S = 0.002

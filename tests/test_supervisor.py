@@ -13,14 +13,8 @@ from supervisor_bench import DT_S, FLOOR_M, LIMITS, SITE_Z_M, TOP_M, Bench, limi
 
 from auscult.safety.fault import DESCRIPTIONS, Fault, describe
 from auscult.safety.limits import SafetyLimits
-from auscult.safety.supervisor import (
-    ControllerCommand,
-    KinematicSample,
-    SensorSample,
-    State,
-    Supervisor,
-    SupervisorOutput,
-)
+from auscult.safety.state import State
+from auscult.safety.supervisor import ControllerCommand, KinematicSample, SensorSample, Supervisor, SupervisorOutput
 
 HARD_N = LIMITS.force.hard_limit_n
 SOFT_N = LIMITS.force.soft_limit_n

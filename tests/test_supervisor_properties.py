@@ -11,7 +11,8 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 from supervisor_bench import DT_S, FLOOR_M, LIMITS, SITE_Z_M, TOP_M, step_limits
 
-from auscult.safety.supervisor import ControllerCommand, SensorSample, State, Supervisor
+from auscult.safety.state import State
+from auscult.safety.supervisor import ControllerCommand, SensorSample, Supervisor
 
 N = 3
 MAX_STEP_M = LIMITS.tracking.max_step_m

@@ -23,7 +23,7 @@ from auscult.deploy.pipeline import DeployPipeline
 from auscult.deploy.twin_driver import TwinPlant
 from auscult.robots import load_robot
 from auscult.safety.limits import load_safety_limits, shipped_limits_path
-from auscult.safety.supervisor import State
+from auscult.safety.state import State
 
 TARGET_P99_MS = 0.3
 START_ABOVE_REFERENCE_M = 0.012

@@ -27,7 +27,8 @@ from auscult.env_config import PipelineConfig
 from auscult.observations import ObservationBuilder
 from auscult.safety.force_filter import ForceKalmanFilter, KalmanNoise
 from auscult.safety.limits import SafetyLimits
-from auscult.safety.supervisor import ControllerCommand, SensorSample, State, Supervisor
+from auscult.safety.state import State
+from auscult.safety.supervisor import ControllerCommand, SensorSample, Supervisor
 
 INITIAL_RATE_STD_N_PER_S = 50.0
 """Force-rate uncertainty when the filter (re)starts: the value the training core uses."""

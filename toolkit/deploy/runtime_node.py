@@ -54,7 +54,7 @@ from auscult.errors import ConfigError
 from auscult.robots import RobotDescription
 from auscult.safety.fault import Fault
 from auscult.safety.limits import SafetyLimits
-from auscult.safety.supervisor import State
+from auscult.safety.state import State
 
 STILL_WINDOW_S = 1.0
 """Before zeroing, the arm must be still and the force steady for this long: long enough that a breathing chest in

@@ -18,7 +18,7 @@ import numpy as np
 from auscult.deploy.pipeline import Cycle
 from auscult.safety.fault import Fault
 from auscult.safety.limits import SafetyLimits
-from auscult.safety.supervisor import State
+from auscult.safety.state import State
 
 
 @dataclass

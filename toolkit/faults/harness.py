@@ -29,7 +29,7 @@ from auscult.faults.report import SafetyBenchmark, summarize
 from auscult.faults.world import WorldContext
 from auscult.randomization import load_randomization
 from auscult.robots import load_robot
-from auscult.safety.supervisor import State
+from auscult.safety.state import State
 from auscult.sim.core import AuscultationCore, available_cores
 from auscult.sim.wrench import normal_force_n
 

@@ -18,7 +18,8 @@ import numpy as np
 from auscult.faults.kinds import KINDS, TIME_TOL_S
 from auscult.safety.fault import Fault
 from auscult.safety.limits import SafetyLimits
-from auscult.safety.supervisor import State, retract_goal_m
+from auscult.safety.state import State
+from auscult.safety.supervisor import retract_goal_m
 
 RETRACT_OBSERVED_S = 0.25
 """A retract is judged only if at least this much of it was recorded after the response started."""

@@ -1,0 +1,27 @@
+"""The supervisor's states, as names for people and as plain ints for the tick's arrays."""
+
+from __future__ import annotations
+
+import enum
+
+
+class State(enum.IntEnum):
+    """Where each robot's state machine is."""
+
+    IDLE = 0
+    """Not started: nothing is planned and the output echoes the last finite measured height."""
+    APPROACH = 1
+    """Descending at approach.speed_m_per_s toward the workspace floor until contact is detected."""
+    TRACK = 2
+    """In contact with the controller in charge."""
+    RETRACT = 3
+    """Rising away from the chest after a fault."""
+    HOLD = 4
+    """Stopping (then stopped) out of contact after a fault."""
+    DONE = 5
+    """The retract is over; at rest until reset."""
+
+
+# The tick compares and writes state arrays with these plain ints: numpy takes an IntEnum operand through a slow
+# generic path (~5 µs per comparison at N = 1, measured), a tenth of the 2 ms control cycle over one tick.
+IDLE, APPROACH, TRACK, RETRACT, HOLD, DONE = (int(s) for s in State)
