@@ -247,3 +247,12 @@ def test_the_host_wake_up_probe_counts_every_tick_and_gives_the_scheduler_back()
     counts = list(result.late_over_ms.values())
     assert counts == sorted(counts, reverse=True) and counts[0] == 100  # every wake-up is after its deadline
     assert result.steal_pct is None or 0.0 <= result.steal_pct <= 100.0
+
+
+def test_the_printed_summary_says_when_the_watchdog_took_the_arm():
+    from auscult.deploy.summary import format_summary
+
+    run = {"mode": "dry-run", "controller": "policy", "rate_hz": 500.0, "states_visited": ["APPROACH"], "faults": [],
+           "log_dir": "/tmp/logs"}
+    assert "watchdog took over" not in format_summary({**run, "watchdog_took_over": False})
+    assert "the watchdog took over the arm" in format_summary({**run, "watchdog_took_over": True})

@@ -167,6 +167,10 @@ def format_summary(summary: dict[str, Any]) -> str:
               f"{summary['rate_hz']:g} Hz, realtime scheduling {'on' if summary.get('realtime') else 'off'}")]
     lines.append(f"states visited: {' → '.join(summary.get('states_visited', []))}; faults: "
                  f"{', '.join(summary.get('faults', [])) or 'none'}")
+    if summary.get("watchdog_took_over"):
+        # Otherwise a run cut short by a host stall reads like a quiet one: the states end where the runtime stopped.
+        lines.append("the watchdog took over the arm (this runtime's heartbeat was late): it retracted and stopped "
+                     "the program; see its log")
     for key, label in (("filtered_force", "filtered force"), ("true_force", "true force (twin)")):
         f = summary.get(key)
         if f:
