@@ -118,6 +118,7 @@ def train(
     --nproc_per_node=K -m auscult.cli.main train --device cuda ...
     """
     from auscult.training import train as training
+    from auscult.training.progress import format_time_split
 
     command = shlex.join(sys.argv)
     try:
@@ -161,6 +162,8 @@ def train(
     if m:
         typer.echo(f"last iteration: reward {m['mean_step_reward']:.3f}/step, |force error| "
                    f"{m['force_abs_error_n']:.2f} N, {100 * m['force_within_band']:.0f}% of steps within the band")
+        if split := format_time_split(m):
+            typer.echo(split)
 
 
 @app.command("eval")

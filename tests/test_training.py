@@ -112,6 +112,19 @@ def test_run_folder_holds_config_randomization_record_checkpoints_events_and_bun
     assert {"mean_step_reward", "force_abs_error_n", "force_within_band"} <= set(manifest["training"]["metrics"])
 
 
+def test_the_run_reports_where_an_iteration_s_time_goes(run):
+    """Env stepping, the rest of the collection (inference and storage) and the PPO update, each measured."""
+    from auscult.training.progress import format_time_split
+
+    m = run.metrics
+    assert m["mean_env_step_s"] > 0 and m["mean_inference_s"] >= 0 and m["mean_update_s"] > 0
+    assert format_time_split(m).startswith("mean iteration: env stepping ")
+    split = format_time_split({"mean_env_step_s": 0.5, "mean_inference_s": 0.25, "mean_update_s": 0.25})
+    assert split == ("mean iteration: env stepping 0.500 s (50 %), policy inference and rollout storage 0.250 s "
+                     "(25 %), PPO update 0.250 s (25 %)")
+    assert format_time_split({"mean_step_reward": 1.0}) == ""
+
+
 def test_resume_continues_after_the_latest_checkpoint_without_touching_old_ones(run, tmp_path, monkeypatch):
     d = tmp_path / "resumed"
     shutil.copytree(run.run_dir, d)

@@ -10,6 +10,7 @@ policy's action filter (`auscult.action_filter`), which the bundle applies too.
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 import numpy as np
@@ -61,6 +62,7 @@ class AuscultationVecEnv(VecEnv):
         }, batch_size=[self.num_envs], device=self.device)
 
     def step(self, actions: torch.Tensor):
+        started_s = time.perf_counter()
         units = actions.detach().to("cpu", torch.float64).numpy().reshape(self.num_envs)
         dz = self.action_filter(np.clip(units, -1.0, 1.0) * self.action_scale_m)
         result = self.core.step(dz)
@@ -74,6 +76,9 @@ class AuscultationVecEnv(VecEnv):
         if done.any():
             self.core.reset(done)
             self.action_filter.reset(done)
+        observations = self.get_observations()
+        # The env's share of an iteration's collection (the rest is the policy's inference and the rollout storage).
+        log["time/env_step_s"] = time.perf_counter() - started_s
         extras = {"time_outs": torch.as_tensor(result.truncated, device=self.device), "log": log}
-        return (self.get_observations(), torch.as_tensor(result.reward, dtype=torch.float32, device=self.device),
+        return (observations, torch.as_tensor(result.reward, dtype=torch.float32, device=self.device),
                 torch.as_tensor(done, device=self.device), extras)

@@ -13,6 +13,7 @@ import sys
 import threading
 from typing import Any, Self
 
+import numpy as np
 import torch
 from tqdm import tqdm
 
@@ -52,6 +53,10 @@ class GracefulStop:
                    "saving)", file=sys.stderr)
 
 
+TIME_PARTS = ("env_step", "inference", "update")
+"""The parts of an iteration's wall time `TrainingMonitor` reports, as `mean_<part>_s` metrics."""
+
+
 class TrainingMonitor:
     """Stands in for the runner's `Logger`: forwards everything, keeps a tqdm bar and the last iteration's metrics,
     and raises StopTraining at an iteration end when asked to."""
@@ -66,6 +71,8 @@ class TrainingMonitor:
         self._world_size = world_size
         self._device = device
         self.metrics: dict[str, float] = {}
+        self._iteration_s = np.zeros(len(TIME_PARTS))
+        self._iterations = 0
         self._reset_sums()
 
     def __getattr__(self, name: str) -> Any:
@@ -80,6 +87,7 @@ class TrainingMonitor:
         log = extras.get("log", {})
         self._error_sum += float(log.get("force/abs_error_n", float("nan")))
         self._band_sum += float(log.get("force/within_band", float("nan")))
+        self._env_s += float(log.get("time/env_step_s", 0.0))
         self._steps += 1
 
     def log(self, it: int, collect_time: float, learn_time: float, **kwargs: Any) -> None:
@@ -92,6 +100,12 @@ class TrainingMonitor:
             "force_abs_error_n": self._error_sum / n,
             "force_within_band": self._band_sum / n,
         }
+        # Where an iteration's wall time goes: the env's steps, the rest of the collection (the policy's inference
+        # and the rollout storage), and the PPO update.
+        self._iteration_s += (self._env_s, max(collect_time - self._env_s, 0.0), learn_time)
+        self._iterations += 1
+        self.metrics.update({f"mean_{part}_s": total / self._iterations
+                             for part, total in zip(TIME_PARTS, self._iteration_s)})
         if self._logger.rewbuffer:
             self.metrics["mean_episode_reward"] = statistics.mean(self._logger.rewbuffer)
         if self._logger.writer is not None:  # episodes are thousands of steps: the episode reward lags
@@ -119,5 +133,15 @@ class TrainingMonitor:
 
     def _reset_sums(self) -> None:
         self._reward_sum = torch.zeros((), device=self._device)
-        self._error_sum = self._band_sum = 0.0
+        self._error_sum = self._band_sum = self._env_s = 0.0
         self._steps = 0
+
+
+def format_time_split(metrics: dict[str, float]) -> str:
+    """The mean iteration's wall time by part (`TIME_PARTS`), or "" for metrics without them."""
+    parts = [(name, metrics.get(f"mean_{name}_s")) for name in TIME_PARTS]
+    if any(v is None for _, v in parts):
+        return ""
+    total = sum(v for _, v in parts) or 1e-12
+    labels = {"env_step": "env stepping", "inference": "policy inference and rollout storage", "update": "PPO update"}
+    return "mean iteration: " + ", ".join(f"{labels[name]} {v:.3f} s ({100 * v / total:.0f} %)" for name, v in parts)
