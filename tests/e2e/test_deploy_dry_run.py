@@ -236,12 +236,25 @@ def _xfail_unless(reached: bool, what: str, summary: dict) -> None:
 ])
 def test_fault_in_contact_retracts(tmp_path, serial, fault, expect):
     _folder, summary, twin = _until_reached(tmp_path, _deployed_safely(4.0, "--twin-fault", fault),
-                                            lambda _summary, twin: twin["first_contact_s"] is not None,
-                                            "every approach ended before contact")
-    assert summary["faults"], "no fault was detected"
+                                            lambda _summary, twin: _injected_while_commanded(twin),
+                                            "in every run the fault came after the runtime's last command")
+    assert summary["faults"], f"no fault was detected: {summary['events']}; twin: {twin['faults_injected']}"
     # On a loaded machine another fault (a stale sample, the hard limit) may come first; in contact it retracts.
     print(fault, "→", summary["faults"], "expected one of", sorted(expect))
     assert "RETRACT" in summary["states_visited"] and "DONE" in summary["states_visited"]
+
+
+DETECTION_WINDOW_S = 0.1
+"""Time the runtime is given to see an injected fault before its last command: far above every kind's detection."""
+
+
+def _injected_while_commanded(twin: dict) -> bool:
+    """The twin injected the fault while the runtime still commanded the arm, with time left to see it; on a loaded
+    host the twin's simulated clock lags the runtime's wall-clock duration, and a fault due 1 s after contact can
+    fall after the run's end (a clean-clone CI run: no fault injected in time, none detected)."""
+    injected = twin["faults_injected"]
+    return bool(injected) and twin["last_command_s"] is not None \
+        and injected[0]["at_s"] + DETECTION_WINDOW_S < twin["last_command_s"]
 
 
 def test_fault_out_of_contact_holds(tmp_path, serial):
@@ -439,11 +452,10 @@ def test_with_a_spring_mount_a_drifting_sensor_is_caught_by_the_switch_and_retra
     import dataclasses
 
     import numpy as np
-
-    from auscult.sim.core import AuscultationCore
     from auscult.env_config import EnvConfig
     from auscult.faults.world import WorldContext, switch_bound_n
     from auscult.randomization import load_randomization
+    from auscult.sim.core import AuscultationCore
 
     robot_file = _mounted_robot_file(tmp_path)
     mounted = load_robot(str(robot_file))
