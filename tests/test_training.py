@@ -186,6 +186,21 @@ def test_a_stage_can_widen_a_presets_range_and_an_unknown_parameter_is_refused(t
     assert not (tmp_path / "bad").exists()
 
 
+def test_the_last_stage_takes_ranges_too_and_a_new_target_drops_them(tiny_cfg, tmp_path):
+    ranges = {"command_latency_s": {"min": 0.02, "max": 0.06}, "servo_dead_time_fraction": {"min": 0.1, "max": 1.0}}
+    cfg = tiny_cfg.with_overrides(randomize="paper_forces", max_iterations=1, ranges=ranges)
+    done = train(cfg, tmp_path / "ranged", show_progress=False)
+    trained = load_yaml_model(tmp_path / "ranged" / "randomization.yaml", RandomizationConfig)
+    for name, r in ranges.items():
+        assert (getattr(trained, name).min, getattr(trained, name).max) == (r["min"], r["max"])
+    assert trained.desired_force_n == load_randomization("paper_forces").desired_force_n
+    manifest = load_bundle(done.bundle_dir).manifest
+    assert manifest.randomization.preset == "paper_forces with command_latency_s, servo_dead_time_fraction"
+    assert cfg.retargeted("wide").ranges == {}
+    with pytest.raises(ConfigError, match=r"ranges: .*unknown parameter\(s\) latency_s"):
+        tiny_cfg.with_overrides(ranges={"latency_s": 0.03})
+
+
 def test_a_warm_start_adds_the_latency_input_without_changing_what_either_network_computes(run, tiny_cfg):
     from auscult.training.warm_start import warm_start
 
@@ -548,3 +563,82 @@ def test_train_wide_on_the_default_config_names_the_shipped_recipe(tmp_path):
                                       "--run-dir", str(tmp_path / "run")])
     assert result.exit_code == 0, result.output
     assert "is skipped" in result.stderr and "--init-from runs/robot" in result.stderr
+
+
+RESIDUAL = {"controller": "pi_feedforward", "params": {"stiffness_scale": 0.8}}
+
+
+@pytest.fixture(scope="module")
+def residual_run(tmp_path_factory, tiny_cfg):
+    cfg = tiny_cfg.with_overrides(env={"residual": RESIDUAL})
+    return cfg, train(cfg, tmp_path_factory.mktemp("runs") / "residual", command="pytest residual",
+                      show_progress=False)
+
+
+def _applied_dz(env):
+    applied, core_step = [], env.core.step
+    env.core.step = lambda dz, *args: applied.append(np.array(dz)) or core_step(dz, *args)
+    return applied
+
+
+def test_a_residual_policy_adds_its_correction_to_its_base_as_in_training(residual_run):
+    """The exported bundle names its base, and PolicyController (eval, deploy) applies base + filtered correction
+    exactly as VecEnv.step did in training, on worlds of different latencies."""
+    from auscult.controllers import PolicyController
+    from auscult.controllers.context import ControllerContext
+
+    cfg, run = residual_run
+    bundle = load_bundle(run.bundle_dir)
+    assert bundle.manifest.action.residual_on.model_dump() == RESIDUAL
+    env = AuscultationVecEnv(4, "narrow", cfg.env, seed=3)
+    latency = env.core.params["command_latency_s"]
+    assert np.ptp(latency) > 0.005
+    applied = _applied_dz(env)
+    with pytest.raises(ValueError, match="needs the robot facts"):
+        PolicyController(bundle)
+    controller = PolicyController(bundle, ControllerContext.for_env(cfg.env, latency, None))
+    controller.reset(np.ones(4, dtype=bool))
+    for _ in range(40):
+        obs = env.get_observations()["policy"]
+        expected = controller.act(env.core.actor_observation())  # the pipeline's float64 observation, as deployed
+        env.step(torch.as_tensor(bundle.actions(obs.numpy()))[:, None])
+        np.testing.assert_allclose(applied[-1], expected, rtol=1e-6, atol=1e-12)
+    assert np.abs(np.concatenate(applied)).max() > 1e-6  # the base moved the tool: the test compares motion
+
+
+def test_a_zero_correction_is_its_base_controller_told_each_worlds_latency(tiny_cfg):
+    """With the network's output at zero (its near-zero initial mean) training starts from the base: the applied Δz
+    is a standalone PI + FF's, told the latency each world drew, including after an episode ends."""
+    from auscult.controllers.context import ControllerContext
+    from auscult.controllers.pi_feedforward import PIFeedforwardConfig, PIFeedforwardController
+
+    env_cfg = type(tiny_cfg.env).model_validate({**tiny_cfg.env.model_dump(), "episode_length_s": 0.05,
+                                                 "residual": {"controller": "pi_feedforward"}})
+    env = AuscultationVecEnv(3, "narrow", env_cfg, seed=5)
+    applied = _applied_dz(env)
+    first = env.core.params["command_latency_s"].copy()
+    reference = PIFeedforwardController(PIFeedforwardConfig(), ControllerContext.for_env(env_cfg, first, None))
+    for _ in range(40):  # 25 steps per episode: every world starts a second one, with a new latency
+        env.get_observations()
+        expected = reference.act(env.core.actor_observation())
+        _obs, _reward, done, _extras = env.step(torch.zeros(3, 1))
+        np.testing.assert_allclose(applied[-1], expected, rtol=1e-9, atol=1e-15)
+        if done.any():
+            reference.context.latency_s[done.numpy()] = env.core.params["command_latency_s"][done.numpy()]
+            reference.reset(done.numpy())
+    assert not np.allclose(env.core.params["command_latency_s"], first)  # the second episodes drew new arms
+
+
+def test_pi_feedforward_rereads_a_worlds_latency_at_its_reset():
+    from auscult.controllers.context import ControllerContext
+    from auscult.controllers.pi_feedforward import PIFeedforwardConfig, PIFeedforwardController, extrapolation_weights
+
+    cfg = PIFeedforwardConfig()
+    ctrl = PIFeedforwardController(cfg, ControllerContext.for_env(TrainConfig().env, [0.02, 0.05], None))
+    kept = ctrl._weights[1].copy()
+    ctrl.context.latency_s[0] = 0.06
+    ctrl.reset(np.array([True, False]))
+    horizon = 0.06 + cfg.lowpass_s + cfg.horizon_extra_s
+    np.testing.assert_allclose(ctrl._weights[0], extrapolation_weights(ctrl.window_steps, 0.002, cfg.fit_degree,
+                                                                       np.array([horizon]))[0])
+    np.testing.assert_array_equal(ctrl._weights[1], kept)

@@ -39,6 +39,15 @@ class RewardConfig(_Strict):
     termination_penalty: float = Field(10.0, ge=0, description="auscult: penalty when the supervisor takes over [-]")
 
 
+class ResidualConfig(_Strict):
+    """The classical controller a residual policy corrects: told each world's latency and the nominal stiffness, as
+    in evaluation and deployment."""
+
+    controller: Literal["pi_feedforward"] = Field(description="the base controller (auscult.controllers)")
+    params: dict[str, float] = Field(default_factory=dict, description=(
+        "its parameters that differ from the designed ones, each in the unit its config class documents"))
+
+
 class PipelineConfig(_Strict):
     """Pipeline settings that are not safety limits (those come from the safety-limit file)."""
 
@@ -55,6 +64,8 @@ class EnvConfig(_Strict):
     action_filter_time_constant_s: float = Field(0.005, ge=0, description=(
         "first-order low-pass on the policy's clipped Δz, in training and in the bundle (0: off; "
         "auscult.action_filter) [s]"))
+    residual: ResidualConfig | None = Field(None, description=(
+        "the policy's Δz is a correction added to this classical controller's; None: the policy's Δz is the command"))
     safety_limits: str = Field("ur5e", description="shipped safety-limit name or a YAML path (auscult.safety)")
     history_len: int = Field(25, ge=0, description="number of past samples of force error and Δz observed [-]")
     history_stride: int = Field(4, ge=1, description="control steps between history samples [-]")

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 import onnxruntime as ort
 from auscult.config_io import read_json, validation_problems
-from auscult.env_config import EnvConfig
+from auscult.env_config import EnvConfig, ResidualConfig
 from auscult.errors import ConfigError
 from auscult.observations import LATENCY_TERM
 from auscult.randomization import RandomizationConfig
@@ -29,8 +29,10 @@ from onnxruntime.capi.onnxruntime_pybind11_state import (
 )
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-MANIFEST_VERSION = 2
-"""Bumped whenever a reader of an older manifest would misread a newer one."""
+MANIFEST_VERSION = 3
+"""Bumped whenever a reader of an older manifest would misread a newer one (3: `action.residual_on`)."""
+READABLE_MANIFEST_VERSIONS = (2, 3)
+"""Versions this reader reads: a version 2 manifest is a version 3 one without a residual base."""
 POLICY_FILE = "policy.onnx"
 MANIFEST_FILE = "manifest.json"
 DEFAULT_BUNDLE_DIR = Path(__file__).resolve().parent.parent / "policies" / "default"
@@ -70,12 +72,15 @@ class Normalization(_Strict):
 
 class ActionSpec(_Strict):
     """Network output → command: Δz [m] = low-pass(clip(actions × scale_m_per_unit, ±bound_m)), per control step;
-    the low-pass is `auscult.action_filter.ActionFilter` with filter_time_constant_s (0: none)."""
+    the low-pass is `auscult.action_filter.ActionFilter` with filter_time_constant_s (0: none). With `residual_on`
+    the network's Δz is a correction: Δz = clip(base Δz + low-pass(…), ±bound_m), the base the named classical
+    controller with the parameters given, told the same robot facts as in evaluation and deployment."""
 
     name: str = "dz_m"
     scale_m_per_unit: float = Field(gt=0)
     bound_m: float = Field(gt=0)
     filter_time_constant_s: float = Field(ge=0)
+    residual_on: ResidualConfig | None = None
     description: str = "Δz of the flange setpoint along base z for one control step"
 
 
@@ -298,9 +303,10 @@ def read_manifest(path: Path) -> BundleManifest:
     """Parse and validate manifest.json, checking its version before its fields."""
     data = read_json(path, f"missing; is {path.parent} a policy bundle directory?")
     version = data.get("manifest_version") if isinstance(data, dict) else None
-    if version != MANIFEST_VERSION:
+    if version not in READABLE_MANIFEST_VERSIONS:
         raise ConfigError(f"{path}: manifest_version {version!r} is not supported (this auscult reads "
-                          f"{MANIFEST_VERSION}); re-export the bundle or use a matching auscult")
+                          f"{', '.join(map(str, READABLE_MANIFEST_VERSIONS))}); re-export the bundle or use a "
+                          f"matching auscult")
     try:
         return BundleManifest.model_validate(data)
     except ValidationError as exc:

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from auscult.controllers.base import ObservationView
+from auscult.env_config import EnvConfig
 from auscult.observations import ObservationTerm, actor_terms
 from auscult.randomization import RandomizationConfig
 
@@ -30,6 +31,8 @@ class ControllerContext:
     terms: tuple[ObservationTerm, ...]
     nominal_stiffness_n_per_m: np.ndarray
     latency_s: np.ndarray
+    """(N,) [s]; where each episode is a new arm (training), the owner writes the new values in place before
+    resetting those worlds, and the controllers re-read them at the reset."""
 
     @classmethod
     def uniform(cls, n: int, control_dt_s: float = 0.002, action_bound_m: float = 0.0002, history_len: int = 25,
@@ -38,6 +41,16 @@ class ControllerContext:
         """The same facts for all n worlds."""
         return cls(control_dt_s, action_bound_m, actor_terms(history_len, history_stride, control_dt_s),
                    np.full(n, float(nominal_stiffness_n_per_m)), np.full(n, float(latency_s)))
+
+    @classmethod
+    def for_env(cls, env_config: EnvConfig, latency_s: np.ndarray,
+                mount_stiffness_n_per_m: float | None) -> ControllerContext:
+        """N worlds of one env configuration (control period, Δz bound, observation layout; the nominal stiffness in
+        series with the mount's, None: no mount), each told its own latency."""
+        latency_s = np.array(latency_s, dtype=float)
+        nominal = series_stiffness_n_per_m(REFERENCE_STIFFNESS_N_PER_M, mount_stiffness_n_per_m)
+        return cls(env_config.control_dt_s, env_config.action_bound_m, env_config.actor_terms(),
+                   np.full(latency_s.shape, nominal), latency_s)
 
     @property
     def num_worlds(self) -> int:

@@ -105,7 +105,12 @@ class PIFeedforwardController:
         self._last_error_n = np.zeros(n)
 
     def reset(self, mask: np.ndarray) -> None:
+        """Also re-reads the masked worlds' latency from the context: in training each episode is a new arm, and
+        its owner updates `context.latency_s` before the reset."""
         mask = np.asarray(mask, dtype=bool)
+        self.horizon_s = self.context.latency_s + self.config.lowpass_s + self.config.horizon_extra_s
+        self._weights[mask] = extrapolation_weights(self.window_steps, self.context.control_dt_s,
+                                                    self.config.fit_degree, self.horizon_s[mask])
         self._fresh[mask] = True
         self._setpoint_m[mask] = 0.0
         self._correction_m[mask] = 0.0

@@ -9,26 +9,41 @@ import numpy as np
 from auscult.action_filter import ActionFilter
 from auscult.controllers.base import ObservationView
 from auscult.controllers.bundle import DEFAULT_BUNDLE_DIR, BundleManifest, PolicyBundle, load_bundle
+from auscult.controllers.context import ControllerContext, bounded_dz
+from auscult.controllers.registry import build_residual_base
 from auscult.env_config import EnvConfig
+from auscult.robots import load_robot
 
 
 class PolicyController:
     """A feed-forward policy bundle as a pipeline stage; its memory is the observation's own history terms and the
-    action filter it was trained with (the manifest's `action.filter_time_constant_s`)."""
+    action filter it was trained with (the manifest's `action.filter_time_constant_s`). A residual bundle
+    (`action.residual_on`) adds its Δz to its base controller's, which needs the robot facts a baseline is told."""
 
     name = "ppo"
 
-    def __init__(self, bundle: PolicyBundle):
+    def __init__(self, bundle: PolicyBundle, context: ControllerContext | None = None):
         self.bundle = bundle
-        manifest = bundle.manifest
-        self.action_filter = ActionFilter(1.0 / manifest.control_rate_hz, manifest.action.filter_time_constant_s)
+        action = bundle.manifest.action
+        self.action_filter = ActionFilter(1.0 / bundle.manifest.control_rate_hz, action.filter_time_constant_s)
+        self.base = None
+        if action.residual_on is not None:
+            if context is None:
+                raise ValueError(f"a policy residual on {action.residual_on.controller} needs the robot facts its "
+                                 "base is told (a ControllerContext)")
+            self.base = build_residual_base(action.residual_on, context)
 
     def reset(self, mask: np.ndarray) -> None:
-        """The masked worlds' action filters start from rest."""
+        """The masked worlds' action filters (and base controller) start from rest."""
         self.action_filter.reset(mask)
+        if self.base is not None:
+            self.base.reset(mask)
 
     def act(self, obs: np.ndarray) -> np.ndarray:
-        return self.action_filter(np.atleast_1d(self.bundle.act(np.atleast_2d(obs))))
+        dz = self.action_filter(np.atleast_1d(self.bundle.act(np.atleast_2d(obs))))
+        if self.base is None:
+            return dz
+        return bounded_dz(self.base.act(np.atleast_2d(obs)) + dz, self.bundle.manifest.action.bound_m)
 
 
 class Policy:
@@ -41,13 +56,17 @@ class Policy:
     without a `reset()` call. Mid-episode an all-zero Δz history means every Δz sent over the history's span was zero
     (barring an exact cancellation inside a window), so the filter is at rest already and the reset changes nothing.
     A bundle without a Δz history (history_len 0) needs the explicit `reset()`.
+
+    A residual policy's base controller is told `latency_s` (default: the UR5e description's nominal latency) and
+    the bare skin's nominal stiffness, as `auscult eval` tells it uncalibrated.
     """
 
-    def __init__(self, bundle: PolicyBundle):
+    def __init__(self, bundle: PolicyBundle, latency_s: float | None = None):
         self.bundle = bundle
-        self.controller = PolicyController(bundle)
-        self._dz_history = ObservationView(EnvConfig(**bundle.manifest.fixed_env()).actor_terms()).slices.get(
-            "dz_history_m")
+        env = EnvConfig(**bundle.manifest.fixed_env(), action_bound_m=bundle.manifest.action.bound_m)
+        told_s = load_robot("ur5e").control.command_latency_s if latency_s is None else latency_s
+        self.controller = PolicyController(bundle, ControllerContext.for_env(env, np.array([told_s]), None))
+        self._dz_history = ObservationView(env.actor_terms()).slices.get("dz_history_m")
         self.reset()
 
     @property

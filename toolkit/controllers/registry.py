@@ -4,12 +4,17 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from pydantic import ValidationError
+
+from auscult.config_io import validation_problems
 from auscult.controllers.avic import AVICConfig, AVICController
 from auscult.controllers.config import BaselineConfig
 from auscult.controllers.context import ControllerContext
 from auscult.controllers.explicit_force import ExplicitForceConfig, ExplicitForceController
 from auscult.controllers.pi import PIConfig, PIController
 from auscult.controllers.pi_feedforward import PIFeedforwardConfig, PIFeedforwardController
+from auscult.env_config import ResidualConfig
+from auscult.errors import ConfigError
 
 
 @dataclass(frozen=True)
@@ -33,3 +38,14 @@ BASELINES: dict[str, Baseline] = {b.name: b for b in (
     Baseline("explicit_force", ExplicitForceConfig, ExplicitForceController,
              "explicit force control, constant tuned compensation (stand-in for Zhang et al. 2020's learned terms)"),
 )}
+
+
+def build_residual_base(residual: ResidualConfig, context: ControllerContext):
+    """The base controller of a residual policy, its parameters validated (ConfigError, one line)."""
+    baseline = BASELINES[residual.controller]
+    try:
+        config = baseline.config_cls(**residual.params)
+    except ValidationError as exc:
+        raise ConfigError("; ".join(validation_problems(exc, f"residual base {residual.controller}",
+                                                        baseline.config_cls))) from None
+    return baseline.build(config, context)

@@ -40,7 +40,12 @@ def load_controller(name: str, policy_dir: Path | None, robot: RobotDescription,
                     desired_force_n: float) -> DeployController:
     """Build the named controller for one robot at `rate_hz` (the policy ignores it: its manifest decides); a policy
     must have been trained at the safety file's desired force."""
-    env = EnvConfig()
+    from auscult.controllers.context import ControllerContext
+
+    mount = robot.tool.spring_mount
+    latency_s = robot.control.command_latency_s
+    # Behind a fitted mount the gains are scheduled on the spring in series, as in evaluation.
+    mount_n_per_m = mount.stiffness_n_per_m if mount.fitted else None
     if name == "policy":
         from auscult.controllers.bundle import DEFAULT_BUNDLE_DIR, load_bundle
 
@@ -50,27 +55,20 @@ def load_controller(name: str, policy_dir: Path | None, robot: RobotDescription,
         bundle.require_observation_layout(str(bundle_dir))
         bundle.require_trained_desired_force(desired_force_n, desired_force_n,
                                              f"the safety file (force.desired_n) for policy {bundle_dir}")
-        latency_s = robot.control.command_latency_s
         bundle.require_trained_command_latency(
             latency_s, f"the robot description ({robot.name}: control.command_latency_s) for policy {bundle_dir}")
         bundle.require_trained_servo_member(robot.control, f"the robot description ({robot.name}) for policy "
                                                            f"{bundle_dir}")
-        return DeployController(PolicyController(bundle), m.control_rate_hz, m.history.history_len,
+        env = EnvConfig(**m.fixed_env(), action_bound_m=m.action.bound_m)
+        controller = PolicyController(bundle, ControllerContext.for_env(env, [latency_s], mount_n_per_m))
+        return DeployController(controller, m.control_rate_hz, m.history.history_len,
                                 m.history.history_stride, m.action.bound_m, f"policy {bundle_dir}",
                                 latency_s if m.observes_command_latency else None, m.history.pz_history_len,
                                 m.history.pz_history_stride)
     if policy_dir is not None:
         raise ConfigError(f"--policy: only the 'policy' controller takes a bundle, not {name!r}")
-    from auscult.controllers.context import REFERENCE_STIFFNESS_N_PER_M, ControllerContext, series_stiffness_n_per_m
-
-    mount = robot.tool.spring_mount
-    # Behind a fitted mount the gains are scheduled on the spring in series, as in evaluation.
-    nominal_n_per_m = series_stiffness_n_per_m(REFERENCE_STIFFNESS_N_PER_M,
-                                               mount.stiffness_n_per_m if mount.fitted else None)
-    context = ControllerContext.uniform(1, control_dt_s=1.0 / rate_hz, action_bound_m=env.action_bound_m,
-                                        history_len=env.history_len, history_stride=env.history_stride,
-                                        nominal_stiffness_n_per_m=nominal_n_per_m,
-                                        latency_s=robot.control.command_latency_s)
+    env = EnvConfig(control_dt_s=1.0 / rate_hz)
+    context = ControllerContext.for_env(env, [latency_s], mount_n_per_m)
     if name == "pi":
         from auscult.controllers.pi import PIConfig, PIController
 

@@ -5,7 +5,8 @@ TensorDict of groups (`policy` for the actor, `critic` with privileged simulatio
 `extras["time_outs"]` marks truncations so PPO bootstraps them. Actions arrive unclipped, in units of the Δz bound
 (1.0 = `action_bound_m`): they are clipped to ±1 here, as the exported policy bundle clips its output, so the
 Gaussian exploration tail is not mistaken by the supervisor for an out-of-range controller, and then smoothed by the
-policy's action filter (`auscult.action_filter`), which the bundle applies too.
+policy's action filter (`auscult.action_filter`), which the bundle applies too. A residual policy
+(`EnvConfig.residual_on`) adds that Δz to its base controller's, as `PolicyController` does.
 """
 
 from __future__ import annotations
@@ -19,6 +20,8 @@ from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
 from auscult.action_filter import ActionFilter
+from auscult.controllers.context import ControllerContext, bounded_dz
+from auscult.controllers.registry import build_residual_base
 from auscult.sim.core import AuscultationCore
 from auscult.env_config import EnvConfig
 from auscult.envs.gym_env import load_env_config
@@ -44,7 +47,15 @@ class AuscultationVecEnv(VecEnv):
         self.cfg = {"env": self.env_config.model_dump(), "randomization": self.randomization.model_dump()}
         self.action_scale_m = self.env_config.action_bound_m
         self.action_filter = ActionFilter(self.env_config.control_dt_s, self.env_config.action_filter_time_constant_s)
-        self.action_filter.reset(np.ones(num_envs, dtype=bool))
+        everyone = np.ones(num_envs, dtype=bool)
+        self.action_filter.reset(everyone)
+        self.base = None
+        if self.env_config.residual is not None:  # told each world's drawn latency, as the latency input is
+            self._base_context = ControllerContext.for_env(self.env_config, self.core.params["command_latency_s"],
+                                                           self.core.nominal_mount_stiffness_n_per_m)
+            self.base = build_residual_base(self.env_config.residual, self._base_context)
+            self.base.reset(everyone)
+        self._actor_obs = self.core.actor_observation()
 
     @property
     def episode_length_buf(self) -> torch.Tensor:
@@ -56,8 +67,9 @@ class AuscultationVecEnv(VecEnv):
         self.core.episode_step[:] = np.minimum(steps, self.max_episode_length - 1)
 
     def get_observations(self) -> TensorDict:
+        self._actor_obs = self.core.actor_observation()
         return TensorDict({
-            "policy": torch.as_tensor(self.core.actor_observation(), dtype=torch.float32, device=self.device),
+            "policy": torch.as_tensor(self._actor_obs, dtype=torch.float32, device=self.device),
             "critic": torch.as_tensor(self.core.critic_observation(), dtype=torch.float32, device=self.device),
         }, batch_size=[self.num_envs], device=self.device)
 
@@ -65,6 +77,8 @@ class AuscultationVecEnv(VecEnv):
         started_s = time.perf_counter()
         units = actions.detach().to("cpu", torch.float64).numpy().reshape(self.num_envs)
         dz = self.action_filter(np.clip(units, -1.0, 1.0) * self.action_scale_m)
+        if self.base is not None:
+            dz = bounded_dz(self.base.act(self._actor_obs) + dz, self.action_scale_m)
         result = self.core.step(dz)
         done = result.terminated | result.truncated
         error = np.abs(result.info["force_error_n"])
@@ -76,6 +90,9 @@ class AuscultationVecEnv(VecEnv):
         if done.any():
             self.core.reset(done)
             self.action_filter.reset(done)
+            if self.base is not None:
+                self._base_context.latency_s[done] = self.core.params["command_latency_s"][done]
+                self.base.reset(done)
         observations = self.get_observations()
         # The env's share of an iteration's collection (the rest is the policy's inference and the rollout storage).
         log["time/env_step_s"] = time.perf_counter() - started_s

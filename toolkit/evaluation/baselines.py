@@ -105,6 +105,6 @@ def policy_factory(bundle: PolicyBundle, source: str) -> ControllerFactory:
         if bundle.obs_size != size:
             raise ConfigError(f"{source}: the policy takes {bundle.obs_size} observations, the evaluation env "
                               f"gives {size}")
-        return PolicyController(bundle)
+        return PolicyController(bundle, context)
 
     return build

@@ -488,6 +488,12 @@ class AuscultationCore:
         mujoco.mj_forward(self.models[world], data)
 
     @property
+    def nominal_mount_stiffness_n_per_m(self) -> float | None:
+        """The fitted spring mount's nominal stiffness (the robot description's), None without a mount: what a
+        controller is told, as on the real arm."""
+        return self.robot.tool.spring_mount.stiffness_n_per_m if self.layout.mount_qpos_adr is not None else None
+
+    @property
     def joint_positions_rad(self) -> np.ndarray:
         """(N, 6) measured arm joint angles, in the robot description's joint order."""
         return self._state[:, 1 + self.layout.arm_qpos_adr].copy()  # FULLPHYSICS state: time first

@@ -69,6 +69,13 @@ class ActorConfig(NetworkConfig):
                                     "action mean, so the untrained policy commands ~0 instead of a drift [-]")
 
 
+def _known_parameters(ranges: dict[str, ParamRange]) -> dict[str, ParamRange]:
+    unknown = sorted(set(ranges) - set(RandomizationConfig.model_fields))
+    if unknown:
+        raise ValueError(f"unknown parameter(s) {', '.join(unknown)}")
+    return ranges
+
+
 class CurriculumStage(_Strict):
     """Iterations trained on an easier randomisation before the run's own `randomize`."""
 
@@ -78,13 +85,7 @@ class CurriculumStage(_Strict):
                                           "by preset field name, in the parameter's unit (a number pins), e.g. "
                                           "`command_latency_s: {min: 0.02, max: 0.06}`")
 
-    @field_validator("ranges")
-    @classmethod
-    def _known_parameters(cls, ranges: dict[str, ParamRange]) -> dict[str, ParamRange]:
-        unknown = sorted(set(ranges) - set(RandomizationConfig.model_fields))
-        if unknown:
-            raise ValueError(f"unknown parameter(s) {', '.join(unknown)}")
-        return ranges
+    _known_ranges = field_validator("ranges")(_known_parameters)
 
     @property
     def label(self) -> str:
@@ -101,6 +102,8 @@ class TrainConfig(_Strict):
 
     randomize: str = Field("paper_robot", min_length=1, description="randomisation preset name or YAML path of "
                            "the last stage")
+    ranges: dict[str, ParamRange] = Field({}, description="parameter ranges replacing `randomize`'s in the last "
+                                          "stage, as a curriculum stage's `ranges` (in each parameter's unit)")
     num_envs: int = Field(64, ge=1, description="parallel MuJoCo worlds (per GPU process under torchrun) [-]")
     num_steps_per_env: int = Field(32, ge=1, description="control steps per world per PPO iteration [-]")
     max_iterations: int = Field(1800, ge=1, description="PPO iterations of the run (a resume runs up to this) [-]")
@@ -118,6 +121,8 @@ class TrainConfig(_Strict):
     ppo: PPOConfig = PPOConfig()
     env: EnvConfig = EnvConfig()
 
+    _known_ranges = field_validator("ranges")(_known_parameters)
+
     @model_validator(mode="after")
     def _consistent(self) -> TrainConfig:
         if self.actor.min_noise_std > self.actor.init_noise_std:
@@ -129,7 +134,16 @@ class TrainConfig(_Strict):
         dropped when that changes."""
         if randomize == self.randomize:
             return self
-        return self.with_overrides(randomize=randomize, curriculum=[])
+        return self.with_overrides(randomize=randomize, curriculum=[], ranges={})
+
+    @property
+    def label(self) -> str:
+        """The last stage's name, as a curriculum stage's `label`."""
+        return f"{self.randomize} with {', '.join(self.ranges)}" if self.ranges else self.randomize
+
+    def randomization(self) -> RandomizationConfig:
+        """The last stage's values: `randomize` with `ranges` replaced (ConfigError if either is unusable)."""
+        return load_randomization(self.randomize).with_ranges(self.ranges, "the run's ranges")
 
     def with_overrides(self, source: str = "command line", **values: Any) -> TrainConfig:
         """A validated copy with top-level fields replaced (None means keep); problems raise ConfigError."""

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from auscult.controllers.context import ControllerContext
 from auscult.controllers.policy import PolicyController
 from auscult.sim.core import AuscultationCore
 from auscult.env_config import EnvConfig
@@ -71,7 +72,9 @@ def score(bundle: PolicyBundle, regime: str, scenarios: tuple[dict[str, float], 
     env = EnvConfig(episode_length_s=float((1.0 + breaths) * periods.max()) + 1.0,
                     action_bound_m=manifest.action.bound_m, **manifest.fixed_env())
     core = AuscultationCore(load_robot("ur5e"), configs, env, n, seed=seed)
-    controller = PolicyController(bundle)
+    controller = PolicyController(bundle, ControllerContext.for_env(env, core.params["command_latency_s"],
+                                                                    core.nominal_mount_stiffness_n_per_m))
+    controller.reset(np.ones(n, dtype=bool))
     lengths = np.round((1.0 + breaths) * periods / env.control_dt_s).astype(int)  # episodes start in contact
     steps = int(lengths.max())
     force, deformation = np.zeros((steps, n)), np.zeros((steps, n))

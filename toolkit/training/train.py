@@ -39,7 +39,7 @@ from auscult.controllers.bundle import TrainingRecord
 from auscult.env_config import EnvConfig
 from auscult.envs.vec_env import AuscultationVecEnv
 from auscult.errors import ConfigError
-from auscult.randomization import RandomizationConfig, load_randomization
+from auscult.randomization import RandomizationConfig
 from auscult.training.config import TrainConfig, runner_config
 from auscult.training.export import export_bundle
 from auscult.training.progress import GracefulStop, StopTraining, TrainingMonitor
@@ -134,7 +134,7 @@ def train(cfg: TrainConfig, run_dir: str | Path, *, command: str | None = None, 
     """Start a new run of `cfg.max_iterations` iterations in `run_dir`, which must not exist or be empty; with
     `init_from`, its networks start from that run's checkpoint (`auscult.training.warm_start`)."""
     run_dir = Path(run_dir)
-    stages = _stages(cfg, load_randomization(cfg.randomize), [s.randomization() for s in cfg.curriculum])
+    stages = _stages(cfg, cfg.randomization(), [s.randomization() for s in cfg.curriculum])
     warm = WarmSource.find(init_from) if init_from is not None else None
     if warm is not None:  # incompatible networks or observation fail before the run directory is made
         warm.require_networks(cfg)
@@ -262,7 +262,7 @@ def _stages(cfg: TrainConfig, target: RandomizationConfig, curriculum: list[Rand
     for stage, values in zip(cfg.curriculum, curriculum, strict=True):
         end += stage.iterations
         stages.append(Stage(stage.label, values, end))
-    return [*stages, Stage(cfg.randomize, target, max(end, cfg.max_iterations) + 10**9)]
+    return [*stages, Stage(cfg.label, target, max(end, cfg.max_iterations) + 10**9)]
 
 
 def _read_curriculum(run_dir: Path, cfg: TrainConfig) -> list[RandomizationConfig]:
