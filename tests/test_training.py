@@ -642,3 +642,15 @@ def test_pi_feedforward_rereads_a_worlds_latency_at_its_reset():
     np.testing.assert_allclose(ctrl._weights[0], extrapolation_weights(ctrl.window_steps, 0.002, cfg.fit_degree,
                                                                        np.array([horizon]))[0])
     np.testing.assert_array_equal(ctrl._weights[1], kept)
+
+
+def test_deploy_runs_a_residual_policy_with_its_base_told_the_robots_latency(residual_run):
+    from auscult.deploy.controllers import load_controller
+    from auscult.robots import load_robot
+
+    _cfg, run = residual_run
+    robot = load_robot("ur5e")
+    deployed = load_controller("policy", run.bundle_dir, robot, 500.0, 5.0)
+    base = deployed.controller.base
+    assert type(base).__name__ == "PIFeedforwardController" and base.config.stiffness_scale == 0.8
+    np.testing.assert_array_equal(base.context.latency_s, [robot.control.command_latency_s])
