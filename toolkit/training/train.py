@@ -348,7 +348,7 @@ def _learn(runner: OnPolicyRunner, monitor: TrainingMonitor, bar: tqdm, segments
             if index:
                 runner.env = make_env(stage, first)
                 runner.current_learning_iteration = first  # learn() restarts at the last finished iteration
-            bar.set_description_str(stage.name)
+            bar.set_description_str(_short(stage.name))
             with _quiet():  # rsl-rl prints a 30-line block per iteration; the bar replaces it
                 runner.learn(end - first, init_at_random_ep_len=True)
         return False
@@ -413,3 +413,11 @@ def _yaml(data: dict[str, Any]) -> str:
 
 def _now() -> str:
     return datetime.now(UTC).isoformat(timespec="seconds")
+
+
+BAR_LABEL_CHARS = 40
+
+
+def _short(label: str) -> str:
+    """A stage's label cut for the progress bar (a stage with many ranges named them all and hid the figures)."""
+    return label if len(label) <= BAR_LABEL_CHARS else label[:BAR_LABEL_CHARS - 1] + "…"
