@@ -1,7 +1,9 @@
-# A residual policy on PI + predictive feed-forward, trained across the servo-model family from its first stage
-# (issue: a policy that survives the real arm's servo). The network's Δz is a correction added to the
-# `pi_feedforward` baseline's (designed parameters, told each world's drawn latency, as it is in evaluation), so the
-# untrained policy (near-zero output) is the baseline, which holds 95-100 % in every calibrated `servo` cell:
+# Experiment (not the shipped recipe): a residual policy on PI + predictive feed-forward, trained across the
+# servo-model family from its first iteration. The network's Δz is a correction added to the `pi_feedforward`
+# baseline's (designed parameters, told each world's drawn latency, as in evaluation), so the untrained policy is
+# the baseline, which holds 95-100 % in every calibrated `servo` cell. Measured per seed and checkpoint in
+# docs/training.md ("A residual policy across the servo family"): one checkpoint held >= 90 % in every cell, no
+# seed ended there, and it inherits the base's 0 % at 1500 N/m.
 #   auscult train --config toolkit/training/configs/residual.yaml --run-dir runs/residual
 # Every field not listed here is default.yaml's.
 randomize: paper_robot     # the paper grid's patients on a real robot, across the servo family and latency
