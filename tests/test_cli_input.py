@@ -31,6 +31,7 @@ def _refused(args: list[str], *expected: str) -> str:
     (["deploy", "--dry-run", "--twin-start-z", "inf"], "--twin-start-z"),
     (["deploy", "--dry-run", "--connect-timeout", "-1"], "--connect-timeout"),
     (["sim-driver", "--start-z", "nan"], "--start-z"),
+    (["sim-driver", "--start-z", "0", "--duration", "1"], "off the tool's line, which runs from 0.3050"),
     (["sim-driver", "--duration", "-1"], "--duration"),
     (["sim-driver", "--duration", "nan"], "--duration"),
     (["sim-driver", "--ft-bias", "inf"], "--ft-bias"),

@@ -112,6 +112,10 @@ class TwinPlant:
         self.core = AuscultationCore(robot, randomization, self.config, 1, seed, num_threads=1)
         self.line = DeployLine(robot, self.core.limits)
         z0 = self.line.home_z_m if start_z_m is None else start_z_m
+        ik = self.line.ik
+        if not ik.z_min_m <= z0 <= ik.z_max_m:
+            raise ConfigError(f"the twin's start height {z0:g} m is off the tool's line, which runs from {ik.z_min_m:.4f} to "
+                              f"{ik.z_max_m:.4f} m (flange height in the base frame)")
         self.core.rest_arm_at(np.array([True]), self.line.joints_at(z0)[None])
         self._weight = np.zeros(6)
         # The flange keeps the home orientation along the line: its weight in the tool frame is constant.
