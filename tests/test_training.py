@@ -565,7 +565,7 @@ def test_train_wide_on_the_default_config_names_the_shipped_recipe(tmp_path):
     assert "is skipped" in result.stderr and "--init-from runs/robot" in result.stderr
 
 
-RESIDUAL = {"controller": "pi_feedforward", "params": {"stiffness_scale": 0.8}}
+RESIDUAL = {"controller": "pi_feedforward", "params": {"stiffness_scale": 0.8}, "authority": 0.5}
 
 
 @pytest.fixture(scope="module")
@@ -590,6 +590,7 @@ def test_a_residual_policy_adds_its_correction_to_its_base_as_in_training(residu
     cfg, run = residual_run
     bundle = load_bundle(run.bundle_dir)
     assert bundle.manifest.action.residual_on.model_dump() == RESIDUAL
+    assert bundle.manifest.action.scale_m_per_unit == 0.5 * bundle.manifest.action.bound_m == 0.5 * cfg.env.action_bound_m
     env = AuscultationVecEnv(4, "narrow", cfg.env, seed=3)
     latency = env.core.params["command_latency_s"]
     assert np.ptp(latency) > 0.005

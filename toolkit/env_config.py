@@ -46,6 +46,9 @@ class ResidualConfig(_Strict):
     controller: Literal["pi_feedforward"] = Field(description="the base controller (auscult.controllers)")
     params: dict[str, float] = Field(default_factory=dict, description=(
         "its parameters that differ from the designed ones, each in the unit its config class documents"))
+    authority: float = Field(1.0, gt=0, le=1, description=(
+        "the correction's reach, as a fraction of the Δz bound (action_bound_m): one unit of network output; the "
+        "sum with the base is clipped to the bound [-]"))
 
 
 class PipelineConfig(_Strict):

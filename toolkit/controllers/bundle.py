@@ -71,7 +71,8 @@ class Normalization(_Strict):
 
 
 class ActionSpec(_Strict):
-    """Network output → command: Δz [m] = low-pass(clip(actions × scale_m_per_unit, ±bound_m)), per control step;
+    """Network output → command: Δz [m] = low-pass(clip(clip(actions, ±1) × scale_m_per_unit, ±bound_m)), per
+    control step (scale_m_per_unit is bound_m, or a residual's share of it);
     the low-pass is `auscult.action_filter.ActionFilter` with filter_time_constant_s (0: none). With `residual_on`
     the network's Δz is a correction: Δz = clip(base Δz + low-pass(…), ±bound_m), the base the named classical
     controller with the parameters given, told the same robot facts as in evaluation and deployment."""
@@ -270,7 +271,7 @@ class PolicyBundle:
         """Δz [m] clipped to the trained bound, before the stateful action filter (`PolicyController` applies it):
         a float for (D,), (B,) for (B, D)."""
         a = self.manifest.action
-        dz = np.clip(self.actions(obs) * a.scale_m_per_unit, -a.bound_m, a.bound_m)
+        dz = np.clip(np.clip(self.actions(obs), -1.0, 1.0) * a.scale_m_per_unit, -a.bound_m, a.bound_m)
         return float(dz) if np.ndim(dz) == 0 else dz
 
 

@@ -45,7 +45,9 @@ class AuscultationVecEnv(VecEnv):
         self.max_episode_length = self.core.max_episode_steps
         self.device = torch.device(device)
         self.cfg = {"env": self.env_config.model_dump(), "randomization": self.randomization.model_dump()}
-        self.action_scale_m = self.env_config.action_bound_m
+        self.action_bound_m = self.env_config.action_bound_m
+        residual = self.env_config.residual
+        self.action_scale_m = self.action_bound_m * (residual.authority if residual is not None else 1.0)
         self.action_filter = ActionFilter(self.env_config.control_dt_s, self.env_config.action_filter_time_constant_s)
         everyone = np.ones(num_envs, dtype=bool)
         self.action_filter.reset(everyone)
@@ -78,7 +80,7 @@ class AuscultationVecEnv(VecEnv):
         units = actions.detach().to("cpu", torch.float64).numpy().reshape(self.num_envs)
         dz = self.action_filter(np.clip(units, -1.0, 1.0) * self.action_scale_m)
         if self.base is not None:
-            dz = bounded_dz(self.base.act(self._actor_obs) + dz, self.action_scale_m)
+            dz = bounded_dz(self.base.act(self._actor_obs) + dz, self.action_bound_m)
         result = self.core.step(dz)
         done = result.terminated | result.truncated
         error = np.abs(result.info["force_error_n"])
