@@ -655,3 +655,19 @@ def test_deploy_runs_a_residual_policy_with_its_base_told_the_robots_latency(res
     base = deployed.controller.base
     assert type(base).__name__ == "PIFeedforwardController" and base.config.stiffness_scale == 0.8
     np.testing.assert_array_equal(base.context.latency_s, [robot.control.command_latency_s])
+
+
+def test_a_frozen_actor_keeps_its_weights_while_the_critic_learns(tiny_cfg, tmp_path):
+    """`actor_frozen_iterations`: PPO trains only the critic over the first iterations, then both."""
+    done = train(tiny_cfg.with_overrides(actor_frozen_iterations=2, max_iterations=3), tmp_path / "frozen",
+                 show_progress=False)
+    states = [torch.load(tmp_path / "frozen" / f"model_{i}.pt", weights_only=False) for i in range(3)]
+
+    def weights(state, net):
+        return {k: v for k, v in state[f"{net}_state_dict"].items() if not k.startswith("obs_normalizer")}
+
+    for name, value in weights(states[0], "actor").items():
+        assert torch.equal(value, weights(states[1], "actor")[name]), name
+    assert any(not torch.equal(v, weights(states[2], "actor")[k]) for k, v in weights(states[1], "actor").items())
+    assert any(not torch.equal(v, weights(states[1], "critic")[k]) for k, v in weights(states[0], "critic").items())
+    assert done.iterations == 3

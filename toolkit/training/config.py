@@ -116,6 +116,9 @@ class TrainConfig(_Strict):
                                                     description="stages trained in order before `randomize`, "
                                                     "which gets the remaining iterations (a run shorter than the "
                                                     "stages ends inside one)")
+    actor_frozen_iterations: int = Field(0, ge=0, description=(
+        "first iterations of the run in which PPO trains only the critic, so a residual policy's near-zero "
+        "correction is not moved by advantages from an untrained critic [-]"))
     actor: ActorConfig = ActorConfig()
     critic: NetworkConfig = NetworkConfig()
     ppo: PPOConfig = PPOConfig()

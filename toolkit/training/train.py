@@ -311,7 +311,8 @@ def _session(cfg: TrainConfig, stages: list[Stage], run_dir: Path, dist: Distrib
         monitor = TrainingMonitor(runner.logger, bar, stop, cfg.num_envs * cfg.num_steps_per_env, dist.world_size,
                                   device)
         interrupted = _learn(runner, monitor, bar, segments, lambda stage, first_it: AuscultationVecEnv(
-            cfg.num_envs, stage.randomization, cfg.env, seed=seed + first_it - start_it, device="cpu"))
+            cfg.num_envs, stage.randomization, cfg.env, seed=seed + first_it - start_it, device="cpu"),
+            cfg.actor_frozen_iterations)
     last_it = runner.current_learning_iteration
     stage = next(st for st in stages if last_it < st.end)
     if not dist.is_main:
@@ -339,18 +340,20 @@ def _segments(stages: list[Stage], first: int, end: int) -> list[tuple[Stage, in
 
 
 def _learn(runner: OnPolicyRunner, monitor: TrainingMonitor, bar: tqdm, segments: list[tuple[Stage, int, int]],
-           make_env: Callable[[Stage, int], AuscultationVecEnv]) -> bool:
+           make_env: Callable[[Stage, int], AuscultationVecEnv], actor_frozen_iterations: int = 0) -> bool:
     """Run rsl-rl's loop with `monitor` as its logger, one call per curriculum segment (a fresh env each, the
-    runner carried over); True when a Ctrl-C ended it (after checkpointing)."""
+    runner carried over), the actor frozen before iteration `actor_frozen_iterations`; True when a Ctrl-C ended it
+    (after checkpointing)."""
     runner.logger = monitor
     try:
         for index, (stage, first, end) in enumerate(segments):
             if index:
                 runner.env = make_env(stage, first)
-                runner.current_learning_iteration = first  # learn() restarts at the last finished iteration
             bar.set_description_str(_short(stage.name))
-            with _quiet():  # rsl-rl prints a 30-line block per iteration; the bar replaces it
-                runner.learn(end - first, init_at_random_ep_len=True)
+            for lo, hi, frozen in _frozen_split(first, end, actor_frozen_iterations):
+                runner.current_learning_iteration = lo  # learn() restarts at the last finished iteration
+                with _quiet(), _actor_frozen(runner, frozen):  # the bar replaces rsl-rl's 30 lines per iteration
+                    runner.learn(hi - lo, init_at_random_ep_len=lo == first)
         return False
     except StopTraining as stopped:
         if monitor.writer is not None:  # the process that writes the run directory
@@ -360,6 +363,26 @@ def _learn(runner: OnPolicyRunner, monitor: TrainingMonitor, bar: tqdm, segments
         bar.close()
         if monitor.writer is not None:
             monitor.writer.close()  # rsl-rl leaves the TensorBoard writer open
+
+
+def _frozen_split(first: int, end: int, frozen_until: int) -> list[tuple[int, int, bool]]:
+    """[first, end) cut at `frozen_until` into (lo, hi, actor frozen) parts."""
+    cut = min(max(frozen_until, first), end)
+    return [(lo, hi, lo < frozen_until) for lo, hi in ((first, cut), (cut, end)) if lo < hi]
+
+
+@contextlib.contextmanager
+def _actor_frozen(runner: OnPolicyRunner, frozen: bool) -> Iterator[None]:
+    """While `frozen`, PPO updates only the critic: the actor's parameters (its noise std included) get no gradient,
+    so Adam leaves them and the adaptive schedule, seeing no KL, leaves the learning rate."""
+    params = list(runner.alg.actor.parameters()) if frozen else []
+    for p in params:
+        p.requires_grad_(False)
+    try:
+        yield
+    finally:
+        for p in params:
+            p.requires_grad_(True)
 
 
 @contextlib.contextmanager
