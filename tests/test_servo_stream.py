@@ -230,3 +230,20 @@ def test_the_servo_member_draws_leave_every_older_parameter_s_draws_as_they_were
         if not spec.own_stream:
             assert drawn[name][0] == getattr(cfg, name).quantile(legacy.random(1))[0], name
     assert rng.random() == legacy.random()
+
+
+@pytest.mark.parametrize(("second_order", "damping"), [(True, 0.5), (True, 0.7), (True, 1.0), (False, 0.7)])
+def test_the_overshoot_past_a_stopped_ramp_is_what_the_bounds_add(second_order, damping):
+    """A ramp at v that stops dead: the arm ends at most v·overshoot_s past the command (the bounds of
+    auscult.faults.world add it to the latency), and an underdamped member does overshoot by that much."""
+    speed, latency_s = 0.05, 0.035  # rad/s on every joint
+    stream = configured(latency_s, fraction=0.1, second_order=second_order, damping=damping)
+    ramp_steps = 200
+    commands = [np.full((1, 6), speed * DT_CONTROL_S * min(k, ramp_steps)) for k in range(1, 400)]
+    peak = max(stream.push(q)[0][0, -1, 0] for q in commands)
+    past_m = peak - speed * DT_CONTROL_S * ramp_steps
+    expected = speed * stream.overshoot_s[0]
+    assert past_m <= expected + 1e-3 * speed * latency_s
+    if second_order and damping < 1.0:
+        assert expected > 0.05 * speed * latency_s
+        assert past_m == pytest.approx(expected, rel=0.05)

@@ -26,7 +26,10 @@ class WorldContext:
     stiffness_n_per_m: np.ndarray
     chest_peak_speed_m_per_s: np.ndarray
     latency_s: np.ndarray
-    """Command latency + its jitter + one control cycle: from a supervisor output to the arm's motion."""
+    """Command latency + its jitter + one control cycle: from a supervisor output to the arm's motion; for a
+    second-order servo member also its overshoot past a stopped command, as time at the closing speed
+    (`ServoStream.overshoot_s`): the bounds assume the arm stops closing a latency after its command does, which an
+    underdamped member overshoots."""
     sensing_s: np.ndarray
     """Sensor delay (rounded up to whole cycles) + the F/T low-pass time constant: true force → reading."""
     period_s: np.ndarray
@@ -48,7 +51,7 @@ class WorldContext:
         switch = core.switch_at_m is not None
         return cls(dt_s=dt, limits=core.limits, stiffness_n_per_m=p["stiffness_n_per_m"].copy(),
                    chest_peak_speed_m_per_s=peak_speed_m_per_s(BreathingParams.of_world_params(p)),
-                   latency_s=p["command_latency_s"] + p["command_latency_jitter_s"] + dt,
+                   latency_s=p["command_latency_s"] + p["command_latency_jitter_s"] + dt + core.servo.overshoot_s,
                    sensing_s=delay_s + lag_s, period_s=p["period_s"].copy(), force_noise_n=p["ft_force_noise_n"].copy(),
                    desired_force_n=p["desired_force_n"].copy(), switch_force_n=core.switch_force_n,
                    mount_stiffness_n_per_m=p["mount_stiffness_n_per_m"].copy() if switch else np.full(n, np.inf),

@@ -60,6 +60,7 @@ class ServoStream:
         self._y = np.zeros((num_worlds, num_joints))
         self._v = np.zeros((num_worlds, num_joints))
         self._max_latency_s = max_latency_s
+        self._overshoot_s = np.zeros(num_worlds)
 
     def configure(self, mask: np.ndarray, latency_s: np.ndarray, jitter_s: np.ndarray,
                   dead_time_fraction: np.ndarray, second_order: np.ndarray, damping_ratio: np.ndarray) -> None:
@@ -92,10 +93,18 @@ class ServoStream:
         self._alpha[mask] = np.where(tau > 0, -np.expm1(-self.substep_dt_s / np.maximum(tau, 1e-12)), 1.0)
         self._smoothed[mask] = tau > 0
         self._second_order[mask] = second & (tau > 0)
+        self._overshoot_s[mask] = np.where(self._second_order[mask], tau * ramp_stop_overshoot(zeta), 0.0)
         rows = np.flatnonzero(mask)
         for r, i in enumerate(rows):
             if self._second_order[i]:
                 self._phi[i], self._gamma[i] = _zoh_position_loop(2.0 * zeta[r] / tau[r], zeta[r], self.substep_dt_s)
+
+    @property
+    def overshoot_s(self) -> np.ndarray:
+        """(N,) how far past a command that stops the smoothing carries the arm, beyond the latency's lag, per unit
+        of the speed it stopped from [s]: 0 for the first-order form (its lag only decays), τ·ramp_stop_overshoot(ζ)
+        for the second-order one. A bound on the closing during a response adds speed × this to the latency's."""
+        return self._overshoot_s.copy()
 
     def reset(self, mask: np.ndarray, q: np.ndarray) -> None:
         """Fill the masked worlds' whole history with `q` (the measured pose), so nothing old is ever replayed."""
@@ -130,6 +139,22 @@ class ServoStream:
 
 
 _NO_JITTER = np.zeros(0)
+
+
+def ramp_stop_overshoot(damping_ratio: np.ndarray | float) -> np.ndarray:
+    """The second-order loop's overshoot past a command ramp that stops dead, as a fraction of its ramp lag v·τ [-].
+
+    From the ramp's steady state (lag v·τ, the arm at the ramp's speed), the error e = u − x obeys
+    e'' = −ω²e − 2ζω·e' with ω = 2ζ/τ; in units of v·τ and τ its roots are −σ ± iω_d, σ = 2ζ², ω_d = 2ζ√(1 − ζ²),
+    and its first minimum, at ω_d·t = π − atan(ω_d/σ), is the overshoot: 0.30 at ζ = 0.5, 0.16 at 0.6, 0.07 at 0.7,
+    none from ζ = 1 (the motion is then monotone, as the first-order form's)."""
+    zeta = np.asarray(damping_ratio, dtype=float)
+    under = zeta < 1.0
+    z = np.where(under, zeta, 0.5)  # any ζ < 1: the ζ ≥ 1 worlds get 0
+    sigma, wd = 2 * z**2, 2 * z * np.sqrt(1 - z**2)
+    t = (np.pi - np.arctan(wd / sigma)) / wd
+    e = np.exp(-sigma * t) * (np.cos(wd * t) + (sigma - 1) / wd * np.sin(wd * t))
+    return np.where(under, np.maximum(-e, 0.0), 0.0)
 
 
 def _zoh_position_loop(omega: float, zeta: float, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
