@@ -45,6 +45,9 @@ def bench_safety(
     randomize: Annotated[str, typer.Option(help="Randomisation preset or YAML file.")] = "paper",
     spring_mount: Annotated[bool, typer.Option("--spring-mount", help="Fit the spring mount with its end-of-travel "
                                                "switch.")] = False,
+    servo: Annotated[str | None, typer.Option(help="A servo member over the randomisation's, as sim-driver --servo, "
+                                              "e.g. dead_time_fraction=0.1,form=second_order,damping=0.5 (the "
+                                              "randomisation's latency stays).")] = None,
 ) -> None:
     """Fault injection against the safety layer: per kind, breaches of the per-episode force bound (stated before
     each run), worst force, detection latency, response start and workspace exits. Exit 1 if any episode fails."""
@@ -57,8 +60,9 @@ def bench_safety(
         raise ConfigError(f"--kinds: no fault kind named in {kinds!r}; known: {', '.join(KINDS)}")
     require("--episodes", episodes, at_least=1)
     require("--seed", seed, at_least=0)
-    bench, _ = run_safety_benchmark(episodes, names, seed, HarnessConfig(randomize=randomize,
-                                                                         spring_mount=spring_mount))
+    config = HarnessConfig(randomize=randomize, spring_mount=spring_mount, servo=servo)
+    config.randomization()  # a bad member or file is refused before any episode runs
+    bench, _ = run_safety_benchmark(episodes, names, seed, config)
     typer.echo(json.dumps(bench.as_dict(), indent=2) if json_out else format_safety_benchmark(bench))
     if not bench.passed:
         typer.echo("error: fault injection failed: see the failures listed", err=True)

@@ -31,6 +31,8 @@ PRESET_DIR = Path(__file__).resolve().parent / "presets"
 ZHANG = "Zhang et al. 2023"
 SERVO_NOMINAL_DEAD_TIME_FRACTION = 0.005 / 0.035
 """The servo member every release before the family had: 5 ms of dead time and 30 ms of smoothing in 35 ms."""
+SERVO_MEMBER_FIELDS = ("servo_dead_time_fraction", "servo_second_order_share", "servo_damping_ratio")
+"""The parameters that make a servo member, besides the latency."""
 
 
 class ParamRange(BaseModel):

@@ -221,3 +221,26 @@ def test_cli_bench_safety_json() -> None:
     assert data["passed"] and data["kinds"][0]["kind"] == "bad_command" and data["kinds"][0]["breaches"] == 0
     bad = CliRunner().invoke(app, ["bench", "safety", "--kinds", "nope"])
     assert bad.exit_code == 1 and "unknown fault kind" in bad.output
+
+
+def test_an_underdamped_servo_members_overshoot_is_in_its_bound() -> None:
+    """`auscult bench safety --servo dead_time_fraction=0.1,form=second_order,damping=0.5`: the bias_jump episode
+    (its first batch, world 26) whose true force passed the bound that assumed a monotone servo (latency alone)."""
+    from auscult.sim.servo_stream import ramp_stop_overshoot
+
+    config = HarnessConfig(servo="dead_time_fraction=0.1,form=second_order,damping=0.5")
+    r = run_batch(["bias_jump"] * 27, 726942914, config)[26]
+    smoothing_s = 0.9 * 0.035
+    overshoot_s = smoothing_s * float(ramp_stop_overshoot(0.5))
+    monotone = force_bound_n(r.hard_limit_n, r.stiffness_n_per_m, r.approach_speed_m_per_s, r.detect_bound_s,
+                             r.latency_s - overshoot_s)
+    assert r.worst_force_n > monotone  # without the overshoot term this episode breached
+    assert r.worst_force_n <= r.bound_n and not r.breach
+    assert r.bound_n == pytest.approx(float(force_bound_n(r.hard_limit_n, r.stiffness_n_per_m,
+                                                          r.approach_speed_m_per_s, r.detect_bound_s, r.latency_s)))
+
+
+def test_bench_safety_refuses_a_bad_servo_member_in_one_line() -> None:
+    result = CliRunner().invoke(app, ["bench", "safety", "--servo", "form=third_order", "--episodes", "1"])
+    assert result.exit_code == 1
+    assert "--servo" in result.output and "Traceback" not in result.output

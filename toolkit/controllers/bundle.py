@@ -20,6 +20,7 @@ from auscult.env_config import EnvConfig, ResidualConfig
 from auscult.errors import ConfigError
 from auscult.observations import LATENCY_TERM
 from auscult.randomization import RandomizationConfig
+from auscult.randomization.params import SERVO_MEMBER_FIELDS
 from auscult.robots.description import ControlDescription
 from onnxruntime.capi.onnxruntime_pybind11_state import (
     Fail,
@@ -40,8 +41,6 @@ DEFAULT_BUNDLE_DIR = Path(__file__).resolve().parent.parent / "policies" / "defa
 ONNX_OPSET = 18
 ONNX_INPUT = "obs"
 ONNX_OUTPUT = "actions"
-SERVO_MEMBER_FIELDS = ("servo_dead_time_fraction", "servo_second_order_share", "servo_damping_ratio")
-"""The randomisation parameters that make a servo member (besides the latency)."""
 SIMULATED_SERVOJ = (2000.0, 0.03)
 """servoj (gain, lookahead_time [s]) every simulated member stands for: the driver defaults with which the UR's
 ≈ 35 ms was measured (robots/ur5e/ur5e.yaml). The randomisation does not model the settings, so another gain or

@@ -27,7 +27,8 @@ from auscult.faults.judging import Episode, EpisodeResult, Trace, judge, oracle_
 from auscult.faults.kinds import KINDS, FaultKind, StatedBound
 from auscult.faults.report import SafetyBenchmark, summarize
 from auscult.faults.world import WorldContext
-from auscult.randomization import load_randomization
+from auscult.randomization import RandomizationConfig, load_randomization
+from auscult.randomization.params import SERVO_MEMBER_FIELDS
 from auscult.robots import load_robot
 from auscult.safety.state import State
 from auscult.sim.core import AuscultationCore, available_cores
@@ -70,6 +71,17 @@ class HarnessConfig:
     """Fit the spring mount, with the robot description's end-of-travel switch."""
     max_post_window_s: float | None = None
     """Caps every kind's watch after the injection (shorter runs, e.g. in tests); None: each kind's own window."""
+    servo: str | None = None
+    """A servo member pinned over the randomisation's (`dead_time_fraction=0.9,form=second_order,damping=0.5`, as
+    `auscult sim-driver --servo`; the randomisation's latency stays); None: the randomisation's own."""
+
+    def randomization(self) -> RandomizationConfig:
+        """The worlds' randomisation, with the servo member pinned when one is given (ConfigError names --servo)."""
+        randomization = load_randomization(self.randomize)
+        if self.servo is None:
+            return randomization
+        member = load_robot("ur5e").control.with_servo_member(self.servo, "--servo").servo_randomization()
+        return randomization.pinned(**{name: member[name] for name in SERVO_MEMBER_FIELDS})
 
 
 def _seed_for(seed: int, kind: str, batch: int) -> int:
@@ -131,7 +143,7 @@ def run_batch(kinds: Sequence[str], seed: int, config: HarnessConfig = HarnessCo
     _check_kinds(kinds, "")
     controller = controller or IntegralForceController()
     n = len(kinds)
-    core = AuscultationCore(load_robot("ur5e"), load_randomization(config.randomize),
+    core = AuscultationCore(load_robot("ur5e"), config.randomization(),
                             EnvConfig(spring_mount=config.spring_mount), num_worlds=n,
                             seed=seed, num_threads=num_threads)
     dt, lim = core.config.control_dt_s, core.limits
@@ -222,6 +234,7 @@ def run_safety_benchmark(episodes: int = 100, kinds: Sequence[str] | None = None
         results = run_kind(name, episodes, seed, config, controller)
         figures.append(summarize(name, results))
         all_results += results
-    bench = SafetyBenchmark(episodes, seed, config.randomize, config.spring_mount, len(available_cores()),
+    label = config.randomize if config.servo is None else f"{config.randomize}, servo {config.servo}"
+    bench = SafetyBenchmark(episodes, seed, label, config.spring_mount, len(available_cores()),
                             time.perf_counter() - start, figures)
     return bench, all_results
