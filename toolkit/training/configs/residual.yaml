@@ -2,13 +2,13 @@
 # servo-model family from its first iteration. The network's Δz is a correction added to the `pi_feedforward`
 # baseline's (designed parameters, told each world's drawn latency, as in evaluation), so the untrained policy is
 # the baseline, which holds 95-100 % in every calibrated `servo` cell. Measured per seed and checkpoint in
-# docs/training.md ("A residual policy across the servo family"): one checkpoint held >= 90 % in every cell, no
-# seed ended there, and it inherits the base's 0 % at 1500 N/m.
+# docs/training.md ("A residual policy across the servo family"): one of two seeds ended >= 90 % in every cell,
+# the other did not, and it inherits the base's 0 % at 1500 N/m.
 #   auscult train --config toolkit/training/configs/residual.yaml --run-dir runs/residual
 # Every field not listed here is default.yaml's.
 randomize: paper_robot     # the paper grid's patients on a real robot, across the servo family and latency
 ranges:
-  stiffness_n_per_m: {min: 2500, max: 5000, distribution: log_uniform}   # N/m; from 1500 (the paper grid's softest) the servo grid fell from 93.7 to 73.0 %
+  stiffness_n_per_m: {min: 2500, max: 5000, distribution: log_uniform}   # N/m; trained from 1500 (the paper grid's softest, where the base rings) it still held none of it
   period_s: {min: 3.0, max: 5.0}                                         # s
   command_latency_s: {min: 0.02, max: 0.06}                              # s, the servo grid's latencies
   servo_dead_time_fraction: {min: 0.1, max: 1.0}                         # mostly smoothing to all dead time
@@ -18,9 +18,10 @@ curriculum: []
 num_envs: 128
 num_steps_per_env: 16
 max_iterations: 700
+actor_frozen_iterations: 100   # the critic learns first: without it the first updates took the policy far from its base
 actor:
   init_noise_std: 0.05     # in units of the Δz bound: exploration on top of a baseline that already tracks
   min_noise_std: 0.02
 env:
   observe_command_latency: true   # the robot description's control.command_latency_s at deploy (s)
-  residual: {controller: pi_feedforward}
+  residual: {controller: pi_feedforward, authority: 0.25}   # a quarter of the Δz bound: at 1.0 the runs wandered more
