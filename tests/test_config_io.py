@@ -102,6 +102,11 @@ def test_check_config_knows_a_training_config_and_checks_every_stages_randomisat
     assert result.exit_code == 1 and "Traceback" not in result.output
     [line] = result.stderr.splitlines()
     assert line.startswith(f"error: {path}: curriculum[1]: {tmp_path / 'gone.yaml'}: ")
+    path.write_text("randomize: paper\nranges: {command_latency_s: {min: -0.01, max: 0.02}}\n")
+    result = CliRunner().invoke(app, ["check-config", str(path)])
+    assert result.exit_code == 1 and "Traceback" not in result.output
+    [line] = result.stderr.splitlines()
+    assert line.startswith(f"error: {path}: randomize: ") and "command_latency_s: min -0.01" in line
 
 
 def test_check_config_knows_grids_and_baselines_files_and_checks_what_they_name(tmp_path: Path) -> None:

@@ -67,7 +67,7 @@ def _stage_problems(path: Path) -> list[str]:
     cfg = load_yaml_model(path, TrainConfig)
     problems: list[str] = []
     loads = [(f"curriculum[{i}]", stage.randomization) for i, stage in enumerate(cfg.curriculum)]
-    for field, load in [*loads, ("randomize", lambda: load_randomization(cfg.randomize))]:
+    for field, load in [*loads, ("randomize", cfg.randomization)]:
         try:
             load()
         except ConfigError as exc:
