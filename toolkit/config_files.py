@@ -12,7 +12,7 @@ from auscult.env_config import EnvConfig
 from auscult.errors import ConfigError
 from auscult.evaluation.baselines import BaselinesFile, load_baselines
 from auscult.evaluation.scenarios import GridFile, load_grid
-from auscult.randomization import RandomizationConfig, load_randomization
+from auscult.randomization import RandomizationConfig
 from auscult.robots.description import RobotDescription, load_robot
 from auscult.safety.limits import SafetyLimits
 from auscult.training.config import TrainConfig
