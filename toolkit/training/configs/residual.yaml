@@ -2,8 +2,8 @@
 # servo-model family from its first iteration. The network's Δz is a correction added to the `pi_feedforward`
 # baseline's (designed parameters, told each world's drawn latency, as in evaluation), so the untrained policy is
 # the baseline, which holds 95-100 % in every calibrated `servo` cell. Measured per seed and checkpoint in
-# docs/training.md ("A residual policy across the servo family"): one of two seeds ended >= 90 % in every cell,
-# the other did not, and it inherits the base's 0 % at 1500 N/m.
+# docs/training.md ("A residual policy across the servo family"): two of three seeds ended >= 90 % in every cell,
+# the third did not, and it inherits the base's 0 % at 1500 N/m.
 #   auscult train --config toolkit/training/configs/residual.yaml --run-dir runs/residual
 # Every field not listed here is default.yaml's.
 randomize: paper_robot     # the paper grid's patients on a real robot, across the servo family and latency
