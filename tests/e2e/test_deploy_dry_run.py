@@ -479,3 +479,56 @@ def test_with_a_spring_mount_a_drifting_sensor_is_caught_by_the_switch_and_retra
         f"{RATE_GAP}: every run ended before the switch closed")
     assert "RETRACT" in summary["states_visited"] and "DONE" in summary["states_visited"]
     print(f"switch {switch_n:.2f} N, bound {bound_n:.2f} N, worst true force {twin['max_contact_force_n']:.2f} N")
+
+
+FOREIGN_NODE = "teleop_left_running"
+FOREIGN_PUBLISHER = """
+import importlib, sys
+import rclpy
+module, name, topic = sys.argv[1:]
+rclpy.init()
+node = rclpy.create_node({node!r})
+node.create_publisher(getattr(importlib.import_module(module), name), topic, 10)
+print("ready", flush=True)
+rclpy.spin(node)
+""".format(node=FOREIGN_NODE)
+
+
+@pytest.mark.parametrize(("module", "name", "topic", "says"), [
+    ("std_msgs.msg", "Float64MultiArray", "/forward_position_controller/commands", "another publisher on"),
+    ("geometry_msgs.msg", "WrenchStamped", "/force_torque_sensor_broadcaster/wrench", "2 publishers on"),
+])
+def test_a_foreign_publisher_at_the_controls_refuses_motion(tmp_path, serial, module, name, topic, says):
+    """docs/safety.md §14: a node left publishing joint commands (a teleop, a MoveIt) would fight the run at 500 Hz,
+    and a second wrench publisher (a replayed bag) would feed the supervisor a force that is not the sensor's; the
+    runtime names the node and refuses before any motion. The twin and the foreign node share a leased domain."""
+    from auscult.deploy import ros_io
+
+    lease = ros_io.DomainLease()
+    env = ros_io.localhost_only_env(lease.domain_id)
+    twin = subprocess.Popen([sys.executable, "-m", "auscult.cli.main", "sim-driver", "--duration", "60",
+                             "--report", str(tmp_path / "twin.json")], env=env, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    foreign = subprocess.Popen([sys.executable, "-c", FOREIGN_PUBLISHER, module, name, topic], env=env, stdout=subprocess.PIPE,
+                               stderr=subprocess.DEVNULL, text=True)
+    try:
+        assert foreign.stdout.readline().strip() == "ready"
+        out = subprocess.run([sys.executable, "-m", "auscult.cli.main", "deploy", "--dry-run", "--domain-id",
+                              str(lease.domain_id), "--controller", CONTROLLER, "--rate-hz", str(RATE_HZ),
+                              "--duration", "2", "--quiet", "--log-dir", str(tmp_path / "logs")],
+                             capture_output=True, text=True, timeout=90, env=env, check=False)
+    finally:
+        for proc in (foreign, twin):
+            proc.send_signal(signal.SIGINT)
+        for proc in (foreign, twin):
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+        lease.release()
+    assert out.returncode == 1, out.stdout[-1500:] + out.stderr[-1500:]
+    lines = [line for line in out.stderr.splitlines() if line.strip()]
+    assert any(f"/{FOREIGN_NODE}" in line and says in line and topic in line for line in lines), lines
+    assert "Traceback" not in out.stderr
+    print(lines[-1])
+    assert json.loads((tmp_path / "twin.json").read_text())["commands_received"] == 0  # nothing was commanded

@@ -120,7 +120,7 @@ class Runtime:
         self.rclpy, self.opt, self.realtime = rclpy, options, realtime
         robot = options.robot
         topics = robot.ros2.topics
-        self.node = rclpy.create_node("auscult_runtime")
+        self.node = rclpy.create_node(ros_io.RUNTIME_NODE)
         self.io_node = rclpy.create_node("auscult_runtime_io")
         wrench_type = ros_io.message_type(topics.wrench.type)
         if wrench_type.__name__ != "WrenchStamped":
@@ -160,6 +160,8 @@ class Runtime:
         self.names = JointNameMap(robot.joint_names)
         self.line = DeployLine(robot, options.limits)
         self.clock = ros_io.RosClock()
+        self._joined_s = self._graph_since_s = self.clock.now()
+        self._graph_seen: tuple = ()
         self.log = RunLog() if options.record else None
         self.stats = RunStats()
         self.program_running: bool | None = None
@@ -394,6 +396,11 @@ class Runtime:
                             f"{mount.switch_input_pin} {how}): check the mount and its wiring")
         if problems:
             raise ConfigError(problems)
+        self._tick_until(self._graph_settled, self.opt.connect_timeout_s,
+                         "waiting for DDS discovery to name every publisher of the topics the run trusts")
+        others = self._others_at_the_controls()
+        if others:
+            raise ConfigError(others)
         self._tick_until(self._may_move, self.opt.connect_timeout_s,
                          "waiting for robot_program_running = true and speed_scaling = 1")
         if self.opt.watchdog_timeout_s is not None:
@@ -405,6 +412,41 @@ class Runtime:
             raise ConfigError(f"the pipeline takes {1000 * self.preflight_p90_s:.2f} ms per cycle (p90) here: it cannot "
                               f"hold {self.opt.rate_hz:g} Hz ({1000 * period:.1f} ms); "
                               "use a controller or bundle at a lower control rate")
+
+    def _trusted_topics(self) -> list[str]:
+        topics = self.opt.robot.ros2.topics
+        return [t.name for t in (topics.joint_states, topics.wrench, topics.robot_program_running,
+                                 topics.speed_scaling)]
+
+    def _graph_settled(self) -> bool:
+        """DDS discovery has had DISCOVERY_SETTLE_S since this node joined, the publishers of the command and trusted
+        topics have not changed for GRAPH_STABLE_S, and every one's node is named (an endpoint is often seen before
+        its node's name)."""
+        now = self.clock.now()
+        seen = tuple((topic, info.node_name, bytes(info.endpoint_gid))
+                     for topic in (self.opt.command_topic, *self._trusted_topics())
+                     for info in self.node.get_publishers_info_by_topic(topic))
+        if seen != self._graph_seen:
+            self._graph_seen, self._graph_since_s = seen, now
+        return (now - self._joined_s >= DISCOVERY_SETTLE_S and now - self._graph_since_s >= GRAPH_STABLE_S
+                and all(name != ros_io.UNKNOWN_NODE_NAME for _topic, name, _gid in seen))
+
+    def _others_at_the_controls(self) -> list[str]:
+        """docs/safety.md §14: before motion, no publisher but this run's own (the runtime and its watchdog) on the
+        command topic, and one (the driver's) on each topic the supervisor trusts; a shadow run commands nothing."""
+        problems = []
+        if self.opt.command_topic == self.opt.robot.ros2.topics.position_commands.name:
+            others = _publisher_nodes(self.node, self.opt.command_topic,
+                                      exclude=(ros_io.RUNTIME_NODE, ros_io.WATCHDOG_NODE))
+            if others:
+                problems.append(f"another publisher on {self.opt.command_topic} (node {', '.join(others)}) would fight "
+                                "this run's commands: stop it before motion")
+        for topic in self._trusted_topics():
+            nodes = _publisher_nodes(self.node, topic, exclude=())
+            if len(nodes) > 1:
+                problems.append(f"{len(nodes)} publishers on {topic} (nodes {', '.join(nodes)}): only the driver "
+                                "may publish it; stop the others before motion")
+        return problems
 
     def _watchdog_listening(self) -> bool:
         """docs/safety.md §2: a watchdog that has not yet discovered the command stream cannot retract from it, so no
@@ -675,6 +717,22 @@ def switch_reading(samples: list[dict[int, bool]], pin: int, level_at_end_of_tra
 
 def _ns(t_s: float) -> int:
     return int(t_s * 1e9)
+
+
+DISCOVERY_SETTLE_S = 2.0
+"""Time in the domain before the publisher check: Fast DDS's initial participant announcements (5 × 100 ms by
+default) with a loaded host's margin (at 1 s, one dry run in 20 here missed a node already publishing; at 2 s none of 22, 6 of them beside two busy loops)."""
+GRAPH_STABLE_S = 0.5
+"""The publishers seen must not have changed for this long before the check."""
+
+
+def _publisher_nodes(node, topic: str, exclude: tuple[str, ...]) -> list[str]:
+    """The fully qualified names of the nodes publishing `topic` (from the ROS graph), less `exclude`d names."""
+    names = []
+    for info in node.get_publishers_info_by_topic(topic):
+        if info.node_name not in exclude:
+            names.append(f"{info.node_namespace.rstrip('/')}/{info.node_name}")
+    return sorted(names)
 
 
 def _domain() -> str:

@@ -75,7 +75,7 @@ class Watchdog:
 
         self.rclpy, self.robot, self.limits = rclpy, robot, limits
         self.rate_hz, self.timeout_s, self.arm_timeout_s = rate_hz, timeout_s, arm_timeout_s
-        self.node = rclpy.create_node("auscult_watchdog")
+        self.node = rclpy.create_node(ros_io.WATCHDOG_NODE)
         topics = robot.ros2.topics
         self.sub_hb = ros_io.poll_subscription(self.node, ros_io.HEARTBEAT_TOPIC, Header, ros_io.qos())
         self.sub_cmd = ros_io.poll_subscription(self.node, topics.position_commands.name, Float64MultiArray,
