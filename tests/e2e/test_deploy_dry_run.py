@@ -509,8 +509,8 @@ def test_a_foreign_publisher_at_the_controls_refuses_motion(tmp_path, serial, mo
     twin = subprocess.Popen([sys.executable, "-m", "auscult.cli.main", "sim-driver", "--duration", "60",
                              "--report", str(tmp_path / "twin.json")], env=env, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
-    foreign = subprocess.Popen([sys.executable, "-c", FOREIGN_PUBLISHER, module, name, topic], env=env, stdout=subprocess.PIPE,
-                               stderr=subprocess.DEVNULL, text=True)
+    foreign = subprocess.Popen([sys.executable, "-c", FOREIGN_PUBLISHER, module, name, topic], env=env,
+                               stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
     try:
         assert foreign.stdout.readline().strip() == "ready"
         out = subprocess.run([sys.executable, "-m", "auscult.cli.main", "deploy", "--dry-run", "--domain-id",

@@ -721,7 +721,8 @@ def _ns(t_s: float) -> int:
 
 DISCOVERY_SETTLE_S = 2.0
 """Time in the domain before the publisher check: Fast DDS's initial participant announcements (5 × 100 ms by
-default) with a loaded host's margin (at 1 s, one dry run in 20 here missed a node already publishing; at 2 s none of 22, 6 of them beside two busy loops)."""
+default) with a loaded host's margin (at 1 s, one dry run in 20 here missed a node already publishing; at 2 s none
+of 22, 6 of them beside two busy loops)."""
 GRAPH_STABLE_S = 0.5
 """The publishers seen must not have changed for this long before the check."""
 
