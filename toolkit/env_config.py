@@ -93,6 +93,11 @@ class EnvConfig(_Strict):
                               "control rate")
         return self.model_copy(update=fixed)
 
+    @property
+    def action_scale_m(self) -> float:
+        """Δz of one unit of network output [m]: the bound, or a residual correction's share of it."""
+        return self.action_bound_m * (self.residual.authority if self.residual is not None else 1.0)
+
     def actor_terms(self) -> tuple[ObservationTerm, ...]:
         """The actor observation layout these settings give (auscult.observations.actor_terms)."""
         return actor_terms(self.history_len, self.history_stride, self.control_dt_s, self.observe_command_latency,

@@ -46,8 +46,7 @@ class AuscultationVecEnv(VecEnv):
         self.device = torch.device(device)
         self.cfg = {"env": self.env_config.model_dump(), "randomization": self.randomization.model_dump()}
         self.action_bound_m = self.env_config.action_bound_m
-        residual = self.env_config.residual
-        self.action_scale_m = self.action_bound_m * (residual.authority if residual is not None else 1.0)
+        self.action_scale_m = self.env_config.action_scale_m
         self.action_filter = ActionFilter(self.env_config.control_dt_s, self.env_config.action_filter_time_constant_s)
         everyone = np.ones(num_envs, dtype=bool)
         self.action_filter.reset(everyone)

@@ -54,8 +54,7 @@ def build_manifest(policy: MLPModel, env_config: EnvConfig, randomization: Rando
                      for t in terms],
         obs_size=policy.obs_dim,
         normalization=normalization,
-        action=ActionSpec(scale_m_per_unit=env_config.action_bound_m * (
-                              env_config.residual.authority if env_config.residual is not None else 1.0),
+        action=ActionSpec(scale_m_per_unit=env_config.action_scale_m,
                           bound_m=env_config.action_bound_m,
                           filter_time_constant_s=env_config.action_filter_time_constant_s,
                           residual_on=env_config.residual),
