@@ -28,6 +28,7 @@ class Fault(enum.IntFlag):
     PLANNER = enum.auto()
     STOP_REQUESTED = enum.auto()
     END_OF_TRAVEL = enum.auto()
+    FOREIGN_PUBLISHER = enum.auto()
 
 
 DESCRIPTIONS: Mapping[Fault, str] = MappingProxyType(
@@ -52,6 +53,9 @@ DESCRIPTIONS: Mapping[Fault, str] = MappingProxyType(
         Fault.STOP_REQUESTED: "an external stop was requested",
         Fault.END_OF_TRAVEL: "the spring mount's end-of-travel switch closed: the head presses at least the switch "
                              "force, whatever the F/T sensor reads",
+        Fault.FOREIGN_PUBLISHER: "a node other than this run's publishes the joint commands (or a command without "
+                                 "this run's mark reached the topic), or a second node publishes a topic the "
+                                 "supervisor trusts (docs/safety.md §14)",
     }
 )
 """One line per fault, for logs and reports."""
@@ -66,8 +70,11 @@ CONTACT_NOT_RULED_OUT = (
     | Fault.INDENTATION
     | Fault.NO_CONTACT_FOUND
     | Fault.END_OF_TRAVEL
+    | Fault.FOREIGN_PUBLISHER
 )
-"""Faults after which the force reading cannot show the head is off the skin: out of contact they retract too."""
+"""Faults after which the force reading cannot show the head is off the skin: out of contact they retract too. A
+foreign publisher is one: a second wrench stream mixes another force into the reading, and a foreign command stream
+may have moved the arm where the supervisor did not send it."""
 
 
 def describe(faults: int) -> list[str]:

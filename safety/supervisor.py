@@ -147,7 +147,7 @@ class Supervisor:
         self._z, self._speed, self._accel = np.full(n, np.nan), np.zeros(n), np.zeros(n)
         self._state = np.zeros(n, dtype=np.int8)
         self._faults = np.zeros(n, dtype=np.int64)
-        self._stop_pending = np.zeros(n, dtype=bool)
+        self._requested = np.zeros(n, dtype=np.int64)
         self._interventions = np.zeros(n, dtype=np.int64)
         self._z_measured = np.full(n, np.nan)
         self._target_m, self._onset_z_m, self._contact_since_s = np.zeros(n), np.zeros(n), np.zeros(n)
@@ -175,7 +175,7 @@ class Supervisor:
                 smoother.set_bounds(mask, self._floor_m, self._top_m)
         self._state[mask] = IDLE
         self._faults[mask] = 0
-        self._stop_pending[mask] = False
+        self._requested[mask] = 0
         self._interventions[mask] = 0
         self._speed[mask] = self._accel[mask] = 0.0
         self._z[mask] = self._z_measured[mask]
@@ -203,9 +203,11 @@ class Supervisor:
         memory.prev_force_n[mask], memory.prev_z_m[mask], memory.prev_s[mask] = force[mask], z[mask], now_s
         memory.prev_ok[mask] = True
 
-    def request_stop(self, mask: ArrayLike) -> None:
-        """Ask the masked robots to stop; the next tick latches STOP_REQUESTED and responds (even after a start)."""
-        self._stop_pending[self._mask(mask)] = True
+    def request_stop(self, mask: ArrayLike, fault: Fault = Fault.STOP_REQUESTED) -> None:
+        """Ask the masked robots to stop for a reason found outside the tick's sample and command (an operator's
+        stop, or the deploy runtime's own findings such as FOREIGN_PUBLISHER); the next tick latches `fault` and
+        responds (even after a start)."""
+        self._requested[self._mask(mask)] |= int(fault)
 
     # -- the control cycle -------------------------------------------------------------------------------------------
     def tick(
@@ -241,7 +243,7 @@ class Supervisor:
             Motion(self._z, self._speed, self._accel, self._floor_m, self._top_m),
             Contact(self._contact_since_s, self._onset_z_m, self._target_m),
             Command(per_element(command.dz_m, n), per_element(command.issued_s, n)),
-            Requests(self._stop_pending, joint_bad, outside_xy))
+            Requests(self._requested, joint_bad, outside_xy))
         self._faults |= verdict.faults
         self._respond(verdict.shows_no_contact)
         self._move(verdict.soft, verdict.dz_m)

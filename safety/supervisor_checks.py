@@ -137,7 +137,8 @@ class Command(NamedTuple):
 class Requests(NamedTuple):
     """Faults reported from outside the tick's sample and command, (N,) masks."""
 
-    stop: BoolArray
+    external: NDArray[np.int64]
+    """Fault bits requested by the caller (`Supervisor.request_stop`)."""
     joint_bad: BoolArray
     outside_xy: BoolArray
 
@@ -215,8 +216,8 @@ def checks(lim, now, state, reading, sensed, memory, motion, contact, command, r
             m.last_received_s[i], m.prev_ok[i] = received, new
         if new:
             m.prev_force_n[i], m.prev_z_m[i], m.prev_s[i] = raw, z_meas, received
-        if watched & requests.stop[i]:
-            bits |= Fault.STOP_REQUESTED.value
+        if watched:
+            bits |= requests.external[i]
         if watched & end_of_travel:
             bits |= Fault.END_OF_TRAVEL.value
         if watched & requests.joint_bad[i]:

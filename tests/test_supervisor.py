@@ -396,6 +396,7 @@ CASES: list[tuple[str, dict, Before | None, dict, Fault]] = [
     ("orientation drift", {}, None, dict(kinematics=joints(orientation_error_rad=0.04)), Fault.JOINT_COMMAND),
     ("NaN joints", {}, None, dict(kinematics=joints(q_cmd_rad=np.full(6, np.nan))), Fault.JOINT_COMMAND),
     ("stop request", {}, lambda b: b.sup.request_stop(True), {}, Fault.STOP_REQUESTED),
+    ("foreign publisher", {}, lambda b: b.sup.request_stop(True, Fault.FOREIGN_PUBLISHER), {}, Fault.FOREIGN_PUBLISHER),
     # The switch reads the force on its own: it trips with the F/T sensor reading a calm 5 N (docs/safety.md §8).
     ("end-of-travel switch", {}, None, dict(end_of_travel=True), Fault.END_OF_TRAVEL),
     ("end-of-travel switch, sensor stale", {}, None, dict(end_of_travel=True, received_s=-1.0), Fault.END_OF_TRAVEL),
@@ -438,6 +439,20 @@ def test_out_of_contact_a_fault_holds_with_a_jerk_limited_stop(case: tuple) -> N
     assert outs[0].speed_m_per_s[0] > prev.speed_m_per_s[0]  # braking from this cycle on
     assert_within_mode_limits(LIMITS, prev, outs)
     assert outs[-1].speed_m_per_s[0] == 0.0 and outs[-1].state[0] == State.HOLD
+
+
+def test_a_foreign_publisher_out_of_contact_retracts_where_a_stop_request_holds() -> None:
+    """docs/safety.md §14: with a second wrench stream the reading cannot prove the head is off the skin, so the
+    approach that a plain stop request would hold (above every breath's reach) retracts instead."""
+    responses = {}
+    for fault in (Fault.STOP_REQUESTED, Fault.FOREIGN_PUBLISHER):
+        bench = Bench().approach(ABOVE_REACH_M)
+        bench.run(100, force_n=0.0)
+        bench.sup.request_stop(True, fault)
+        out = bench.run(1, force_n=0.0)[0]
+        assert fault_of(out) == fault
+        responses[fault] = State(out.state[0])
+    assert responses == {Fault.STOP_REQUESTED: State.HOLD, Fault.FOREIGN_PUBLISHER: State.RETRACT}
 
 
 @pytest.mark.parametrize(

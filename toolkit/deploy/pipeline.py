@@ -25,6 +25,7 @@ from auscult.deploy.joint_check import JointCommandGate, kinematic_sample
 from auscult.deploy.line import DeployLine, FlangeState
 from auscult.env_config import PipelineConfig
 from auscult.observations import ObservationBuilder
+from auscult.safety.fault import Fault
 from auscult.safety.force_filter import ForceKalmanFilter, KalmanNoise
 from auscult.safety.limits import SafetyLimits
 from auscult.safety.state import State
@@ -140,9 +141,10 @@ class DeployPipeline:
         self._gate_ok = True
         self._pending_first = True
 
-    def request_stop(self) -> None:
-        """Stop: retract in contact or within a breath's reach, else hold (the supervisor decides next tick)."""
-        self.supervisor.request_stop([True])
+    def request_stop(self, fault: Fault = Fault.STOP_REQUESTED) -> None:
+        """Stop for `fault`: retract in contact or within a breath's reach, else hold (the supervisor decides next
+        tick; a fault that leaves contact possible always retracts)."""
+        self.supervisor.request_stop([True], fault)
 
     # -- the cycle -----------------------------------------------------------------------------------------------------
     def tick(self, now_s: float) -> Cycle:
