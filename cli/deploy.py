@@ -80,7 +80,8 @@ def sim_driver(
     seed: Annotated[int, typer.Option(help="Seed of the patient and the sensor noise.")] = 0,
     fault: Annotated[list[str] | None, typer.Option(help="KIND@\\[c]START[:DURATION][=VALUE], KIND one of "
                                                     "wrench_dropout, stale_wrench, force_spike, program_stop, "
-                                                    "speed_scaling, lost_contact, runtime_kill, bias_drift; repeatable "
+                                                    "speed_scaling, lost_contact, runtime_kill, bias_drift, foreign_command, "
+                                                    "foreign_wrench; repeatable "
                                                     "(see auscult.deploy.twin_driver).")] = None,
     duration: Annotated[float | None, typer.Option(help="Stop after this many simulated seconds.")] = None,
     start_z: Annotated[float | None, typer.Option(help="Start flange height \\[m] (default: the home pose).")] = None,
@@ -113,18 +114,52 @@ def watchdog(
     rate_hz: Annotated[float, typer.Option(help="Rate of the retract stream.")] = 500.0,
     timeout: Annotated[float, typer.Option(help="Heartbeat silence that triggers the retract \\[s].")] = 0.03,
     result: Annotated[Path | None, typer.Option(help="Write the outcome as JSON here.")] = None,
+    run_mark: Annotated[str, typer.Option(help="The run's nonce: its commands carry it, the watchdog's name too.")] = "",
 ) -> None:
     """The deploy runtime's watchdog process (started by `auscult deploy`)."""
     from dataclasses import asdict
 
+    from auscult.deploy.exclusivity import RunMark
     from auscult.deploy.watchdog import run_watchdog
     from auscult.robots import load_robot
     from auscult.safety.limits import load_safety_limits, shipped_limits_path
 
     require("--rate-hz", rate_hz, above=0.0)
     require("--timeout", timeout, above=0.0)
+    if not run_mark.isalnum():
+        from auscult.errors import ConfigError
+
+        raise ConfigError("--run-mark: the run's nonce (letters and digits) is required")
     desc = load_robot(robot)
-    outcome = run_watchdog(desc, load_safety_limits(safety or shipped_limits_path(desc.name)), rate_hz, timeout)
+    outcome = run_watchdog(desc, load_safety_limits(safety or shipped_limits_path(desc.name)), rate_hz, timeout,
+                           RunMark(run_mark))
     if result is not None:
         result.write_text(json.dumps(asdict(outcome)) + "\n", encoding="utf-8")
     typer.echo(outcome.reason)
+
+
+@app.command("foreign-publisher", hidden=True)
+@user_errors
+def foreign_publisher(
+    kind: Annotated[str, typer.Option(help="command | wrench.")],
+    topic: Annotated[str, typer.Option(help="The topic to publish on.")],
+    rate_hz: Annotated[float, typer.Option(help="Publishing rate.")] = 125.0,
+    seconds: Annotated[float, typer.Option(help="Publish this long, then exit.")] = 10.0,
+    joint_names: Annotated[str, typer.Option(help="command: the controller's joint order, comma-separated.")] = "",
+    joint_states_topic: Annotated[str, typer.Option(help="command: where the measured joints come from.")] = (
+        "/joint_states"),
+    frame_id: Annotated[str, typer.Option(help="wrench: the frame the zero wrench is stamped with.")] = "",
+    report: Annotated[Path | None, typer.Option(help="Write when it started publishing here at exit.")] = None,
+) -> None:
+    """A node that is not the run's, on a topic the run owns (the twin's foreign_command / foreign_wrench faults)."""
+    from auscult.deploy.foreign_publisher import KINDS, run_foreign_publisher
+    from auscult.errors import ConfigError
+
+    if kind not in KINDS:
+        raise ConfigError(f"--kind {kind!r}: one of {', '.join(KINDS)}")
+    require("--rate-hz", rate_hz, above=0.0)
+    require("--seconds", seconds, above=0.0)
+    names = [n for n in joint_names.split(",") if n]
+    if kind == "command" and not names:
+        raise ConfigError("--kind command needs --joint-names (the controller's joint order)")
+    run_foreign_publisher(kind, topic, rate_hz, seconds, names, joint_states_topic, frame_id, report)

@@ -532,3 +532,35 @@ def test_a_foreign_publisher_at_the_controls_refuses_motion(tmp_path, serial, mo
     assert "Traceback" not in out.stderr
     print(lines[-1])
     assert json.loads((tmp_path / "twin.json").read_text())["commands_received"] == 0  # nothing was commanded
+
+
+@pytest.mark.parametrize("kind", ["foreign_command", "foreign_wrench"])
+def test_a_foreign_publisher_appearing_mid_track_retracts_within_the_stated_bound(tmp_path, serial, kind):
+    """docs/safety.md §14: a node that starts publishing the joint commands (a teleop holding "stay here") or the
+    wrench (an idle sensor's bag) while the arm tracks is FOREIGN_PUBLISHER: the retract starts within
+    DETECTION_BOUND_S of the publisher's creation, the true force stays within the bound, and a publisher still there
+    once the retract is at rest has the program stopped through the dashboard."""
+    from auscult.deploy.exclusivity import DETECTION_BOUND_S
+
+    def run(folder: Path) -> tuple[dict, dict]:
+        summary, twin = _deploy(folder, 8.0, "--twin-fault", f"{kind}@c1.5:4")
+        _assert_safe_end(folder, retracted="RETRACT" in summary["states_visited"])
+        return summary, twin
+
+    _folder, summary, twin = _until_reached(
+        tmp_path, run, lambda summary, _twin: bool(summary["foreign_publishers"])
+        and summary["foreign_publishers"][0]["state"] == "TRACK" and not summary["watchdog_took_over"],
+        f"{RATE_GAP}: every run ended before the foreign publisher appeared")
+    found, injected = summary["foreign_publishers"][0], twin["faults_injected"][0]
+    latency_s = found["latched_unix_s"] - injected["publishing_since_unix_s"]
+    print(f"{kind}: {found['what']} ({found['source']}) latched {1000 * latency_s:.0f} ms after the publisher was "
+          f"created (bound {1000 * DETECTION_BOUND_S:.0f} ms); {found['dashboard_stop']}; worst true force after it "
+          f"{twin['max_contact_force_after_fault_n'][f'0:{kind}']:.2f} N (bound {FORCE_BOUND_N:.2f} N)")
+    assert 0.0 <= latency_s <= DETECTION_BOUND_S
+    assert "RETRACT" in summary["states_visited"]
+    assert twin["max_contact_force_after_fault_n"][f"0:{kind}"] <= FORCE_BOUND_N
+    assert injected["messages"] > 0
+    if kind == "foreign_command":
+        # Still publishing when the retract came to rest (it publishes for 4 s): it contests every command.
+        assert found["dashboard_stop"] == "program stopped", summary["events"]
+        assert summary["watchdog"]["unmarked_commands"] > 0

@@ -27,6 +27,7 @@ from typing import Any
 
 from auscult.deploy import ros_io
 from auscult.deploy.controllers import load_controller
+from auscult.deploy.exclusivity import RunMark
 from auscult.deploy.runtime_node import Runtime, RuntimeOptions
 from auscult.deploy.summary import RunSummary, print_status
 from auscult.deploy.watchdog import DEFAULT_HEARTBEAT_TIMEOUT_S
@@ -101,7 +102,7 @@ def _run_runtime(runtime: Runtime) -> Exception | None:
     finally:
         if error is None or runtime.pipeline is None or runtime.pipeline.at_rest:
             runtime.finish()
-        _normal_priority()
+        ros_io.normal_priority()
     return error
 
 
@@ -218,10 +219,11 @@ def run_deploy(req: DeployRequest) -> dict[str, Any]:
             if req.twin_servo is not None:
                 args += ["--servo", req.twin_servo]
             twin = _child(args, env, workdir / "twin.log")
+        mark = RunMark.new()
         if not req.shadow:
             dog = _child(["watchdog", "--robot", robot_arg, *safety_args, "--rate-hz", str(rate), "--timeout",
-                          str(req.watchdog_timeout_s), "--result", str(workdir / "watchdog.json")], env,
-                         workdir / "watchdog.log")
+                          str(req.watchdog_timeout_s), "--result", str(workdir / "watchdog.json"), "--run-mark",
+                          mark.nonce], env, workdir / "watchdog.log")
         realtime = ros_io.set_realtime("runtime")
         rclpy.init()
         try:
@@ -231,7 +233,7 @@ def run_deploy(req: DeployRequest) -> dict[str, Any]:
             options = RuntimeOptions(robot, limits, controller, rate, req.duration_s, topic,
                                      connect_timeout_s=req.connect_timeout_s, zero_sensor=not req.shadow,
                                      watchdog_timeout_s=None if req.shadow else req.watchdog_timeout_s,
-                                     auto_rearm=req.auto_rearm, read_truth=req.dry_run,
+                                     auto_rearm=req.auto_rearm, mark=mark, read_truth=req.dry_run,
                                      record=req.record is not None, status=print_status if req.status else None)
             runtime = Runtime(rclpy, options, realtime)
             try:
@@ -271,9 +273,3 @@ def run_deploy(req: DeployRequest) -> dict[str, Any]:
         req.summary_json.write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
     return summary
 
-
-def _normal_priority() -> None:
-    try:
-        os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
-    except (OSError, AttributeError):
-        pass

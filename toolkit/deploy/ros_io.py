@@ -33,6 +33,10 @@ poll, and a publish to it over DDS costs the runtime's cycle ~110 µs (p50, meas
 subscriber in its own process), so at 500 Hz beating every cycle spent half of them on beats nobody read."""
 WATCHDOG_ACTIVE_TOPIC = f"{AUSCULT_NAMESPACE}/watchdog/active"
 """std_msgs/Bool, transient local: True once the watchdog has taken over the command stream."""
+UNMARKED_COMMANDS_TOPIC = f"{AUSCULT_NAMESPACE}/watchdog/unmarked_commands"
+"""std_msgs/String from the watchdog, at most every `UNMARKED_REPORT_PERIOD_S` while commands without the run's mark
+arrive on the command topic: what it saw (docs/safety.md §14)."""
+UNMARKED_REPORT_PERIOD_S = 0.1
 REARM_SERVICE = f"{AUSCULT_NAMESPACE}/rearm"
 """std_srvs/Trigger on the runtime: the operator's re-arm after a latched program stop or fault."""
 SHADOW_SUFFIX = "/shadow"
@@ -42,7 +46,8 @@ TRUTH_TOPIC = f"{AUSCULT_NAMESPACE}/sim/truth"
 TWIN_NODE = "auscult_twin"
 RUNTIME_NODE = "auscult_runtime"
 WATCHDOG_NODE = "auscult_watchdog"
-"""The nodes of a run that may publish its commands: the runtime and, at a take-over, its watchdog."""
+"""The stems of the names of a run's nodes that may publish its commands: the runtime and, at a take-over, its
+watchdog; each run appends its nonce (`auscult.deploy.exclusivity.RunMark`)."""
 UNKNOWN_NODE_NAME = "_NODE_NAME_UNKNOWN_"
 """rclpy's name for an endpoint whose node discovery has not named yet."""
 FINISHED = "FINISHED"
@@ -159,6 +164,14 @@ def set_realtime(role: str) -> bool:
     except (OSError, AttributeError):
         return False
     return True
+
+
+def normal_priority() -> None:
+    """Back to the ordinary scheduling class (a child of a real-time process, or the runtime after its loop)."""
+    try:
+        os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
+    except (OSError, AttributeError):
+        pass
 
 
 def freeze_heap() -> None:

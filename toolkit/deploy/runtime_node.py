@@ -35,7 +35,7 @@ import signal
 import time
 from collections import deque
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import StrEnum
 from pathlib import Path
 from typing import Any
@@ -44,6 +44,7 @@ import numpy as np
 
 from auscult.deploy import cdr, ros_io
 from auscult.deploy.controllers import DeployController
+from auscult.deploy.exclusivity import Finding, GraphCheck, GraphWatch, RunMark, publishers
 from auscult.deploy.joint_check import JointNameMap
 from auscult.deploy.line import DeployLine
 from auscult.deploy.pipeline import Cycle, DeployPipeline
@@ -74,6 +75,8 @@ COMPUTE_BUDGET_SHARE = 0.75
 (the rest is ROS I/O); spikes are measured in the run, which reports the rate it achieved."""
 STOP_TIMEOUT_S = 3.0
 """Longest the shutdown path waits for the retract or hold to come to rest (a 50 mm retract takes < 1 s)."""
+UNMARKED_RECENT_S = 3 * ros_io.UNMARKED_REPORT_PERIOD_S
+"""A watchdog report of unmarked commands this recent means they are still coming (it repeats while they do)."""
 SETTLE_S = 1.0
 """Tracking steps this long after a hand-over count as settled (for % within band)."""
 STATUS_PERIOD_S = 0.5
@@ -104,6 +107,8 @@ class RuntimeOptions:
     until it listens; once commands have been sent, a silence of this runtime's own longer than this hands it the
     arm."""
     auto_rearm: bool = False
+    mark: RunMark = field(default_factory=RunMark.new)
+    """This run's identity on the domain (its node names, the label its commands carry: docs/safety.md §14)."""
     read_truth: bool = False
     record: bool = False
     status: Callable[[str], None] | None = None
@@ -114,14 +119,15 @@ class Runtime:
 
     def __init__(self, rclpy: Any, options: RuntimeOptions, realtime: bool):
         from sensor_msgs.msg import JointState
-        from std_msgs.msg import Bool, Float64, Float64MultiArray, Header
+        from std_msgs.msg import Bool, Float64, Float64MultiArray, Header, String
         from std_srvs.srv import Trigger
 
         self.rclpy, self.opt, self.realtime = rclpy, options, realtime
         robot = options.robot
         topics = robot.ros2.topics
-        self.node = rclpy.create_node(ros_io.RUNTIME_NODE)
-        self.io_node = rclpy.create_node("auscult_runtime_io")
+        mark = options.mark
+        self.node = rclpy.create_node(mark.runtime_node)
+        self.io_node = rclpy.create_node(f"{mark.runtime_node}_io")
         wrench_type = ros_io.message_type(topics.wrench.type)
         if wrench_type.__name__ != "WrenchStamped":
             raise ConfigError(f"{robot.name}: the wrench topic must carry geometry_msgs/msg/WrenchStamped, the "
@@ -140,6 +146,7 @@ class Runtime:
                                                  ros_io.message_type(topics.tcp_pose.type), ros_io.qos(topics.tcp_pose))
         self.sub_watchdog = ros_io.poll_subscription(self.node, ros_io.WATCHDOG_ACTIVE_TOPIC, Bool,
                                                      ros_io.qos(transient_local=True))
+        self.sub_unmarked = ros_io.poll_subscription(self.node, ros_io.UNMARKED_COMMANDS_TOPIC, String, ros_io.qos())
         mount = robot.tool.spring_mount
         # With a spring mount its end-of-travel switch is a lying-sensor detector (docs/safety.md §8), read from the
         # controller's digital inputs every cycle; a silent stream makes the pipeline's sample stale.
@@ -154,14 +161,22 @@ class Runtime:
                                                   ros_io.qos(topics.position_commands))
         self.pub_heartbeat = self.node.create_publisher(Header, ros_io.HEARTBEAT_TOPIC, ros_io.qos())
         self.io_node.create_service(Trigger, ros_io.REARM_SERVICE, self._srv_rearm)
-        self._cmd_msg, self._hb_msg = Float64MultiArray(), Header()
+        self._dashboard = self.io_node.create_client(Trigger, robot.ros2.services.stop.name)
+        self._cmd_msg, self._hb_msg = Float64MultiArray(data=[0.0] * len(robot.joint_names)), Header()
+        mark.stamp(self._cmd_msg)
         self._hb_sent: tuple[str, float] = ("", -math.inf)  # the last beat's state and clock time
         self._beat_due_s = ros_io.heartbeat_interval_s(options.rate_hz) - 0.5 / options.rate_hz
         self.names = JointNameMap(robot.joint_names)
         self.line = DeployLine(robot, options.limits)
         self.clock = ros_io.RosClock()
-        self._joined_s = self._graph_since_s = self.clock.now()
-        self._graph_seen: tuple = ()
+        command_topic = options.command_topic if options.command_topic == topics.position_commands.name else None
+        self.graph = GraphCheck(self.node, mark, command_topic, [t.name for t in (
+            topics.joint_states, topics.wrench, topics.robot_program_running, topics.speed_scaling)], self.clock.now())
+        self.graph_watch: GraphWatch | None = None
+        self._unmarked: tuple[str, float, float] | None = None  # the watchdog's latest report, when it came (loop
+        # clock, system clock)
+        self._foreign_latched = False
+        self._dashboard_stop: Any = None  # the pending call that ends a contested retract
         self.log = RunLog() if options.record else None
         self.stats = RunStats()
         self.program_running: bool | None = None
@@ -247,6 +262,8 @@ class Runtime:
             self._check_tcp(msg)
         for msg, _rx in self.sub_watchdog.take(clock):
             self.watchdog_active = self.watchdog_active or bool(msg.data)
+        for msg, rx in self.sub_unmarked.take(clock):
+            self._unmarked = (msg.data, rx, time.time())
         if self.sub_truth is not None:
             for msg, rx in self.sub_truth.take(clock):
                 self.true_force_n = float(msg.data[1])
@@ -297,7 +314,7 @@ class Runtime:
         self.stats.commands_sent += 1
         if self.log is not None:
             self.log.add(self.opt.command_topic, "std_msgs/msg/Float64MultiArray", _ns(now_s + self.clock.origin_s),
-                         _command_copy(msg.data))
+                         _command_copy(msg))
 
     def _heartbeat(self, state: str, always: bool = False) -> None:
         """Beat if the state changed or a beat interval passed (less half a cycle, so jitter skips none)."""
@@ -396,9 +413,9 @@ class Runtime:
                             f"{mount.switch_input_pin} {how}): check the mount and its wiring")
         if problems:
             raise ConfigError(problems)
-        self._tick_until(self._graph_settled, self.opt.connect_timeout_s,
+        self._tick_until(lambda: self.graph.settled(self.clock.now()), self.opt.connect_timeout_s,
                          "waiting for DDS discovery to name every publisher of the topics the run trusts")
-        others = self._others_at_the_controls()
+        others = self.graph.problems()
         if others:
             raise ConfigError(others)
         self._tick_until(self._may_move, self.opt.connect_timeout_s,
@@ -406,6 +423,11 @@ class Runtime:
         if self.opt.watchdog_timeout_s is not None:
             self._tick_until(self._watchdog_listening, self.opt.connect_timeout_s,
                              "waiting for the watchdog to subscribe to the heartbeat and the commands")
+        others = self.graph.problems()  # anyone who joined meanwhile; then the endpoints seen now are the run's
+        if others:
+            raise ConfigError(others)
+        self.graph_watch = GraphWatch(self.rclpy, f"{self.opt.mark.runtime_node}_graph", self.graph.topics,
+                                      self.graph.allowed())
         self.preflight_p90_s = self._pipeline_cost_p90_s()
         period = 1.0 / self.opt.rate_hz
         if self.preflight_p90_s > COMPUTE_BUDGET_SHARE * period:
@@ -413,48 +435,69 @@ class Runtime:
                               f"hold {self.opt.rate_hz:g} Hz ({1000 * period:.1f} ms); "
                               "use a controller or bundle at a lower control rate")
 
-    def _trusted_topics(self) -> list[str]:
-        topics = self.opt.robot.ros2.topics
-        return [t.name for t in (topics.joint_states, topics.wrench, topics.robot_program_running,
-                                 topics.speed_scaling)]
-
-    def _graph_settled(self) -> bool:
-        """DDS discovery has had DISCOVERY_SETTLE_S since this node joined, the publishers of the command and trusted
-        topics have not changed for GRAPH_STABLE_S, and every one's node is named (an endpoint is often seen before
-        its node's name)."""
-        now = self.clock.now()
-        seen = tuple((topic, info.node_name, bytes(info.endpoint_gid))
-                     for topic in (self.opt.command_topic, *self._trusted_topics())
-                     for info in self.node.get_publishers_info_by_topic(topic))
-        if seen != self._graph_seen:
-            self._graph_seen, self._graph_since_s = seen, now
-        return (now - self._joined_s >= DISCOVERY_SETTLE_S and now - self._graph_since_s >= GRAPH_STABLE_S
-                and all(name != ros_io.UNKNOWN_NODE_NAME for _topic, name, _gid in seen))
-
-    def _others_at_the_controls(self) -> list[str]:
-        """docs/safety.md §14: before motion, no publisher but this run's own (the runtime and its watchdog) on the
-        command topic, and one (the driver's) on each topic the supervisor trusts; a shadow run commands nothing."""
-        problems = []
-        if self.opt.command_topic == self.opt.robot.ros2.topics.position_commands.name:
-            others = _publisher_nodes(self.node, self.opt.command_topic,
-                                      exclude=(ros_io.RUNTIME_NODE, ros_io.WATCHDOG_NODE))
-            if others:
-                problems.append(f"another publisher on {self.opt.command_topic} (node {', '.join(others)}) would fight "
-                                "this run's commands: stop it before motion")
-        for topic in self._trusted_topics():
-            nodes = _publisher_nodes(self.node, topic, exclude=())
-            if len(nodes) > 1:
-                problems.append(f"{len(nodes)} publishers on {topic} (nodes {', '.join(nodes)}): only the driver "
-                                "may publish it; stop the others before motion")
-        return problems
-
     def _watchdog_listening(self) -> bool:
         """docs/safety.md §2: a watchdog that has not yet discovered the command stream cannot retract from it, so no
-        motion starts before it listens: the heartbeat matched, and the commands matched by the driver and it."""
-        return self.pub_heartbeat.get_subscription_count() >= 1 and self.pub_cmd.get_subscription_count() >= 2
+        motion starts before it listens: the heartbeat matched, and the commands matched by the driver and it; and its
+        command publisher is discovered, so that the endpoints the run allows (§14) include it."""
+        dog = f"/{self.opt.mark.watchdog_node}"
+        return (self.pub_heartbeat.get_subscription_count() >= 1 and self.pub_cmd.get_subscription_count() >= 2
+                and any(e.node == dog for e in publishers(self.node, self.opt.command_topic)))
 
     def _may_move(self) -> bool:
         return bool(self.program_running) and self.speed_scaling is not None and self.speed_scaling >= 1.0 - 1e-6
+
+    def _foreign_now(self) -> Finding | None:
+        """docs/safety.md §14: a foreign endpoint on a watched topic now, or unmarked commands reported lately."""
+        watch = self.graph_watch
+        if watch is not None and watch.present:
+            found = watch.finding
+            e = next(iter(watch.present.values()))
+            return Finding(f"node {e.node} publishes {e.topic}",
+                           found.at_unix_s if found is not None else time.time(), "graph")
+        if self._unmarked is not None and self.clock.now() - self._unmarked[1] <= UNMARKED_RECENT_S:
+            return Finding(self._unmarked[0], self._unmarked[2], "unmarked commands")
+        return None
+
+    def _check_foreign(self, pipe: DeployPipeline, state: str) -> None:
+        """Latch FOREIGN_PUBLISHER once per episode of foreign publishing: the stop retracts (a foreign stream may
+        have moved the arm, a foreign wrench may hide contact); a stopped program has nothing to stop."""
+        if self._foreign_latched:
+            return
+        found = self._foreign_now()
+        if found is None:
+            return
+        self._foreign_latched = True
+        if self.mode is not Mode.PAUSED:
+            pipe.request_stop(Fault.FOREIGN_PUBLISHER)
+        self.stats.foreign.append({"what": found.what, "source": found.source, "seen_unix_s": found.at_unix_s,
+                                   "latched_unix_s": time.time(), "state": state, "dashboard_stop": None})
+        self._event(f"FOREIGN_PUBLISHER: {found.what} ({found.source}) → stopping")
+
+    def _stop_contested(self) -> None:
+        """At rest after a foreign publisher: one still there contests every command, so the program is stopped
+        through the dashboard (asynchronously: the loop keeps streaming the rest position meanwhile)."""
+        if self._dashboard_stop is not None or self._foreign_now() is None:
+            return
+        if not self._dashboard.service_is_ready():
+            self._dashboard_stop = "none"
+            self.stats.foreign[-1]["dashboard_stop"] = "no dashboard service"
+            self._event("a foreign publisher still publishes and there is no dashboard to stop the program: "
+                        "holding the rest position")
+            return
+        from std_srvs.srv import Trigger
+
+        self._dashboard_stop = self._dashboard.call_async(Trigger.Request())
+        self._event("a foreign publisher still publishes: stopping the program through the dashboard")
+
+    def _dashboard_answered(self) -> None:
+        future = self._dashboard_stop
+        if future is None or isinstance(future, str) or not future.done():
+            return
+        result = future.result()
+        ok = result is not None and bool(result.success)
+        self.stats.foreign[-1]["dashboard_stop"] = "program stopped" if ok else "refused"
+        self._event("the dashboard stopped the program" if ok else "the dashboard refused to stop the program")
+        self._dashboard_stop = "answered"
 
     def _pipeline_cost_p90_s(self) -> float:
         """p90 compute of one cycle on this machine: a scratch pipeline ticked from the live measurement."""
@@ -569,6 +612,8 @@ class Runtime:
                 self._event("the watchdog has taken over the command stream: ending")
                 self._stop_reason = self._stop_reason or "watchdog"
                 return
+            self._check_foreign(pipe, pipe.state.name if self.mode is not Mode.PAUSED else str(Mode.PAUSED))
+            self._dashboard_answered()
             if self.program_running is False and self.mode is not Mode.PAUSED:
                 self.mode, latched = Mode.PAUSED, "program stopped"
                 self._event("robot program stopped: streaming the measured position (fault latched)")
@@ -631,10 +676,13 @@ class Runtime:
                 if stopping_since is not None:
                     return
                 # A mount's switch still closed would only retract again: it waits for the switch to open.
+                if self._foreign_latched:
+                    self._stop_contested()
                 rearm = ((self.opt.auto_rearm or self._rearm_requested) and self._may_move() and now < end_at
-                         and not self.switch_closed)
+                         and not self.switch_closed and self._foreign_now() is None)
                 if rearm:
                     self._rearm_requested, latched = False, None
+                    self._foreign_latched, self._dashboard_stop = False, None
                     self._event(f"re-armed after {state.name}: approaching from measurement")
                     pipe.start()
             if stopping_since is not None and now - stopping_since > STOP_TIMEOUT_S:
@@ -692,6 +740,9 @@ class Runtime:
             time.sleep(0.002)
 
     def destroy(self) -> None:
+        if self.graph_watch is not None:
+            self.graph_watch.stop()
+            self.graph_watch = None
         if self._services is not None:
             self._services.stop()
             self._services = None
@@ -699,13 +750,11 @@ class Runtime:
         self.io_node.destroy_node()
 
 
-def _command_copy(data: Any) -> Any:
-    """A detached copy of a command message for the log (the publisher's message object is reused)."""
+def _command_copy(sent: Any) -> Any:
+    """A detached copy of a command message for the log, mark included (the publisher's message object is reused)."""
     from std_msgs.msg import Float64MultiArray
 
-    msg = Float64MultiArray()
-    msg.data = list(data)
-    return msg
+    return Float64MultiArray(layout=sent.layout, data=list(sent.data))
 
 
 def switch_reading(samples: list[dict[int, bool]], pin: int, level_at_end_of_travel: bool) -> tuple[bool, bool]:
@@ -717,23 +766,6 @@ def switch_reading(samples: list[dict[int, bool]], pin: int, level_at_end_of_tra
 
 def _ns(t_s: float) -> int:
     return int(t_s * 1e9)
-
-
-DISCOVERY_SETTLE_S = 2.0
-"""Time in the domain before the publisher check: Fast DDS's initial participant announcements (5 × 100 ms by
-default) with a loaded host's margin (at 1 s, one dry run in 20 here missed a node already publishing; at 2 s none
-of 22, 6 of them beside two busy loops)."""
-GRAPH_STABLE_S = 0.5
-"""The publishers seen must not have changed for this long before the check."""
-
-
-def _publisher_nodes(node, topic: str, exclude: tuple[str, ...]) -> list[str]:
-    """The fully qualified names of the nodes publishing `topic` (from the ROS graph), less `exclude`d names."""
-    names = []
-    for info in node.get_publishers_info_by_topic(topic):
-        if info.node_name not in exclude:
-            names.append(f"{info.node_namespace.rstrip('/')}/{info.node_name}")
-    return sorted(names)
 
 
 def _domain() -> str:

@@ -36,6 +36,8 @@ class RunStats:
     commands_sent: int = 0
     paused_s: float = 0.0
     events: list[str] = field(default_factory=list)
+    foreign: list[dict] = field(default_factory=list)
+    """Each foreign publisher found (docs/safety.md §14): what, how, when seen and latched, the state, the dashboard."""
 
 
 @dataclass(frozen=True)
@@ -100,6 +102,7 @@ class RunSummary:
     gate_refusals: int
     paused_s: float
     events: list[str]
+    foreign_publishers: list[dict]
     settled_steps: int
     filtered_force: ForceStats | None
     true_force: ForceStats | None
@@ -118,7 +121,8 @@ class RunSummary:
             cycles=int(t.size), commands_sent=stats.commands_sent,
             states_visited=sorted({State(s).name for s in stats.state}, key=lambda n: State[n].value),
             faults=[f.name for f in Fault if stats.faults & f], gate_refusals=stats.gate_refusals,
-            paused_s=round(stats.paused_s, 3), events=stats.events, settled_steps=int(settled.sum()),
+            paused_s=round(stats.paused_s, 3), events=stats.events, foreign_publishers=stats.foreign,
+            settled_steps=int(settled.sum()),
             filtered_force=ForceStats.of(stats.filtered_n, settled, desired, band),
             true_force=ForceStats.of(stats.true_n, settled, desired, band),
             true_force_max_n=float(np.nanmax(all_true)) if np.isfinite(all_true).any() else None,
@@ -129,7 +133,7 @@ class RunSummary:
         out: dict[str, Any] = {"cycles": self.cycles, "commands_sent": self.commands_sent,
                                "states_visited": self.states_visited, "faults": self.faults,
                                "gate_refusals": self.gate_refusals, "paused_s": self.paused_s, "events": self.events,
-                               "settled_steps": self.settled_steps}
+                               "foreign_publishers": self.foreign_publishers, "settled_steps": self.settled_steps}
         for key, force in (("filtered_force", self.filtered_force), ("true_force", self.true_force)):
             if force is not None:
                 out[key] = asdict(force)

@@ -22,7 +22,8 @@ the world): `wrench_dropout` (no wrench published), `stale_wrench=S` (the wrench
 `speed_scaling=F`, `lost_contact=D` (the chest base sinks D metres over the duration, raised-cosine),
 `runtime_kill` (SIGKILL to --runtime-pid), `bias_drift=R` (the sensor's reading drifts low at R newtons per second
 for the duration, then keeps that offset: the lying sensor that only the spring mount's switch, or the geometric
-limits, can catch).
+limits, can catch), `foreign_command` and `foreign_wrench` (a separate process, `auscult.deploy.foreign_publisher`,
+publishes on the command or the wrench topic for the duration: someone else at the controls, docs/safety.md §14).
 
 One module above 500 lines: the plant without ROS (`TwinPlant`) and the node serving it share the driver's interface
 from the description, and the fault schedule acts on both within one tick.
@@ -35,6 +36,7 @@ import math
 import os
 import re
 import signal
+import tempfile
 import time
 from collections import deque
 from dataclasses import asdict, dataclass, field
@@ -53,7 +55,8 @@ from auscult.robots import RobotDescription
 from auscult.sim.wrench import gravity_in_frame
 
 TWIN_FAULTS = (FaultName.WRENCH_DROPOUT, FaultName.STALE_WRENCH, FaultName.FORCE_SPIKE, FaultName.PROGRAM_STOP,
-               FaultName.SPEED_SCALING, FaultName.LOST_CONTACT, FaultName.RUNTIME_KILL, FaultName.BIAS_DRIFT)
+               FaultName.SPEED_SCALING, FaultName.LOST_CONTACT, FaultName.RUNTIME_KILL, FaultName.BIAS_DRIFT,
+               FaultName.FOREIGN_COMMAND, FaultName.FOREIGN_WRENCH)
 """The faults the twin injects (the module docstring says what each one's VALUE is)."""
 _NEEDS_VALUE = {FaultName.STALE_WRENCH, FaultName.FORCE_SPIKE, FaultName.SPEED_SCALING, FaultName.LOST_CONTACT,
                 FaultName.BIAS_DRIFT}
@@ -68,6 +71,8 @@ CONTACT_TRUTH_N = 1.0
 TRACE_RATE_HZ = 50.0
 ZERO_AVERAGE_SAMPLES = 100
 """zero_ftsensor zeroes on the mean of this many latest samples (200 ms at 500 Hz)."""
+FOREIGN_COMMAND_RATE_HZ = 125.0
+"""A foreign command publisher's rate (a teleop's; the wrench one publishes at the control rate, as the driver)."""
 MAX_CATCH_UP_STEPS = 5
 """A late tick steps the physics up to this many periods to keep simulated time on the wall clock."""
 
@@ -191,7 +196,8 @@ class TwinReport:
     program_events: list[dict] = field(default_factory=list)
     """Each start or stop of the robot program: {"running", "at_s"} (sim time; a dashboard call lands between ticks)."""
     max_command_step_rad: float = 0.0
-    """Largest max-over-joints step between consecutive commands the twin saw arrive (docs/safety.md §6)."""
+    """Largest max-over-joints step between consecutive commands the twin saw arrive while the program ran (docs/safety.md
+    §6; a stopped program executes none)."""
     max_command_step_at_s: float | None = None
     unobserved_command_gaps: int = 0
     """Command pairs not compared: the second is not the next one its publisher sent (its publication sequence
@@ -208,7 +214,7 @@ class TwinDriver:
     """The ROS side of the twin (see the module docstring)."""
 
     def __init__(self, rclpy, plant: TwinPlant, faults: list[FaultSpec], runtime_pid: int | None,
-                 parent_pid: int | None, duration_s: float | None, realtime: bool):
+                 parent_pid: int | None, duration_s: float | None, realtime: bool, work_dir: Path):
         from geometry_msgs.msg import PoseStamped, WrenchStamped
         from sensor_msgs.msg import JointState
         from std_msgs.msg import Bool, Float64, Float64MultiArray
@@ -257,6 +263,11 @@ class TwinDriver:
         self._active: dict[FaultName, FaultSpec] = {}
         self._started: set[int] = set()
         self._resumed: set[int] = set()
+        self._foreign: dict[int, tuple] = {}  # fault index → (process, its report file)
+        self.work_dir = work_dir
+        for i, spec in enumerate(faults):
+            if spec.kind in (FaultName.FOREIGN_COMMAND, FaultName.FOREIGN_WRENCH):
+                self._start_foreign(i, spec)
         self._clock = ros_io.RosClock()
         self._stop = False
         self._sim_t = 0.0
@@ -377,13 +388,15 @@ class TwinDriver:
             self._last_seq = seq
             if q.shape != (6,) or not np.all(np.isfinite(q)):
                 continue  # the real controller refuses a wrong-sized or non-finite command
-            if self._last_received is not None and not consecutive:
+            if not self.program_running:  # ignored by a stopped program: its resume is `resume_jump_rad`'s
+                pass
+            elif self._last_received is not None and not consecutive:
                 self.report.unobserved_command_gaps += 1
             elif self._last_received is not None:
                 step = float(np.max(np.abs(q - self._last_received)))
                 if step > self.report.max_command_step_rad:
                     self.report.max_command_step_rad, self.report.max_command_step_at_s = step, sim_t
-            self._last_received = q
+            self._last_received = q if self.program_running else None
             self._received.append(q)
             self.report.commands_received += 1
             self.report.last_command_s = sim_t
@@ -432,7 +445,7 @@ class TwinDriver:
                 continue
             if i not in self._started:
                 self._started.add(i)
-                self.report.faults_injected.append({**asdict(spec), "at_s": sim_t})
+                self.report.faults_injected.append({**asdict(spec), "at_s": sim_t, "index": i})
                 if spec.kind is FaultName.RUNTIME_KILL and self.runtime_pid:
                     try:
                         os.kill(self.runtime_pid, signal.SIGKILL)
@@ -440,6 +453,9 @@ class TwinDriver:
                         pass
                 if spec.kind is FaultName.PROGRAM_STOP:
                     self._set_program(False)
+                if i in self._foreign:
+                    self.report.faults_injected[-1]["at_unix_s"] = time.time()
+                    self._foreign[i][0].send_signal(signal.SIGUSR1)
             elapsed = sim_t - start
             active = elapsed < spec.duration_s
             if spec.kind is FaultName.PROGRAM_STOP and not active and i not in self._resumed:
@@ -458,6 +474,42 @@ class TwinDriver:
             elif spec.kind is FaultName.SPEED_SCALING:
                 scaling = spec.value
         self.speed_scaling = scaling
+
+    def _start_foreign(self, i: int, spec: FaultSpec) -> None:
+        """The foreign publisher in a process of its own (a separate participant, as a real one would be), started
+        with the twin and told to publish at the fault's time: its start-up, a Python importing rclpy, then loads
+        no one's control loop."""
+        import subprocess
+        import sys
+
+        robot, command = self.plant.robot, spec.kind is FaultName.FOREIGN_COMMAND
+        topics = robot.ros2.topics
+        report = self.work_dir / f"foreign-{i}.json"
+        args = [sys.executable, "-m", "auscult.cli.main", "foreign-publisher", "--kind",
+                "command" if command else "wrench", "--topic",
+                (topics.position_commands if command else topics.wrench).name,
+                "--rate-hz", str(FOREIGN_COMMAND_RATE_HZ if command else robot.control.rate_hz),
+                "--seconds", str(spec.duration_s if math.isfinite(spec.duration_s) else 1e6),
+                "--joint-names", ",".join(robot.joint_names), "--joint-states-topic", topics.joint_states.name,
+                "--frame-id", robot.frames.ft_frame, "--report", str(report)]
+        # At normal priority: a child of the twin would otherwise be in its real-time class.
+        self._foreign[i] = (subprocess.Popen(args, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                                             stderr=subprocess.DEVNULL, start_new_session=True,
+                                             preexec_fn=ros_io.normal_priority), report)
+
+    def stop_foreign(self) -> None:
+        """End every foreign publisher still running and add what each reported to the injections."""
+        for i, (proc, report) in self._foreign.items():
+            if proc.poll() is None:
+                proc.terminate()
+            try:
+                proc.wait(timeout=5.0)
+            except Exception:  # noqa: BLE001 — a child that does not end is killed; its report is then missing
+                proc.kill()
+            entry = next((e for e in self.report.faults_injected if e.get("index") == i), None)
+            if entry is not None and report.is_file():
+                entry.update(json.loads(report.read_text(encoding="utf-8")))
+        self._foreign.clear()
 
     # -- publishing ----------------------------------------------------------------------------------------------
     def _publish(self, sim_t: float, slow: bool) -> None:
@@ -540,10 +592,12 @@ def run_sim_driver(robot: RobotDescription, randomize: str, seed: int, faults: l
     rclpy = ros_io.require_ros()
     plant = TwinPlant(robot, randomize, seed, start_z_m, ft_bias_n)
     rclpy.init()
-    driver = TwinDriver(rclpy, plant, specs, runtime_pid, parent_pid, duration_s, realtime)
+    work_dir = report_path.parent if report_path is not None else Path(tempfile.mkdtemp(prefix="auscult-twin-"))
+    driver = TwinDriver(rclpy, plant, specs, runtime_pid, parent_pid, duration_s, realtime, work_dir)
     try:
         driver.run()
     finally:
+        driver.stop_foreign()
         report = driver.finish_report()
         if report_path is not None:
             report_path.write_text(json.dumps(asdict(report)) + "\n", encoding="utf-8")

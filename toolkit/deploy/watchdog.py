@@ -15,6 +15,9 @@ over:
    arrive in time the program is left running, holding the retract's end. Either way the last command it sent is
    the retract's end, clear of the chest.
 A heartbeat saying FINISHED (the runtime ended cleanly) makes it exit without acting.
+
+Only commands carrying the run's mark (`auscult.deploy.exclusivity`) are the runtime's: the retract is planned from
+them alone, and any other command on the topic is reported to the runtime as a foreign publisher (docs/safety.md §14).
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from auscult.deploy import ros_io
+from auscult.deploy.exclusivity import RunMark
 from auscult.deploy.joint_check import JointNameMap
 from auscult.deploy.line import DeployLine
 from auscult.robots import RobotDescription
@@ -63,19 +67,21 @@ class WatchdogResult:
     last_heartbeat_s: float | None = None
     ended_s: float | None = None
     max_poll_gap_s: float = 0.0
+    unmarked_commands: int = 0
+    """Commands without the run's mark it saw on the topic (docs/safety.md §14)."""
     """Its own timeline (seconds from its start) and longest gap between two polls: was it late or starved?"""
     realtime: bool = False
 
 
 class Watchdog:
     def __init__(self, rclpy, robot: RobotDescription, limits: SafetyLimits, rate_hz: float,
-                 timeout_s: float, arm_timeout_s: float):
+                 timeout_s: float, arm_timeout_s: float, mark: RunMark):
         from sensor_msgs.msg import JointState
-        from std_msgs.msg import Bool, Float64MultiArray, Header
+        from std_msgs.msg import Bool, Float64MultiArray, Header, String
 
-        self.rclpy, self.robot, self.limits = rclpy, robot, limits
+        self.rclpy, self.robot, self.limits, self.mark = rclpy, robot, limits, mark
         self.rate_hz, self.timeout_s, self.arm_timeout_s = rate_hz, timeout_s, arm_timeout_s
-        self.node = rclpy.create_node(ros_io.WATCHDOG_NODE)
+        self.node = rclpy.create_node(mark.watchdog_node)
         topics = robot.ros2.topics
         self.sub_hb = ros_io.poll_subscription(self.node, ros_io.HEARTBEAT_TOPIC, Header, ros_io.qos())
         self.sub_cmd = ros_io.poll_subscription(self.node, topics.position_commands.name, Float64MultiArray,
@@ -88,9 +94,12 @@ class Watchdog:
                                                   ros_io.qos(topics.position_commands))
         self.pub_active = self.node.create_publisher(Bool, ros_io.WATCHDOG_ACTIVE_TOPIC,
                                                      ros_io.qos(transient_local=True))
+        self.pub_unmarked = self.node.create_publisher(String, ros_io.UNMARKED_COMMANDS_TOPIC, ros_io.qos())
+        self._unmarked_msg, self._unmarked_sent_s, self.unmarked_commands = String(), -math.inf, 0
         self.line = DeployLine(robot, limits)
         self.clock = ros_io.RosClock()
-        self._retract_msg = Float64MultiArray()
+        self._retract_msg = Float64MultiArray(data=[0.0] * len(robot.joint_names))
+        mark.stamp(self._retract_msg)
         self._active, self._announced_s = Bool(), -math.inf
 
     def run(self) -> WatchdogResult:
@@ -106,6 +115,7 @@ class Watchdog:
 
         def stamped(outcome: WatchdogResult) -> WatchdogResult:
             return replace(outcome, first_command_s=first_command_s, ended_s=clock.now() - started,
+                           unmarked_commands=self.unmarked_commands,
                            last_heartbeat_s=None if math.isnan(last_hb) else last_hb - started, max_poll_gap_s=max_gap_s)
 
         while True:
@@ -119,6 +129,9 @@ class Watchdog:
                     return stamped(WatchdogResult(False, "the runtime finished"))
                 last_hb, silent_s = now, 0.0
             for msg, _rx in self.sub_cmd.take(clock):
+                if not self.mark.marks(msg):  # someone else's: never a basis for the retract (§14)
+                    self._report_unmarked(now)
+                    continue
                 commands = (commands + [np.asarray(msg.data, dtype=float)])[-2:]
                 if first_command_s is None:
                     first_command_s = now - started
@@ -132,6 +145,15 @@ class Watchdog:
                     return stamped(self._take_over(commands, now - last_hb))
                 if now - last_hb > self.arm_timeout_s:
                     return stamped(WatchdogResult(False, "the heartbeat stopped before any command was sent"))
+
+    def _report_unmarked(self, now: float) -> None:
+        """Tell the runtime that commands without the run's mark reach the topic (docs/safety.md §14)."""
+        self.unmarked_commands += 1
+        if now - self._unmarked_sent_s >= ros_io.UNMARKED_REPORT_PERIOD_S:
+            self._unmarked_msg.data = (f"{self.unmarked_commands} commands without this run's mark on "
+                                       f"{self.robot.ros2.topics.position_commands.name}")
+            self.pub_unmarked.publish(self._unmarked_msg)
+            self._unmarked_sent_s = now
 
     def _take_over(self, commands: list[np.ndarray], silent_s: float) -> WatchdogResult:
         self._active.data = True
@@ -198,12 +220,12 @@ class Watchdog:
         self.rclpy.spin_once(self.node, timeout_sec=timeout_s)
 
 
-def run_watchdog(robot: RobotDescription, limits: SafetyLimits, rate_hz: float, timeout_s: float,
+def run_watchdog(robot: RobotDescription, limits: SafetyLimits, rate_hz: float, timeout_s: float, mark: RunMark,
                  arm_timeout_s: float = 60.0) -> WatchdogResult:
     realtime = ros_io.set_realtime("watchdog")
     rclpy = ros_io.require_ros()
     rclpy.init()
-    dog = Watchdog(rclpy, robot, limits, rate_hz, timeout_s, arm_timeout_s)
+    dog = Watchdog(rclpy, robot, limits, rate_hz, timeout_s, arm_timeout_s, mark)
     try:
         result = dog.run()
     finally:

@@ -42,3 +42,7 @@ class FaultName(StrEnum):
     """The robot's speed slider scales motion below 100 %."""
     RUNTIME_KILL = "runtime_kill"
     """The deploy runtime's process dies (SIGKILL): only the watchdog is left."""
+    FOREIGN_COMMAND = "foreign_command"
+    """Another node (a teleop, a planner left running) publishes joint commands on the run's command topic."""
+    FOREIGN_WRENCH = "foreign_wrench"
+    """Another node (a replayed bag, a test node) publishes on the wrench topic beside the sensor's driver."""
