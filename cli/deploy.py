@@ -34,7 +34,9 @@ def deploy(
     watchdog_timeout: Annotated[float, typer.Option(
         help="Heartbeat silence that makes the watchdog retract \\[s].")] = 0.03,
     auto_rearm: Annotated[bool, typer.Option("--auto-rearm", help="Dry run: re-arm by itself after a fault's "
-                                             "response (otherwise call the /auscult/rearm service).")] = False,
+                                             "response (otherwise with the one-time code it prints).")] = False,
+    rearm_file: Annotated[Path | None, typer.Option(help="The file to write the printed re-arm code into (default: "
+                                                    "rearm in the log folder); a terminal's line works too.")] = None,
     twin_fault: Annotated[list[str] | None, typer.Option(help="Dry run: a fault for the twin, "
                                                          "KIND@\\[c]START[:DURATION][=VALUE]; repeatable.")] = None,
     twin_randomize: Annotated[str, typer.Option(help="Dry run: the twin's patient (randomisation preset).")] = "paper",
@@ -61,7 +63,8 @@ def deploy(
         robot=robot, dry_run=dry_run, shadow=shadow, confirm_motion=confirm_motion, policy=policy,
         controller=controller, safety=safety, duration_s=duration, rate_hz=rate_hz, record=record,
         summary_json=summary_json, domain_id=domain_id, connect_timeout_s=connect_timeout,
-        watchdog_timeout_s=watchdog_timeout, auto_rearm=auto_rearm, twin_faults=list(twin_fault or []),
+        watchdog_timeout_s=watchdog_timeout, auto_rearm=auto_rearm, rearm_file=rearm_file,
+        twin_faults=list(twin_fault or []),
         twin_randomize=twin_randomize, twin_seed=twin_seed, twin_start_z_m=twin_start_z, twin_report=twin_report,
         twin_servo=twin_servo, log_dir=log_dir, status=not quiet))
     typer.echo(format_summary(summary))

@@ -564,3 +564,37 @@ def test_a_foreign_publisher_appearing_mid_track_retracts_within_the_stated_boun
         # Still publishing when the retract came to rest (it publishes for 4 s): it contests every command.
         assert found["dashboard_stop"] == "program stopped", summary["events"]
         assert summary["watchdog"]["unmarked_commands"] > 0
+
+
+def test_a_re_arm_takes_the_one_time_code_printed_at_the_rest(tmp_path, serial):
+    """docs/safety.md §15: after a program stop's retract the runtime prints a code; text written into the re-arm file
+    while tracking (before the fault) and a wrong code are refused and logged, the right code resumes tracking."""
+    rearm = tmp_path / "rearm"
+    with _dry_run(tmp_path, "--quiet", "--twin-fault", "program_stop@c1.0:0.3", "--rearm-file", str(rearm),
+                  duration_s=12.0) as proc:
+        rearm.write_text("written while tracking\n")
+        code = None
+        for line in proc.stderr:
+            if line.startswith("re-arm code "):
+                code = line.split()[2].rstrip(":")
+                break
+        if code is None:
+            proc.wait(timeout=30)
+            _xfail_unless(False, f"{RATE_GAP}: the run ended before the program stop's rest",
+                          json.loads((tmp_path / "summary.json").read_text()))
+        time.sleep(0.3)
+        rearm.write_text("0" * len(code) if code != "0" * len(code) else "1" * len(code))
+        time.sleep(0.5)
+        rearm.write_text(code + "\n")
+        out, err = proc.communicate(timeout=60)
+    summary = _finished_summary(tmp_path, proc.returncode, err)
+    events = summary["events"]
+    print("\n".join(e for e in events if "re-arm" in e))
+    issued = next(i for i, e in enumerate(events) if "re-arm code" in e)
+    wrong = next(i for i, e in enumerate(events) if "re-arm refused (file): wrong code" in e)
+    accepted = next(i for i, e in enumerate(events) if "re-arm accepted (file)" in e)
+    assert issued < wrong < accepted
+    assert not any("written while tracking" in e for e in events)  # never read as an attempt
+    assert any("re-armed after" in e for e in events[accepted:])
+    assert any("the controller tracks" in e for e in events[accepted:])  # in contact and tracking again
+    _assert_safe_end(tmp_path, retracted=True)

@@ -56,6 +56,7 @@ class DeployRequest:
     connect_timeout_s: float = 10.0
     watchdog_timeout_s: float = DEFAULT_HEARTBEAT_TIMEOUT_S
     auto_rearm: bool = False
+    rearm_file: Path | None = None
     twin_faults: list[str] = field(default_factory=list)
     twin_randomize: str = "paper"
     twin_seed: int = 0
@@ -233,7 +234,8 @@ def run_deploy(req: DeployRequest) -> dict[str, Any]:
             options = RuntimeOptions(robot, limits, controller, rate, req.duration_s, topic,
                                      connect_timeout_s=req.connect_timeout_s, zero_sensor=not req.shadow,
                                      watchdog_timeout_s=None if req.shadow else req.watchdog_timeout_s,
-                                     auto_rearm=req.auto_rearm, mark=mark, read_truth=req.dry_run,
+                                     auto_rearm=req.auto_rearm, rearm_file=req.rearm_file or workdir / "rearm",
+                                     rearm_service=req.dry_run, mark=mark, read_truth=req.dry_run,
                                      record=req.record is not None, status=print_status if req.status else None)
             runtime = Runtime(rclpy, options, realtime)
             try:

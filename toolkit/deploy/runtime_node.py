@@ -16,7 +16,10 @@ Sequence (docs/safety.md):
    with nothing more sent: the arm is the watchdog's.
 5. A program stop latches: the measured position is streamed (the driver then replays nothing old); when the program
    runs again the runtime restarts from measurement — a retract in contact, a hold out of it — and waits for a
-   re-arm (`/auscult/rearm`, or `--auto-rearm` in a dry run). Reduced speed scaling retracts/holds likewise.
+   re-arm: the one-time code it prints, from its console or its re-arm file (`auscult.deploy.rearm`; a dry run also
+   takes `/auscult/rearm` while a code waits, or `--auto-rearm`). Reduced speed scaling retracts/holds likewise.
+   A foreign publisher on the command or a trusted topic (docs/safety.md §14) is a fault too; one still publishing
+   once the retract is at rest has the program stopped through the dashboard.
 6. Every way out (duration over, Ctrl-C, SIGTERM, an exception, the supervisor finishing) first lets the supervisor
    retract or hold to rest, so the last command sent is a safe one, then heartbeats FINISHED so the watchdog stands
    down. A second exception in that path, a SIGKILL, or a take-over leaves it to the watchdog. `--duration` also ends
@@ -31,7 +34,9 @@ from __future__ import annotations
 
 import gc
 import math
+import os
 import signal
+import sys
 import time
 from collections import deque
 from collections.abc import Callable
@@ -48,6 +53,7 @@ from auscult.deploy.exclusivity import Finding, GraphCheck, GraphWatch, RunMark,
 from auscult.deploy.joint_check import JointNameMap
 from auscult.deploy.line import DeployLine
 from auscult.deploy.pipeline import Cycle, DeployPipeline
+from auscult.deploy.rearm import RearmGate
 from auscult.deploy.recorder import RunLog
 from auscult.deploy.summary import RunStats, status_line
 from auscult.deploy.watchdog import DEFAULT_HEARTBEAT_TIMEOUT_S
@@ -107,6 +113,10 @@ class RuntimeOptions:
     until it listens; once commands have been sent, a silence of this runtime's own longer than this hands it the
     arm."""
     auto_rearm: bool = False
+    rearm_file: Path | None = None
+    """The file the runtime watches for the one-time re-arm code (None: the console only)."""
+    rearm_service: bool = False
+    """Also accept the /auscult/rearm service while a code waits (dry runs only: it carries no code)."""
     mark: RunMark = field(default_factory=RunMark.new)
     """This run's identity on the domain (its node names, the label its commands carry: docs/safety.md §14)."""
     read_truth: bool = False
@@ -190,7 +200,8 @@ class Runtime:
         # One control period's worth of the driver's wrench samples (1 at 500 Hz, 2 at 250 Hz).
         self._wrench_window: deque[np.ndarray] = deque(
             maxlen=max(1, round(options.robot.control.rate_hz / options.rate_hz)))
-        self._rearm_requested = False
+        self.gate = RearmGate(options.rearm_file or Path(os.devnull), console=sys.stdin.isatty(),
+                              service=options.rearm_service, event=self._event)
         self._stop_reason: str | None = None
         self._signals = 0
         self.pipeline: DeployPipeline | None = None
@@ -202,8 +213,7 @@ class Runtime:
 
     # -- callbacks -----------------------------------------------------------------------------------------------------
     def _srv_rearm(self, _req, res):
-        self._rearm_requested = True
-        res.success, res.message = True, "re-arm requested"
+        res.success, res.message = self.gate.service_request()
         return res
 
     def _on_signal(self, signum, _frame) -> None:
@@ -446,6 +456,17 @@ class Runtime:
     def _may_move(self) -> bool:
         return bool(self.program_running) and self.speed_scaling is not None and self.speed_scaling >= 1.0 - 1e-6
 
+    def _not_ready(self, over: bool) -> str | None:
+        """What keeps a re-armed arm from moving now, if anything."""
+        found = self._foreign_now()
+        for reason, holds in (("the run's duration is over", over), ("the program is not running at full speed",
+                                                                       not self._may_move()),
+                              ("the spring mount's end-of-travel switch is closed", bool(self.switch_closed)),
+                              (f"a foreign publisher is there ({found.what if found else ''})", found is not None)):
+            if holds:
+                return reason
+        return None
+
     def _foreign_now(self) -> Finding | None:
         """docs/safety.md §14: a foreign endpoint on a watched topic now, or unmarked commands reported lately."""
         watch = self.graph_watch
@@ -662,6 +683,7 @@ class Runtime:
             state = State(cycle.state)
             if state == State.TRACK and previous_state != State.TRACK:
                 hand_over_t = now
+                self._event(f"contact at {cycle.raw_force_n:.2f} N: the controller tracks")
             if cycle.faults and not self.stats.faults:
                 self._event(f"fault: {', '.join(f.name for f in Fault if cycle.faults & f)} → {state.name} (sample "
                             f"age {1000 * cycle.sample_age_s:.1f} ms, force {cycle.raw_force_n:.2f} N)")
@@ -678,10 +700,14 @@ class Runtime:
                 # A mount's switch still closed would only retract again: it waits for the switch to open.
                 if self._foreign_latched:
                     self._stop_contested()
-                rearm = ((self.opt.auto_rearm or self._rearm_requested) and self._may_move() and now < end_at
-                         and not self.switch_closed and self._foreign_now() is None)
+                if self.opt.auto_rearm:
+                    rearm = self._may_move() and now < end_at and not self.switch_closed and self._foreign_now() is None
+                else:
+                    if not self.gate.waiting and now < end_at:
+                        self.gate.open()
+                    rearm = self.gate.waiting and self.gate.poll(self._not_ready(now >= end_at))
                 if rearm:
-                    self._rearm_requested, latched = False, None
+                    latched = None
                     self._foreign_latched, self._dashboard_stop = False, None
                     self._event(f"re-armed after {state.name}: approaching from measurement")
                     pipe.start()
