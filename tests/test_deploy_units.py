@@ -256,3 +256,29 @@ def test_the_printed_summary_says_when_the_watchdog_took_the_arm():
            "log_dir": "/tmp/logs"}
     assert "watchdog took over" not in format_summary({**run, "watchdog_took_over": False})
     assert "the watchdog took over the arm" in format_summary({**run, "watchdog_took_over": True})
+
+
+def test_the_run_log_streams_to_disk_and_its_float_fast_path_is_ros_cdr(tmp_path):
+    """The MCAP grows while the run goes (nothing held to the end), and a closed file reads back whole."""
+    pytest.importorskip("mcap")
+    from mcap.reader import make_reader
+    from rclpy.serialization import deserialize_message, serialize_message
+    from std_msgs.msg import Float64
+
+    from auscult.deploy.recorder import RunLog, read_topics
+
+    log = RunLog(tmp_path / "run.mcap")
+    sizes = []
+    for k in range(60_000):
+        log.add("/auscult/log/filtered_force_n", "std_msgs/msg/Float64", k * 2_000_000, 5.0 + 1e-4 * k)
+        if k % 20_000 == 19_999:
+            sizes.append((tmp_path / "run.mcap").stat().st_size)
+    assert sizes[0] > 0 and sizes[0] < sizes[1] < sizes[2]  # written as it goes, chunk by chunk
+    assert log.close() == 60_000 and log.close() == 60_000  # closing twice is harmless
+    assert read_topics(tmp_path / "run.mcap") == {"/auscult/log/filtered_force_n": 60_000}
+    with (tmp_path / "run.mcap").open("rb") as stream:
+        reader = make_reader(stream)
+        assert reader.get_summary().statistics.message_count == 60_000  # the index and footer are there
+        _schema, _channel, message = next(iter(reader.iter_messages()))
+    assert message.data == serialize_message(Float64(data=5.0))
+    assert deserialize_message(message.data, Float64).data == 5.0

@@ -236,18 +236,18 @@ def run_deploy(req: DeployRequest) -> dict[str, Any]:
                                      watchdog_timeout_s=None if req.shadow else req.watchdog_timeout_s,
                                      auto_rearm=req.auto_rearm, rearm_file=req.rearm_file or workdir / "rearm",
                                      rearm_service=req.dry_run, mark=mark, read_truth=req.dry_run,
-                                     record=req.record is not None, status=print_status if req.status else None)
+                                     record=req.record, status=print_status if req.status else None)
             runtime = Runtime(rclpy, options, realtime)
             try:
                 error = _run_runtime(runtime)
                 if req.status:
                     sys.stderr.write("\n")
-                summary.update(RunSummary.of(runtime.stats, limits, rate).as_dict())
+                summary.update(RunSummary.of(runtime.stats).as_dict())
                 summary.update({"realtime": realtime, "preflight_compute_p90_ms": 1e3 * runtime.preflight_p90_s,
                                 "ft_zeroed": runtime.zeroed, "watchdog_took_over": runtime.watchdog_active,
                                 "stop_reason": runtime.stop_reason})
                 if req.record is not None:
-                    summary["record"] = {"path": str(req.record), "messages": runtime.log.write(req.record)}
+                    summary["record"] = {"path": str(req.record), "messages": runtime.log.close()}
             finally:
                 runtime.destroy()  # its services last: an exception's stop runs first, its heartbeat still current
             if error is not None:

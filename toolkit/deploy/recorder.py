@@ -3,9 +3,11 @@ open without auscult.
 
 Channels: the sensor streams as received (`/joint_states`, the wrench), the commands as sent, and the runtime's own
 `/auscult/log/*` streams — filtered force, controller action Δz, setpoint z, measured z, supervisor state and faults —
-plus the twin's ground truth in a dry run. Messages are kept in memory during the run (appending costs ~1 µs per
-message inside the 2 ms cycle) and written when the run ends, on every shutdown path that lets the process run its
-`finally` (a SIGKILLed runtime loses its log; the twin's report still tells what happened).
+plus the twin's ground truth in a dry run. Messages are streamed to the file as they come, in uncompressed 256 kB
+chunks (~5 µs per message inside the cycle, measured; a chunk is written when full), so memory stays flat over a
+session of any length; the summary section and the footer that index the file are written when the run ends, on
+every shutdown path that lets the process run its `finally`. A SIGKILLed runtime leaves the chunks written so far
+without their index (`mcap recover` restores them; the twin's report still tells what happened).
 
 The schema of a message is its `.msg` text with every nested type's text appended after a line of 80 '=' and
 `MSG: pkg/Name`, read from the message packages' `share/<pkg>/msg/` folders that the ROS 2 wheels install.
@@ -14,6 +16,7 @@ The schema of a message is its `.msg` text with every nested type's text appende
 from __future__ import annotations
 
 import re
+import struct
 import sys
 from pathlib import Path
 from typing import Any
@@ -71,46 +74,65 @@ def ros2msg_schema(type_name: str) -> bytes:
 
 
 class RunLog:
-    """Collects (topic, type, time, message) during a run and writes them as MCAP at the end."""
+    """Streams (topic, type, time, message) to an MCAP file from the first message to `close()`."""
 
-    def __init__(self) -> None:
-        self._entries: list[tuple[str, str, int, Any]] = []
+    CHUNK_BYTES = 256 * 1024
+
+    def __init__(self, path: Path) -> None:
+        from mcap.writer import CompressionType, Writer
+
+        self.path = path
+        path.parent.mkdir(parents=True, exist_ok=True)
+        self._stream = path.open("wb")
+        self._writer = Writer(self._stream, chunk_size=self.CHUNK_BYTES, compression=CompressionType.NONE)
+        self._writer.start(profile="ros2", library="auscult")
+        self._schemas: dict[str, int] = {}
+        self._channels: dict[str, int] = {}
+        self._count = 0
+        self._closed = False
 
     def add(self, topic: str, type_name: str, time_ns: int, message: Any) -> None:
-        """Keep one message: a ROS message object, its CDR bytes, or a float for the std_msgs/Float64 log streams."""
-        self._entries.append((topic, type_name, time_ns, message))
+        """Write one message: a ROS message object, its CDR bytes, or a float for the std_msgs/Float64 log streams."""
+        channel = self._channels.get(topic)
+        if channel is None:
+            channel = self._channel(topic, type_name)
+        if isinstance(message, float):
+            data = _FLOAT64_CDR_HEADER + _DOUBLE.pack(message)
+        elif isinstance(message, bytes):
+            data = message
+        else:
+            from rclpy.serialization import serialize_message
+
+            data = serialize_message(message)
+        self._writer.add_message(channel_id=channel, log_time=time_ns, publish_time=time_ns, data=data,
+                                 sequence=self._count)
+        self._count += 1
+
+    def _channel(self, topic: str, type_name: str) -> int:
+        if type_name not in self._schemas:
+            self._schemas[type_name] = self._writer.register_schema(name=type_name, encoding="ros2msg",
+                                                                    data=ros2msg_schema(type_name))
+        self._channels[topic] = self._writer.register_channel(topic=topic, message_encoding="cdr",
+                                                              schema_id=self._schemas[type_name])
+        return self._channels[topic]
 
     def __len__(self) -> int:
-        return len(self._entries)
+        return self._count
 
-    def write(self, path: Path) -> int:
-        """Write the MCAP file; returns the number of messages written."""
-        from mcap.writer import Writer
-        from rclpy.serialization import serialize_message
-        from std_msgs.msg import Float64
+    def close(self) -> int:
+        """Write the index and the footer (once); returns the number of messages written."""
+        if not self._closed:
+            self._closed = True
+            try:
+                self._writer.finish()
+            finally:
+                self._stream.close()
+        return self._count
 
-        scalar = Float64()
-        path.parent.mkdir(parents=True, exist_ok=True)
-        with path.open("wb") as stream:
-            writer = Writer(stream)
-            writer.start(profile="ros2", library="auscult")
-            schemas: dict[str, int] = {}
-            channels: dict[str, int] = {}
-            for sequence, (topic, type_name, time_ns, message) in enumerate(self._entries):
-                if topic not in channels:
-                    if type_name not in schemas:
-                        schemas[type_name] = writer.register_schema(name=type_name, encoding="ros2msg",
-                                                                    data=ros2msg_schema(type_name))
-                    channels[topic] = writer.register_channel(topic=topic, message_encoding="cdr",
-                                                              schema_id=schemas[type_name])
-                if isinstance(message, float):
-                    scalar.data = message
-                    message = scalar
-                data = message if isinstance(message, bytes) else serialize_message(message)
-                writer.add_message(channel_id=channels[topic], log_time=time_ns, publish_time=time_ns, data=data,
-                                   sequence=sequence)
-            writer.finish()
-        return len(self._entries)
+
+_FLOAT64_CDR_HEADER = b"\x00\x01\x00\x00"
+"""CDR little-endian encapsulation; a std_msgs/Float64 is then its 8-byte double (what serialize_message writes)."""
+_DOUBLE = struct.Struct("<d")
 
 
 def read_topics(path: Path) -> dict[str, int]:

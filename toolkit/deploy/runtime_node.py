@@ -120,7 +120,8 @@ class RuntimeOptions:
     mark: RunMark = field(default_factory=RunMark.new)
     """This run's identity on the domain (its node names, the label its commands carry: docs/safety.md §14)."""
     read_truth: bool = False
-    record: bool = False
+    record: Path | None = None
+    """Stream an MCAP log of the run here."""
     status: Callable[[str], None] | None = None
 
 
@@ -187,8 +188,8 @@ class Runtime:
         # clock, system clock)
         self._foreign_latched = False
         self._dashboard_stop: Any = None  # the pending call that ends a contested retract
-        self.log = RunLog() if options.record else None
-        self.stats = RunStats()
+        self.log = RunLog(options.record) if options.record is not None else None
+        self.stats = RunStats(options.limits, options.rate_hz)
         self.program_running: bool | None = None
         self.speed_scaling: float | None = None
         self.watchdog_active = False
@@ -660,6 +661,7 @@ class Runtime:
                     else:
                         self._event("program running again: re-armed (--auto-rearm), approaching from measurement")
                 self._heartbeat(Mode.PAUSED)
+                self.stats.tick(now, time.perf_counter() - t0)
                 continue
             if self.speed_scaling is not None and self.speed_scaling < 1.0 - 1e-6 and latched is None:
                 latched = f"speed scaling {self.speed_scaling:g}"
@@ -734,13 +736,9 @@ class Runtime:
             self._heartbeat(State(cycle.state).name)
 
     def _record(self, cycle: Cycle, now: float, hand_over_t: float, compute_s: float) -> None:
-        st = self.stats
-        st.t_s.append(now)
-        st.state.append(cycle.state)
-        st.filtered_n.append(cycle.filtered_force_n)
-        st.true_n.append(self.true_force_n)
-        st.compute_s.append(compute_s)
-        st.settled.append(cycle.state == State.TRACK and now - hand_over_t >= SETTLE_S)
+        self.stats.tick(now, compute_s)
+        self.stats.record(cycle.state, cycle.filtered_force_n, self.true_force_n,
+                          cycle.state == State.TRACK and now - hand_over_t >= SETTLE_S)
         if self.log is not None:
             t_ns = _ns(now + self.clock.origin_s)
             for name, value in (("filtered_force_n", cycle.filtered_force_n), ("action_dz_m", cycle.dz_m),
@@ -766,6 +764,8 @@ class Runtime:
             time.sleep(0.002)
 
     def destroy(self) -> None:
+        if self.log is not None:
+            self.log.close()
         if self.graph_watch is not None:
             self.graph_watch.stop()
             self.graph_watch = None
@@ -799,6 +799,3 @@ def _domain() -> str:
 
     return os.environ.get("ROS_DOMAIN_ID", "0")
 
-
-def write_log(runtime: Runtime, path: Path) -> int:
-    return runtime.log.write(path) if runtime.log is not None else 0

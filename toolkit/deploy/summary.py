@@ -1,7 +1,7 @@
 """What a deploy run reports: the runtime's per-cycle record, the summary built from it, the live status line and the
 printed summary of `auscult deploy`.
 
-The runtime node only records (`RunStats`); everything computed or printed from that record lives here, so the node
+The runtime node only records (`RunStats`, in bounded memory); everything computed or printed from that record lives here, so the node
 owns the loop and its I/O. The summary's dictionary (`RunSummary.as_dict`) is what the dry run merges into its JSON
 summary, next to the twin's and the watchdog's reports; the e2e tests read its keys.
 """
@@ -10,10 +10,8 @@ from __future__ import annotations
 
 import math
 import sys
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from typing import Any
-
-import numpy as np
 
 from auscult.deploy.pipeline import Cycle
 from auscult.safety.fault import Fault
@@ -21,23 +19,126 @@ from auscult.safety.limits import SafetyLimits
 from auscult.safety.state import State
 
 
-@dataclass
-class RunStats:
-    """Per-cycle records the summary is computed from."""
+HISTOGRAM_BIN_S = 1e-5
+"""Loop periods and compute times are kept as counts in 10 µs bins (percentiles to that resolution)."""
+HISTOGRAM_TOP_S = 0.2
+"""Longer ones share the last bin; the exact maximum is kept beside."""
 
-    t_s: list[float] = field(default_factory=list)
-    state: list[int] = field(default_factory=list)
-    filtered_n: list[float] = field(default_factory=list)
-    true_n: list[float] = field(default_factory=list)
-    compute_s: list[float] = field(default_factory=list)
-    settled: list[bool] = field(default_factory=list)
-    faults: int = 0
-    gate_refusals: int = 0
-    commands_sent: int = 0
-    paused_s: float = 0.0
-    events: list[str] = field(default_factory=list)
-    foreign: list[dict] = field(default_factory=list)
-    """Each foreign publisher found (docs/safety.md §14): what, how, when seen and latched, the state, the dashboard."""
+
+class Histogram:
+    """Fixed-bin counts of durations, with exact count, sum, sum of squares and maximum: a run of any length holds a
+    fixed 160 kB (20 000 bins)."""
+
+    def __init__(self) -> None:
+        self.counts = [0] * round(HISTOGRAM_TOP_S / HISTOGRAM_BIN_S)
+        self.n, self.total, self.total_sq, self.max = 0, 0.0, 0.0, -math.inf
+
+    def add(self, x: float) -> None:
+        counts = self.counts
+        counts[min(max(int(x / HISTOGRAM_BIN_S), 0), len(counts) - 1)] += 1
+        self.n += 1
+        self.total += x
+        self.total_sq += x * x
+        if x > self.max:
+            self.max = x
+
+    def quantile(self, q: float) -> float:
+        """The q-quantile, as the middle of its bin (the maximum if it falls in the last)."""
+        rank, seen = q * self.n, 0
+        for i, c in enumerate(self.counts):
+            seen += c
+            if seen >= rank and c:
+                return self.max if i == len(self.counts) - 1 else min((i + 0.5) * HISTOGRAM_BIN_S, self.max)
+        return self.max
+
+    @property
+    def mean(self) -> float:
+        return self.total / self.n
+
+    @property
+    def std(self) -> float:
+        return math.sqrt(max(self.total_sq / self.n - self.mean ** 2, 0.0))
+
+
+class LoopMeter:
+    """The loop's every tick (paused ones too): periods between ticks, compute per tick, over periods."""
+
+    def __init__(self, rate_hz: float) -> None:
+        self.rate_hz = rate_hz
+        self.period, self.compute = Histogram(), Histogram()
+        self.overruns, self.ticks = 0, 0
+        self.first_s = self.last_s = math.nan
+
+    def tick(self, now_s: float, compute_s: float) -> None:
+        if self.ticks:
+            period = now_s - self.last_s
+            self.period.add(period)
+            self.overruns += period > 1.5 / self.rate_hz
+        else:
+            self.first_s = now_s
+        self.ticks += 1
+        self.last_s = now_s
+        self.compute.add(compute_s)
+
+
+class ForceAccumulator:
+    """A force over the settled steps, against the desired force and its band, as running sums."""
+
+    def __init__(self, desired_n: float, band_n: float) -> None:
+        self.desired_n, self.band_n = desired_n, band_n
+        self.n = self.in_band = 0
+        self.total = self.total_sq = self.error_sq = 0.0
+        self.min, self.max = math.inf, -math.inf
+
+    def add(self, f: float) -> None:
+        if not math.isfinite(f):
+            return
+        self.n += 1
+        self.total += f
+        self.total_sq += f * f
+        self.error_sq += (f - self.desired_n) ** 2
+        self.in_band += abs(f - self.desired_n) <= self.band_n
+        self.min, self.max = min(self.min, f), max(self.max, f)
+
+
+class RunStats:
+    """What the runtime records per cycle, in bounded memory (running sums and fixed histograms; one loop meter per
+    minute besides the whole run's), so an hour's run holds what a minute's does."""
+
+    def __init__(self, limits: SafetyLimits, rate_hz: float) -> None:
+        desired, band = limits.force.desired_n, limits.force.success_band_n
+        self.rate_hz = rate_hz
+        self.cycles = self.settled_steps = 0
+        self.states: set[int] = set()
+        self.filtered, self.true = ForceAccumulator(desired, band), ForceAccumulator(desired, band)
+        self.true_max_n = -math.inf
+        self.loop = LoopMeter(rate_hz)
+        self.minutes: list[LoopMeter] = []
+        self.faults = self.gate_refusals = self.commands_sent = 0
+        self.paused_s = 0.0
+        self.events: list[str] = []
+        self.foreign: list[dict] = []
+        """Each foreign publisher found (docs/safety.md §14): what, how, when seen and latched, the state, the
+        dashboard's answer."""
+
+    def tick(self, now_s: float, compute_s: float) -> None:
+        """Every loop tick, paused or not."""
+        self.loop.tick(now_s, compute_s)
+        minute = int((now_s - self.loop.first_s) // 60.0)
+        while len(self.minutes) <= minute:
+            self.minutes.append(LoopMeter(self.rate_hz))
+        self.minutes[minute].tick(now_s, compute_s)
+
+    def record(self, state: int, filtered_n: float, true_n: float, settled: bool) -> None:
+        """A supervised cycle's outcome (not a paused tick's)."""
+        self.cycles += 1
+        self.states.add(state)
+        if math.isfinite(true_n) and true_n > self.true_max_n:
+            self.true_max_n = true_n
+        if settled:
+            self.settled_steps += 1
+            self.filtered.add(filtered_n)
+            self.true.add(true_n)
 
 
 @dataclass(frozen=True)
@@ -52,19 +153,18 @@ class ForceStats:
     within_band_pct: float
 
     @classmethod
-    def of(cls, values: list[float], settled: np.ndarray, desired: float, band: float) -> ForceStats | None:
-        """None when no settled step has a finite value."""
-        f = np.asarray(values, dtype=float)[settled] if settled.any() else np.array([])
-        f = f[np.isfinite(f)]
-        if not f.size:
+    def of(cls, acc: ForceAccumulator) -> ForceStats | None:
+        """None when no settled step had a finite value."""
+        if not acc.n:
             return None
-        return cls(float(f.mean()), float(f.std()), float(f.min()), float(f.max()),
-                   float(np.sqrt(np.mean((f - desired) ** 2))), float(100.0 * np.mean(np.abs(f - desired) <= band)))
+        mean = acc.total / acc.n
+        return cls(mean, math.sqrt(max(acc.total_sq / acc.n - mean ** 2, 0.0)), acc.min, acc.max,
+                   math.sqrt(acc.error_sq / acc.n), 100.0 * acc.in_band / acc.n)
 
 
 @dataclass(frozen=True)
 class LoopStats:
-    """The loop's achieved rate, period jitter and compute time."""
+    """The loop's achieved rate, period jitter and compute time (percentiles to HISTOGRAM_BIN_S)."""
 
     target_hz: float
     achieved_hz: float
@@ -80,15 +180,15 @@ class LoopStats:
     """Achieved within 2 % of the target."""
 
     @classmethod
-    def of(cls, t_s: np.ndarray, compute_s: list[float], rate_hz: float) -> LoopStats:
-        period = np.diff(t_s)
-        compute = np.asarray(compute_s)
-        achieved = float(1.0 / period.mean())
-        return cls(rate_hz, achieved, float(1e3 * period.mean()), float(1e3 * period.std()),
-                   float(1e3 * np.percentile(period, 99)), float(1e3 * period.max()),
-                   int(np.sum(period > 1.5 / rate_hz)), float(1e3 * np.percentile(compute, 50)),
-                   float(1e3 * np.percentile(compute, 99)), float(1e3 * compute.max()),
-                   bool(abs(achieved - rate_hz) <= 0.02 * rate_hz))
+    def of(cls, meter: LoopMeter) -> LoopStats | None:
+        """None for two ticks or fewer."""
+        if meter.ticks <= 2:
+            return None
+        period, compute, rate = meter.period, meter.compute, meter.rate_hz
+        achieved = 1.0 / period.mean
+        return cls(rate, achieved, 1e3 * period.mean, 1e3 * period.std, 1e3 * period.quantile(0.99),
+                   1e3 * period.max, meter.overruns, 1e3 * compute.quantile(0.5), 1e3 * compute.quantile(0.99),
+                   1e3 * compute.max, bool(abs(achieved - rate) <= 0.02 * rate))
 
 
 @dataclass(frozen=True)
@@ -109,24 +209,22 @@ class RunSummary:
     """From the twin's ground truth (dry runs only)."""
     true_force_max_n: float | None
     loop: LoopStats | None
-    """None for runs of two cycles or fewer."""
+    """Every tick's, paused ones too; None for runs of two ticks or fewer."""
+    loop_per_minute: list[LoopStats]
+    """The same, minute by minute (the last one partial)."""
 
     @classmethod
-    def of(cls, stats: RunStats, limits: SafetyLimits, rate_hz: float) -> RunSummary:
-        desired, band = limits.force.desired_n, limits.force.success_band_n
-        t = np.asarray(stats.t_s)
-        settled = np.asarray(stats.settled, dtype=bool)
-        all_true = np.asarray(stats.true_n, dtype=float)
+    def of(cls, stats: RunStats) -> RunSummary:
         return cls(
-            cycles=int(t.size), commands_sent=stats.commands_sent,
-            states_visited=sorted({State(s).name for s in stats.state}, key=lambda n: State[n].value),
+            cycles=stats.cycles, commands_sent=stats.commands_sent,
+            states_visited=[s.name for s in State if s.value in stats.states],
             faults=[f.name for f in Fault if stats.faults & f], gate_refusals=stats.gate_refusals,
             paused_s=round(stats.paused_s, 3), events=stats.events, foreign_publishers=stats.foreign,
-            settled_steps=int(settled.sum()),
-            filtered_force=ForceStats.of(stats.filtered_n, settled, desired, band),
-            true_force=ForceStats.of(stats.true_n, settled, desired, band),
-            true_force_max_n=float(np.nanmax(all_true)) if np.isfinite(all_true).any() else None,
-            loop=LoopStats.of(t, stats.compute_s, rate_hz) if t.size > 2 else None)
+            settled_steps=stats.settled_steps, filtered_force=ForceStats.of(stats.filtered),
+            true_force=ForceStats.of(stats.true),
+            true_force_max_n=stats.true_max_n if math.isfinite(stats.true_max_n) else None,
+            loop=LoopStats.of(stats.loop),
+            loop_per_minute=[m for m in (LoopStats.of(meter) for meter in stats.minutes) if m is not None])
 
     def as_dict(self) -> dict[str, Any]:
         """The summary's JSON form: the optional parts are left out when absent."""
@@ -141,6 +239,7 @@ class RunSummary:
             out["true_force_max_n"] = self.true_force_max_n
         if self.loop is not None:
             out["loop"] = asdict(self.loop)
+            out["loop_per_minute"] = [asdict(m) for m in self.loop_per_minute]
         return out
 
 
