@@ -143,3 +143,41 @@ def bench_loop(
     require("--host-seconds", host_seconds, at_least=1.0)
     result = run_loop_benchmark(controller, seconds, host_seconds)
     typer.echo(json.dumps(result, indent=2) if json_out else format_loop_benchmark(result))
+
+
+@bench_app.command("soak")
+@user_errors
+def bench_soak(
+    minutes: Annotated[float, typer.Option(help="Length of the dry run.")] = 10.0,
+    seed: Annotated[int, typer.Option(help="Seed of the fault schedule and the twin's patient.")] = 0,
+    out: Annotated[Path | None, typer.Option(help="Folder for the MCAP, the summaries and soak.json (default: a new "
+                                             "temporary folder).")] = None,
+    json_out: Annotated[bool, typer.Option("--json", help="Print JSON instead of a table.")] = False,
+) -> None:
+    """A dry run held for minutes with faults at random intervals answered by a scripted operator: time in TRACK,
+    % in band, each fault's detection and response, loop rate and compute per minute, memory growth, the MCAP."""
+    import tempfile
+    from dataclasses import asdict
+
+    from tqdm import tqdm
+
+    from auscult.deploy.soak import format_soak, run_soak
+
+    require("--minutes", minutes, above=0.0)
+    require("--seed", seed, at_least=0)
+    folder = out or Path(tempfile.mkdtemp(prefix="auscult-soak-"))
+    bar = tqdm(total=round(60 * minutes), unit="s", desc="soak", leave=False)
+
+    def progress(t_s: float, _total_s: float, rss_mb: float) -> None:
+        bar.n = min(round(t_s), bar.total)
+        bar.set_postfix_str(f"{rss_mb:.0f} MB")
+        bar.refresh()
+
+    try:
+        report = run_soak(minutes, seed, folder, progress)
+    finally:
+        bar.close()
+    typer.echo(json.dumps(asdict(report) | {"passed": report.passed}, indent=2) if json_out
+               else f"{format_soak(report)}\nfiles: {folder}")
+    if not report.passed:
+        raise typer.Exit(1)

@@ -66,3 +66,4 @@ def test_memory_does_not_grow_with_the_run_and_minutes_are_split():
     assert sum(m for m in (meter.ticks for meter in long.minutes)) == 80_000
     assert all(abs(m.achieved_hz - 500.0) < 10.0 for m in summary.loop_per_minute)
     assert summary.cycles == 80_000 and summary.states_visited == ["TRACK"]
+    assert summary.time_in_state_s == {"TRACK": 160.0}

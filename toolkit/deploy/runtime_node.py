@@ -621,7 +621,7 @@ class Runtime:
         next_tick, last_status, hand_over_t = clock.now(), -math.inf, math.nan
         latched: str | None = None
         stopping_since: float | None = None
-        previous_state = State.IDLE
+        previous_state, previous_faults = State.IDLE, 0
         while True:
             next_tick += dt
             ros_io.sleep_until(clock, next_tick)
@@ -639,6 +639,8 @@ class Runtime:
             if self.program_running is False and self.mode is not Mode.PAUSED:
                 self.mode, latched = Mode.PAUSED, "program stopped"
                 self._event("robot program stopped: streaming the measured position (fault latched)")
+                self.stats.responses.append({"unix_s": time.time(), "t_s": now, "faults": ["program stopped"],
+                                             "response": str(Mode.PAUSED)})
             if self.mode is Mode.PAUSED:
                 if not self.program_running:  # running again, it resumes below and then stops: no ending here
                     if self._stop_reason is None and now >= end_at:
@@ -686,11 +688,14 @@ class Runtime:
             if state == State.TRACK and previous_state != State.TRACK:
                 hand_over_t = now
                 self._event(f"contact at {cycle.raw_force_n:.2f} N: the controller tracks")
-            if cycle.faults and not self.stats.faults:
-                self._event(f"fault: {', '.join(f.name for f in Fault if cycle.faults & f)} → {state.name} (sample "
-                            f"age {1000 * cycle.sample_age_s:.1f} ms, force {cycle.raw_force_n:.2f} N)")
+            if cycle.faults and not previous_faults:  # a new latch (a re-arm clears them)
+                names = [f.name for f in Fault if cycle.faults & f]
+                self._event(f"fault: {', '.join(names)} → {state.name} (sample age {1000 * cycle.sample_age_s:.1f} "
+                            f"ms, force {cycle.raw_force_n:.2f} N)")
+                self.stats.responses.append({"unix_s": time.time(), "t_s": now, "faults": names,
+                                             "response": state.name})
             self.stats.faults |= cycle.faults
-            previous_state = state
+            previous_state, previous_faults = state, cycle.faults
             self._heartbeat(state.name)
             self._record(cycle, now, hand_over_t, time.perf_counter() - t0)
             if self.opt.status is not None and now - last_status >= STATUS_PERIOD_S:

@@ -109,7 +109,7 @@ class RunStats:
         desired, band = limits.force.desired_n, limits.force.success_band_n
         self.rate_hz = rate_hz
         self.cycles = self.settled_steps = 0
-        self.states: set[int] = set()
+        self.state_cycles: dict[int, int] = {}
         self.filtered, self.true = ForceAccumulator(desired, band), ForceAccumulator(desired, band)
         self.true_max_n = -math.inf
         self.loop = LoopMeter(rate_hz)
@@ -117,6 +117,8 @@ class RunStats:
         self.faults = self.gate_refusals = self.commands_sent = 0
         self.paused_s = 0.0
         self.events: list[str] = []
+        self.responses: list[dict] = []
+        """Each latch of faults (a new one after every re-arm) and each program stop: when, what, the response."""
         self.foreign: list[dict] = []
         """Each foreign publisher found (docs/safety.md §14): what, how, when seen and latched, the state, the
         dashboard's answer."""
@@ -132,7 +134,7 @@ class RunStats:
     def record(self, state: int, filtered_n: float, true_n: float, settled: bool) -> None:
         """A supervised cycle's outcome (not a paused tick's)."""
         self.cycles += 1
-        self.states.add(state)
+        self.state_cycles[state] = self.state_cycles.get(state, 0) + 1
         if math.isfinite(true_n) and true_n > self.true_max_n:
             self.true_max_n = true_n
         if settled:
@@ -198,7 +200,10 @@ class RunSummary:
     cycles: int
     commands_sent: int
     states_visited: list[str]
+    time_in_state_s: dict[str, float]
+    """Supervised cycles per state × the control period (paused time is `paused_s`)."""
     faults: list[str]
+    responses: list[dict]
     gate_refusals: int
     paused_s: float
     events: list[str]
@@ -217,8 +222,10 @@ class RunSummary:
     def of(cls, stats: RunStats) -> RunSummary:
         return cls(
             cycles=stats.cycles, commands_sent=stats.commands_sent,
-            states_visited=[s.name for s in State if s.value in stats.states],
-            faults=[f.name for f in Fault if stats.faults & f], gate_refusals=stats.gate_refusals,
+            states_visited=[s.name for s in State if s.value in stats.state_cycles],
+            time_in_state_s={s.name: round(stats.state_cycles[s.value] / stats.rate_hz, 3) for s in State
+                             if s.value in stats.state_cycles},
+            faults=[f.name for f in Fault if stats.faults & f], responses=stats.responses, gate_refusals=stats.gate_refusals,
             paused_s=round(stats.paused_s, 3), events=stats.events, foreign_publishers=stats.foreign,
             settled_steps=stats.settled_steps, filtered_force=ForceStats.of(stats.filtered),
             true_force=ForceStats.of(stats.true),
@@ -229,7 +236,8 @@ class RunSummary:
     def as_dict(self) -> dict[str, Any]:
         """The summary's JSON form: the optional parts are left out when absent."""
         out: dict[str, Any] = {"cycles": self.cycles, "commands_sent": self.commands_sent,
-                               "states_visited": self.states_visited, "faults": self.faults,
+                               "states_visited": self.states_visited, "time_in_state_s": self.time_in_state_s,
+                               "faults": self.faults, "responses": self.responses,
                                "gate_refusals": self.gate_refusals, "paused_s": self.paused_s, "events": self.events,
                                "foreign_publishers": self.foreign_publishers, "settled_steps": self.settled_steps}
         for key, force in (("filtered_force", self.filtered_force), ("true_force", self.true_force)):

@@ -445,7 +445,8 @@ class TwinDriver:
                 continue
             if i not in self._started:
                 self._started.add(i)
-                self.report.faults_injected.append({**asdict(spec), "at_s": sim_t, "index": i})
+                self.report.faults_injected.append({**asdict(spec), "at_s": sim_t, "at_unix_s": time.time(),
+                                                    "index": i})
                 if spec.kind is FaultName.RUNTIME_KILL and self.runtime_pid:
                     try:
                         os.kill(self.runtime_pid, signal.SIGKILL)
@@ -454,7 +455,6 @@ class TwinDriver:
                 if spec.kind is FaultName.PROGRAM_STOP:
                     self._set_program(False)
                 if i in self._foreign:
-                    self.report.faults_injected[-1]["at_unix_s"] = time.time()
                     self._foreign[i][0].send_signal(signal.SIGUSR1)
             elapsed = sim_t - start
             active = elapsed < spec.duration_s
