@@ -3,8 +3,8 @@ open without auscult.
 
 Channels: the sensor streams as received (`/joint_states`, the wrench), the commands as sent, and the runtime's own
 `/auscult/log/*` streams — filtered force, controller action Δz, setpoint z, measured z, supervisor state and faults —
-plus the twin's ground truth in a dry run. Messages are streamed to the file as they come, in uncompressed 256 kB
-chunks (~5 µs per message inside the cycle, measured; a chunk is written when full), so memory stays flat over a
+plus the twin's ground truth in a dry run. Messages are streamed to the file as they come, in uncompressed 128 kB
+chunks (~5 µs per message inside the cycle, measured; a chunk is written when full, without per-message indexes), so memory stays flat over a
 session of any length; the summary section and the footer that index the file are written when the run ends, on
 every shutdown path that lets the process run its `finally`. A SIGKILLed runtime leaves the chunks written so far
 without their index (`mcap recover` restores them; the twin's report still tells what happened).
@@ -76,15 +76,18 @@ def ros2msg_schema(type_name: str) -> bytes:
 class RunLog:
     """Streams (topic, type, time, message) to an MCAP file from the first message to `close()`."""
 
-    CHUNK_BYTES = 256 * 1024
+    CHUNK_BYTES = 128 * 1024
 
     def __init__(self, path: Path) -> None:
-        from mcap.writer import CompressionType, Writer
+        from mcap.writer import CompressionType, IndexType, Writer
 
         self.path = path
         path.parent.mkdir(parents=True, exist_ok=True)
         self._stream = path.open("wb")
-        self._writer = Writer(self._stream, chunk_size=self.CHUNK_BYTES, compression=CompressionType.NONE)
+        # No per-chunk message indexes: writing them when a chunk closes cost the cycle up to ~5 ms (measured); the
+        # chunk index still lets readers seek by time.
+        self._writer = Writer(self._stream, chunk_size=self.CHUNK_BYTES, compression=CompressionType.NONE,
+                              index_types=IndexType.ALL & ~IndexType.MESSAGE)
         self._writer.start(profile="ros2", library="auscult")
         self._schemas: dict[str, int] = {}
         self._channels: dict[str, int] = {}
