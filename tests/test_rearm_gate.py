@@ -66,3 +66,14 @@ def test_the_service_counts_only_while_a_code_waits_and_only_in_a_dry_run(tmp_pa
     live, _ = _gate(tmp_path, service=False)
     live.open()
     assert not live.service_request()[0] and not live.poll()
+
+
+def test_a_write_caught_halfway_is_read_again_not_refused(tmp_path):
+    """A soak's operator wrote the code while the runtime looked: it read an empty file between the truncation and
+    the write, and refused "wrong code ''" (the next look accepted it); an empty read is now no attempt at all."""
+    gate, events = _gate(tmp_path)
+    code = gate.open()
+    _write(gate.file, "")
+    assert not _polls(gate) and not any("refused" in e for e in events)
+    _write(gate.file, code)
+    assert _polls(gate)

@@ -62,9 +62,10 @@ class RearmGate:
         self._polls += 1
         if self._polls % FILE_POLL_CYCLES == 0:
             stamp = self._stamp()
-            if stamp != self._file_seen:
+            text = self._read_file() if stamp != self._file_seen else ""
+            if text.strip():  # an empty read is a write caught halfway (truncated, not yet written): look again
                 self._file_seen = stamp
-                attempts.append(("file", self._read_file()))
+                attempts.append(("file", text))
         if self._service_pending:
             self._service_pending = False
             attempts.append(("service", self.code))

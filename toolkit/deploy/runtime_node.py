@@ -173,6 +173,9 @@ class Runtime:
         self.pub_heartbeat = self.node.create_publisher(Header, ros_io.HEARTBEAT_TOPIC, ros_io.qos())
         self.io_node.create_service(Trigger, ros_io.REARM_SERVICE, self._srv_rearm)
         self._dashboard = self.io_node.create_client(Trigger, robot.ros2.services.stop.name)
+        from rclpy.serialization import serialize_message
+
+        self._serialize = serialize_message
         self._cmd_msg, self._hb_msg = Float64MultiArray(data=[0.0] * len(robot.joint_names)), Header()
         mark.stamp(self._cmd_msg)
         self._hb_sent: tuple[str, float] = ("", -math.inf)  # the last beat's state and clock time
@@ -323,9 +326,9 @@ class Runtime:
             return
         self.pub_cmd.publish(msg)
         self.stats.commands_sent += 1
-        if self.log is not None:
+        if self.log is not None:  # serialized now: the message object is reused next cycle
             self.log.add(self.opt.command_topic, "std_msgs/msg/Float64MultiArray", _ns(now_s + self.clock.origin_s),
-                         _command_copy(msg))
+                         self._serialize(msg))
 
     def _heartbeat(self, state: str, always: bool = False) -> None:
         """Beat if the state changed or a beat interval passed (less half a cycle, so jitter skips none)."""
@@ -458,7 +461,8 @@ class Runtime:
         return bool(self.program_running) and self.speed_scaling is not None and self.speed_scaling >= 1.0 - 1e-6
 
     def _not_ready(self, over: bool) -> str | None:
-        """What keeps a re-armed arm from moving now, if anything."""
+        """What keeps a re-armed arm from moving now, if anything (a mount's switch still closed would only retract
+        again: the re-arm waits for it to open)."""
         found = self._foreign_now()
         for reason, holds in (("the run's duration is over", over), ("the program is not running at full speed",
                                                                        not self._may_move()),
@@ -704,15 +708,15 @@ class Runtime:
             if pipe.at_rest and state != State.IDLE:
                 if stopping_since is not None:
                     return
-                # A mount's switch still closed would only retract again: it waits for the switch to open.
                 if self._foreign_latched:
                     self._stop_contested()
+                not_ready = self._not_ready(now >= end_at)
                 if self.opt.auto_rearm:
-                    rearm = self._may_move() and now < end_at and not self.switch_closed and self._foreign_now() is None
+                    rearm = not_ready is None
                 else:
                     if not self.gate.waiting and now < end_at:
                         self.gate.open()
-                    rearm = self.gate.waiting and self.gate.poll(self._not_ready(now >= end_at))
+                    rearm = self.gate.waiting and self.gate.poll(not_ready)
                 if rearm:
                     latched = None
                     self._foreign_latched, self._dashboard_stop = False, None
@@ -779,13 +783,6 @@ class Runtime:
             self._services = None
         self.node.destroy_node()
         self.io_node.destroy_node()
-
-
-def _command_copy(sent: Any) -> Any:
-    """A detached copy of a command message for the log, mark included (the publisher's message object is reused)."""
-    from std_msgs.msg import Float64MultiArray
-
-    return Float64MultiArray(layout=sent.layout, data=list(sent.data))
 
 
 def switch_reading(samples: list[dict[int, bool]], pin: int, level_at_end_of_travel: bool) -> tuple[bool, bool]:

@@ -282,6 +282,9 @@ def format_summary(summary: dict[str, Any]) -> str:
         # Otherwise a run cut short by a host stall reads like a quiet one: the states end where the runtime stopped.
         lines.append("the watchdog took over the arm (this runtime's heartbeat was late): it retracted and stopped "
                      "the program; see its log")
+    for found in summary.get("foreign_publishers", []):
+        lines.append(f"foreign publisher: {found['what']} ({found['source']}), latched in {found['state']}; "
+                     f"dashboard: {found['dashboard_stop'] or 'not needed'}")
     for key, label in (("filtered_force", "filtered force"), ("true_force", "true force (twin)")):
         f = summary.get(key)
         if f:
