@@ -81,6 +81,8 @@ COMPUTE_BUDGET_SHARE = 0.75
 (the rest is ROS I/O); spikes are measured in the run, which reports the rate it achieved."""
 STOP_TIMEOUT_S = 3.0
 """Longest the shutdown path waits for the retract or hold to come to rest (a 50 mm retract takes < 1 s)."""
+REARM_STILL_M_PER_S = 0.002
+"""A re-arm waits until the measured flange moves slower than this (2 mm/s; 0.2 kg × the retract's 8 m/s² is 1.6 N)."""
 UNMARKED_RECENT_S = 3 * ros_io.UNMARKED_REPORT_PERIOD_S
 """A watchdog report of unmarked commands this recent means they are still coming (it repeats while they do)."""
 SETTLE_S = 1.0
@@ -460,6 +462,13 @@ class Runtime:
     def _may_move(self) -> bool:
         return bool(self.program_running) and self.speed_scaling is not None and self.speed_scaling >= 1.0 - 1e-6
 
+    def _settling(self) -> bool:
+        """The setpoint is at rest but the measured arm is not yet (the servo lags it): an approach started now
+        would take the tool's deceleration for pressing (a soak saw 3.2 N of it read as contact, then
+        LOST_CONTACT), so no code is issued and no re-arm taken until the arm is still."""
+        flange = self.pipeline.flange if self.pipeline is not None else None
+        return flange is None or abs(flange.vz_m_per_s) > REARM_STILL_M_PER_S
+
     def _not_ready(self, over: bool) -> str | None:
         """What keeps a re-armed arm from moving now, if anything (a mount's switch still closed would only retract
         again: the re-arm waits for it to open)."""
@@ -710,13 +719,14 @@ class Runtime:
                     return
                 if self._foreign_latched:
                     self._stop_contested()
-                not_ready = self._not_ready(now >= end_at)
-                if self.opt.auto_rearm:
-                    rearm = not_ready is None
+                if self._settling():
+                    rearm = False
+                elif self.opt.auto_rearm:
+                    rearm = self._not_ready(now >= end_at) is None
                 else:
                     if not self.gate.waiting and now < end_at:
                         self.gate.open()
-                    rearm = self.gate.waiting and self.gate.poll(not_ready)
+                    rearm = self.gate.waiting and self.gate.poll(self._not_ready(now >= end_at))
                 if rearm:
                     latched = None
                     self._foreign_latched, self._dashboard_stop = False, None
