@@ -192,7 +192,8 @@ class Runtime:
         self._unmarked: tuple[str, float, float] | None = None  # the watchdog's latest report, when it came (loop
         # clock, system clock)
         self._foreign_latched = False
-        self._dashboard_stop: Any = None  # the pending call that ends a contested retract
+        self._dashboard_asked = False  # a contested retract's program stop was asked for (once per latch)
+        self._dashboard_stop: Any = None  # its pending call
         self.log = RunLog(options.record) if options.record is not None else None
         self.stats = RunStats(options.limits, options.rate_hz)
         self.program_running: bool | None = None
@@ -511,10 +512,10 @@ class Runtime:
     def _stop_contested(self) -> None:
         """At rest after a foreign publisher: one still there contests every command, so the program is stopped
         through the dashboard (asynchronously: the loop keeps streaming the rest position meanwhile)."""
-        if self._dashboard_stop is not None or self._foreign_now() is None:
+        if self._dashboard_asked or self._foreign_now() is None:
             return
+        self._dashboard_asked = True
         if not self._dashboard.service_is_ready():
-            self._dashboard_stop = "none"
             self.stats.foreign[-1]["dashboard_stop"] = "no dashboard service"
             self._event("a foreign publisher still publishes and there is no dashboard to stop the program: "
                         "holding the rest position")
@@ -526,13 +527,13 @@ class Runtime:
 
     def _dashboard_answered(self) -> None:
         future = self._dashboard_stop
-        if future is None or isinstance(future, str) or not future.done():
+        if future is None or not future.done():
             return
         result = future.result()
         ok = result is not None and bool(result.success)
         self.stats.foreign[-1]["dashboard_stop"] = "program stopped" if ok else "refused"
         self._event("the dashboard stopped the program" if ok else "the dashboard refused to stop the program")
-        self._dashboard_stop = "answered"
+        self._dashboard_stop = None
 
     def _pipeline_cost_p90_s(self) -> float:
         """p90 compute of one cycle on this machine: a scratch pipeline ticked from the live measurement."""
@@ -729,7 +730,7 @@ class Runtime:
                     rearm = self.gate.waiting and self.gate.poll(self._not_ready(now >= end_at))
                 if rearm:
                     latched = None
-                    self._foreign_latched, self._dashboard_stop = False, None
+                    self._foreign_latched, self._dashboard_asked = False, False
                     self._event(f"re-armed after {state.name}: approaching from measurement")
                     pipe.start()
             if stopping_since is not None and now - stopping_since > STOP_TIMEOUT_S:

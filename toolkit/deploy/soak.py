@@ -24,7 +24,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from auscult.deploy import ros_io
+from auscult.deploy import exclusivity, ros_io
 from auscult.errors import ConfigError
 
 FAULTS = ("wrench_dropout@{t}:0.05", "force_spike@{t}:0.01=25", "program_stop@{t}:2", "foreign_command@{t}:3")
@@ -34,7 +34,8 @@ OPERATOR_DELAY_S = 0.5
 """How long the operator takes to answer a printed code (and to press play after a dashboard stop: 4 s, once the
 foreign publisher's 3 s are over)."""
 SAMPLE_PERIOD_S = 5.0
-DETECTION_BOUND_S = {"wrench_dropout": 0.05, "force_spike": 0.05, "program_stop": 0.1, "foreign_command": 2.1}
+DETECTION_BOUND_S = {"wrench_dropout": 0.05, "force_spike": 0.05, "program_stop": 0.1,
+                     "foreign_command": exclusivity.DETECTION_BOUND_S}
 """The bound each kind's detection is judged by [s]: the sensor timeout and a spike's debounce are a few cycles (a
 margin for the host's scheduling), a program stop is read from its latched topic, a foreign publisher's bound is
 auscult.deploy.exclusivity.DETECTION_BOUND_S."""
@@ -213,6 +214,8 @@ def _judge(report: SoakReport, out_dir: Path, operator: Operator) -> SoakReport:
     sizes = report.mcap.pop("bytes_at", [])
     report.mcap["mb_per_minute"] = [round((b1 - b0) / 1e6 * 60.0 / max(t1 - t0, 1e-9), 2)
                                     for (t0, b0), (t1, b1) in zip(sizes[::12], sizes[12::12], strict=False)]
+    issued = sum("re-arm code" in e and "issued" in e for e in summary.get("events", []))
+    accepted = sum("re-arm accepted" in e for e in summary.get("events", []))
     report.checks = {
         "ended by its duration": report.ended_by == "duration",
         "every injected fault detected and answered within its bound": bool(report.faults) and all(
@@ -221,7 +224,8 @@ def _judge(report: SoakReport, out_dir: Path, operator: Operator) -> SoakReport:
             m["rate_held"] for m in report.per_minute[:-1] or report.per_minute),
         "resident memory growth under 20 MB": report.rss_growth_mb is not None and report.rss_growth_mb < 20.0,
         "MCAP opens and is complete": report.mcap.get("complete", False),
-        "the operator answered every code": operator.codes_answered > 0,
+        # A code issued as the run's duration ran out may be left unanswered; every other one must have re-armed.
+        "every re-arm code issued was accepted (the last one may be cut by the duration)": 0 < accepted >= issued - 1,
     }
     (out_dir / "soak.json").write_text(json.dumps(asdict(report) | {"passed": report.passed}, indent=2) + "\n",
                                        encoding="utf-8")

@@ -36,6 +36,8 @@ import math
 import os
 import re
 import signal
+import subprocess
+import sys
 import tempfile
 import time
 from collections import deque
@@ -388,14 +390,14 @@ class TwinDriver:
             self._last_seq = seq
             if q.shape != (6,) or not np.all(np.isfinite(q)):
                 continue  # the real controller refuses a wrong-sized or non-finite command
-            if not self.program_running:  # ignored by a stopped program: its resume is `resume_jump_rad`'s
-                pass
-            elif self._last_received is not None and not consecutive:
-                self.report.unobserved_command_gaps += 1
-            elif self._last_received is not None:
-                step = float(np.max(np.abs(q - self._last_received)))
-                if step > self.report.max_command_step_rad:
-                    self.report.max_command_step_rad, self.report.max_command_step_at_s = step, sim_t
+            # A stopped program ignores commands: none is compared (its resume is `resume_jump_rad`'s).
+            if self.program_running and self._last_received is not None:
+                if not consecutive:
+                    self.report.unobserved_command_gaps += 1
+                else:
+                    step = float(np.max(np.abs(q - self._last_received)))
+                    if step > self.report.max_command_step_rad:
+                        self.report.max_command_step_rad, self.report.max_command_step_at_s = step, sim_t
             self._last_received = q if self.program_running else None
             self._received.append(q)
             self.report.commands_received += 1
@@ -479,9 +481,6 @@ class TwinDriver:
         """The foreign publisher in a process of its own (a separate participant, as a real one would be), started
         with the twin and told to publish at the fault's time: its start-up, a Python importing rclpy, then loads
         no one's control loop."""
-        import subprocess
-        import sys
-
         robot, command = self.plant.robot, spec.kind is FaultName.FOREIGN_COMMAND
         topics = robot.ros2.topics
         report = self.work_dir / f"foreign-{i}.json"
@@ -504,7 +503,7 @@ class TwinDriver:
                 proc.terminate()
             try:
                 proc.wait(timeout=5.0)
-            except Exception:  # noqa: BLE001 — a child that does not end is killed; its report is then missing
+            except subprocess.TimeoutExpired:  # a child that does not end is killed; its report is then missing
                 proc.kill()
             entry = next((e for e in self.report.faults_injected if e.get("index") == i), None)
             if entry is not None and report.is_file():
