@@ -186,6 +186,32 @@ class SensorCheck(_Group):
     )
 
 
+class DriftLimits(_Group):
+    """The hold budget against a drifting F/T reading (docs/safety.md §16): every force limit reads the same sensor,
+    so a drift walks the true force away from the reading unseen; a contact is therefore cut into holds of
+    force_budget_n / sensor_rate_n_per_s from the last zeroing, each followed by a re-zero cycle."""
+
+    sensor_rate_n_per_s: float = _positive(
+        "the fastest drift the F/T reading may have (a datasheet or measured value; a measurement may only raise it) "
+        "[N/s]"
+    )
+    force_budget_n: float = _positive(
+        "the true-force error drift may expose the patient to before the sensor is zeroed again [N]"
+    )
+    clearance_m: float = _positive(
+        "height of the re-zero pose above the chest's highest reach (2·patient.max_amplitude_m above the site) [m]"
+    )
+    still_s: float = _positive(
+        "time the arm must be at rest at the re-zero pose (setpoint arrived, measured flange within 0.5 mm of it) "
+        "before the sensor is zeroed [s]"
+    )
+
+    @property
+    def hold_s(self) -> float:
+        """Time from a zeroing after which the drift may have used up the budget [s]."""
+        return self.force_budget_n / self.sensor_rate_n_per_s
+
+
 class JointCommandLimits(_Group):
     """Checks on the joint command from the IK stage (docs/safety.md §6)."""
 
@@ -340,6 +366,33 @@ def _lost_below_contact(contact: ContactLimits, approach: ApproachLimits) -> lis
     ]
 
 
+def _rezero_pose_fits_workspace(drift: DriftLimits, workspace: Workspace, patient: PatientEnvelope) -> list[Check]:
+    pose_m = 2 * patient.max_amplitude_m + drift.clearance_m
+    return [
+        (
+            pose_m > workspace.z_max_m,
+            ("drift", "clearance_m"),
+            drift.clearance_m,
+            f"the re-zero pose {pose_m:g} m above the site (2·α_max {2 * patient.max_amplitude_m:g} m + "
+            f"{drift.clearance_m:g} m) is above workspace.z_max_m {workspace.z_max_m:g} m",
+        )
+    ]
+
+
+def _hold_outlasts_reapproach(drift: DriftLimits, approach: ApproachLimits, patient: PatientEnvelope) -> list[Check]:
+    reapproach_s = (2 * patient.max_amplitude_m + drift.clearance_m) / approach.speed_m_per_s
+    return [
+        (
+            drift.hold_s < 2 * reapproach_s,
+            ("drift", "force_budget_n"),
+            drift.force_budget_n,
+            f"a hold budget of {drift.hold_s:.4g} s (force_budget_n / sensor_rate_n_per_s) is less than twice the "
+            f"re-approach from the re-zero pose ({reapproach_s:.4g} s at approach.speed_m_per_s): the arm would "
+            "spend more time re-zeroing than on the chest",
+        )
+    ]
+
+
 _CROSS_GROUP_CHECKS: tuple[Callable[..., list[Check]], ...] = (
     _retract_outruns_chest,
     _retract_clears_chest,
@@ -351,6 +404,8 @@ _CROSS_GROUP_CHECKS: tuple[Callable[..., list[Check]], ...] = (
     _approach_within_tracking,
     _contact_below_band,
     _lost_below_contact,
+    _rezero_pose_fits_workspace,
+    _hold_outlasts_reapproach,
 )
 """Checks between groups; each one's parameters name the groups it reads."""
 
@@ -378,6 +433,7 @@ class SafetyLimits(_Group):
     contact: ContactLimits
     sensor_check: SensorCheck
     joint_command: JointCommandLimits
+    drift: DriftLimits
     patient: PatientEnvelope
 
     @model_validator(mode="wrap")

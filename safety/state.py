@@ -20,8 +20,13 @@ class State(enum.IntEnum):
     """Stopping (then stopped) out of contact after a fault."""
     DONE = 5
     """The retract is over; at rest until reset."""
+    REZERO_RISE = 6
+    """A re-zero cycle's planned rise from the chest to the re-zero pose (the hold budget is spent; not a fault)."""
+    REZERO_WAIT = 7
+    """At the re-zero pose: waiting for the arm to be still, then for the caller to zero the sensor; the cycle's
+    re-approach is an APPROACH (`SupervisorOutput.in_cycle` tells it from the first one)."""
 
 
 # The tick compares and writes state arrays with these plain ints: numpy takes an IntEnum operand through a slow
 # generic path (~5 µs per comparison at N = 1, measured), a tenth of the 2 ms control cycle over one tick.
-IDLE, APPROACH, TRACK, RETRACT, HOLD, DONE = (int(s) for s in State)
+IDLE, APPROACH, TRACK, RETRACT, HOLD, DONE, REZERO_RISE, REZERO_WAIT = (int(s) for s in State)

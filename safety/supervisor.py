@@ -16,6 +16,12 @@ setpoint state (docs/safety.md §5), so its first jerk-limited step is that tick
   patient envelope's highest chest (2·`patient.max_amplitude_m` above the site), so that no breath reaches the held
   arm after the runtime has gone. A held robot that loses that proof (contact, or a sensor fault) retracts; below
   that height a fault out of contact retracts too. In TRACK every fault retracts.
+The hold budget (docs/safety.md §16): a robot tracking for `drift.hold_s` since the sensor was last zeroed starts a
+re-zero cycle, a planned sequence and not a fault: REZERO_RISE (a jerk-limited rise with the tracking limits to
+`drift.clearance_m` above the chest's highest reach), REZERO_WAIT (the arm still for `drift.still_s`, then
+`zero_requested` until the caller zeroes the sensor and calls `sensor_zeroed`), and a re-approach (APPROACH) that hands
+over to the controller at contact as the first approach does. A fault inside the cycle latches and responds as it does
+out of contact (hold or retract); only `reset`, the operator's re-arm, clears it.
 The soft limit is not a fault at first: while the filtered force is at or above it the target may not descend (the
 controller may only lift); held for `force.soft_limit_persist_s` it becomes FORCE_SOFT and retracts.
 
@@ -37,15 +43,15 @@ from .elementwise import per_element
 from .fault import CONTACT_NOT_RULED_OUT, Fault
 from .limits import SafetyLimits
 from .smoother import BatchSetpointSmoother, SmootherOutput
-from .state import APPROACH, DONE, HOLD, IDLE, RETRACT, TRACK
+from .state import APPROACH, DONE, HOLD, IDLE, RETRACT, REZERO_RISE, REZERO_WAIT, TRACK
 from .supervisor_checks import (CheckLimits, Command, Contact, Motion, Reading, Requests, SensorMemory, at_rest, checks,
                                 kinematic, sense)
 
 Array = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
-
-
+STILL_TOL_M = 0.0005
+"""At the re-zero pose the measured flange must stay this close to the setpoint to count as still [m]."""
 
 
 @dataclass(frozen=True)
@@ -107,6 +113,9 @@ class SupervisorOutput:
     state: `State` values; faults: latched `Fault` bits; controller_in_charge: state == TRACK.
     interventions: per robot since reset, the cycles in which the supervisor overrode the controller (soft-limit
         restriction or smoother clamping while tracking) plus the responses to faults it started.
+    zero_requested: the arm is still at the re-zero pose: zero the sensor now and call `Supervisor.sensor_zeroed`.
+    in_cycle: in a re-zero cycle (its rise, its wait or its re-approach): off the chest by plan, not by a fault.
+    rezeros: per robot since reset, the re-zero cycles whose zeroing was done.
     """
 
     z_m: Array
@@ -116,6 +125,9 @@ class SupervisorOutput:
     faults: NDArray[np.int64]
     controller_in_charge: BoolArray
     interventions: NDArray[np.int64]
+    zero_requested: BoolArray
+    in_cycle: BoolArray
+    rezeros: NDArray[np.int64]
 
 
 class Supervisor:
@@ -143,6 +155,7 @@ class Supervisor:
         )
         self._track = BatchSetpointSmoother(n, dt_s, tracking.axis_limits(), self._floor_m, self._top_m)
         self._retract = BatchSetpointSmoother(n, dt_s, limits.retract.axis_limits(), self._floor_m, self._top_m)
+        self._rezero = BatchSetpointSmoother(n, dt_s, tracking.axis_limits(), self._floor_m, self._top_m)
         self._last_now_s = -math.inf
         self._z, self._speed, self._accel = np.full(n, np.nan), np.zeros(n), np.zeros(n)
         self._state = np.zeros(n, dtype=np.int8)
@@ -152,6 +165,9 @@ class Supervisor:
         self._z_measured = np.full(n, np.nan)
         self._target_m, self._onset_z_m, self._contact_since_s = np.zeros(n), np.zeros(n), np.zeros(n)
         self._retract_goal_m = np.zeros(n)
+        self._zeroed_s, self._still_since_s = np.full(n, np.nan), np.full(n, np.nan)
+        self._in_cycle = np.zeros(n, dtype=bool)
+        self._rezeros = np.zeros(n, dtype=np.int64)
         self._memory = SensorMemory.zeros(n)
         # Compile (or load from numba's cache) the kernels that only a hold or a retract calls, so that a robot's first
         # fault response does not stall its control cycle on them; the others run from the first tick (a deploy's
@@ -171,23 +187,30 @@ class Supervisor:
         mask = self._mask(mask)
         if site_z_m is not None:
             self._site_to_box(mask, site_z_m, self._mount_drop_m if mount_drop_m is None else mount_drop_m)
-            for smoother in (self._approach, self._retract):
+            for smoother in (self._approach, self._retract, self._rezero):
                 smoother.set_bounds(mask, self._floor_m, self._top_m)
         self._state[mask] = IDLE
         self._faults[mask] = 0
         self._requested[mask] = 0
         self._interventions[mask] = 0
+        self._rezeros[mask] = 0
+        self._in_cycle[mask] = False
+        self._zeroed_s[mask] = np.nan
         self._speed[mask] = self._accel[mask] = 0.0
         self._z[mask] = self._z_measured[mask]
         self._clear_sensor_memory(mask)
 
-    def start(self, mask: ArrayLike, z_m: ArrayLike) -> None:
-        """Begin the approach of the masked IDLE robots from their measured flange height (docs/safety.md §7)."""
+    def start(self, mask: ArrayLike, z_m: ArrayLike, zeroed_s: float | None = None) -> None:
+        """Begin the approach of the masked IDLE robots from their measured flange height (docs/safety.md §7).
+
+        zeroed_s: when the F/T sensor was last zeroed, on the tick's clock: the hold budget counts from it (None: the
+        caller zeroed it just before, and the next tick's time is taken)."""
         mask = self._mask(mask)
         z = self._start_height(mask, z_m)
         self._seed(mask, z)
         self._approach.reset(mask, z)
         self._state[mask] = APPROACH
+        self._zeroed_s[mask] = np.nan if zeroed_s is None else float(zeroed_s)
 
     def start_tracking(self, mask: ArrayLike, now_s: float, z_m: ArrayLike, force_n: ArrayLike) -> None:
         """Put masked IDLE robots straight into TRACK at rest at their measured height and raw force: the hand-over
@@ -199,6 +222,7 @@ class Supervisor:
             raise ValueError(f"start_tracking() needs a finite time and measured force, got {now_s!r}, {force[mask]}")
         self._seed(mask, z)
         self._begin_contact(mask, float(now_s), z)
+        self._zeroed_s[mask] = float(now_s)
         memory = self._memory
         memory.prev_force_n[mask], memory.prev_z_m[mask], memory.prev_s[mask] = force[mask], z[mask], now_s
         memory.prev_ok[mask] = True
@@ -208,6 +232,21 @@ class Supervisor:
         stop, or the deploy runtime's own findings such as FOREIGN_PUBLISHER); the next tick latches `fault` and
         responds (even after a start)."""
         self._requested[self._mask(mask)] |= int(fault)
+
+    def sensor_zeroed(self, mask: ArrayLike, now_s: float) -> BoolArray:
+        """The caller zeroed the sensor of the masked robots at now_s: those still waiting for it (a fault may have
+        ended the cycle meanwhile) re-approach, and their hold budget counts from now_s. Returns which did."""
+        mask = self._mask(mask)
+        if not math.isfinite(now_s):
+            raise ValueError(f"sensor_zeroed() needs a finite time, got {now_s!r}")
+        zeroed = mask & (self._state == REZERO_WAIT) & self._still(now_s)
+        self._zeroed_s[zeroed] = now_s
+        self._rezeros += zeroed
+        # A zeroing steps the reading by the offset it removes: the force-step test starts afresh after it.
+        self._memory.prev_ok[zeroed] = False
+        self._approach.reset(zeroed, self._z)
+        self._state[zeroed] = APPROACH
+        return zeroed
 
     # -- the control cycle -------------------------------------------------------------------------------------------
     def tick(
@@ -246,7 +285,8 @@ class Supervisor:
             Requests(self._requested, joint_bad, outside_xy))
         self._faults |= verdict.faults
         self._respond(verdict.shows_no_contact)
-        self._move(verdict.soft, verdict.dz_m)
+        self._start_cycles(now)
+        self._move(verdict.soft, verdict.dz_m, now, reading.z_m)
         return SupervisorOutput(
             self._z.copy(),
             self._speed.copy(),
@@ -255,6 +295,9 @@ class Supervisor:
             self._faults.copy(),
             self._state == TRACK,
             self._interventions.copy(),
+            (self._state == REZERO_WAIT) & self._still(now),
+            self._in_cycle.copy(),
+            self._rezeros.copy(),
         )
 
     # -- detection helpers -------------------------------------------------------------------------------------------
@@ -275,7 +318,10 @@ class Supervisor:
         state, faulted = self._state, self._faults != 0
         if not faulted.any():
             return
-        approaching, holding = faulted & (state == APPROACH), faulted & (state == HOLD)
+        self._in_cycle &= ~faulted
+        # Off the chest by plan: a fault in a re-zero cycle is answered as one in an approach.
+        off_chest = (state == APPROACH) | (state == REZERO_RISE) | (state == REZERO_WAIT)
+        approaching, holding = faulted & off_chest, faulted & (state == HOLD)
         # Only robots approaching or held may hold; in the batched env they are rare, so the test is skipped there.
         hold_ok = (self._hold_allowed(shows_no_contact) if (approaching | holding).any()
                    else np.zeros(self._n, dtype=bool))
@@ -298,12 +344,39 @@ class Supervisor:
         out_of_reach = self._z + stop_low >= self._hold_above_m
         return shows_no_contact & out_of_reach & ((self._faults & int(CONTACT_NOT_RULED_OUT)) == 0)
 
-    def _move(self, soft: BoolArray, dz: Array) -> None:
+    def _start_cycles(self, now_s: float) -> None:
+        """Start the re-zero cycle of every robot tracking, unfaulted, whose hold budget is spent; take the zeroing
+        time of robots started without one."""
+        self._zeroed_s = np.where(np.isnan(self._zeroed_s) & (self._state == APPROACH), now_s, self._zeroed_s)
+        due = (self._state == TRACK) & (self._faults == 0) & (now_s - self._zeroed_s >= self._lim.drift.hold_s)
+        if not due.any():
+            return
+        self._state[due] = REZERO_RISE
+        self._in_cycle |= due
+        self._rezero.reset(due, self._z, self._speed, self._accel)
+
+    def _still(self, now_s: float) -> BoolArray:
+        return ~np.isnan(self._still_since_s) & (now_s - self._still_since_s >= self._lim.drift.still_s)
+
+    def _move(self, soft: BoolArray, dz: Array, now_s: float, z_measured: Array) -> None:
         """Advance every robot's setpoint one cycle in its mode."""
         state = self._state
         approach = state == APPROACH
         if approach.any():
             self._apply(approach, self._run(self._approach, approach, self._floor_m, 0.0))
+
+        rising = state == REZERO_RISE
+        if rising.any():
+            pose = np.minimum(self._hold_above_m + self._lim.drift.clearance_m, self._top_m)
+            self._apply(rising, self._run(self._rezero, rising, pose, 0.0))
+            arrived = rising & at_rest(self._z, self._speed, self._accel, pose)
+            self._state[arrived] = REZERO_WAIT
+            self._z = np.where(arrived, pose, self._z)
+            self._speed[arrived] = self._accel[arrived] = 0.0
+        # Still: the setpoint at rest (it is, in the wait) and the measured flange within STILL_TOL_M of it.
+        still = (self._state == REZERO_WAIT) & (np.abs(z_measured - self._z) <= STILL_TOL_M)
+        self._still_since_s = np.where(still, np.where(np.isnan(self._still_since_s), now_s, self._still_since_s),
+                                       np.nan)
 
         track = state == TRACK
         if track.any():
@@ -369,6 +442,7 @@ class Supervisor:
             return
         onset = np.maximum(np.broadcast_to(np.asarray(z_measured, dtype=float), (self._n,)), self._z)
         self._state[mask] = TRACK
+        self._in_cycle[mask] = False
         self._onset_z_m[mask] = onset[mask] - self._mount_drop_m[mask]
         self._contact_since_s[mask] = now_s
         self._target_m[mask] = self._z[mask]

@@ -13,7 +13,7 @@ from numpy.typing import NDArray
 from .elementwise import kernel, maximum
 from .fault import Fault
 from .limits import SafetyLimits
-from .state import APPROACH, HOLD, TRACK
+from .state import APPROACH, HOLD, REZERO_RISE, REZERO_WAIT, TRACK
 
 # A smoother that has arrived reports its goal exactly; this only absorbs rounding [m, m/s, m/s²].
 AT_REST_TOL = 1e-9
@@ -187,7 +187,8 @@ def checks(lim, now, state, reading, sensed, memory, motion, contact, command, r
     m = memory
     for i in range(n):
         tracking = state[i] == TRACK
-        watched = (state[i] == APPROACH) | tracking | (state[i] == HOLD)
+        watched = ((state[i] == APPROACH) | tracking | (state[i] == HOLD) | (state[i] == REZERO_RISE)
+                   | (state[i] == REZERO_WAIT))
         received, raw, filtered = reading.received_s[i], reading.force_raw_n[i], reading.force_filtered_n[i]
         z_meas, end_of_travel = reading.z_m[i], reading.end_of_travel[i]
         trusted, arrived, controlled = sensed.trusted[i], sensed.arrived[i], sensed.controlled[i]

@@ -36,14 +36,16 @@ def step_limits(limits: SafetyLimits, prev_state: int, state: int) -> tuple[floa
     """
     if state == State.DONE and prev_state == State.RETRACT:
         state = State.RETRACT
+    if state == State.REZERO_WAIT and prev_state == State.REZERO_RISE:
+        state = State.REZERO_RISE
     tracking, retract = limits.tracking, limits.retract
     if state == State.APPROACH:
         return limits.approach.speed_m_per_s, tracking.max_accel_m_per_s2, tracking.max_jerk_m_per_s3
-    if state in (State.TRACK, State.HOLD):
+    if state in (State.TRACK, State.HOLD, State.REZERO_RISE):
         return tracking.max_speed_m_per_s, tracking.max_accel_m_per_s2, tracking.max_jerk_m_per_s3
     if state == State.RETRACT:
         return retract.max_speed_m_per_s, retract.max_accel_m_per_s2, retract.max_jerk_m_per_s3
-    return 0.0, 0.0, 0.0  # IDLE and DONE: at rest
+    return 0.0, 0.0, 0.0  # IDLE, DONE and REZERO_WAIT: at rest
 
 
 class Bench:

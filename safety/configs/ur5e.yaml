@@ -57,6 +57,12 @@ joint_command:
   max_xy_drift_m: 0.003          # 3 mm off the commanded vertical line
   max_orientation_drift_rad: 0.035  # 2° off the commanded (vertical) tool axis
 
+drift:                       # the hold budget against a drifting F/T reading (docs/safety.md §16)
+  sensor_rate_n_per_s: 0.1   # twice the wide preset's ±0.05 N/s (an assumption: UR states no drift; measure yours)
+  force_budget_n: 3.0        # with the rate: a re-zero cycle every 30 s of hold; true force ≤ soft limit + 3 N
+  clearance_m: 0.005         # zero 5 mm above the chest's highest reach, as the start-up zeroing does
+  still_s: 0.2               # the arm at rest for 200 ms (the driver's zeroing averages the sensor's last samples)
+
 patient:                     # the envelope these limits are checked against
   max_amplitude_m: 0.02      # deep breathing 10–20 mm; the wide preset's 15 mm plus its 30 % amplitude variability
   min_period_s: 1.5          # 40 breaths/min: the wide preset's 2 s minus its 20 % period variability, and more
