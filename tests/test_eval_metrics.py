@@ -89,3 +89,31 @@ def test_summary_over_seeds_is_mean_and_student_t_interval():
     assert summarize([True, False])["mean"] == 0.5
     assert summarize([4.0])["ci95"] is None
     assert t_quantile_975(30) == 2.042 and t_quantile_975(120) == pytest.approx(1.98)
+
+
+def test_a_rezero_cycle_leaves_the_settled_window_with_a_breath_after_it_and_is_counted_beside_it():
+    # 600 samples: contact at 0, settled from 100; a cycle over 200..299 (the force 0 off the chest, then 1 N at
+    # the hand-over); back at 300, settling again until 399; in band (5.1 N) everywhere else but 50 samples at 6 N
+    # inside the resettling breath, which must not count.
+    force = np.full(600, 5.1)
+    force[200:300] = 0.0
+    force[300:350] = 6.0
+    cycle = np.zeros(600, dtype=bool)
+    cycle[200:300] = True
+    zeroed = np.zeros(600, dtype=bool)
+    zeroed[250] = True
+    trace = EpisodeTrace(force, 5.0, np.zeros(600), DT, PERIOD, in_cycle=cycle, zeroed=zeroed)
+    m = episode_metrics(trace)
+    assert m["within_band_pct"] == pytest.approx(100.0)  # settled: 100..199 and 400..599
+    assert m["rmse_n"] == pytest.approx(0.1)
+    assert (m["rezero_cycles"], m["cycle_time_s"]) == (1, pytest.approx(1.0))
+    assert m["duty_cycle_pct"] == pytest.approx(100 * 500 / 600)
+    # Without the cycle mask the same trace scores the cycle and the resettle as failures.
+    plain = episode_metrics(EpisodeTrace(force, 5.0, np.zeros(600), DT, PERIOD))
+    assert plain["within_band_pct"] == pytest.approx(100 * 350 / 500)
+    assert (plain["rezero_cycles"], plain["duty_cycle_pct"]) == (0, 100.0)
+    # The offset ceiling: a 0.01 N/s drift reaches the 0.5 N band at 50 s; a bias of 0.45 N leaves 0.05 N, i.e. 5 s
+    # = 500 samples of drift: samples 100..199 are in (t ≤ 2 s), and after the zeroing at 250 the offset restarts.
+    assert offset_ceiling_pct(trace, 0.45, 0.01) == pytest.approx(100.0)
+    assert offset_ceiling_pct(EpisodeTrace(force, 5.0, np.zeros(600), DT, PERIOD, in_cycle=cycle), 0.48, 0.01) \
+        == pytest.approx(100 * 100 / 300)

@@ -27,12 +27,14 @@ Terminated when the safety supervisor (auscult.safety.supervisor, limits from `s
 over from the controller: a Δz that is not finite or exceeds the step limit, a target outside the workspace or
 deeper than the allowed indentation (all judged before any clamp), the raw force at the hard limit, the filtered
 force above the soft limit for too long, lost contact, a stale or lying sensor; or on a physics error. Truncated
-after `episode_length_s` (default 12 s = 3 nominal breaths).
+after `episode_length_s` (default 12 s = 3 nominal breaths). A re-zero cycle (the limits' hold budget spent,
+docs/safety.md §16) does not terminate: the supervisor lifts the head, zeroes the sensor and re-approaches while the
+action is ignored and the reward is 0 (`in_cycle`), then hands over again (`handed_over`: a fresh history).
 
 ## Info
 `contact_force_n` (true normal force at the skin), `deformation_m` (skin indentation), `desired_force_n`,
 `force_error_n`, `filtered_force_n`, `supervisor_state`, `faults` (auscult.safety.fault.Fault bits),
-`overridden`, `physics_error` and `reward_<term>`.
+`overridden`, `in_cycle`, `handed_over`, `physics_error` and `reward_<term>`.
 
 ## Arguments
 `gym.make("auscult/UR5eAuscultation-v0", render_mode=None, randomize="none", robot="ur5e", config=None,

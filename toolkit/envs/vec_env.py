@@ -87,13 +87,18 @@ class AuscultationVecEnv(VecEnv):
             "force/abs_error_n": float(error.mean()),
             "force/within_band": float((error <= self.env_config.reward.success_band_n).mean()),
             "episode/terminated": float(result.terminated.mean()),
+            "episode/in_rezero_cycle": float(result.info["in_cycle"].mean()),
         }
+        # A re-zero cycle's hand-over starts the controller afresh, as an episode's start does.
+        fresh = done | result.info["handed_over"]
         if done.any():
             self.core.reset(done)
-            self.action_filter.reset(done)
             if self.base is not None:
                 self._base_context.latency_s[done] = self.core.params["command_latency_s"][done]
-                self.base.reset(done)
+        if fresh.any():
+            self.action_filter.reset(fresh)
+            if self.base is not None:
+                self.base.reset(fresh)
         observations = self.get_observations()
         # The env's share of an iteration's collection (the rest is the policy's inference and the rollout storage).
         log["time/env_step_s"] = time.perf_counter() - started_s

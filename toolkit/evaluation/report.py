@@ -80,7 +80,9 @@ def other_metrics_table(doc: dict) -> list[list[str]]:
     """Per controller, the other metrics averaged over the grid's scenarios."""
     specs = [("max_abs_error_n", "max |error| [N]", 2, 1.0), ("mean_force_n", "mean force [N]", 2, 1.0),
              ("settling_time_s", "settling time [s]", 2, 1.0), ("max_deformation_m", "max deformation [mm]", 2, 1e3),
-             ("chatter_rms_n", "chatter > 5 Hz [N rms]", 3, 1.0), ("interventions", "interventions", 0, 1.0)]
+             ("chatter_rms_n", "chatter > 5 Hz [N rms]", 3, 1.0), ("interventions", "interventions", 0, 1.0),
+             ("rezero_cycles", "re-zero cycles", 1, 1.0), ("cycle_time_s", "in cycles [s]", 1, 1.0),
+             ("duty_cycle_pct", "on the chest [%]", 1, 1.0)]
     rows = [["controller", *(title for _, title, _, _ in specs), "settled episodes"]]
     for c in doc["controllers"]:
         cells = []

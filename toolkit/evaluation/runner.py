@@ -244,6 +244,8 @@ def _run_batch(indices, scenarios, seeds, controllers, env_config, traces, progr
             step_at[r] = round(event.at_cycles * scenarios[j.scenario].period_s / dt)
             step_scale[r] = event.scale
     force, deformation = np.zeros((n, steps)), np.zeros((n, steps))
+    in_cycle, zeroed = np.zeros((n, steps), dtype=bool), np.zeros((n, steps), dtype=bool)
+    rezeros = np.zeros(n, dtype=np.int64)
     ended = np.full(n, -1)
     faults = np.zeros(n, dtype=np.int64)
     physics_error = np.zeros(n, dtype=bool)
@@ -263,6 +265,12 @@ def _run_batch(indices, scenarios, seeds, controllers, env_config, traces, progr
         info = result.info
         force[:, k] = info["contact_force_n"]
         deformation[:, k] = info["deformation_m"]
+        in_cycle[:, k] = info["in_cycle"]
+        zeroed[:, k] = core.supervisor_output.rezeros > rezeros
+        rezeros = core.supervisor_output.rezeros
+        if info["handed_over"].any():  # a re-zero cycle's hand-over: the controller starts afresh
+            for rows, ctrl in drivers:
+                ctrl.reset(info["handed_over"][rows])
         new = result.terminated & (ended < 0) & (k < lengths)
         if new.any():
             ended[new] = k
@@ -287,7 +295,9 @@ def _run_batch(indices, scenarios, seeds, controllers, env_config, traces, progr
         length = lengths[r]
         trace = EpisodeTrace(force_n=force[r, :length], desired_n=float(core.params["desired_force_n"][r]),
                              deformation_m=deformation[r, :length], dt_s=dt, period_s=scenario.period_s,
-                             ended_step=None if ended[r] < 0 else int(ended[r]), interventions=int(interventions[r]))
+                             ended_step=None if ended[r] < 0 else int(ended[r]), interventions=int(interventions[r]),
+                             in_cycle=in_cycle[r, :length] if in_cycle[r, :length].any() else None,
+                             zeroed=zeroed[r, :length] if zeroed[r, :length].any() else None)
         record = {"seed": j.seed, **episode_metrics(trace),
                   "offset_ceiling_pct": offset_ceiling_pct(trace, float(core.params["ft_bias_n"][r]),
                                                            float(core.params["ft_drift_n_per_s"][r])),

@@ -35,6 +35,7 @@ from auscult.robots import RobotDescription
 from auscult.robots.description import mount_workspace_drop_m
 from auscult.safety.force_filter import BatchForceKalmanFilter, KalmanNoise
 from auscult.safety.limits import require_action_bound, resolve_safety_limits
+from auscult.safety.state import TRACK
 from auscult.safety.supervisor import ControllerCommand, SensorSample, Supervisor
 from auscult.sim.scene import build_scene
 from auscult.sim.sensor_model import BatchSensorModel, SensorParams
@@ -179,6 +180,12 @@ class AuscultationCore:
         self.max_episode_steps = int(round(config.episode_length_s / config.control_dt_s))
         self._last_force_n = np.zeros(n)
         self.measured_wrench = np.zeros((n, 6))
+        self._zero_wrench = np.zeros((n, 6))
+        self._last_state = np.full(n, TRACK, dtype=np.int8)
+        """The supervisor's state after the last step (TRACK after a reset, which starts in contact)."""
+        """What the last zeroing (a re-zero cycle's) subtracts from the read-out; 0 since the episode's reset."""
+        self._clean_wrench = np.zeros((n, 6))
+        """The last read-out before the zero's subtraction, without noise: what a zeroing takes."""
         self.filtered_force_n = np.zeros(n)
         self.filtered_rate_n_per_s = np.zeros(n)
         self.contact_force_n = np.zeros(n)
@@ -283,6 +290,8 @@ class AuscultationCore:
 
         full_wrench = np.zeros((self.num_worlds, 6))
         full_wrench[rows] = true_wrench
+        self._zero_wrench[rows] = 0.0
+        self._last_state[rows] = TRACK
         self.sensor.reset(mask, self._sensor_params(), full_wrench)
         self.measured_wrench[rows] = true_wrench
         self.filter.reset(mask, normal_force_n(full_wrench))
@@ -378,6 +387,14 @@ class AuscultationCore:
         command = ControllerCommand(dz_m=dz_m, issued_s=now if issued_s is None else issued_s)
         out = self.supervisor.tick(now, sample, command)
         self.supervisor_output = out
+        if out.zero_requested.any():
+            self._zero_sensor(out.zero_requested, now)
+        # A re-zero cycle's re-approach hands over again: a fresh onset and history, as an episode's start.
+        handed = (out.state == TRACK) & (self._last_state != TRACK)
+        self._last_state = out.state
+        if handed.any():
+            self.z_onset = np.where(handed, np.maximum(self.flange_z_m, out.z_m), self.z_onset)
+            self.observations.reset(handed, self.filtered_force_n - self.params["desired_force_n"])
         physics_ok = self.advance(self.ik(out.z_m))
         self.episode_step += 1
         desired = self.params["desired_force_n"]
@@ -386,9 +403,11 @@ class AuscultationCore:
 
         rewards = compute_rewards(cfg.reward, self.contact_force_n, self._last_force_n, desired)
         self._last_force_n = self.contact_force_n.copy()
-        overridden = ~out.controller_in_charge
+        # A re-zero cycle is planned, not an override: the episode goes on, and its steps earn nothing.
+        overridden = ~out.controller_in_charge & ~out.in_cycle
         terminated = overridden | ~physics_ok
         reward = rewards.pop("total") - np.where(terminated, rewards["termination_penalty"], 0.0)
+        reward = np.where(out.in_cycle, 0.0, reward)
         truncated = (self.episode_step >= self.max_episode_steps) & ~terminated
         info = {
             "contact_force_n": self.contact_force_n.copy(),
@@ -399,6 +418,8 @@ class AuscultationCore:
             "supervisor_state": out.state.copy(),
             "faults": out.faults.copy(),
             "overridden": overridden,
+            "in_cycle": out.in_cycle.copy(),
+            "handed_over": handed,
             "physics_error": ~physics_ok,
             **{f"reward_{k}": v for k, v in rewards.items() if k != "termination_penalty"},
         }
@@ -436,7 +457,9 @@ class AuscultationCore:
                      self._period_averaged_cols, self.physics_dt_s, self._state, self._warmstart, sens, physics_ok)
         self.time_s = now + cfg.control_dt_s
 
-        measured = self.sensor.step(self._zeroed_wrench(sens, slice(None)), noise[:, :6]) + hooks.wrench_offset
+        measured = (self.sensor.step(self._zeroed_wrench(sens, slice(None)), noise[:, :6]) + hooks.wrench_offset
+                    - self._zero_wrench)
+        self._clean_wrench = self.sensor.clean + hooks.wrench_offset
         measured[hooks.wrench_nan] = np.nan
         received = ~hooks.drop_sample
         self.measured_wrench = np.where(received[:, None], measured, self.measured_wrench)
@@ -451,6 +474,14 @@ class AuscultationCore:
             # The mount's slide joint runs from 0 (free) to -travel (on the stop): compression is -qpos.
             self.end_of_travel = -self._state[:, 1 + lay.mount_qpos_adr] >= self.switch_at_m
         return physics_ok
+
+    def _zero_sensor(self, mask: np.ndarray, now_s: float) -> None:
+        """The supervisor's zeroing request: the read-out from now on is relative to the current one (the arm is
+        still, off the chest), taken without noise as an average over many samples would be; the force filter
+        restarts at the zeroed reading."""
+        self._zero_wrench[mask] = self._clean_wrench[mask]
+        self.filter.reset(mask, 0.0)
+        self.supervisor.sensor_zeroed(mask, now_s)
 
     def rest_arm_at(self, mask: np.ndarray, q: np.ndarray) -> None:
         """Put the masked worlds' arm at rest at joint angles q (N, 6) with the skin relaxed and the servo stream

@@ -83,6 +83,8 @@ class BatchSensorModel:
         self._bias_n = np.zeros(n)
         self._drift_n_per_s = np.zeros(n)
         self._time_s = np.zeros(n)
+        self.clean = np.zeros((n, 6))
+        """The last step's reading without its noise: what a zeroing that averages many samples would take."""
 
     @property
     def latency_steps(self) -> np.ndarray:
@@ -124,14 +126,15 @@ class BatchSensorModel:
         measured = np.empty((self.n, 6))
         _step(self._head, self.dt_s, np.ascontiguousarray(true_wrench, dtype=float),
               np.ascontiguousarray(unit_noise, dtype=float), self._filtered, self._decay, self._buffer,
-              self._latency_steps, self._noise_std, self._bias_n, self._drift_n_per_s, self._time_s, measured)
+              self._latency_steps, self._noise_std, self._bias_n, self._drift_n_per_s, self._time_s, self.clean,
+              measured)
         return measured
 
 
 @kernel
 def _step(head, dt_s, true_wrench, unit_noise, filtered, decay, buffer, latency_steps, noise_std, bias_n,
-          drift_n_per_s, time_s, measured):
-    """`BatchSensorModel.step` for every environment, into `measured`."""
+          drift_n_per_s, time_s, clean, measured):
+    """`BatchSensorModel.step` for every environment, into `measured` (and `clean`, the same without noise)."""
     slots = buffer.shape[0]
     for i in range(true_wrench.shape[0]):
         for k in range(6):
@@ -140,5 +143,7 @@ def _step(head, dt_s, true_wrench, unit_noise, filtered, decay, buffer, latency_
         time_s[i] += dt_s
         delayed = buffer[(head - latency_steps[i]) % slots, i]
         for k in range(6):
-            measured[i, k] = delayed[k] + noise_std[i, k] * unit_noise[i, k]
-        measured[i, FORCE_Z] += bias_n[i] + drift_n_per_s[i] * time_s[i]
+            clean[i, k] = delayed[k]
+        clean[i, FORCE_Z] += bias_n[i] + drift_n_per_s[i] * time_s[i]
+        for k in range(6):
+            measured[i, k] = clean[i, k] + noise_std[i, k] * unit_noise[i, k]
