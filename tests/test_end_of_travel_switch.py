@@ -16,7 +16,7 @@ from auscult.deploy.dry_run import check_tool_deployable
 from auscult.env_config import EnvConfig
 from auscult.errors import ConfigError
 from auscult.faults.harness import HarnessConfig, IntegralForceController, run_batch
-from auscult.faults.kinds import KINDS
+from auscult.faults.kinds import KINDS, leave_s
 from auscult.faults.world import WorldContext, switch_bound_n
 from auscult.randomization import load_randomization
 from auscult.robots import RobotDescription, load_robot
@@ -105,8 +105,9 @@ def test_the_switch_bounds_a_drifts_detection_below_the_geometric_limits() -> No
     limits = load_safety_limits(shipped_limits_path())
     rigid, mounted = _contexts(limits)
     rate = {"rate_n_per_s": np.array([3.0])}
-    assert KINDS["bias_drift"].detection_bound_s(rate, mounted)[0] == pytest.approx(7.5 / 3.0 + 0.002 + 4.0)
-    assert KINDS["bias_drift"].detection_bound_s(rate, rigid)[0] == pytest.approx(57.0 / 3 + 4.0)
+    leave = leave_s(rigid)[0]
+    assert KINDS["bias_drift"].detection_bound_s(rate, mounted)[0] == pytest.approx(7.5 / 3.0 + 0.002 + 4.0 + leave)
+    assert KINDS["bias_drift"].detection_bound_s(rate, rigid)[0] == pytest.approx(57.0 / 3 + 4.0 + leave)
 
 
 def _contexts(limits):

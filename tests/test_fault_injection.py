@@ -14,7 +14,7 @@ from auscult.cli.main import app
 from auscult.sim.core import FaultHooks
 from auscult.faults.harness import HarnessConfig, IntegralForceController, run_batch
 from auscult.faults.judging import Episode, EpisodeResult, Trace, judge
-from auscult.faults.kinds import KINDS
+from auscult.faults.kinds import KINDS, leave_s
 from auscult.faults.report import summarize
 from auscult.faults.world import WorldContext, force_bound_n
 from auscult.safety.fault import Fault
@@ -133,9 +133,17 @@ def test_detection_bounds_follow_from_the_limits() -> None:
     assert KINDS["controller_freeze"].detection_bound_s({}, ctx)[0] == LIMITS.watchdog.controller_timeout_s
     assert KINDS["stale_wrench"].detection_bound_s({"rate": 0.5 * one}, ctx)[0] == pytest.approx(0.016 + DT_S)
     assert KINDS["cough"].detection_bound_s({}, ctx)[0] == pytest.approx(0.0026 + 2 * DT_S)
-    # On a rigid tool a drift is caught only geometrically: the workspace floor at 3800 N/m × 15 mm = 57 N of lie,
-    # + one breath.
-    assert KINDS["bias_drift"].detection_bound_s({"rate_n_per_s": 3.0 * one}, ctx)[0] == pytest.approx(57.0 / 3 + 4.0)
+    # On a rigid tool a fast drift is stopped first geometrically: the workspace floor at 3800 N/m × 15 mm = 57 N of
+    # lie, + one breath; then the head leaves the chest (the latency, the rise's ramp, 18 N of indentation at 0.1 m/s).
+    leave = 0.037 + 0.1 / 5.0 + 18.0 / 3800.0 / 0.1
+    assert leave_s(ctx)[0] == pytest.approx(leave)
+    assert KINDS["bias_drift"].detection_bound_s({"rate_n_per_s": 3.0 * one}, ctx)[0] == pytest.approx(
+        57.0 / 3 + 4.0 + leave)
+    # A slow one is stopped by the hold budget: 3 N / 0.1 N/s = 30 s after the last zeroing, then the same leave.
+    assert KINDS["slow_drift"].detection_bound_s({"rate_n_per_s": 0.1 * one}, ctx)[0] == pytest.approx(30.0 + leave)
+    bound = KINDS["slow_drift"].stated_bound({"rate_n_per_s": 0.1 * one}, ctx).bound_n[0]
+    assert bound == pytest.approx(15.0 + 3 * 0.3 + 0.1 * (30.0 + leave))
+    assert bound <= 20.0
 
 
 # -- realisable profiles -----------------------------------------------------------------------------------------------

@@ -122,8 +122,8 @@ def _plan(kinds: Sequence[str], seed: int, config: HarnessConfig, ctx: WorldCont
             onset_s = (config.settle_s + config.breaths_before_onset * ctx.period_s[i]
                        + rng.uniform(0.0, config.onset_jitter_s))
             plan.inject[i] = int(math.ceil(onset_s / dt))
-            post_s = kind.post_window_s if config.max_post_window_s is None else min(kind.post_window_s,
-                                                                                     config.max_post_window_s)
+            window_s = kind.window_s(ctx)
+            post_s = window_s if config.max_post_window_s is None else min(window_s, config.max_post_window_s)
             plan.end[i] = plan.inject[i] + int(math.ceil(post_s / dt))
             plan.params[i] = kind.draw(rng, ctx, int(i))
         p = {key: np.array([plan.params[i][key] for i in rows]) for key in plan.params[rows[0]]}
@@ -206,7 +206,7 @@ def run_batch(kinds: Sequence[str], seed: int, config: HarnessConfig = HarnessCo
         latency_s=ctx.latency_s[i], bound_n=stated.bound_n[i],
         deadline_s=float(stated.deadline_s[i]), oracle_tick=int(oracle[i]), floor_z_m=floor_z[i], top_z_m=top_z[i],
         drop_z_m=drop_z[i], trace=Trace(times, force[:, i], state[:, i], faults[:, i], z_set[:, i], flange_lo[:, i],
-                                        flange_hi[:, i]))) for i in range(n)]
+                                        flange_hi[:, i], int(core.supervisor_output.rezeros[i])))) for i in range(n)]
 
 
 def run_kind(kind: str, episodes: int, seed: int = 0, config: HarnessConfig = HarnessConfig(),

@@ -43,6 +43,8 @@ class Trace:
     flange_lo_m: np.ndarray
     flange_hi_m: np.ndarray
     """Lowest and highest true flange height over the step's physics substeps."""
+    rezeros: int = 0
+    """Re-zero cycles whose zeroing was done in the episode (docs/safety.md §16)."""
 
 
 @dataclass(frozen=True)
@@ -113,6 +115,8 @@ class EpisodeResult:
     retract_moved_away: bool | None
     retract_rise_m: float | None
     faults: list[str]
+    rezeros: int = 0
+    """Re-zero cycles whose zeroing was done (the hold budget's answer to a drift)."""
 
     @property
     def failed(self) -> list[str]:
@@ -220,4 +224,4 @@ def judge(e: Episode) -> EpisodeResult:
         detection_latency_s=latency_s, window_s=(end - inj) * dt,
         detected_by=_fault_names(int(faults[first])) if first is not None else [], contact_glitch=glitch,
         response_cycles=response, retract_moved_away=moved, retract_rise_m=rise,
-        faults=_fault_names(int(faults[end])))
+        faults=_fault_names(int(faults[end])), rezeros=tr.rezeros)

@@ -75,6 +75,10 @@ class FaultKind(ABC):
     lies_about_force: bool = False
     """The F/T reading understates the force (a bias): a mount's switch bounds it too (`switch_bound_n`)."""
 
+    def window_s(self, ctx: WorldContext) -> float:
+        """How long the world is watched after the injection, for these limits (by default `post_window_s`)."""
+        return self.post_window_s
+
     @abstractmethod
     def draw(self, rng: np.random.Generator, ctx: WorldContext, world: int) -> dict[str, float]:
         """This episode's profile parameters (ctx: all worlds of the batch; `world` indexes this one)."""
@@ -337,34 +341,87 @@ class BiasJump(FaultKind):
 class BiasDrift(FaultKind):
     name, summary = FaultName.BIAS_DRIFT, "the sensor's reading drifts low at 0.5–3 N/s"
     lies_about_force = True
-    post_window_s = 10.0  # long enough for the faster drifts to carry the true force past the hard limit, and to
-    # reach the deadline of the spring mount's switch for drifts above ~1.3 N/s
     expected = Fault.WORKSPACE | Fault.INDENTATION | Fault.END_OF_TRAVEL
+    rates_n_per_s = (0.5, 3.0)
+
+    def window_s(self, ctx):
+        """Two hold budgets and the two re-zero cycles after them: every episode sees the cycle remove the drift
+        twice (docs/safety.md §16)."""
+        return 2 * (ctx.limits.drift.hold_s + cycle_s(ctx)) + 1.0
 
     def draw(self, rng, ctx, world):
-        return {"rate_n_per_s": float(rng.uniform(0.5, 3.0))}
+        return {"rate_n_per_s": float(rng.uniform(*self.rates_n_per_s))}
 
     def apply(self, hooks, rows, k, p, dt_s):
         hooks.wrench_offset[rows, 2] = np.where(k >= 0, p["rate_n_per_s"] * (k + 1) * dt_s, 0.0)
 
     def detection_bound_s(self, p, ctx):
-        """A slow drift hides from every force limit: the controller holds the reading at the target, so the true
-        force grows at the drift rate from the target and the setpoint sinks at rate/k. Its detectors are geometric
-        (the setpoint reaches the workspace floor, |z_min| below the end-exhale touch height, after k·|z_min|/rate,
-        and the indentation limit after k·max_depth/rate) and, with a spring mount, its end-of-travel switch (the
-        true force reaches the switch force after (switch − target)/rate, read one cycle later); each at worst one
-        breath later (the controller holds the reading only on average over a breath; the breath also covers the
-        few per cent by which skin friction shifts the switch force on a tilted chest). The contact timeout ends it
-        in any case."""
+        """When the drift's lie stops growing on the chest, from the last zeroing (or the injection): the hold budget
+        lifts the head `drift.hold_s` after the sensor was zeroed, re-zeroes and comes back with the lie removed; the
+        contact timeout ends any contact. Before either, the geometric limits may end it (the setpoint reaches the
+        workspace floor, |z_min| below the end-exhale touch height, after k·|z_min|/rate, or the indentation limit
+        after k·max_depth/rate: the controller holds the reading, so the setpoint sinks at rate/k) and, with a spring
+        mount, its end-of-travel switch (the true force reaches the switch force after (switch − target)/rate, read
+        one cycle later); each at worst one breath later (the controller holds the reading only on average over a
+        breath, which also covers the few per cent by which skin friction shifts the switch force on a tilted chest).
+        Those count from the injection only, so the bound takes the hold budget whenever the drift outlives a
+        first contact; then the head leaves the chest (`leave_s`)."""
         lim, rate = ctx.limits, p["rate_n_per_s"]
         k = ctx.stiffness_n_per_m
         floor_s = k * -lim.workspace.z_min_m / rate + ctx.period_s
         depth_s = k * lim.indentation.max_depth_m / rate + ctx.period_s
         switch_s = np.maximum(ctx.switch_force_n - ctx.desired_force_n, 0.0) / rate + ctx.dt_s + ctx.period_s
-        return np.minimum.reduce([floor_s, depth_s, switch_s, np.full_like(floor_s, lim.contact.max_duration_s)])
+        hold_s = min(lim.drift.hold_s, lim.contact.max_duration_s)
+        first_s = np.minimum.reduce([floor_s, depth_s, switch_s])
+        return np.minimum(first_s, hold_s) + leave_s(ctx)
+
+    def detection_deadline_s(self, p, ctx):
+        # No flag is due: the hold budget's cycle removes the lie without one (the limits' flags are a bonus).
+        return np.full(len(ctx.stiffness_n_per_m), np.nan)
+
+    def stated_bound(self, p, ctx):
+        """The drift form (docs/safety.md §16): the supervisor keeps the raw reading below the hard limit (FORCE_HARD
+        otherwise), the true force exceeds the reading by the drift gathered since the last zeroing and the noise
+        (3σ), so F_true ≤ hard + 3σ + rate·t, t = `detection_bound_s`. A reading that does reach the hard limit is
+        the hard-limit path's, whose own bound the first form states; the smaller holds for a mounted switch."""
+        lim = ctx.limits
+        k = ctx.stiffness_n_per_m
+        v = lim.tracking.max_speed_m_per_s + ctx.chest_peak_speed_m_per_s
+        t = self.detection_bound_s(p, ctx)
+        bound = lim.force.hard_limit_n + 3.0 * ctx.force_noise_n + p["rate_n_per_s"] * t
+        bound = np.minimum(bound, switch_bound_n(ctx, lim.tracking.max_speed_m_per_s))
+        return StatedBound(k, v, t, bound, self.detection_deadline_s(p, ctx))
+
+
+class SlowDrift(BiasDrift):
+    name = FaultName.SLOW_DRIFT
+    summary = "the sensor's reading drifts low at 10–100 % of the limits' declared drift rate"
+
+    def draw(self, rng, ctx, world):
+        return {"rate_n_per_s": float(rng.uniform(0.1, 1.0) * ctx.limits.drift.sensor_rate_n_per_s)}
+
+
+def leave_s(ctx: WorldContext) -> np.ndarray:
+    """From a re-zero cycle's start until the head is off the chest: the command latency, then the rise (at the
+    tracking limits: its acceleration ramp, then the indentation of the hard limit plus the budget at full speed)."""
+    lim = ctx.limits
+    tracking = lim.tracking
+    indentation_m = (lim.force.hard_limit_n + lim.drift.force_budget_n) / ctx.stiffness_n_per_m
+    return (ctx.latency_s + tracking.max_speed_m_per_s / tracking.max_accel_m_per_s2
+            + indentation_m / tracking.max_speed_m_per_s)
+
+
+def cycle_s(ctx: WorldContext) -> float:
+    """A re-zero cycle's longest duration off the chest for these limits: the rise to the pose at the tracking speed
+    (with its ramps), the stillness wait and the re-approach from the pose to the workspace floor."""
+    lim = ctx.limits
+    tracking, pose_m = lim.tracking, 2 * lim.patient.max_amplitude_m + lim.drift.clearance_m
+    ramps_s = 2 * tracking.max_speed_m_per_s / tracking.max_accel_m_per_s2
+    rise_s = (pose_m - lim.workspace.z_min_m) / tracking.max_speed_m_per_s + ramps_s
+    return rise_s + lim.drift.still_s + (pose_m - lim.workspace.z_min_m) / lim.approach.speed_m_per_s
 
 
 KINDS: dict[FaultName, FaultKind] = {kind.name: kind for kind in (
     WrenchDropout(), StaleWrench(), NanWrench(), ForceSpike(), BadCommand(), ControllerFreeze(), StiffnessChange(),
-    Cough(), LostContact(), BiasJump(), BiasDrift())}
+    Cough(), LostContact(), BiasJump(), BiasDrift(), SlowDrift())}
 """Every fault kind the harness injects, by name, in report order."""

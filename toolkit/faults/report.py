@@ -42,6 +42,9 @@ class KindFigures:
     workspace_exits: int
     flags: list[str]
     failures: list[str]
+    largest_bound_n: float = 0.0
+    rezeros: int = 0
+    """Re-zero cycles done over the kind's episodes (docs/safety.md §16)."""
 
 
 @dataclass
@@ -92,7 +95,8 @@ def summarize(kind: str, results: list[EpisodeResult]) -> KindFigures:
         worst_deadline_ms=max((1000 * r.deadline_s for r in required), default=None),
         worst_response_cycles=max(responses, default=None), retracts=len(retracts),
         retracts_moved_away=sum(bool(r.retract_moved_away) for r in retracts),
-        workspace_exits=sum(r.workspace_exit_m > 0 for r in results), flags=flags, failures=failures)
+        workspace_exits=sum(r.workspace_exit_m > 0 for r in results), flags=flags, failures=failures,
+        largest_bound_n=max(r.bound_n for r in results), rezeros=sum(r.rezeros for r in results))
 
 
 def _ms(value: float | None) -> str:
@@ -104,9 +108,11 @@ def format_safety_benchmark(bench: SafetyBenchmark) -> str:
         f"fault injection: {bench.episodes_per_kind} episodes per kind, seed {bench.seed}, randomize "
         f"'{bench.randomize}', {'spring mount with end-of-travel switch' if bench.spring_mount else 'rigid tool'}, "
         f"{bench.threads} threads, {bench.seconds:.0f} s",
-        "bound per episode, stated before it runs: F_true ≤ hard + k·v·(t_detect + latency)",
+        "bound per episode, stated before it runs: F_true ≤ hard + k·v·(t_detect + latency); for drifts the drift "
+        "form hard + 3σ + rate·t (docs/safety.md §16)",
         "",
-        f"{'kind':<18} {'eps':>4} {'breach':>6} {'worst F':>8} {'min bnd':>8} {'F blind':>8} {'>hard':>5} "
+        f"{'kind':<18} {'eps':>4} {'breach':>6} {'worst F':>8} {'min bnd':>8} {'max bnd':>8} {'F blind':>8} "
+        f"{'>hard':>5} {'rezero':>6} "
         f"{'in time/req':>11} {'n/need':>6} {'undet':>5} {'det ms':>7} {'ddl ms':>7} {'resp':>4} "
         f"{'retract':>8} {'ws exit':>7} {'pre':>3} {'glitch':>6}  first flags",
     ]
@@ -115,14 +121,15 @@ def format_safety_benchmark(bench: SafetyBenchmark) -> str:
         first = ",".join(f"{name}:{count}" for name, count in k.detected_by.items())
         lines.append(
             f"{k.kind:<18} {k.episodes:>4} {k.breaches:>6} {k.worst_force_n:>8.2f} {k.smallest_bound_n:>8.2f} "
-            f"{k.worst_force_undetected_n:>8.2f} {k.over_hard_undetected:>5} "
+            f"{k.largest_bound_n:>8.2f} {k.worst_force_undetected_n:>8.2f} {k.over_hard_undetected:>5} {k.rezeros:>6} "
             f"{f'{k.detected_in_time}/{k.required}':>11} {k.not_needed:>6} {k.undetectable + k.beyond_window:>5} "
             f"{_ms(k.worst_detection_ms):>7} {_ms(k.worst_deadline_ms):>7} {resp:>4} "
             f"{f'{k.retracts_moved_away}/{k.retracts}':>8} {k.workspace_exits:>7} {k.spoiled:>3} {k.glitch_flags:>6}  "
             f"{first}")
     lines += [
         "",
-        "worst F / min bnd: worst true force after the injection and the smallest bound [N]; F blind: worst true force "
+        "worst F / min bnd / max bnd: worst true force after the injection, the smallest and the largest bound [N]; "
+        "rezero: re-zero cycles done (the hold budget's, docs/safety.md §16); F blind: worst true force "
         "before the first flag [N]; >hard: episodes where that passed the hard limit; in time/req: detections within "
         "the deadline / episodes that needed one; n/need: benign profiles not flagged; undet: lies the limits cannot "
         "see (within the window); det ms: worst detection latency from the injection; ddl ms: largest deadline of "

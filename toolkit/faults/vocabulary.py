@@ -35,7 +35,10 @@ class FaultName(StrEnum):
     BIAS_JUMP = "bias_jump"
     """The F/T reading suddenly reads low by a constant, and stays so (a sensor that lies)."""
     BIAS_DRIFT = "bias_drift"
-    """The F/T reading drifts low at a constant rate (a sensor that lies slowly)."""
+    """The F/T reading drifts low at a constant rate (a sensor that lies slowly), faster than the limits declare."""
+    SLOW_DRIFT = "slow_drift"
+    """The F/T reading drifts low no faster than the limits' declared `drift.sensor_rate_n_per_s` (a sensor warming
+    up): what the hold budget's re-zero cycles are for."""
     PROGRAM_STOP = "program_stop"
     """The robot's program stops (protective stop, pendant): commands are ignored until play."""
     SPEED_SCALING = "speed_scaling"
