@@ -146,9 +146,13 @@ class TrackingLimits(AxisGroup):
 
 
 class ApproachLimits(_Group):
-    """The descent to the chest (tracking acceleration and jerk limits apply)."""
+    """The descent to the chest (the tracking jerk limit applies)."""
 
     speed_m_per_s: float = _positive("descent speed until contact [m/s]")
+    max_accel_m_per_s2: float = _positive(
+        "acceleration limit of the descent [m/s²]: the F/T sensor reads the tool's inertia (mass × acceleration), "
+        "which must stay far below contact_detect_n, or an approach from rest takes its own start for contact"
+    )
     contact_detect_n: float = _positive("filtered force that, when reached, hands over to the controller [N]")
 
 
@@ -339,7 +343,14 @@ def _approach_within_tracking(approach: ApproachLimits, tracking: TrackingLimits
             ("approach", "speed_m_per_s"),
             approach.speed_m_per_s,
             f"{approach.speed_m_per_s:g} m/s exceeds tracking.max_speed_m_per_s {tracking.max_speed_m_per_s:g} m/s",
-        )
+        ),
+        (
+            approach.max_accel_m_per_s2 > tracking.max_accel_m_per_s2,
+            ("approach", "max_accel_m_per_s2"),
+            approach.max_accel_m_per_s2,
+            f"{approach.max_accel_m_per_s2:g} m/s² exceeds tracking.max_accel_m_per_s2 "
+            f"{tracking.max_accel_m_per_s2:g} m/s²",
+        ),
     ]
 
 

@@ -42,7 +42,7 @@ from .braking import brake_step, stopping_excursion_m
 from .elementwise import per_element
 from .fault import CONTACT_NOT_RULED_OUT, Fault
 from .limits import SafetyLimits
-from .smoother import BatchSetpointSmoother, SmootherOutput
+from .smoother import AxisLimits, BatchSetpointSmoother, SmootherOutput
 from .state import APPROACH, DONE, HOLD, IDLE, RETRACT, REZERO_RISE, REZERO_WAIT, TRACK
 from .supervisor_checks import (CheckLimits, Command, Contact, Motion, Reading, Requests, SensorMemory, at_rest, checks,
                                 kinematic, sense)
@@ -150,8 +150,10 @@ class Supervisor:
         self._mount_drop_m = np.zeros(n)
         self._site_to_box(np.ones(n, dtype=bool), site_z_m, mount_drop_m)
         tracking = limits.tracking
+        approach = limits.approach
         self._approach = BatchSetpointSmoother(
-            n, dt_s, tracking.axis_limits(limits.approach.speed_m_per_s), self._floor_m, self._top_m
+            n, dt_s, AxisLimits(approach.speed_m_per_s, approach.max_accel_m_per_s2, tracking.max_jerk_m_per_s3),
+            self._floor_m, self._top_m
         )
         self._track = BatchSetpointSmoother(n, dt_s, tracking.axis_limits(), self._floor_m, self._top_m)
         self._retract = BatchSetpointSmoother(n, dt_s, limits.retract.axis_limits(), self._floor_m, self._top_m)

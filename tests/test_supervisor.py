@@ -100,7 +100,7 @@ def test_an_approach_that_finds_no_contact_stops_on_the_floor_and_retracts() -> 
     bench = Bench().approach(SITE_Z_M)
     outs = bench.run(800, force_n=0.0)
     k = first(outs, Fault.NO_CONTACT_FOUND)
-    assert outs[k - 1].z_m[0] == FLOOR_M and abs(outs[k - 1].speed_m_per_s[0]) < 1e-12
+    assert outs[k - 1].z_m[0] == pytest.approx(FLOOR_M, abs=1e-12) and abs(outs[k - 1].speed_m_per_s[0]) < 1e-12
     # A floor reached without a force reading is no proof of "out of contact": retract, not hold.
     assert outs[k].state[0] == State.RETRACT
     assert min(stack(outs, "z_m")[:, 0]) >= FLOOR_M

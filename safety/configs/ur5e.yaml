@@ -30,6 +30,7 @@ tracking:
 
 approach:
   speed_m_per_s: 0.01        # 10 mm/s: at 8 kN/m our own motion adds 80 N/s, 2.8 N over the 35 ms command delay
+  max_accel_m_per_s2: 0.2    # 10 mm/s in 50 ms: a 0.2 kg head reads 0.04 N of inertia (at tracking's 5 m/s², 1 N)
   contact_detect_n: 1.0      # 3σ of the nominal 0.3 N raw noise (less once filtered); below the 4.5 N band bottom
 
 retract:
