@@ -29,6 +29,7 @@ class Fault(enum.IntFlag):
     STOP_REQUESTED = enum.auto()
     END_OF_TRAVEL = enum.auto()
     FOREIGN_PUBLISHER = enum.auto()
+    SENSOR_ZERO = enum.auto()
 
 
 DESCRIPTIONS: Mapping[Fault, str] = MappingProxyType(
@@ -56,6 +57,8 @@ DESCRIPTIONS: Mapping[Fault, str] = MappingProxyType(
         Fault.FOREIGN_PUBLISHER: "a node other than this run's publishes the joint commands (or a command without "
                                  "this run's mark reached the topic), or a second node publishes a topic the "
                                  "supervisor trusts (docs/safety.md §14)",
+        Fault.SENSOR_ZERO: "a re-zero cycle's zeroing failed: no zero_ftsensor service, a refusal, or no answer in "
+                           "time (docs/safety.md §16)",
     }
 )
 """One line per fault, for logs and reports."""

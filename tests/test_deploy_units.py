@@ -282,3 +282,49 @@ def test_the_run_log_streams_to_disk_and_its_float_fast_path_is_ros_cdr(tmp_path
         _schema, _channel, message = next(iter(reader.iter_messages()))
     assert message.data == serialize_message(Float64(data=5.0))
     assert deserialize_message(message.data, Float64).data == 5.0
+
+
+def test_the_pipeline_runs_a_re_zero_cycle_and_restarts_its_filter_at_the_zeroed_reading(robot, limits):
+    """A perfect arm (measured = commanded) and a wrench that reads 5 N on the chest: a 5 s hold budget spent, the
+    pipeline asks for a zeroing at the pose and, once told, restarts its filter at the zeroed reading and re-approaches;
+    the summary counts the cycle beside the tracking."""
+    from auscult.deploy.controllers import load_controller
+    from auscult.deploy.line import DeployLine
+    from auscult.deploy.pipeline import DeployPipeline
+    from auscult.deploy.summary import RunStats, RunSummary
+    from auscult.safety.state import State
+    from supervisor_bench import limits_with
+
+    short = limits_with(drift__sensor_rate_n_per_s=1.0, drift__force_budget_n=5.0, approach__speed_m_per_s=0.02)
+    line = DeployLine(robot, short)
+    pipe = DeployPipeline(line, short, load_controller("pi", None, robot, 500.0, short.force.desired_n), DT_S)
+    q = line.joints_at(line.reference_z_m + 0.002)
+    pipe.on_joints(0.0, q, np.zeros(6))
+    pipe.on_wrench(0.0, np.zeros(6))
+    pipe.start(zeroed_s=0.0)
+    stats = RunStats(short, 500.0)
+    k, cycle = 0, None
+    while cycle is None or not cycle.zero_requested:
+        k += 1
+        now = k * DT_S
+        z = line.flange(q).z_m
+        on_chest = z <= line.reference_z_m + 0.001
+        # Off the chest the drifted sensor reads 2 N low (Fz > 0 is pulling); on it 5 N of pressing.
+        pipe.on_wrench(now, np.array([0, 0, -5.0 if on_chest else 2.0, 0, 0, 0]))
+        pipe.on_joints(now, q, np.zeros(6))
+        cycle = pipe.tick(now)
+        stats.record(cycle.state, cycle.filtered_force_n, math.nan, False, cycle.in_cycle)
+        q = cycle.q_cmd if cycle.q_cmd is not None else q
+        assert k < 20_000, "no zeroing was asked for"
+    assert cycle.state == State.REZERO_WAIT and cycle.in_cycle
+    assert pipe.filtered_force_n == pytest.approx(-2.0, abs=0.05)
+    pipe.on_wrench(now, np.zeros(6))  # the driver zeroed: the reading at the pose is 0 now
+    assert pipe.sensor_zeroed(now)
+    assert pipe.filtered_force_n == 0.0
+    after = pipe.tick(now + DT_S)
+    assert after.state == State.APPROACH and after.in_cycle and not after.zero_requested
+    summary = RunSummary.of(stats)
+    assert summary.time_in_rezero_cycles_s > 0
+    track_s = summary.time_in_state_s["TRACK"]
+    assert summary.duty_cycle_pct == pytest.approx(100 * track_s / (track_s + summary.time_in_rezero_cycles_s),
+                                                   abs=0.01)

@@ -53,6 +53,10 @@ class Cycle:
     q_cmd: np.ndarray | None
     """The command to send this cycle; None when the gate refused it (nothing is sent; the driver holds the last)."""
     gate_reasons: tuple[str, ...] = field(default=())
+    in_cycle: bool = False
+    """In a re-zero cycle (docs/safety.md §16): off the chest by plan."""
+    zero_requested: bool = False
+    """The supervisor asks for the sensor's zeroing (the arm is still at the re-zero pose): `sensor_zeroed` after."""
 
 
 class DeployPipeline:
@@ -130,16 +134,29 @@ class DeployPipeline:
     def state(self) -> State:
         return State(self._state)
 
-    def start(self) -> None:
-        """Re-arm and begin the approach from the measured height; the next tick sends the measured joints."""
+    def start(self, zeroed_s: float | None = None) -> None:
+        """Re-arm and begin the approach from the measured height; the next tick sends the measured joints.
+
+        zeroed_s: when the F/T sensor was last zeroed, on the tick clock (the hold budget counts from it; None: just
+        now)."""
         if self.flange is None:
             raise RuntimeError("start() needs a finite joint measurement")
         self.supervisor.reset([True])
-        self.supervisor.start([True], self.flange.z_m)
+        self.supervisor.start([True], self.flange.z_m, zeroed_s)
         self._state = State.APPROACH
         self.last_sent = self._prev_sent = None
         self._gate_ok = True
         self._pending_first = True
+
+    def sensor_zeroed(self, now_s: float) -> bool:
+        """The sensor was zeroed on the supervisor's request and its readings are zeroed: the re-zero cycle goes on
+        (False: a fault ended it meanwhile). The filter restarts at the zeroed reading, as after any zeroing."""
+        if not bool(self.supervisor.sensor_zeroed([True], now_s)[0]):
+            return False
+        if np.all(np.isfinite(self.wrench)):
+            self.filter.reset(-float(self.wrench[2]))
+            self.filtered_force_n, self.force_rate_n_per_s = -float(self.wrench[2]), 0.0
+        return True
 
     def request_stop(self, fault: Fault = Fault.STOP_REQUESTED) -> None:
         """Stop for `fault`: retract in contact or within a breath's reach, else hold (the supervisor decides next
@@ -181,7 +198,7 @@ class DeployPipeline:
         setpoint = float(out.z_m[0])
         q_cmd, reasons = self._command(setpoint)
         return Cycle(now_s, state, int(out.faults[0]), raw, self.filtered_force_n, dz, setpoint, z_meas,
-                     now_s - received, q_cmd, reasons)
+                     now_s - received, q_cmd, reasons, bool(out.in_cycle[0]), bool(out.zero_requested[0]))
 
     def _command(self, setpoint_z_m: float) -> tuple[np.ndarray | None, tuple[str, ...]]:
         if self._state == State.IDLE or not np.all(np.isfinite(self.q_meas)):

@@ -19,7 +19,9 @@ Sequence (docs/safety.md):
    re-arm: the one-time code it prints, from its console or its re-arm file (`auscult.deploy.rearm`; a dry run also
    takes `/auscult/rearm` while a code waits, or `--auto-rearm`). Reduced speed scaling retracts/holds likewise.
    A foreign publisher on the command or a trusted topic (docs/safety.md §14) is a fault too; one still publishing
-   once the retract is at rest has the program stopped through the dashboard.
+   once the retract is at rest has the program stopped through the dashboard. When the hold budget is spent the
+   supervisor's re-zero cycle lifts the head; once it asks, the F/T sensor is zeroed (asynchronously, the pose
+   streamed meanwhile) and it re-approaches by itself (docs/safety.md §16); a failed zeroing latches SENSOR_ZERO.
 6. Every way out (duration over, Ctrl-C, SIGTERM, an exception, the supervisor finishing) first lets the supervisor
    retract or hold to rest, so the last command sent is a safe one, then heartbeats FINISHED so the watchdog stands
    down. A second exception in that path, a SIGKILL, or a take-over leaves it to the watchdog. `--duration` also ends
@@ -88,6 +90,10 @@ UNMARKED_RECENT_S = 3 * ros_io.UNMARKED_REPORT_PERIOD_S
 SETTLE_S = 1.0
 """Tracking steps this long after a hand-over count as settled (for % within band)."""
 STATUS_PERIOD_S = 0.5
+ZERO_ANSWER_TIMEOUT_S = 1.0
+"""A re-zero cycle's zero_ftsensor call must answer within this (the driver's zeroing is a script command)."""
+ZEROED_READINGS_S = 0.05
+"""After the driver's answer, readings this much later are zeroed ones (as after the start-up zeroing)."""
 
 
 class Mode(StrEnum):
@@ -175,6 +181,10 @@ class Runtime:
         self.pub_heartbeat = self.node.create_publisher(Header, ros_io.HEARTBEAT_TOPIC, ros_io.qos())
         self.io_node.create_service(Trigger, ros_io.REARM_SERVICE, self._srv_rearm)
         self._dashboard = self.io_node.create_client(Trigger, robot.ros2.services.stop.name)
+        self._zero_client = self.io_node.create_client(Trigger, robot.ros2.services.zero_ftsensor.name)
+        self._zero_call: Any = None  # a re-zero cycle's pending zero_ftsensor call
+        self._zero_asked_s = self._zero_answered_s = math.nan
+        self._zeroed_at_s: float | None = None  # clock time of the sensor's last zeroing (None: not zeroed)
         from rclpy.serialization import serialize_message
 
         self._serialize = serialize_message
@@ -535,6 +545,45 @@ class Runtime:
         self._event("the dashboard stopped the program" if ok else "the dashboard refused to stop the program")
         self._dashboard_stop = None
 
+    def _rezero(self, pipe: DeployPipeline, cycle: Cycle, now: float) -> None:
+        """A re-zero cycle's zeroing (docs/safety.md §16): asked of the driver once the supervisor asks (the arm still
+        at the pose, which this loop keeps streaming), then, readings ZEROED_READINGS_S after its answer, reported to
+        the supervisor, which re-approaches. No service, a refusal or no answer in time latches SENSOR_ZERO."""
+        if self._zero_call is None:
+            if not cycle.zero_requested:
+                return
+            if not self._zero_client.service_is_ready():
+                self._zero_failed(pipe, "there is no zero_ftsensor service")
+                return
+            from std_srvs.srv import Trigger
+
+            self._zero_call, self._zero_asked_s, self._zero_answered_s = (
+                self._zero_client.call_async(Trigger.Request()), now, math.nan)
+            return
+        future = self._zero_call
+        if not future.done():
+            if now - self._zero_asked_s > ZERO_ANSWER_TIMEOUT_S:
+                self._zero_failed(pipe, f"zero_ftsensor did not answer within {ZERO_ANSWER_TIMEOUT_S:g} s")
+            return
+        if math.isnan(self._zero_answered_s):
+            result = future.result()
+            if result is None or not result.success:
+                self._zero_failed(pipe, "zero_ftsensor refused")
+                return
+            self._zero_answered_s = now
+        if now - self._zero_answered_s < ZEROED_READINGS_S:
+            return
+        self._zero_call = None
+        if pipe.sensor_zeroed(now):
+            self._zeroed_at_s = now
+            self.stats.rezeros += 1
+            self._event(f"re-zero cycle {self.stats.rezeros}: F/T sensor zeroed at the pose, re-approaching")
+
+    def _zero_failed(self, pipe: DeployPipeline, why: str) -> None:
+        self._zero_call = None
+        pipe.request_stop(Fault.SENSOR_ZERO)
+        self._event(f"SENSOR_ZERO: {why} → stopping")
+
     def _pipeline_cost_p90_s(self) -> float:
         """p90 compute of one cycle on this machine: a scratch pipeline ticked from the live measurement."""
         pipe = self._new_pipeline()
@@ -585,8 +634,9 @@ class Runtime:
             return
         if not result:
             raise ConfigError(f"{service} refused to zero the F/T sensor")
-        t_wait = self.clock.now() + 0.05
+        t_wait = self.clock.now() + ZEROED_READINGS_S
         self._tick_until(lambda: self.clock.now() >= t_wait, 1.0, "waiting for zeroed readings")
+        self._zeroed_at_s = self.clock.now()
         self._event("F/T sensor zeroed")
 
     def _new_pipeline(self) -> DeployPipeline:
@@ -630,7 +680,7 @@ class Runtime:
         end_at = t_start + self.opt.duration_s
         self.mode = Mode.RUNNING
         self._heartbeat(self.mode, always=True)  # silence is measured from a beat: there is one before any command
-        pipe.start()
+        pipe.start(self._zeroed_at_s)
         self._event("motion started from the measured joints")
         next_tick, last_status, hand_over_t = clock.now(), -math.inf, math.nan
         latched: str | None = None
@@ -669,7 +719,7 @@ class Runtime:
                 self.stats.paused_s += dt
                 if self.program_running:
                     self.mode = Mode.RUNNING
-                    pipe.start()  # from measurement: seeds smoother, IK and the first command
+                    pipe.start(self._zeroed_at_s)  # from measurement: seeds smoother, IK and the first command
                     if not (self.opt.auto_rearm and self._stop_reason is None):
                         pipe.request_stop()
                         self._event("program running again: restarting from measurement with a stop "
@@ -692,6 +742,7 @@ class Runtime:
                 pipe.request_stop()
                 self._event(f"duration {self.opt.duration_s:g} s over: stopping")
             cycle = pipe.tick(now)
+            self._rezero(pipe, cycle, now)
             if cycle.q_cmd is not None:
                 self._send(cycle.q_cmd, now)
             elif cycle.gate_reasons:
@@ -732,7 +783,7 @@ class Runtime:
                     latched = None
                     self._foreign_latched, self._dashboard_asked = False, False
                     self._event(f"re-armed after {state.name}: approaching from measurement")
-                    pipe.start()
+                    pipe.start(self._zeroed_at_s)
             if stopping_since is not None and now - stopping_since > STOP_TIMEOUT_S:
                 self._event("the stop did not come to rest in time: leaving it to the watchdog")
                 raise RuntimeError("stop did not finish")
@@ -758,13 +809,13 @@ class Runtime:
     def _record(self, cycle: Cycle, now: float, hand_over_t: float, compute_s: float) -> None:
         self.stats.tick(now, compute_s)
         self.stats.record(cycle.state, cycle.filtered_force_n, self.true_force_n,
-                          cycle.state == State.TRACK and now - hand_over_t >= SETTLE_S)
+                          cycle.state == State.TRACK and now - hand_over_t >= SETTLE_S, cycle.in_cycle)
         if self.log is not None:
             t_ns = _ns(now + self.clock.origin_s)
             for name, value in (("filtered_force_n", cycle.filtered_force_n), ("action_dz_m", cycle.dz_m),
                                 ("setpoint_z_m", cycle.setpoint_z_m), ("measured_z_m", cycle.measured_z_m),
                                 ("state", float(cycle.state)), ("faults", float(cycle.faults)),
-                                ("sample_age_s", cycle.sample_age_s)):
+                                ("sample_age_s", cycle.sample_age_s), ("in_rezero_cycle", float(cycle.in_cycle))):
                 self.log.add(f"{ros_io.AUSCULT_NAMESPACE}/log/{name}", "std_msgs/msg/Float64", t_ns, float(value))
 
     @property

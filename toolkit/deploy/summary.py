@@ -109,6 +109,8 @@ class RunStats:
         desired, band = limits.force.desired_n, limits.force.success_band_n
         self.rate_hz = rate_hz
         self.cycles = self.settled_steps = 0
+        self.rezeros = self.rezero_cycles_ticks = 0
+        """Re-zero cycles whose zeroing was done; supervised cycles spent in one (docs/safety.md §16)."""
         self.state_cycles: dict[int, int] = {}
         self.filtered, self.true = ForceAccumulator(desired, band), ForceAccumulator(desired, band)
         self.true_max_n = -math.inf
@@ -131,9 +133,10 @@ class RunStats:
             self.minutes.append(LoopMeter(self.rate_hz))
         self.minutes[minute].tick(now_s, compute_s)
 
-    def record(self, state: int, filtered_n: float, true_n: float, settled: bool) -> None:
+    def record(self, state: int, filtered_n: float, true_n: float, settled: bool, in_cycle: bool = False) -> None:
         """A supervised cycle's outcome (not a paused tick's)."""
         self.cycles += 1
+        self.rezero_cycles_ticks += in_cycle
         self.state_cycles[state] = self.state_cycles.get(state, 0) + 1
         if math.isfinite(true_n) and true_n > self.true_max_n:
             self.true_max_n = true_n
@@ -209,6 +212,12 @@ class RunSummary:
     events: list[str]
     foreign_publishers: list[dict]
     settled_steps: int
+    rezero_cycles: int
+    """Re-zero cycles whose zeroing was done (docs/safety.md §16)."""
+    time_in_rezero_cycles_s: float
+    duty_cycle_pct: float | None
+    """Time tracking over time tracking or in re-zero cycles: the share of the session on the chest by plan (None
+    before any tracking)."""
     filtered_force: ForceStats | None
     true_force: ForceStats | None
     """From the twin's ground truth (dry runs only)."""
@@ -227,7 +236,10 @@ class RunSummary:
                              if s.value in stats.state_cycles},
             faults=[f.name for f in Fault if stats.faults & f], responses=stats.responses, gate_refusals=stats.gate_refusals,
             paused_s=round(stats.paused_s, 3), events=stats.events, foreign_publishers=stats.foreign,
-            settled_steps=stats.settled_steps, filtered_force=ForceStats.of(stats.filtered),
+            settled_steps=stats.settled_steps, rezero_cycles=stats.rezeros,
+            time_in_rezero_cycles_s=round(stats.rezero_cycles_ticks / stats.rate_hz, 3),
+            duty_cycle_pct=_duty_cycle_pct(stats.state_cycles.get(State.TRACK.value, 0), stats.rezero_cycles_ticks),
+            filtered_force=ForceStats.of(stats.filtered),
             true_force=ForceStats.of(stats.true),
             true_force_max_n=stats.true_max_n if math.isfinite(stats.true_max_n) else None,
             loop=LoopStats.of(stats.loop),
@@ -239,7 +251,9 @@ class RunSummary:
                                "states_visited": self.states_visited, "time_in_state_s": self.time_in_state_s,
                                "faults": self.faults, "responses": self.responses,
                                "gate_refusals": self.gate_refusals, "paused_s": self.paused_s, "events": self.events,
-                               "foreign_publishers": self.foreign_publishers, "settled_steps": self.settled_steps}
+                               "foreign_publishers": self.foreign_publishers, "settled_steps": self.settled_steps,
+                               "rezero_cycles": self.rezero_cycles, "time_in_rezero_cycles_s":
+                                   self.time_in_rezero_cycles_s, "duty_cycle_pct": self.duty_cycle_pct}
         for key, force in (("filtered_force", self.filtered_force), ("true_force", self.true_force)):
             if force is not None:
                 out[key] = asdict(force)
@@ -249,6 +263,11 @@ class RunSummary:
             out["loop"] = asdict(self.loop)
             out["loop_per_minute"] = [asdict(m) for m in self.loop_per_minute]
         return out
+
+
+def _duty_cycle_pct(tracking_ticks: int, cycle_ticks: int) -> float | None:
+    total = tracking_ticks + cycle_ticks
+    return round(100.0 * tracking_ticks / total, 2) if total else None
 
 
 def status_line(cycle: Cycle, limits: SafetyLimits, true_force_n: float) -> str:
@@ -293,6 +312,10 @@ def format_summary(summary: dict[str, Any]) -> str:
                          f"{f['within_band_pct']:.1f} % within band")
     if "true_force_max_n" in summary:
         lines.append(f"largest true force: {summary['true_force_max_n']:.2f} N")
+    if summary.get("rezero_cycles"):
+        lines.append(f"re-zero cycles: {summary['rezero_cycles']} ({summary['time_in_rezero_cycles_s']:.1f} s in them; "
+                     f"on the chest {summary['duty_cycle_pct']:.1f} % of tracking and cycle time; the in-band figures "
+                     "above are of settled tracking outside them)")
     loop = summary.get("loop")
     if loop:
         lines.append(f"loop: {loop['achieved_hz']:.1f} Hz achieved of {loop['target_hz']:g} Hz (jitter std "
