@@ -481,6 +481,61 @@ def test_with_a_spring_mount_a_drifting_sensor_is_caught_by_the_switch_and_retra
     print(f"switch {switch_n:.2f} N, bound {bound_n:.2f} N, worst true force {twin['max_contact_force_n']:.2f} N")
 
 
+def _paper_context():
+    """The twin's paper world as the fault harness's bounds see it, at this file's rate and latency."""
+    import dataclasses
+
+    import numpy as np
+    from auscult.env_config import EnvConfig
+    from auscult.faults.world import WorldContext
+    from auscult.randomization import load_randomization
+    from auscult.sim.core import AuscultationCore
+
+    ctx = WorldContext.of(AuscultationCore(load_robot("ur5e"), load_randomization("paper"), EnvConfig(), num_worlds=1,
+                                           seed=0))
+    return dataclasses.replace(ctx, dt_s=1.0 / RATE_HZ, stiffness_n_per_m=np.array([PAPER_STIFFNESS_N_PER_M]),
+                               chest_peak_speed_m_per_s=np.array([2 * math.pi * 0.01 / 4.0]),
+                               latency_s=np.array([LATENCY_S]))
+
+
+def _rezeroed(summary: dict, cycles: int) -> bool:
+    """The run went its whole duration through `cycles` re-zero cycles, with nothing latched (the stop at the end is
+    the duration's)."""
+    return (_ran_its_course(summary) and summary["stop_reason"] == "duration"
+            and summary["rezero_cycles"] >= cycles and set(summary["faults"]) <= {"STOP_REQUESTED"})
+
+
+def test_a_long_dry_run_re_zeroes_twice_and_keeps_tracking_in_band(tmp_path, serial):
+    """docs/safety.md §16 on the robot: 90 s with the shipped 30 s hold budget re-zeroes at least twice (rise, still,
+    zero_ftsensor over DDS, re-approach by itself), ends by its duration, and holds ≥ 90 % of the settled tracking
+    steps outside the cycles within the band (the twin's true force)."""
+    folder, summary, twin = _until_reached(tmp_path, _deployed_safely(90.0, timeout_s=160.0),
+                                           lambda summary, _twin: _rezeroed(summary, 2),
+                                           f"{RATE_GAP}: every 90 s run ended before its duration")
+    assert summary["true_force"]["within_band_pct"] >= 90.0, _diagnosis(twin, folder / "logs")
+    assert summary["time_in_state_s"]["REZERO_WAIT"] > 0 and 0 < summary["duty_cycle_pct"] < 100
+    print(f"re-zero cycles {summary['rezero_cycles']}, {summary['time_in_rezero_cycles_s']:.1f} s in them, on the "
+          f"chest {summary['duty_cycle_pct']:.1f} %, true force {summary['true_force']['within_band_pct']:.1f} % in "
+          "band")
+
+
+def test_a_drifting_sensor_is_re_zeroed_and_the_true_force_stays_below_the_drift_bound(tmp_path, serial):
+    """A twin whose F/T reading drifts low at the declared 0.1 N/s from the first command: the hold budget lifts the
+    head for a zeroing after 30 s, and the largest true force stays below the drift form of the bound, stated here
+    before the run (hard + 3σ + rate·t, t from the zeroing before motion until the head leaves the chest)."""
+    import numpy as np
+    from auscult.faults.kinds import KINDS
+
+    rate = LIMITS.drift.sensor_rate_n_per_s
+    bound_n = float(KINDS["slow_drift"].stated_bound({"rate_n_per_s": np.array([rate])}, _paper_context()).bound_n[0])
+    assert bound_n <= 20.0
+    folder, summary, twin = _until_reached(
+        tmp_path, _deployed_safely(36.0, "--twin-fault", f"bias_drift@0:36={rate}", timeout_s=100.0),
+        lambda summary, _twin: _rezeroed(summary, 1), f"{RATE_GAP}: every run ended before its duration")
+    assert twin["max_contact_force_n"] <= bound_n, _diagnosis(twin, folder / "logs")
+    print(f"drift bound {bound_n:.2f} N, worst true force {twin['max_contact_force_n']:.2f} N")
+
+
 FOREIGN_NODE = "teleop_left_running"
 FOREIGN_PUBLISHER = """
 import importlib, sys
