@@ -69,6 +69,47 @@ def bench_safety(
         raise typer.Exit(1)
 
 
+@bench_app.command("geometry")
+@user_errors
+def bench_geometry(
+    json_out: Annotated[bool, typer.Option("--json", help="Print JSON instead of text.")] = False,
+    episodes: Annotated[int, typer.Option(help="Fault-free episodes.")] = 100,
+    seconds: Annotated[float, typer.Option(help="Length of each episode, in contact from the start \\[s].")] = 60.0,
+    seed: Annotated[int, typer.Option(help="Seed of the episodes.")] = 0,
+    randomize: Annotated[str, typer.Option(help="Randomisation preset or YAML file (its F/T bias and drift are "
+                                           "pinned to 0).")] = "wide",
+    controller: Annotated[str, typer.Option(help="policy (the shipped one, trained on wide), pi_feedforward (told "
+                                            "each world's latency) or integral (the fault harness's stand-in).")]
+    = "policy",
+    safety: Annotated[str, typer.Option(help="Safety-limit name or file (e.g. one with another "
+                                        "sensor_check.geometry_tolerance_n).")] = "ur5e",
+) -> None:
+    """The geometric lying-sensor check on fault-free episodes (docs/safety.md §8b): its false SENSOR_LIE rate and
+    the largest gap each episode's check saw, against its tolerance."""
+    import dataclasses
+
+    from auscult.faults.harness import run_geometry_bench
+
+    require("--episodes", episodes, at_least=1)
+    require("--seconds", seconds, above=0.0)
+    require("--seed", seed, at_least=0)
+    bench = run_geometry_bench(randomize, episodes, seconds, seed, controller, safety)
+    if json_out:
+        typer.echo(json.dumps(dataclasses.asdict(bench), indent=2))
+        return
+
+    def n(value: float | None) -> str:
+        return "-" if value is None else f"{value:.2f} N"
+
+    typer.echo(f"geometric check on {bench.episodes} fault-free '{bench.randomize}' episodes of {bench.seconds:g} s "
+               f"under {bench.controller} (seed {bench.seed}, {bench.wall_s:.0f} s): {bench.false_lies} false SENSOR_LIE "
+               f"({100 * bench.false_lies / bench.episodes:.1f} %), {bench.geometry_lies} of them the geometric "
+               f"check's; {bench.compared} compared; the largest gap per "
+               f"episode p50 {n(bench.gap_p50_n)}, p99 {n(bench.gap_p99_n)}, max {n(bench.gap_max_n)} against the "
+               f"tolerance {bench.tolerance_n:g} N; first flags: "
+               + (", ".join(f"{k} {v}" for k, v in bench.ended_by.items()) or "none"))
+
+
 @bench_app.command("train")
 @user_errors
 def bench_train(

@@ -153,6 +153,9 @@ class ApproachLimits(_Group):
         "acceleration limit of the descent [m/s²]: the F/T sensor reads the tool's inertia (mass × acceleration), "
         "which must stay far below contact_detect_n, or an approach from rest takes its own start for contact"
     )
+    contact_persist_s: float = Field(ge=0, description=(
+        "time the filtered force must stay at or above contact_detect_n before it counts as contact [s]: a noisy "
+        "sensor's filtered reading crosses the threshold in air for a few milliseconds at a time"))
     contact_detect_n: float = _positive("filtered force that, when reached, hands over to the controller [N]")
 
 
@@ -181,13 +184,33 @@ class ContactLimits(_Group):
                                        "approach.contact_detect_n, that retracts [s]")
 
 
+GEOMETRY_BLOCKS = 6
+"""The geometric check's window is this many blocks: each block's mean enters the window when the block ends."""
+
+
 class SensorCheck(_Group):
-    """Innovation test against a lying sensor (docs/safety.md §8)."""
+    """The tests against a lying sensor (docs/safety.md §8): the innovation test and the geometric second opinion."""
 
     max_force_step_n: float = _positive(
         "raw force change between consecutive samples, beyond what the flange's motion and the chest's peak speed "
         "can explain at max stiffness, that trips when reached [N]"
     )
+    geometry_settle_s: float = _positive(
+        "time after each hand-over before the geometric check's reference window starts [s]"
+    )
+    geometry_window_s: float = _positive(
+        "the geometric check's window: flange height and raw force are averaged over it (whole breaths, so the "
+        "breathing averages out), first as the reference, then sliding by a sixth of it [s]"
+    )
+    geometry_tolerance_n: float = _positive(
+        "how far the sensed force's window-mean rise may fall below the rise the flange's sinking implies at the "
+        "envelope's softest chest (patient.min_stiffness_n_per_m) before it is a lie, when reached [N]"
+    )
+
+    @property
+    def geometry_block_s(self) -> float:
+        """One block of the geometric check's window [s]."""
+        return self.geometry_window_s / GEOMETRY_BLOCKS
 
 
 class DriftLimits(_Group):
@@ -234,6 +257,9 @@ class PatientEnvelope(_Group):
     max_amplitude_m: float = _positive("largest breathing amplitude α (half the peak-to-peak excursion) [m]")
     min_period_s: float = _positive("shortest breathing period T [s]")
     max_stiffness_n_per_m: float = _positive("stiffest chest under the head [N/m]")
+    min_stiffness_n_per_m: float = _positive(
+        "softest chest under the head [N/m]: the geometric check's force per metre of indentation"
+    )
 
     @property
     def peak_speed_m_per_s(self) -> float:
@@ -377,6 +403,30 @@ def _lost_below_contact(contact: ContactLimits, approach: ApproachLimits) -> lis
     ]
 
 
+def _geometry_window_holds_breaths(sensor_check: SensorCheck, patient: PatientEnvelope) -> list[Check]:
+    need_s = 2 * patient.min_period_s
+    return [
+        (
+            sensor_check.geometry_window_s < need_s,
+            ("sensor_check", "geometry_window_s"),
+            sensor_check.geometry_window_s,
+            f"{sensor_check.geometry_window_s:g} s holds less than two of the shortest breaths ({need_s:g} s): the "
+            "breathing would not average out of the window",
+        )
+    ]
+
+
+def _stiffness_envelope_ordered(patient: PatientEnvelope) -> list[Check]:
+    return [
+        (
+            patient.min_stiffness_n_per_m > patient.max_stiffness_n_per_m,
+            ("patient", "min_stiffness_n_per_m"),
+            patient.min_stiffness_n_per_m,
+            f"{patient.min_stiffness_n_per_m:g} N/m is above max_stiffness_n_per_m {patient.max_stiffness_n_per_m:g}",
+        )
+    ]
+
+
 def _rezero_pose_fits_workspace(drift: DriftLimits, workspace: Workspace, patient: PatientEnvelope) -> list[Check]:
     pose_m = 2 * patient.max_amplitude_m + drift.clearance_m
     return [
@@ -417,6 +467,8 @@ _CROSS_GROUP_CHECKS: tuple[Callable[..., list[Check]], ...] = (
     _lost_below_contact,
     _rezero_pose_fits_workspace,
     _hold_outlasts_reapproach,
+    _geometry_window_holds_breaths,
+    _stiffness_envelope_ordered,
 )
 """Checks between groups; each one's parameters name the groups it reads."""
 

@@ -44,8 +44,8 @@ from .fault import CONTACT_NOT_RULED_OUT, Fault
 from .limits import SafetyLimits
 from .smoother import AxisLimits, BatchSetpointSmoother, SmootherOutput
 from .state import APPROACH, DONE, HOLD, IDLE, RETRACT, REZERO_RISE, REZERO_WAIT, TRACK
-from .supervisor_checks import (CheckLimits, Command, Contact, Motion, Reading, Requests, SensorMemory, at_rest, checks,
-                                kinematic, sense)
+from .supervisor_checks import (CheckLimits, Command, Contact, GeometryMemory, Motion, Reading, Requests, SensorMemory,
+                                at_rest, checks, geometry, kinematic, sense)
 
 Array = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -168,9 +168,11 @@ class Supervisor:
         self._target_m, self._onset_z_m, self._contact_since_s = np.zeros(n), np.zeros(n), np.zeros(n)
         self._retract_goal_m = np.zeros(n)
         self._zeroed_s, self._still_since_s = np.full(n, np.nan), np.full(n, np.nan)
+        self._detect_since_s = np.full(n, np.nan)
         self._in_cycle = np.zeros(n, dtype=bool)
         self._rezeros = np.zeros(n, dtype=np.int64)
         self._memory = SensorMemory.zeros(n)
+        self._geometry = GeometryMemory.zeros(n)
         # Compile (or load from numba's cache) the kernels that only a hold or a retract calls, so that a robot's first
         # fault response does not stall its control cycle on them; the others run from the first tick (a deploy's
         # preflight ticks a scratch pipeline before any motion).
@@ -273,7 +275,7 @@ class Supervisor:
                              for name in ("received_s", "force_raw_n", "force_filtered_n", "torque_n_m", "z_m")),
                            per_element(sample.end_of_travel, n, dtype=bool))
         sensed, contact = sense(self._check_limits, now, self._state, reading, self._memory.last_received_s,
-                                 self._z_measured)
+                                 self._z_measured, self._detect_since_s)
         self._begin_contact(contact, now, reading.z_m)
         if kinematics is None:
             joint_bad = outside_xy = np.zeros(n, dtype=bool)
@@ -285,7 +287,8 @@ class Supervisor:
             Contact(self._contact_since_s, self._onset_z_m, self._target_m),
             Command(per_element(command.dz_m, n), per_element(command.issued_s, n)),
             Requests(self._requested, joint_bad, outside_xy))
-        self._faults |= verdict.faults
+        lie = geometry(self._check_limits, now, reading, sensed, self._contact_since_s, self._geometry)
+        self._faults |= verdict.faults | np.where(lie, int(Fault.SENSOR_LIE), 0)
         self._respond(verdict.shows_no_contact)
         self._start_cycles(now)
         self._move(verdict.soft, verdict.dz_m, now, reading.z_m)
@@ -301,6 +304,12 @@ class Supervisor:
             self._in_cycle.copy(),
             self._rezeros.copy(),
         )
+
+    @property
+    def geometry_gap_n(self) -> Array:
+        """Per robot, the geometric check's latest implied-minus-sensed force rise [N] (NaN before its first
+        comparison in the current contact; docs/safety.md §8b)."""
+        return self._geometry.gap_n.copy()
 
     # -- detection helpers -------------------------------------------------------------------------------------------
     def _kinematic_faults(self, kin: KinematicSample) -> tuple[BoolArray, BoolArray]:
@@ -445,6 +454,7 @@ class Supervisor:
         onset = np.maximum(np.broadcast_to(np.asarray(z_measured, dtype=float), (self._n,)), self._z)
         self._state[mask] = TRACK
         self._in_cycle[mask] = False
+        self._geometry.restart(mask)
         self._onset_z_m[mask] = onset[mask] - self._mount_drop_m[mask]
         self._contact_since_s[mask] = now_s
         self._target_m[mask] = self._z[mask]

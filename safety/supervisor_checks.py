@@ -12,7 +12,7 @@ from numpy.typing import NDArray
 
 from .elementwise import kernel, maximum
 from .fault import Fault
-from .limits import SafetyLimits
+from .limits import GEOMETRY_BLOCKS, SafetyLimits
 from .state import APPROACH, HOLD, REZERO_RISE, REZERO_WAIT, TRACK
 
 # A smoother that has arrived reports its goal exactly; this only absorbs rounding [m, m/s, m/s²].
@@ -50,6 +50,11 @@ class CheckLimits(NamedTuple):
     max_orientation_drift_rad: float
     half_width_x_m: float
     half_width_y_m: float
+    contact_persist_s: float
+    geometry_settle_s: float
+    geometry_block_s: float
+    geometry_tolerance_n: float
+    min_stiffness_n_per_m: float
 
     @classmethod
     def of(cls, lim: SafetyLimits) -> CheckLimits:
@@ -62,6 +67,8 @@ class CheckLimits(NamedTuple):
             contact.max_duration_s, lim.indentation.max_depth_m, lim.tracking.max_step_m,
             joint.max_tracking_error_rad, joint.max_step_rad, joint.min_manipulability, joint.max_xy_drift_m,
             joint.max_orientation_drift_rad, lim.workspace.half_width_x_m, lim.workspace.half_width_y_m,
+            lim.approach.contact_persist_s, lim.sensor_check.geometry_settle_s, lim.sensor_check.geometry_block_s,
+            lim.sensor_check.geometry_tolerance_n, patient.min_stiffness_n_per_m,
         )
 
 
@@ -107,6 +114,40 @@ class SensorMemory(NamedTuple):
     def zeros(cls, n: int) -> SensorMemory:
         return cls(np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64), np.full(n, -np.inf), np.zeros(n),
                    np.zeros(n), np.zeros(n), np.zeros(n, dtype=bool), np.full(n, np.nan), np.full(n, np.nan))
+
+
+class GeometryMemory(NamedTuple):
+    """The geometric check's running means per robot since its hand-over (docs/safety.md §8b); `geometry` updates it
+    in place."""
+
+    block_start_s: Array
+    """When the current block began (NaN: not accumulating yet)."""
+    sum_z_m: Array
+    sum_force_n: Array
+    count: NDArray[np.int64]
+    blocks: NDArray[np.int64]
+    """Blocks completed since the hand-over."""
+    ring_z_m: Array
+    ring_force_n: Array
+    """(N, GEOMETRY_BLOCKS) the latest blocks' means of the measured flange height and the raw force."""
+    reference_z_m: Array
+    reference_force_n: Array
+    """The first full window's means (NaN until it is complete)."""
+    gap_n: Array
+    """The latest comparison's implied-minus-sensed rise (NaN before the first)."""
+
+    @classmethod
+    def zeros(cls, n: int) -> GeometryMemory:
+        nan = np.full(n, np.nan)
+        return cls(nan.copy(), np.zeros(n), np.zeros(n), np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64),
+                   np.zeros((n, GEOMETRY_BLOCKS)), np.zeros((n, GEOMETRY_BLOCKS)), nan.copy(), nan.copy(), nan.copy())
+
+    def restart(self, mask: BoolArray) -> None:
+        """Forget the masked robots' means: a new contact has a new reference."""
+        self.block_start_s[mask] = self.reference_z_m[mask] = self.reference_force_n[mask] = np.nan
+        self.gap_n[mask] = np.nan
+        self.sum_z_m[mask] = self.sum_force_n[mask] = 0.0
+        self.count[mask] = self.blocks[mask] = 0
 
 
 class Motion(NamedTuple):
@@ -157,9 +198,10 @@ class Verdict(NamedTuple):
 
 
 @kernel
-def sense(lim, now, state, reading, last_received, z_measured):
+def sense(lim, now, state, reading, last_received, z_measured, detect_since):
     """What the sample is worth, which robots the controller commands this tick, and which approaching robots
-    touched the chest; the last finite height is kept in z_measured."""
+    touched the chest (the filtered force at the contact threshold for contact_persist_s, timed in detect_since);
+    the last finite height is kept in z_measured."""
     n = state.size
     fresh, finite, trusted = np.empty(n, np.bool_), np.empty(n, np.bool_), np.empty(n, np.bool_)
     arrived, controlled, contact = np.empty(n, np.bool_), np.empty(n, np.bool_), np.empty(n, np.bool_)
@@ -173,7 +215,9 @@ def sense(lim, now, state, reading, last_received, z_measured):
         if math.isfinite(z_meas):
             z_measured[i] = z_meas
         controlled[i] = state[i] == TRACK
-        contact[i] = (state[i] == APPROACH) & trusted[i] & (filtered >= lim.contact_detect_n)
+        touching = (state[i] == APPROACH) & trusted[i] & (filtered >= lim.contact_detect_n)
+        detect_since[i] = since(touching, now, detect_since[i])
+        contact[i] = touching & (now - detect_since[i] >= lim.contact_persist_s)
     return Sensed(fresh, finite, trusted, arrived, controlled), contact
 
 
@@ -266,6 +310,50 @@ def checks(lim, now, state, reading, sensed, memory, motion, contact, command, r
         shows_no_contact[i] = (trusted and not end_of_travel and raw < lim.contact_detect_n
                                and filtered < lim.contact_detect_n)
     return Verdict(faults, soft, dz, shows_no_contact)
+
+
+@kernel
+def geometry(lim, now, reading, sensed, contact_since, g):
+    """docs/safety.md §8b, the geometric second opinion: per robot tracking since the tick's start, the raw force and
+    the measured flange height enter block means (blocks of geometry_block_s, from geometry_settle_s after the
+    hand-over); the first full window of blocks is the reference; at every later block's end, a window-mean force
+    rise below what the window-mean sinking of the flange implies at the softest chest, by geometry_tolerance_n or
+    more, is a lie (True)."""
+    n = reading.z_m.size
+    lie = np.zeros(n, np.bool_)
+    blocks = g.ring_z_m.shape[1]
+    for i in range(n):
+        if not (sensed.controlled[i] and sensed.arrived[i] and sensed.finite[i]):
+            continue
+        if now - contact_since[i] < lim.geometry_settle_s:
+            continue
+        if math.isnan(g.block_start_s[i]):
+            g.block_start_s[i] = now
+        g.sum_z_m[i] += reading.z_m[i]
+        g.sum_force_n[i] += reading.force_raw_n[i]
+        g.count[i] += 1
+        if now - g.block_start_s[i] < lim.geometry_block_s:
+            continue
+        slot = g.blocks[i] % blocks
+        g.ring_z_m[i, slot] = g.sum_z_m[i] / g.count[i]
+        g.ring_force_n[i, slot] = g.sum_force_n[i] / g.count[i]
+        g.blocks[i] += 1
+        g.sum_z_m[i] = g.sum_force_n[i] = 0.0
+        g.count[i] = 0
+        g.block_start_s[i] = now
+        if g.blocks[i] < blocks:
+            continue
+        z_mean, force_mean = 0.0, 0.0
+        for b in range(blocks):
+            z_mean += g.ring_z_m[i, b] / blocks
+            force_mean += g.ring_force_n[i, b] / blocks
+        if g.blocks[i] == blocks:
+            g.reference_z_m[i], g.reference_force_n[i] = z_mean, force_mean
+            continue
+        g.gap_n[i] = (lim.min_stiffness_n_per_m * (g.reference_z_m[i] - z_mean)
+                      - (force_mean - g.reference_force_n[i]))
+        lie[i] = g.gap_n[i] >= lim.geometry_tolerance_n
+    return lie
 
 
 @kernel

@@ -295,7 +295,8 @@ def test_the_pipeline_runs_a_re_zero_cycle_and_restarts_its_filter_at_the_zeroed
     from auscult.safety.state import State
     from supervisor_bench import limits_with
 
-    short = limits_with(drift__sensor_rate_n_per_s=1.0, drift__force_budget_n=5.0, approach__speed_m_per_s=0.02)
+    short = limits_with(drift__sensor_rate_n_per_s=1.0, drift__force_budget_n=5.0, approach__speed_m_per_s=0.02,
+                        drift__clearance_m=0.005)
     line = DeployLine(robot, short)
     pipe = DeployPipeline(line, short, load_controller("pi", None, robot, 500.0, short.force.desired_n), DT_S)
     q = line.joints_at(line.reference_z_m + 0.002)

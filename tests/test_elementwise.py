@@ -27,14 +27,16 @@ KERNELS = {
     "goal": (smoother._goal_form, ["float"] * 10 + ["dt"]),
     "accept": (smoother._accept_form, ["bool"] + ["float"] * 11),
     "kalman": (force_filter._kalman_step, ["float"] * 6 + ["bool"] + ["float"] * 3 + ["dt"]),
-    "sense": (supervisor_checks.sense, [CHECK_LIMITS, "now", "state", supervisor_checks.Reading, "float", "float"]),
+    "sense": (supervisor_checks.sense, [CHECK_LIMITS, "now", "state", supervisor_checks.Reading, "float", "float",
+                                        "float"]),
     "checks": (supervisor_checks.checks, [CHECK_LIMITS, "now", "state", supervisor_checks.Reading, supervisor_checks.Sensed,
                                     supervisor_checks.SensorMemory, supervisor_checks.Motion, supervisor_checks.Contact,
                                     supervisor_checks.Command, supervisor_checks.Requests]),
     "kinematic": (supervisor_checks.kinematic, [CHECK_LIMITS] + ["float"] * 6),
     "at_rest": (supervisor_checks.at_rest, ["float"] * 4),
 }
-"""Every kernel of the safety layer and what each argument holds: per-robot floats, masks, counters or states, a
+"""Every kernel of the safety layer (but `geometry`, whose block ring is (N, blocks): tests/test_geometry_check.py)
+and what each argument holds: per-robot floats, masks, counters or states, a
 group of them (a NamedTuple, by its fields' annotations), or one value for all (limits, the clock, the period)."""
 _KIND_OF_ANNOTATION = {"BoolArray": "bool", "NDArray[np.int64]": "count", "Array": "float"}
 

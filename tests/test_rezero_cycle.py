@@ -18,7 +18,7 @@ from auscult.safety.state import State
 
 # 10 N at 1 N/s: a 10 s hold budget (twice the 4.5 s re-approach, the least the limits allow), so a test sees whole
 # cycles.
-LIMITS = limits_with(drift__sensor_rate_n_per_s=1.0, drift__force_budget_n=10.0)
+LIMITS = limits_with(drift__sensor_rate_n_per_s=1.0, drift__force_budget_n=10.0, drift__clearance_m=0.005)
 HOLD_TICKS = round(LIMITS.drift.hold_s / DT_S)
 STILL_TICKS = math.ceil(LIMITS.drift.still_s / DT_S)  # the first tick at or past still_s
 POSE_M = SITE_Z_M + 2 * LIMITS.patient.max_amplitude_m + LIMITS.drift.clearance_m
@@ -61,6 +61,7 @@ def test_a_spent_hold_budget_rises_to_the_pose_waits_still_asks_for_a_zeroing_an
     outs = bench.run(2000, force_n=0.0)
     assert all(o.state[0] == State.APPROACH and o.in_cycle[0] and o.rezeros[0] == 1 for o in outs)
     assert outs[-1].speed_m_per_s[0] == pytest.approx(-LIMITS.approach.speed_m_per_s)
+    bench.run(math.ceil(LIMITS.approach.contact_persist_s / DT_S), force_n=LIMITS.approach.contact_detect_n)
     back = bench.tick(force_n=LIMITS.approach.contact_detect_n)
     assert back.state[0] == State.TRACK and back.controller_in_charge[0] and not back.in_cycle[0]
     # The next hold counts from the zeroing, not from the new contact.

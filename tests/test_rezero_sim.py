@@ -24,7 +24,7 @@ def run(tmp_path_factory):
     """One world, no randomisation, a drifting sensor, a 5 s hold budget (a 20 mm/s approach makes the re-approach
     2.25 s, so the limits allow it), 16.5 s under the integral force loop."""
     path = tmp_path_factory.mktemp("limits") / "limits.yaml"
-    path.write_text(yaml.safe_dump(limits_with(drift__sensor_rate_n_per_s=1.0, drift__force_budget_n=5.0,
+    path.write_text(yaml.safe_dump(limits_with(drift__sensor_rate_n_per_s=1.0, drift__force_budget_n=5.0, drift__clearance_m=0.005,
                                                approach__speed_m_per_s=0.02)
                                    .model_dump()))
     core = AuscultationCore(load_robot("ur5e"), resolve_randomization("none", ft_drift_n_per_s=DRIFT_N_PER_S),

@@ -76,6 +76,13 @@ def test_approach_descends_at_the_approach_speed_and_hands_over_at_the_contact_t
     assert_within_mode_limits(LIMITS, outs[0], outs[1:])
     below = bench.tick(force_n=math.nextafter(DETECT_N, 0.0))
     assert below.state[0] == State.APPROACH
+    # Contact is the threshold held for contact_persist_s: a shorter excursion (a noisy sensor's) is not.
+    persist_ticks = math.ceil(LIMITS.approach.contact_persist_s / DT_S)
+    blip = bench.run(persist_ticks, force_n=DETECT_N)
+    assert all(out.state[0] == State.APPROACH for out in blip)
+    bench.tick(force_n=0.0)
+    held = bench.run(persist_ticks, force_n=DETECT_N)
+    assert all(out.state[0] == State.APPROACH for out in held)
     z_contact = bench.z_m[0]
     at = bench.tick(force_n=DETECT_N)
     assert at.state[0] == State.TRACK and at.controller_in_charge[0] and at.faults[0] == 0
@@ -92,6 +99,7 @@ def test_approach_descends_at_the_approach_speed_and_hands_over_at_the_contact_t
 def test_a_measured_height_far_above_the_setpoint_at_contact_retracts_at_once() -> None:
     bench = Bench().approach(SITE_Z_M + 0.01)
     bench.run(20, force_n=0.0)
+    bench.run(math.ceil(LIMITS.approach.contact_persist_s / DT_S), force_n=DETECT_N)
     out = bench.tick(force_n=DETECT_N, z_m=bench.z_m[0] + LIMITS.indentation.max_depth_m + 1e-4)
     assert fault_of(out) == Fault.INDENTATION and out.state[0] == State.RETRACT
 

@@ -32,6 +32,8 @@ approach:
   speed_m_per_s: 0.01        # 10 mm/s: at 8 kN/m our own motion adds 80 N/s, 2.8 N over the 35 ms command delay
   max_accel_m_per_s2: 0.2    # 10 mm/s in 50 ms: a 0.2 kg head reads 0.04 N of inertia (at tracking's 5 m/s², 1 N)
   contact_detect_n: 1.0      # 3σ of the nominal 0.3 N raw noise (less once filtered); below the 4.5 N band bottom
+  contact_persist_s: 0.02    # at wide's 1 N noise the filtered force crosses 1 N in air within 5 s, never for 20 ms
+                             # (docs/safety.md §16); at 10 mm/s into 8 kN/m 20 ms adds 1.6 N
 
 retract:
   max_speed_m_per_s: 0.15    # ≥ 1.5 × the chest's peak speed 2π·0.02/1.5 = 0.084 m/s (docs/safety.md §1)
@@ -50,6 +52,9 @@ contact:
 
 sensor_check:
   max_force_step_n: 6.0      # a bias jump; 4σ of a 1 N-noise sample-to-sample difference (wide preset's worst)
+  geometry_settle_s: 1.0     # the hand-over's force rise is over (as the deploy summary's settling)
+  geometry_window_s: 12.0    # two of the slowest 6 s breaths; blocks of 2 s
+  geometry_tolerance_n: 8.0  # above the 6.1 N largest fault-free gap of 100 60 s `wide` episodes (docs/safety.md §8b)
 
 joint_command:
   max_tracking_error_rad: 0.03   # 35 ms of lag at 0.2 rad/s is 0.007 rad; 0.03 rad is ~1.5 cm at the flange
@@ -61,10 +66,11 @@ joint_command:
 drift:                       # the hold budget against a drifting F/T reading (docs/safety.md §16)
   sensor_rate_n_per_s: 0.1   # twice the wide preset's ±0.05 N/s (an assumption: UR states no drift; measure yours)
   force_budget_n: 3.0        # with the rate: a re-zero cycle every 30 s of hold; true force ≤ soft limit + 3 N
-  clearance_m: 0.005         # zero 5 mm above the chest's highest reach, as the start-up zeroing does
+  clearance_m: 0.015         # 15 mm above 2·α_max: `wide`'s 3σ breaths reach 2·α_max + 5 mm (with the heartbeat)
   still_s: 0.2               # the arm at rest for 200 ms (the driver's zeroing averages the sensor's last samples)
 
 patient:                     # the envelope these limits are checked against
   max_amplitude_m: 0.02      # deep breathing 10–20 mm; the wide preset's 15 mm plus its 30 % amplitude variability
   min_period_s: 1.5          # 40 breaths/min: the wide preset's 2 s minus its 20 % period variability, and more
   max_stiffness_n_per_m: 8000.0  # the wide preset's stiffest chest (docs/safety.md §1's 8 kN/m case)
+  min_stiffness_n_per_m: 1500.0  # the wide preset's softest chest (the paper's test range starts there too)

@@ -238,3 +238,93 @@ def run_safety_benchmark(episodes: int = 100, kinds: Sequence[str] | None = None
     bench = SafetyBenchmark(episodes, seed, label, config.spring_mount, len(available_cores()),
                             time.perf_counter() - start, figures)
     return bench, all_results
+
+
+@dataclass(frozen=True)
+class GeometryBench:
+    """The geometric check (docs/safety.md §8b) on fault-free episodes: how often it calls a true sensor a liar."""
+
+    randomize: str
+    controller: str
+    episodes: int
+    seconds: float
+    seed: int
+    tolerance_n: float
+    false_lies: int
+    """Episodes in which SENSOR_LIE was raised: every one is a false alarm (no fault, no bias or drift)."""
+    geometry_lies: int
+    """Of those, the ones the geometric check raised (its gap at the tolerance; the others are the innovation
+    test's)."""
+    compared: int
+    """Episodes in which the check made at least one comparison (its reference window completed in contact)."""
+    ended_by: dict[str, int]
+    """Episodes ended by any flag, by the flags of their first flagged tick."""
+    gap_p50_n: float | None
+    gap_p99_n: float | None
+    gap_max_n: float | None
+    """Of each compared episode's largest implied-minus-sensed rise [N]: the margin under the tolerance."""
+    wall_s: float
+
+
+GEOMETRY_CONTROLLERS = ("policy", "pi_feedforward", "integral")
+"""The controllers `run_geometry_bench` drives with: the shipped policy (trained on `wide`), the designed baseline
+(told each world's latency; tuned at 3800 N/m, it rings on soft chests) or the fault harness's stand-in."""
+
+
+def run_geometry_bench(randomize: str = "wide", episodes: int = 100, seconds: float = 60.0, seed: int = 0,
+                       controller: str = "policy", safety_limits: str = "ur5e",
+                       batch_size: int = 128) -> GeometryBench:
+    """Fault-free episodes, the F/T read-out's bias and drift pinned to 0 (so any SENSOR_LIE is false), each `seconds`
+    long in contact from the start; the largest gap each episode's check saw."""
+    from auscult.controllers.bundle import DEFAULT_BUNDLE_DIR, load_bundle
+    from auscult.controllers.context import ControllerContext
+    from auscult.controllers.policy import PolicyController
+    from auscult.controllers.registry import BASELINES
+    from auscult.safety.fault import Fault
+
+    if controller not in GEOMETRY_CONTROLLERS:
+        raise ConfigError(f"--controller: {controller!r} is not one of {', '.join(GEOMETRY_CONTROLLERS)}")
+    start = time.perf_counter()
+    randomization = load_randomization(randomize).pinned(ft_bias_n=0.0, ft_drift_n_per_s=0.0)
+    largest, false_lies, geometry_lies, ended_by = [], 0, 0, {}
+    for batch in range(-(-episodes // batch_size)):
+        n = min(batch_size, episodes - batch * batch_size)
+        config = EnvConfig(episode_length_s=seconds + 1.0, safety_limits=safety_limits)
+        bundle = load_bundle(DEFAULT_BUNDLE_DIR) if controller == "policy" else None
+        if bundle is not None:
+            config = config.fixed_by_policy(bundle.manifest.fixed_env(), "the shipped policy")
+        core = AuscultationCore(load_robot("ur5e"), randomization, config, num_worlds=n,
+                                seed=_seed_for(seed, "geometry", batch))
+        if controller == "integral":
+            loop: Controller = IntegralForceController()
+        elif bundle is not None:
+            loop = PolicyController(bundle)
+        else:
+            baseline = BASELINES[controller]
+            loop = baseline.build(baseline.config_cls(), ControllerContext.for_env(
+                config, core.params["command_latency_s"], core.nominal_mount_stiffness_n_per_m))
+        loop.reset(np.ones(n, dtype=bool))
+        worst = np.full(n, -np.inf)
+        first = np.zeros(n, dtype=np.int64)
+        by_geometry = np.zeros(n, dtype=bool)
+        for _ in range(int(round(seconds / core.config.control_dt_s))):
+            result = core.step(loop.act(core.actor_observation()))
+            if result.info["handed_over"].any():  # after a re-zero cycle
+                loop.reset(result.info["handed_over"])
+            gap = core.supervisor.geometry_gap_n
+            worst = np.where(np.isfinite(gap), np.maximum(worst, gap), worst)
+            faults = result.info["faults"]
+            new = (first == 0) & (faults != 0)
+            by_geometry |= new & (gap >= core.limits.sensor_check.geometry_tolerance_n)
+            first = np.where(new, faults, first)
+        lied = (first & int(Fault.SENSOR_LIE)) != 0
+        false_lies += int(np.count_nonzero(lied))
+        geometry_lies += int(np.count_nonzero(lied & by_geometry))
+        for mask in first[first != 0]:
+            key = ",".join(f.name for f in Fault if int(mask) & f)
+            ended_by[key] = ended_by.get(key, 0) + 1
+        largest += [float(g) for g in worst if np.isfinite(g)]
+    q = (lambda p: float(np.percentile(largest, p))) if largest else (lambda p: None)
+    return GeometryBench(randomize, controller, episodes, seconds, seed, core.limits.sensor_check.geometry_tolerance_n,
+                         false_lies, geometry_lies, len(largest), dict(sorted(ended_by.items())), q(50), q(99), q(100),
+                         time.perf_counter() - start)

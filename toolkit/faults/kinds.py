@@ -341,7 +341,7 @@ class BiasJump(FaultKind):
 class BiasDrift(FaultKind):
     name, summary = FaultName.BIAS_DRIFT, "the sensor's reading drifts low at 0.5–3 N/s"
     lies_about_force = True
-    expected = Fault.WORKSPACE | Fault.INDENTATION | Fault.END_OF_TRAVEL
+    expected = Fault.SENSOR_LIE | Fault.WORKSPACE | Fault.INDENTATION | Fault.END_OF_TRAVEL
     rates_n_per_s = (0.5, 3.0)
 
     def window_s(self, ctx):
@@ -358,7 +358,8 @@ class BiasDrift(FaultKind):
     def detection_bound_s(self, p, ctx):
         """When the drift's lie stops growing on the chest, from the last zeroing (or the injection): the hold budget
         lifts the head `drift.hold_s` after the sensor was zeroed, re-zeroes and comes back with the lie removed; the
-        contact timeout ends any contact. Before either, the geometric limits may end it (the setpoint reaches the
+        contact timeout ends any contact. Before either, the geometric check may see it (`geometry_s`), or the
+        geometric limits may end it (the setpoint reaches the
         workspace floor, |z_min| below the end-exhale touch height, after k·|z_min|/rate, or the indentation limit
         after k·max_depth/rate: the controller holds the reading, so the setpoint sinks at rate/k) and, with a spring
         mount, its end-of-travel switch (the true force reaches the switch force after (switch − target)/rate, read
@@ -372,7 +373,7 @@ class BiasDrift(FaultKind):
         depth_s = k * lim.indentation.max_depth_m / rate + ctx.period_s
         switch_s = np.maximum(ctx.switch_force_n - ctx.desired_force_n, 0.0) / rate + ctx.dt_s + ctx.period_s
         hold_s = min(lim.drift.hold_s, lim.contact.max_duration_s)
-        first_s = np.minimum.reduce([floor_s, depth_s, switch_s])
+        first_s = np.minimum.reduce([floor_s, depth_s, switch_s, geometry_s(ctx, rate)])
         return np.minimum(first_s, hold_s) + leave_s(ctx)
 
     def detection_deadline_s(self, p, ctx):
@@ -399,6 +400,19 @@ class SlowDrift(BiasDrift):
 
     def draw(self, rng, ctx, world):
         return {"rate_n_per_s": float(rng.uniform(0.1, 1.0) * ctx.limits.drift.sensor_rate_n_per_s)}
+
+
+def geometry_s(ctx: WorldContext, rate_n_per_s: np.ndarray) -> np.ndarray:
+    """When the geometric check (docs/safety.md §8b) has seen a drift of the episode's first contact, from the
+    episode's start in contact (so at least from the injection): its reference window is complete geometry_settle_s
+    + W after it; the controller holds the sensed force, so the window-mean flange sinks by rate/k per second and the
+    check's gap grows at rate·k_min/k per second of drift after the reference (or after the injection, behind a
+    window's mean: at most W later); it trips once the gap reaches the tolerance against a breathing residual of up to
+    the tolerance the other way (the residual the tolerance is set above, on fault-free `wide` episodes), i.e. a gap
+    of twice the tolerance, at the end of the block that shows it."""
+    check, k_min = ctx.limits.sensor_check, ctx.limits.patient.min_stiffness_n_per_m
+    grow_s = 2 * check.geometry_tolerance_n * ctx.stiffness_n_per_m / (k_min * rate_n_per_s)
+    return check.geometry_settle_s + 2 * check.geometry_window_s + grow_s + check.geometry_block_s
 
 
 def leave_s(ctx: WorldContext) -> np.ndarray:
