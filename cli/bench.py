@@ -194,6 +194,8 @@ def bench_soak(
     out: Annotated[Path | None, typer.Option(help="Folder for the MCAP, the summaries and soak.json (default: a new "
                                              "temporary folder).")] = None,
     json_out: Annotated[bool, typer.Option("--json", help="Print JSON instead of a table.")] = False,
+    drift: Annotated[float, typer.Option(help="The twin's F/T reading also drifts low at this rate for the whole run "
+                                         "\\[N/s] (0: none); its true force is held to the drift bound.")] = 0.0,
 ) -> None:
     """A dry run held for minutes with faults at random intervals answered by a scripted operator: time in TRACK,
     % in band, each fault's detection and response, loop rate and compute per minute, memory growth, the MCAP."""
@@ -206,6 +208,7 @@ def bench_soak(
 
     require("--minutes", minutes, above=0.0)
     require("--seed", seed, at_least=0)
+    require("--drift", drift, at_least=0.0)
     folder = out or Path(tempfile.mkdtemp(prefix="auscult-soak-"))
     bar = tqdm(total=round(60 * minutes), unit="s", desc="soak", leave=False)
 
@@ -215,7 +218,7 @@ def bench_soak(
         bar.refresh()
 
     try:
-        report = run_soak(minutes, seed, folder, progress)
+        report = run_soak(minutes, seed, folder, progress, drift)
     finally:
         bar.close()
     typer.echo(json.dumps(asdict(report) | {"passed": report.passed}, indent=2) if json_out

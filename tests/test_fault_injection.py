@@ -144,6 +144,14 @@ def test_detection_bounds_follow_from_the_limits() -> None:
     bound = KINDS["slow_drift"].stated_bound({"rate_n_per_s": 0.1 * one}, ctx).bound_n[0]
     assert bound == pytest.approx(15.0 + 3 * 0.3 + 0.1 * (30.0 + leave))
     assert bound <= 20.0
+    # A bias jump the innovation test may miss is held to the lie form (hard + 3σ + bias); one it must see, to the
+    # first form.
+    jump = KINDS["bias_jump"]
+    small, large = ({"bias_n": b * one} for b in (3.0, 18.0))
+    assert jump.threshold_n(ctx)[0] > 3.0 and jump.threshold_n(ctx)[0] < 18.0
+    assert jump.stated_bound(small, ctx).bound_n[0] == pytest.approx(15.0 + 3 * 0.3 + 3.0)
+    assert jump.stated_bound(large, ctx).bound_n[0] == pytest.approx(
+        force_bound_n(15.0, 3800.0, LIMITS.tracking.max_speed_m_per_s + 0.0157, DT_S, 0.037))
 
 
 # -- realisable profiles -----------------------------------------------------------------------------------------------

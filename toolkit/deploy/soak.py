@@ -7,7 +7,10 @@ the dashboard's play when a foreign publisher had the program stopped. It sample
 and the MCAP's size every few seconds, and at the end reads the run's summary, the twin's report and the MCAP.
 
 Faults, one every 35-55 s from 20 s in, in shuffled rounds: a wrench dropout, a force spike, a program stop (its
-play comes from the twin after 2 s; the re-arm from this operator) and a foreign command publisher for 3 s.
+play comes from the twin after 2 s; the re-arm from this operator) and a foreign command publisher for 3 s. With
+`drift_n_per_s` the twin's F/T reading also drifts low at that rate for the whole run, which the hold budget's
+re-zero cycles answer (docs/safety.md §16): the soak then also holds the twin's largest true force to the drift form
+of the bound, stated before the run.
 """
 
 from __future__ import annotations
@@ -56,6 +59,13 @@ class SoakReport:
     """(seconds since motion, resident MB of the runtime's process) every SAMPLE_PERIOD_S."""
     rss_growth_mb: float | None = None
     """Resident memory at the end less at one minute in (after the first minute's warm-up)."""
+    drift_n_per_s: float = 0.0
+    drift_bound_n: float | None = None
+    """The drift form of the bound for the twin's drift, stated before the run (None without a drift)."""
+    true_force_max_n: float | None = None
+    rezero_cycles: int = 0
+    time_in_rezero_cycles_s: float = 0.0
+    duty_cycle_pct: float | None = None
     mcap: dict[str, Any] = field(default_factory=dict)
     checks: dict[str, bool] = field(default_factory=dict)
 
@@ -117,15 +127,37 @@ class Operator:
         self._thread.join(timeout=10.0)
 
 
-def run_soak(minutes: float, seed: int, out_dir: Path, progress: Any = None) -> SoakReport:
+def drift_bound_n(rate_n_per_s: float, seed: int) -> float:
+    """The drift form of the bound (auscult.faults.kinds.BiasDrift.stated_bound) for the twin's patient at `rate`."""
+    import numpy as np
+
+    from auscult.env_config import EnvConfig
+    from auscult.faults.kinds import KINDS
+    from auscult.faults.vocabulary import FaultName
+    from auscult.faults.world import WorldContext
+    from auscult.randomization import load_randomization
+    from auscult.robots import load_robot
+    from auscult.sim.core import AuscultationCore
+
+    core = AuscultationCore(load_robot("ur5e"), load_randomization("paper"), EnvConfig(), num_worlds=1, seed=seed)
+    stated = KINDS[FaultName.BIAS_DRIFT].stated_bound({"rate_n_per_s": np.array([rate_n_per_s])},
+                                                      WorldContext.of(core))
+    return float(stated.bound_n[0])
+
+
+def run_soak(minutes: float, seed: int, out_dir: Path, progress: Any = None, drift_n_per_s: float = 0.0) -> SoakReport:
     if not (math.isfinite(minutes) and minutes > 0):
         raise ConfigError(f"--minutes must be positive, got {minutes}")
+    if not (math.isfinite(drift_n_per_s) and drift_n_per_s >= 0):
+        raise ConfigError(f"--drift must be finite and >= 0, got {drift_n_per_s}")
     rclpy = ros_io.require_ros()
     from auscult.robots import load_robot
 
     robot = load_robot("ur5e")
     out_dir.mkdir(parents=True, exist_ok=True)
     faults = schedule(minutes, seed)
+    if drift_n_per_s > 0:
+        faults.append(f"bias_drift@0:{60.0 * minutes:g}={drift_n_per_s:g}")
     lease = ros_io.DomainLease()
     env = ros_io.localhost_only_env(lease.domain_id)
     os.environ.update(env)
@@ -148,7 +180,8 @@ def run_soak(minutes: float, seed: int, out_dir: Path, progress: Any = None) -> 
                                   text=True, start_new_session=True)
         operator = Operator(deploy, out_dir / "rearm",
                             lambda: ros_io.call_trigger(node, play_service, timeout_s=2.0) is True)
-        report = SoakReport(minutes, seed, None)
+        report = SoakReport(minutes, seed, None, drift_n_per_s=drift_n_per_s,
+                            drift_bound_n=drift_bound_n(drift_n_per_s, seed) if drift_n_per_s > 0 else None)
         mcap = out_dir / "run.mcap"
         started = None
         while deploy.poll() is None:
@@ -191,10 +224,16 @@ def _judge(report: SoakReport, out_dir: Path, operator: Operator) -> SoakReport:
     report.true_force_within_band_pct = (summary.get("true_force") or {}).get("within_band_pct")
     report.filtered_force_within_band_pct = (summary.get("filtered_force") or {}).get("within_band_pct")
     report.per_minute = summary.get("loop_per_minute", [])
+    report.true_force_max_n = twin.get("max_contact_force_n")
+    report.rezero_cycles = summary.get("rezero_cycles", 0)
+    report.time_in_rezero_cycles_s = summary.get("time_in_rezero_cycles_s", 0.0)
+    report.duty_cycle_pct = summary.get("duty_cycle_pct")
     responses = summary.get("responses", [])
     foreign = summary.get("foreign_publishers", [])
     for injected in twin.get("faults_injected", []):
         kind = injected["kind"]
+        if kind == "bias_drift":  # the run-long drift: the hold budget answers it, judged by its bound below
+            continue
         since = injected.get("publishing_since_unix_s", injected["at_unix_s"])
         if kind == "foreign_command":
             answer = next((f for f in foreign if f["latched_unix_s"] >= since - 1e-3), None)
@@ -227,6 +266,9 @@ def _judge(report: SoakReport, out_dir: Path, operator: Operator) -> SoakReport:
         # A code issued as the run's duration ran out may be left unanswered; every other one must have re-armed.
         "every re-arm code issued was accepted (the last one may be cut by the duration)": 0 < accepted >= issued - 1,
     }
+    if report.drift_bound_n is not None:
+        report.checks["the twin's largest true force below the drift bound"] = (
+            report.true_force_max_n is not None and report.true_force_max_n <= report.drift_bound_n)
     (out_dir / "soak.json").write_text(json.dumps(asdict(report) | {"passed": report.passed}, indent=2) + "\n",
                                        encoding="utf-8")
     return report
@@ -257,6 +299,10 @@ def format_soak(report: SoakReport) -> str:
     lines.append(f"time in TRACK {track:.1f} s of {total:.1f} s ({100 * track / max(total, 1e-9):.1f} %); settled "
                  f"steps in band: true force {report.true_force_within_band_pct}, filtered "
                  f"{report.filtered_force_within_band_pct} %")
+    if report.drift_bound_n is not None:
+        lines.append(f"drift {report.drift_n_per_s:g} N/s: {report.rezero_cycles} re-zero cycles "
+                     f"({report.time_in_rezero_cycles_s:.1f} s in them, on the chest {report.duty_cycle_pct} %), largest "
+                     f"true force {report.true_force_max_n:.2f} N against the drift bound {report.drift_bound_n:.2f} N")
     lines.append("minute   rate Hz   period p99 ms   compute p50 / p99 / max ms   overruns")
     for i, m in enumerate(report.per_minute):
         lines.append(f"{i + 1:>6}   {m['achieved_hz']:7.1f}   {m['period_p99_ms']:13.2f}   "

@@ -325,6 +325,16 @@ class BiasJump(FaultKind):
     def detection_deadline_s(self, p, ctx):
         return np.where(p["bias_n"] >= self.threshold_n(ctx), self.detection_bound_s(p, ctx), np.inf)
 
+    def stated_bound(self, p, ctx):
+        """A jump the innovation test is guaranteed to see is held to the first form (seen in its first sample, then
+        the response); a smaller one may go unseen, and then the lie form holds: the reading stays below the hard
+        limit, so F_true ≤ hard + 3σ + bias, until the hold budget's zeroing removes the bias (docs/safety.md §16)."""
+        stated = super().stated_bound(p, ctx)
+        lie_n = ctx.limits.force.hard_limit_n + 3.0 * ctx.force_noise_n + p["bias_n"]
+        unseen = p["bias_n"] < self.threshold_n(ctx)
+        return StatedBound(stated.stiffness_n_per_m, stated.approach_speed_m_per_s, stated.detect_s,
+                           np.where(unseen, np.minimum(lie_n, stated.bound_n), stated.bound_n), stated.deadline_s)
+
     @staticmethod
     def threshold_n(ctx: WorldContext) -> np.ndarray:
         """The smallest bias jump the innovation test is guaranteed to see in its first sample: its threshold, plus
