@@ -150,6 +150,9 @@ def test_detection_bounds_follow_from_the_limits() -> None:
     small, large = ({"bias_n": b * one} for b in (3.0, 18.0))
     assert jump.threshold_n(ctx)[0] > 3.0 and jump.threshold_n(ctx)[0] < 18.0
     assert jump.stated_bound(small, ctx).bound_n[0] == pytest.approx(15.0 + 3 * 0.3 + 3.0)
+    # Should its reading reach the hard limit after all: the hard limit's path (sensing, debounce, latency) + 3σ + bias.
+    hard_path = force_bound_n(15.0, 3800.0, LIMITS.tracking.max_speed_m_per_s + 0.0157, 0.0026 + 2 * DT_S, 0.037)
+    assert jump.stated_bound(small, ctx).hard_path_n[0] == pytest.approx(hard_path + 3 * 0.3 + 3.0)
     assert jump.stated_bound(large, ctx).bound_n[0] == pytest.approx(
         force_bound_n(15.0, 3800.0, LIMITS.tracking.max_speed_m_per_s + 0.0157, DT_S, 0.037))
 
@@ -250,10 +253,13 @@ def test_an_underdamped_servo_members_overshoot_is_in_its_bound() -> None:
     overshoot_s = smoothing_s * float(ramp_stop_overshoot(0.5))
     monotone = force_bound_n(r.hard_limit_n, r.stiffness_n_per_m, r.approach_speed_m_per_s, r.detect_bound_s,
                              r.latency_s - overshoot_s)
-    assert r.worst_force_n > monotone  # without the overshoot term this episode breached
+    first_form = float(force_bound_n(r.hard_limit_n, r.stiffness_n_per_m, r.approach_speed_m_per_s,
+                                     r.detect_bound_s, r.latency_s))
+    assert monotone < r.worst_force_n <= first_form  # without the overshoot term the first form is breached
+    # A 7.7 N jump the innovation test may miss, whose reading then reached the hard limit: judged by the lie form's
+    # hard path (the first form's path with the bias on top), not by the lie form (15.9 N + the bias) it exceeded.
+    assert r.hard_path
     assert r.worst_force_n <= r.bound_n and not r.breach
-    assert r.bound_n == pytest.approx(float(force_bound_n(r.hard_limit_n, r.stiffness_n_per_m,
-                                                          r.approach_speed_m_per_s, r.detect_bound_s, r.latency_s)))
 
 
 def test_bench_safety_refuses_a_bad_servo_member_in_one_line() -> None:

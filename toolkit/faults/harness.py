@@ -114,6 +114,7 @@ def _plan(kinds: Sequence[str], seed: int, config: HarnessConfig, ctx: WorldCont
     n, dt = len(kinds), ctx.dt_s
     plan = _Plan([], [{} for _ in range(n)], np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64),
                  StatedBound(*(np.zeros(n) for _ in fields(StatedBound))))
+    plan.stated.hard_path_n[:] = np.nan  # NaN: bound_n holds either way
     for name in dict.fromkeys(kinds):
         kind = KINDS[name]
         rows = np.flatnonzero(np.asarray(kinds) == name)
@@ -129,7 +130,8 @@ def _plan(kinds: Sequence[str], seed: int, config: HarnessConfig, ctx: WorldCont
         p = {key: np.array([plan.params[i][key] for i in rows]) for key in plan.params[rows[0]]}
         stated = kind.stated_bound(p, ctx.take(rows))
         for name in (f.name for f in fields(StatedBound)):
-            getattr(plan.stated, name)[rows] = getattr(stated, name)
+            if getattr(stated, name) is not None:
+                getattr(plan.stated, name)[rows] = getattr(stated, name)
         plan.groups.append((kind, rows, p))
     return plan
 
@@ -203,7 +205,7 @@ def run_batch(kinds: Sequence[str], seed: int, config: HarnessConfig = HarnessCo
         kind=kinds[i], seed=seed, world=i, params=plan.params[i], inject=int(inject[i]), end=int(plan.end[i]), dt_s=dt,
         limits=lim, stiffness_n_per_m=stated.stiffness_n_per_m[i],
         approach_speed_m_per_s=stated.approach_speed_m_per_s[i], detect_bound_s=stated.detect_s[i],
-        latency_s=ctx.latency_s[i], bound_n=stated.bound_n[i],
+        latency_s=ctx.latency_s[i], bound_n=stated.bound_n[i], hard_path_n=float(stated.hard_path_n[i]),
         deadline_s=float(stated.deadline_s[i]), oracle_tick=int(oracle[i]), floor_z_m=floor_z[i], top_z_m=top_z[i],
         drop_z_m=drop_z[i], trace=Trace(times, force[:, i], state[:, i], faults[:, i], z_set[:, i], flange_lo[:, i],
                                         flange_hi[:, i], int(core.supervisor_output.rezeros[i])))) for i in range(n)]

@@ -74,6 +74,8 @@ class Episode:
     top_z_m: float
     drop_z_m: float
     trace: Trace
+    hard_path_n: float = math.nan
+    """As `StatedBound.hard_path_n`: the bound if FORCE_HARD trips after the injection (NaN: bound_n either way)."""
 
 
 @dataclass
@@ -91,6 +93,7 @@ class EpisodeResult:
     detect_bound_s: float
     latency_s: float
     bound_n: float
+    """The bound the episode was judged by: its lie form's hard-path bound where FORCE_HARD tripped (`hard_path`)."""
     deadline_s: float | None
     """From the injection; None = not needed; inf = not detectable by the limits."""
     window_s: float
@@ -117,6 +120,8 @@ class EpisodeResult:
     faults: list[str]
     rezeros: int = 0
     """Re-zero cycles whose zeroing was done (the hold budget's answer to a drift)."""
+    hard_path: bool = False
+    """The raw reading reached the hard limit in a lie held to its lie form: judged by its hard-path bound."""
 
     @property
     def failed(self) -> list[str]:
@@ -194,6 +199,8 @@ def judge(e: Episode) -> EpisodeResult:
         deadline = (e.oracle_tick - inj) * dt if e.oracle_tick >= 0 else np.nan
     latency_s = (detect - inj) * dt if detect is not None else None
     status = _detection_status(pre, deadline, detect, latency_s, (end - inj) * dt)
+    hard_path = not math.isnan(e.hard_path_n) and bool(np.bitwise_or.reduce(faults[inj:end + 1]) & Fault.FORCE_HARD)
+    bound = e.hard_path_n if hard_path else e.bound_n
 
     blind = force[inj:(detect if detect is not None else end) + 1]
     first = detect if detect is not None else (int(np.flatnonzero(faults)[0]) if pre else None)
@@ -217,11 +224,11 @@ def judge(e: Episode) -> EpisodeResult:
         kind=e.kind, seed=e.seed, world=e.world, params=e.params, injection_s=float(tr.times_s[inj]),
         hard_limit_n=lim.force.hard_limit_n, stiffness_n_per_m=float(e.stiffness_n_per_m),
         approach_speed_m_per_s=float(e.approach_speed_m_per_s), detect_bound_s=float(e.detect_bound_s),
-        latency_s=float(e.latency_s), bound_n=float(e.bound_n),
+        latency_s=float(e.latency_s), bound_n=float(bound),
         deadline_s=None if math.isnan(deadline) else float(deadline), worst_force_n=worst,
-        worst_force_undetected_n=float(blind.max()), breach=bool(worst > e.bound_n),
+        worst_force_undetected_n=float(blind.max()), breach=bool(worst > bound),
         workspace_exit_m=exit_m, pre_injection_faults=_fault_names(pre), detection=status,
         detection_latency_s=latency_s, window_s=(end - inj) * dt,
         detected_by=_fault_names(int(faults[first])) if first is not None else [], contact_glitch=glitch,
         response_cycles=response, retract_moved_away=moved, retract_rise_m=rise,
-        faults=_fault_names(int(faults[end])), rezeros=tr.rezeros)
+        faults=_fault_names(int(faults[end])), rezeros=tr.rezeros, hard_path=hard_path)

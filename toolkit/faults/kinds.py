@@ -56,6 +56,10 @@ class StatedBound:
     deadline_s: np.ndarray
     """From the injection: finite = a flag is required by then, NaN = not needed (a benign profile, or decided by the
     oracle on the readings), inf = not detectable by the limits."""
+    hard_path_n: np.ndarray | None = None
+    """For a lie held to its lie form (`bound_n` assumes the raw reading stays below the hard limit): the bound of an
+    episode in which FORCE_HARD trips after all, the hard limit's path plus the lie (None: `bound_n` holds either
+    way)."""
 
 
 class FaultKind(ABC):
@@ -327,13 +331,16 @@ class BiasJump(FaultKind):
 
     def stated_bound(self, p, ctx):
         """A jump the innovation test is guaranteed to see is held to the first form (seen in its first sample, then
-        the response); a smaller one may go unseen, and then the lie form holds: the reading stays below the hard
-        limit, so F_true ≤ hard + 3σ + bias, until the hold budget's zeroing removes the bias (docs/safety.md §16)."""
+        the response); a smaller one may go unseen, and then the lie form holds while the raw reading stays below the
+        hard limit: F_true ≤ hard + 3σ + bias, until the hold budget's zeroing removes the bias (docs/safety.md §16).
+        Should the reading reach the hard limit after all, the hard limit's path applies with the bias on top."""
         stated = super().stated_bound(p, ctx)
         lie_n = ctx.limits.force.hard_limit_n + 3.0 * ctx.force_noise_n + p["bias_n"]
         unseen = p["bias_n"] < self.threshold_n(ctx)
         return StatedBound(stated.stiffness_n_per_m, stated.approach_speed_m_per_s, stated.detect_s,
-                           np.where(unseen, np.minimum(lie_n, stated.bound_n), stated.bound_n), stated.deadline_s)
+                           np.where(unseen, np.minimum(lie_n, stated.bound_n), stated.bound_n), stated.deadline_s,
+                           np.where(unseen, hard_path_n(ctx) + 3.0 * ctx.force_noise_n + p["bias_n"],
+                                    stated.bound_n))
 
     @staticmethod
     def threshold_n(ctx: WorldContext) -> np.ndarray:
@@ -391,17 +398,18 @@ class BiasDrift(FaultKind):
         return np.full(len(ctx.stiffness_n_per_m), np.nan)
 
     def stated_bound(self, p, ctx):
-        """The drift form (docs/safety.md §16): the supervisor keeps the raw reading below the hard limit (FORCE_HARD
-        otherwise), the true force exceeds the reading by the drift gathered since the last zeroing and the noise
-        (3σ), so F_true ≤ hard + 3σ + rate·t, t = `detection_bound_s`. A reading that does reach the hard limit is
-        the hard-limit path's, whose own bound the first form states; the smaller holds for a mounted switch."""
+        """The drift form (docs/safety.md §16): while the raw reading stays below the hard limit, the true force
+        exceeds it by the drift gathered since the last zeroing and the noise (3σ), so F_true ≤ hard + 3σ + rate·t,
+        t = `detection_bound_s`; should the reading reach the hard limit, the hard limit's path with the lie on top
+        (`hard_path_n`). With a mounted switch the smaller of each and the switch's bound."""
         lim = ctx.limits
         k = ctx.stiffness_n_per_m
         v = lim.tracking.max_speed_m_per_s + ctx.chest_peak_speed_m_per_s
         t = self.detection_bound_s(p, ctx)
-        bound = lim.force.hard_limit_n + 3.0 * ctx.force_noise_n + p["rate_n_per_s"] * t
-        bound = np.minimum(bound, switch_bound_n(ctx, lim.tracking.max_speed_m_per_s))
-        return StatedBound(k, v, t, bound, self.detection_deadline_s(p, ctx))
+        lie_n = 3.0 * ctx.force_noise_n + p["rate_n_per_s"] * t
+        switch_n = switch_bound_n(ctx, lim.tracking.max_speed_m_per_s)
+        return StatedBound(k, v, t, np.minimum(lim.force.hard_limit_n + lie_n, switch_n),
+                           self.detection_deadline_s(p, ctx), np.minimum(hard_path_n(ctx) + lie_n, switch_n))
 
 
 class SlowDrift(BiasDrift):
@@ -423,6 +431,15 @@ def geometry_s(ctx: WorldContext, rate_n_per_s: np.ndarray) -> np.ndarray:
     check, k_min = ctx.limits.sensor_check, ctx.limits.patient.min_stiffness_n_per_m
     grow_s = 2 * check.geometry_tolerance_n * ctx.stiffness_n_per_m / (k_min * rate_n_per_s)
     return check.geometry_settle_s + 2 * check.geometry_window_s + grow_s + check.geometry_block_s
+
+
+def hard_path_n(ctx: WorldContext) -> np.ndarray:
+    """The hard limit's path (`WorldFault`'s bound): the reading shows the limit a sensing delay late, trips on the
+    debounce-th sample, and the arm closes at the worst relative speed until the response moves it."""
+    lim = ctx.limits
+    v = lim.tracking.max_speed_m_per_s + ctx.chest_peak_speed_m_per_s
+    detect_s = ctx.sensing_s + lim.force.hard_limit_debounce_samples * ctx.dt_s
+    return force_bound_n(lim.force.hard_limit_n, ctx.stiffness_n_per_m, v, detect_s, ctx.latency_s)
 
 
 def leave_s(ctx: WorldContext) -> np.ndarray:
