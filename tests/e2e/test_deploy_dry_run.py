@@ -520,17 +520,26 @@ def test_a_long_dry_run_re_zeroes_twice_and_keeps_tracking_in_band(tmp_path, ser
 
 
 def test_a_drifting_sensor_is_re_zeroed_and_the_true_force_stays_below_the_drift_bound(tmp_path, serial):
-    """A twin whose F/T reading drifts low at the declared 0.1 N/s from the first command: the hold budget lifts the
-    head for a zeroing after 30 s, and the largest true force stays below the drift form of the bound, stated here
+    """A twin whose F/T reading drifts low at the declared 0.1 N/s from the first command, under a limits file whose
+    1.2 N budget makes the hold 12 s (the shortest the limits allow is twice the 5.5 s re-approach): the hold budget
+    lifts the head for a zeroing, and the largest true force stays below the drift form of the bound, stated here
     before the run (hard + 3σ + rate·t, t from the zeroing before motion until the head leaves the chest)."""
+    import dataclasses
+
     import numpy as np
+    import yaml
     from auscult.faults.kinds import KINDS
 
-    rate = LIMITS.drift.sensor_rate_n_per_s
-    bound_n = float(KINDS["slow_drift"].stated_bound({"rate_n_per_s": np.array([rate])}, _paper_context()).bound_n[0])
+    limits = LIMITS.model_copy(update={"drift": LIMITS.drift.model_copy(update={"force_budget_n": 1.2})})
+    limits_file = tmp_path / "limits.yaml"
+    limits_file.write_text(yaml.safe_dump(limits.model_dump()))
+    rate = limits.drift.sensor_rate_n_per_s
+    ctx = dataclasses.replace(_paper_context(), limits=load_safety_limits(limits_file))
+    bound_n = float(KINDS["slow_drift"].stated_bound({"rate_n_per_s": np.array([rate])}, ctx).bound_n[0])
     assert bound_n <= 20.0
     folder, summary, twin = _until_reached(
-        tmp_path, _deployed_safely(36.0, "--twin-fault", f"bias_drift@0:36={rate}", timeout_s=100.0),
+        tmp_path, _deployed_safely(20.0, "--safety", str(limits_file), "--twin-fault", f"bias_drift@0:20={rate}",
+                                   timeout_s=70.0),
         lambda summary, _twin: _rezeroed(summary, 1), f"{RATE_GAP}: every run ended before its duration")
     assert twin["max_contact_force_n"] <= bound_n, _diagnosis(twin, folder / "logs")
     print(f"drift bound {bound_n:.2f} N, worst true force {twin['max_contact_force_n']:.2f} N")
