@@ -134,10 +134,11 @@ an expected failure (a clean-clone CI run saw both of two 12 s runs at 500 Hz en
 
 
 def _until_reached(tmp_path: Path, run: Callable[[Path], tuple[dict, dict]],
-                   reached: Callable[[dict, dict], bool], what: str) -> tuple[Path, dict, dict]:
+                   reached: Callable[[dict, dict], bool], what: str,
+                   attempts: int = ATTEMPTS) -> tuple[Path, dict, dict]:
     """(folder, summary, twin) of the first run, in its own folder, whose summary and twin report pass `reached`;
     `run(folder)` deploys into that folder and asserts its end safe."""
-    for attempt in range(ATTEMPTS):
+    for attempt in range(attempts):
         folder = tmp_path / f"run{attempt}"
         folder.mkdir()
         summary, twin = run(folder)
@@ -509,9 +510,11 @@ def test_a_long_dry_run_re_zeroes_twice_and_keeps_tracking_in_band(tmp_path, ser
     """docs/safety.md §16 on the robot: 90 s with the shipped 30 s hold budget re-zeroes at least twice (rise, still,
     zero_ftsensor over DDS, re-approach by itself), ends by its duration, and holds ≥ 90 % of the settled tracking
     steps outside the cycles within the band (the twin's true force)."""
+    # One attempt: a second 90 s run would take CI's time past its budget; a host stall that ends it early is the
+    # expected failure (safety asserted first), as for every run of this file.
     folder, summary, twin = _until_reached(tmp_path, _deployed_safely(90.0, timeout_s=160.0),
                                            lambda summary, _twin: _rezeroed(summary, 2),
-                                           f"{RATE_GAP}: every 90 s run ended before its duration")
+                                           f"{RATE_GAP}: the 90 s run ended before its duration", attempts=1)
     assert summary["true_force"]["within_band_pct"] >= 90.0, _diagnosis(twin, folder / "logs")
     assert summary["time_in_state_s"]["REZERO_WAIT"] > 0 and 0 < summary["duty_cycle_pct"] < 100
     print(f"re-zero cycles {summary['rezero_cycles']}, {summary['time_in_rezero_cycles_s']:.1f} s in them, on the "
