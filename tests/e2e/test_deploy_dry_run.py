@@ -611,7 +611,9 @@ def test_a_foreign_publisher_appearing_mid_track_retracts_within_the_stated_boun
 
     def run(folder: Path) -> tuple[dict, dict]:
         summary, twin = _deploy(folder, 8.0, "--twin-fault", f"{kind}@c1.5:4")
-        _assert_safe_end(folder, retracted="RETRACT" in summary["states_visited"])
+        # A contested retract follows the interleaving with the foreign stream (docs/safety.md §14): nothing pressing
+        # is asserted, but not how high the program stop leaves the arm, which the interleaving decides.
+        _assert_safe_end(folder, retracted=kind != "foreign_command" and "RETRACT" in summary["states_visited"])
         return summary, twin
 
     _folder, summary, twin = _until_reached(
