@@ -204,6 +204,10 @@ class ControlDescription(_Strict):
     servoj: ServojSettings = Field(description="servoj settings.")
     command_latency_s: float = Field(ge=0.0, description="Nominal delay from a joint command to the motion, s.")
     command_latency_source: str = Field(description="Where the latency figure comes from.")
+    state_latency_s: float = Field(0.0, ge=0.0, le=0.05, description=(
+        "How late /joint_states reports the joints, s: the driver's state reporting (RTDE read, then the joint "
+        "state broadcaster). Only the round trip command → /joint_states is observable, so `auscult calibrate` "
+        "subtracts this from it to split off the command latency; the twin reports its joints this late."))
     servo_model: ServoModelDescription = Field(description="How the latency splits into dead time and smoothing.")
 
     @model_validator(mode="after")

@@ -88,6 +88,7 @@ control:
     ≈35 ms from forward_position_controller command to /joint_states on a UR5 CB3 (Universal_Robots_ROS2_Driver
     issue #1311); ≈34 ms command-to-motion with servoj lookahead 0.03 s on a UR10e (Universal_Robots_Client_Library
     issue #86)
+  state_latency_s: 0.002  # s; assumption: one 500 Hz cycle from the controller's RTDE state to /joint_states
   servo_model:  # how servoj splits command_latency_s (auscult.sim.servo_stream; randomization/README.md)
     dead_time_s: 0.005  # s; the rest (30 ms) is servoj's smoothing
     form: first_order  # first_order | second_order

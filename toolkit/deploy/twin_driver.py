@@ -169,6 +169,17 @@ class TwinPlant:
     def flange_z_m(self) -> float:
         return float(self.core.flange_z_substeps_m[0, -1])
 
+    def truth(self) -> dict[str, float]:
+        """The hidden parameters of this twin's arm, sensor and patient (world 0 of the core)."""
+        control, p = self.robot.control, self.core.params
+        member = control.servo_model
+        names = ("stiffness_n_per_m", "skin_damping_n_s_per_m", "period_s", "amplitude_m", "ft_force_noise_n",
+                 "ft_torque_noise_nm", "ft_bias_n", "ft_drift_n_per_s", "obs_latency_s")
+        return {"command_latency_s": control.command_latency_s, "servo_dead_time_s": member.dead_time_s,
+                "servo_second_order": float(member.form == "second_order"),
+                "servo_damping_ratio": member.damping_ratio, "state_latency_s": control.state_latency_s,
+                **{name: float(p[name][0]) for name in names}}
+
 
 def _matrix_to_quat(rot: np.ndarray) -> np.ndarray:
     import mujoco
@@ -208,6 +219,9 @@ class TwinReport:
     zeroed: int = 0
     sim_stalls: int = 0
     realtime: bool = False
+    truth: dict[str, float] = field(default_factory=dict)
+    """The twin's hidden arm, sensor and patient (what `auscult calibrate` is tested against): its servo member,
+    the joint states' reporting delay and the drawn patient and sensor parameters."""
     trace: dict[str, list[float]] = field(default_factory=lambda: {"t_s": [], "contact_force_n": [],
                                                                    "flange_z_m": [], "command_z_m": []})
 
@@ -273,6 +287,13 @@ class TwinDriver:
         self._clock = ros_io.RosClock()
         self._stop = False
         self._sim_t = 0.0
+        # A real driver reports the joints late (docs/deployment.md, calibration): the twin publishes the joint state
+        # (and the TCP pose computed from it) of control.state_latency_s ago.
+        delay_steps = round(robot.control.state_latency_s / plant.dt_s)
+        self._joint_history: deque = deque([(plant.core.joint_positions_rad[0].copy(),
+                                             plant.core.joint_velocities_rad_per_s[0].copy())] * (delay_steps + 1),
+                                           maxlen=delay_steps + 1)
+        self.report.truth = plant.truth()
         self._publish_program()
 
     def _io_publisher(self, robot: RobotDescription):
@@ -519,7 +540,9 @@ class TwinDriver:
             plant.zero_sensor()
             self.report.zeroed += 1
         ros_io.stamp_now(joints.header.stamp)
-        q, qd = plant.core.joint_positions_rad[0], plant.core.joint_velocities_rad_per_s[0]
+        self._joint_history.append((plant.core.joint_positions_rad[0].copy(),
+                                    plant.core.joint_velocities_rad_per_s[0].copy()))
+        q, qd = self._joint_history[0]
         joints.position = self._map.from_controller(self._names, q).tolist()
         joints.velocity = self._map.from_controller(self._names, qd).tolist()
         joints.effort = [0.0] * 6
