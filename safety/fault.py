@@ -30,6 +30,7 @@ class Fault(enum.IntFlag):
     END_OF_TRAVEL = enum.auto()
     FOREIGN_PUBLISHER = enum.auto()
     SENSOR_ZERO = enum.auto()
+    EXCITATION_CONTACT = enum.auto()
 
 
 DESCRIPTIONS: Mapping[Fault, str] = MappingProxyType(
@@ -59,6 +60,8 @@ DESCRIPTIONS: Mapping[Fault, str] = MappingProxyType(
                                  "supervisor trusts (docs/safety.md §14)",
         Fault.SENSOR_ZERO: "a re-zero cycle's zeroing failed: no zero_ftsensor service, a refusal, or no answer in "
                            "time (docs/safety.md §16)",
+        Fault.EXCITATION_CONTACT: "the filtered force reached approach.contact_detect_n during a calibration's "
+                                  "excitation, which runs out of every breath's reach (docs/safety.md §17)",
     }
 )
 """One line per fault, for logs and reports."""
@@ -74,6 +77,7 @@ CONTACT_NOT_RULED_OUT = (
     | Fault.NO_CONTACT_FOUND
     | Fault.END_OF_TRAVEL
     | Fault.FOREIGN_PUBLISHER
+    | Fault.EXCITATION_CONTACT
 )
 """Faults after which the force reading cannot show the head is off the skin: out of contact they retract too. A
 foreign publisher is one: a second wrench stream mixes another force into the reading, and a foreign command stream

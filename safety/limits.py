@@ -239,6 +239,14 @@ class DriftLimits(_Group):
         return self.force_budget_n / self.sensor_rate_n_per_s
 
 
+class CalibrationLimits(_Group):
+    """The calibration's excitation out of contact (docs/safety.md §17); tracking's speed and jerk limits apply."""
+
+    max_accel_m_per_s2: float = _positive(
+        "acceleration limit of the excitation [m/s²]: the F/T sensor reads the tool's inertia, which must stay well "
+        "below approach.contact_detect_n (0.3 kg × 2 m/s² is 0.6 N), or the excitation takes itself for a touch")
+
+
 class JointCommandLimits(_Group):
     """Checks on the joint command from the IK stage (docs/safety.md §6)."""
 
@@ -454,6 +462,18 @@ def _hold_outlasts_reapproach(drift: DriftLimits, approach: ApproachLimits, pati
     ]
 
 
+def _excitation_within_tracking(calibration: CalibrationLimits, tracking: TrackingLimits) -> list[Check]:
+    return [
+        (
+            calibration.max_accel_m_per_s2 > tracking.max_accel_m_per_s2,
+            ("calibration", "max_accel_m_per_s2"),
+            calibration.max_accel_m_per_s2,
+            f"{calibration.max_accel_m_per_s2:g} m/s² exceeds tracking.max_accel_m_per_s2 "
+            f"{tracking.max_accel_m_per_s2:g} m/s²",
+        )
+    ]
+
+
 _CROSS_GROUP_CHECKS: tuple[Callable[..., list[Check]], ...] = (
     _retract_outruns_chest,
     _retract_clears_chest,
@@ -463,6 +483,7 @@ _CROSS_GROUP_CHECKS: tuple[Callable[..., list[Check]], ...] = (
     _tracking_follows_chest,
     _retract_dominates_tracking,
     _approach_within_tracking,
+    _excitation_within_tracking,
     _contact_below_band,
     _lost_below_contact,
     _rezero_pose_fits_workspace,
@@ -497,6 +518,9 @@ class SafetyLimits(_Group):
     sensor_check: SensorCheck
     joint_command: JointCommandLimits
     drift: DriftLimits
+    calibration: CalibrationLimits = Field(default_factory=lambda: CalibrationLimits(max_accel_m_per_s2=2.0),
+                                           description="The excitation's limits; files written before `auscult "
+                                                       "calibrate` get its 2 m/s² default.")
     patient: PatientEnvelope
 
     @model_validator(mode="wrap")

@@ -25,8 +25,11 @@ class State(enum.IntEnum):
     REZERO_WAIT = 7
     """At the re-zero pose: waiting for the arm to be still, then for the caller to zero the sensor; the cycle's
     re-approach is an APPROACH (`SupervisorOutput.in_cycle` tells it from the first one)."""
+    EXCITE = 8
+    """Calibration out of contact: the setpoint follows the caller's excitation (its Δz) within the calibration limits,
+    never below the chest's highest reach plus drift.clearance_m; any fault holds (or retracts: both rise)."""
 
 
 # The tick compares and writes state arrays with these plain ints: numpy takes an IntEnum operand through a slow
 # generic path (~5 µs per comparison at N = 1, measured), a tenth of the 2 ms control cycle over one tick.
-IDLE, APPROACH, TRACK, RETRACT, HOLD, DONE, REZERO_RISE, REZERO_WAIT = (int(s) for s in State)
+IDLE, APPROACH, TRACK, RETRACT, HOLD, DONE, REZERO_RISE, REZERO_WAIT, EXCITE = (int(s) for s in State)

@@ -22,6 +22,12 @@ re-zero cycle, a planned sequence and not a fault: REZERO_RISE (a jerk-limited r
 `zero_requested` until the caller zeroes the sensor and calls `sensor_zeroed`), and a re-approach (APPROACH) that hands
 over to the controller at contact as the first approach does. A fault inside the cycle latches and responds as it does
 out of contact (hold or retract); only `reset`, the operator's re-arm, clears it.
+The calibration's excitation (docs/safety.md §17): EXCITE, started from IDLE out of contact, moves the setpoint by
+the caller's Δz (the controller checks apply to it) with tracking's speed and jerk and `calibration`'s
+acceleration, its target clipped to [chest's highest reach + `drift.clearance_m`, workspace top]; a touch there (the
+filtered force at the contact threshold for approach.contact_persist_s) is
+EXCITATION_CONTACT, and any fault holds or retracts as out of contact (both end higher). At rest it may zero the
+sensor (`request_zero`, then `sensor_zeroed`) and hand over to an approach (`end_excitation`).
 The soft limit is not a fault at first: while the filtered force is at or above it the target may not descend (the
 controller may only lift); held for `force.soft_limit_persist_s` it becomes FORCE_SOFT and retracts.
 
@@ -43,7 +49,7 @@ from .elementwise import per_element
 from .fault import CONTACT_NOT_RULED_OUT, Fault
 from .limits import SafetyLimits
 from .smoother import AxisLimits, BatchSetpointSmoother, SmootherOutput
-from .state import APPROACH, DONE, HOLD, IDLE, RETRACT, REZERO_RISE, REZERO_WAIT, TRACK
+from .state import APPROACH, DONE, EXCITE, HOLD, IDLE, RETRACT, REZERO_RISE, REZERO_WAIT, TRACK
 from .supervisor_checks import (CheckLimits, Command, Contact, GeometryMemory, Motion, Reading, Requests, SensorMemory,
                                 at_rest, checks, geometry, kinematic, sense)
 
@@ -158,6 +164,9 @@ class Supervisor:
         self._track = BatchSetpointSmoother(n, dt_s, tracking.axis_limits(), self._floor_m, self._top_m)
         self._retract = BatchSetpointSmoother(n, dt_s, limits.retract.axis_limits(), self._floor_m, self._top_m)
         self._rezero = BatchSetpointSmoother(n, dt_s, tracking.axis_limits(), self._floor_m, self._top_m)
+        self._excite = BatchSetpointSmoother(
+            n, dt_s, AxisLimits(tracking.max_speed_m_per_s, limits.calibration.max_accel_m_per_s2,
+                                tracking.max_jerk_m_per_s3), self._floor_m, self._top_m)
         self._last_now_s = -math.inf
         self._z, self._speed, self._accel = np.full(n, np.nan), np.zeros(n), np.zeros(n)
         self._state = np.zeros(n, dtype=np.int8)
@@ -170,6 +179,7 @@ class Supervisor:
         self._zeroed_s, self._still_since_s = np.full(n, np.nan), np.full(n, np.nan)
         self._detect_since_s = np.full(n, np.nan)
         self._in_cycle = np.zeros(n, dtype=bool)
+        self._zero_pending = np.zeros(n, dtype=bool)
         self._rezeros = np.zeros(n, dtype=np.int64)
         self._memory = SensorMemory.zeros(n)
         self._geometry = GeometryMemory.zeros(n)
@@ -199,6 +209,7 @@ class Supervisor:
         self._interventions[mask] = 0
         self._rezeros[mask] = 0
         self._in_cycle[mask] = False
+        self._zero_pending[mask] = False
         self._zeroed_s[mask] = np.nan
         self._speed[mask] = self._accel[mask] = 0.0
         self._z[mask] = self._z_measured[mask]
@@ -215,6 +226,45 @@ class Supervisor:
         self._approach.reset(mask, z)
         self._state[mask] = APPROACH
         self._zeroed_s[mask] = np.nan if zeroed_s is None else float(zeroed_s)
+
+    def start_excitation(self, mask: ArrayLike, z_m: ArrayLike, zeroed_s: float | None = None) -> None:
+        """Begin the masked IDLE robots' excitation (docs/safety.md §17) at rest at their measured flange height; from
+        below `excitation_floor_m` its first motion is the rise to it (the target never lies lower). zeroed_s as in
+        `start`."""
+        mask = self._mask(mask)
+        z = self._start_height(mask, z_m)
+        floor = self.excitation_floor_m
+        self._seed(mask, z)
+        self._state[mask] = EXCITE
+        self._target_m[mask] = np.maximum(z, floor)[mask]
+        self._onset_z_m[mask] = floor[mask]  # the indentation check measures a target below the floor from it
+        self._contact_since_s[mask] = math.inf
+        self._excite.set_bounds(mask, np.minimum(np.minimum(floor, z), np.nextafter(self._top_m, -np.inf)),
+                                self._top_m)
+        self._excite.reset(mask, z)
+        self._zeroed_s[mask] = np.nan if zeroed_s is None else float(zeroed_s)
+
+    @property
+    def excitation_floor_m(self) -> Array:
+        """The lowest setpoint of an excitation: the patient envelope's highest chest plus drift.clearance_m (the
+        re-zero pose's margin), at most the workspace top."""
+        return np.minimum(self._hold_above_m + self._lim.drift.clearance_m, self._top_m)
+
+    def request_zero(self, mask: ArrayLike) -> None:
+        """Ask for a zeroing of the masked robots' sensor during their excitation: once the setpoint is at rest and the
+        arm still (drift.still_s), `zero_requested` says so until `sensor_zeroed`."""
+        mask = self._mask(mask)
+        self._zero_pending |= mask & (self._state == EXCITE)
+
+    def end_excitation(self, mask: ArrayLike) -> None:
+        """Hand the masked robots' excitation, at rest, over to an approach (as after a re-zero cycle's zeroing)."""
+        mask = self._mask(mask) & (self._state == EXCITE)
+        if not np.all(at_rest(self._z, self._speed, self._accel, self._target_m)[mask]):
+            raise RuntimeError("end_excitation() needs the excitation at rest: bring its Δz to 0 first")
+        self._speed[mask] = self._accel[mask] = 0.0
+        self._zero_pending[mask] = False
+        self._approach.reset(mask, self._z)
+        self._state[mask] = APPROACH
 
     def start_tracking(self, mask: ArrayLike, now_s: float, z_m: ArrayLike, force_n: ArrayLike) -> None:
         """Put masked IDLE robots straight into TRACK at rest at their measured height and raw force: the hand-over
@@ -243,14 +293,20 @@ class Supervisor:
         mask = self._mask(mask)
         if not math.isfinite(now_s):
             raise ValueError(f"sensor_zeroed() needs a finite time, got {now_s!r}")
-        zeroed = mask & (self._state == REZERO_WAIT) & self._still(now_s)
-        self._zeroed_s[zeroed] = now_s
-        self._rezeros += zeroed
+        waiting = mask & self._zero_waiting() & self._still(now_s)
+        cycle = waiting & (self._state == REZERO_WAIT)
+        self._zeroed_s[waiting] = now_s
+        self._rezeros += cycle
+        self._zero_pending &= ~waiting
         # A zeroing steps the reading by the offset it removes: the force-step test starts afresh after it.
-        self._memory.prev_ok[zeroed] = False
-        self._approach.reset(zeroed, self._z)
-        self._state[zeroed] = APPROACH
-        return zeroed
+        self._memory.prev_ok[waiting] = False
+        self._approach.reset(cycle, self._z)
+        self._state[cycle] = APPROACH
+        return waiting
+
+    def _zero_waiting(self) -> BoolArray:
+        """Robots whose sensor zeroing is wanted: at a re-zero pose, or asked during an excitation."""
+        return (self._state == REZERO_WAIT) | ((self._state == EXCITE) & self._zero_pending)
 
     # -- the control cycle -------------------------------------------------------------------------------------------
     def tick(
@@ -276,7 +332,9 @@ class Supervisor:
                            per_element(sample.end_of_travel, n, dtype=bool))
         sensed, contact = sense(self._check_limits, now, self._state, reading, self._memory.last_received_s,
                                  self._z_measured, self._detect_since_s)
-        self._begin_contact(contact, now, reading.z_m)
+        # A touch during an excitation is a fault, not a hand-over (it runs out of every breath's reach).
+        touched = contact & (self._state == EXCITE)
+        self._begin_contact(contact & ~touched, now, reading.z_m)
         if kinematics is None:
             joint_bad = outside_xy = np.zeros(n, dtype=bool)
         else:
@@ -288,7 +346,8 @@ class Supervisor:
             Command(per_element(command.dz_m, n), per_element(command.issued_s, n)),
             Requests(self._requested, joint_bad, outside_xy))
         lie = geometry(self._check_limits, now, reading, sensed, self._contact_since_s, self._geometry)
-        self._faults |= verdict.faults | np.where(lie, int(Fault.SENSOR_LIE), 0)
+        self._faults |= (verdict.faults | np.where(lie, int(Fault.SENSOR_LIE), 0)
+                         | np.where(touched, int(Fault.EXCITATION_CONTACT), 0))
         self._respond(verdict.shows_no_contact)
         self._start_cycles(now)
         self._move(verdict.soft, verdict.dz_m, now, reading.z_m)
@@ -300,7 +359,7 @@ class Supervisor:
             self._faults.copy(),
             self._state == TRACK,
             self._interventions.copy(),
-            (self._state == REZERO_WAIT) & self._still(now),
+            self._zero_waiting() & self._still(now),
             self._in_cycle.copy(),
             self._rezeros.copy(),
         )
@@ -330,8 +389,9 @@ class Supervisor:
         if not faulted.any():
             return
         self._in_cycle &= ~faulted
-        # Off the chest by plan: a fault in a re-zero cycle is answered as one in an approach.
-        off_chest = (state == APPROACH) | (state == REZERO_RISE) | (state == REZERO_WAIT)
+        # Off the chest by plan: a fault in a re-zero cycle or an excitation is answered as one in an approach.
+        off_chest = (state == APPROACH) | (state == REZERO_RISE) | (state == REZERO_WAIT) | (state == EXCITE)
+        self._zero_pending &= ~faulted
         approaching, holding = faulted & off_chest, faulted & (state == HOLD)
         # Only robots approaching or held may hold; in the batched env they are rare, so the test is skipped there.
         hold_ok = (self._hold_allowed(shows_no_contact) if (approaching | holding).any()
@@ -384,8 +444,18 @@ class Supervisor:
             self._state[arrived] = REZERO_WAIT
             self._z = np.where(arrived, pose, self._z)
             self._speed[arrived] = self._accel[arrived] = 0.0
+        excite = state == EXCITE
+        if excite.any():
+            wanted = self._target_m + dz
+            target = _clip(wanted, self.excitation_floor_m, self._top_m)
+            self._target_m = np.where(excite, target, self._target_m)
+            # A clipped target is a bound, not a passing point: the setpoint arrives there at rest.
+            speed = np.where(target == wanted, dz / self._dt_s, 0.0)
+            self._apply(excite, self._run(self._excite, excite, self._target_m, speed))
         # Still: the setpoint at rest (it is, in the wait) and the measured flange within STILL_TOL_M of it.
-        still = (self._state == REZERO_WAIT) & (np.abs(z_measured - self._z) <= STILL_TOL_M)
+        at_pose = self._zero_waiting() & ((self._state == REZERO_WAIT)
+                                          | at_rest(self._z, self._speed, self._accel, self._target_m))
+        still = at_pose & (np.abs(z_measured - self._z) <= STILL_TOL_M)
         self._still_since_s = np.where(still, np.where(np.isnan(self._still_since_s), now_s, self._still_since_s),
                                        np.nan)
 

@@ -13,7 +13,7 @@ from numpy.typing import NDArray
 from .elementwise import kernel, maximum
 from .fault import Fault
 from .limits import GEOMETRY_BLOCKS, SafetyLimits
-from .state import APPROACH, HOLD, REZERO_RISE, REZERO_WAIT, TRACK
+from .state import APPROACH, EXCITE, HOLD, REZERO_RISE, REZERO_WAIT, TRACK
 
 # A smoother that has arrived reports its goal exactly; this only absorbs rounding [m, m/s, m/s²].
 AT_REST_TOL = 1e-9
@@ -199,8 +199,8 @@ class Verdict(NamedTuple):
 
 @kernel
 def sense(lim, now, state, reading, last_received, z_measured, detect_since):
-    """What the sample is worth, which robots the controller commands this tick, and which approaching robots
-    touched the chest (the filtered force at the contact threshold for contact_persist_s, timed in detect_since);
+    """What the sample is worth, which robots the controller commands this tick, and which approaching (or
+    exciting) robots touched the chest (the filtered force at the contact threshold for contact_persist_s, timed in detect_since);
     the last finite height is kept in z_measured."""
     n = state.size
     fresh, finite, trusted = np.empty(n, np.bool_), np.empty(n, np.bool_), np.empty(n, np.bool_)
@@ -214,8 +214,9 @@ def sense(lim, now, state, reading, last_received, z_measured, detect_since):
         arrived[i] = received > last_received[i]
         if math.isfinite(z_meas):
             z_measured[i] = z_meas
-        controlled[i] = state[i] == TRACK
-        touching = (state[i] == APPROACH) & trusted[i] & (filtered >= lim.contact_detect_n)
+        controlled[i] = (state[i] == TRACK) | (state[i] == EXCITE)
+        # An excitation's touch persists the same way before it counts (as EXCITATION_CONTACT, a fault).
+        touching = ((state[i] == APPROACH) | (state[i] == EXCITE)) & trusted[i] & (filtered >= lim.contact_detect_n)
         detect_since[i] = since(touching, now, detect_since[i])
         contact[i] = touching & (now - detect_since[i] >= lim.contact_persist_s)
     return Sensed(fresh, finite, trusted, arrived, controlled), contact
@@ -232,7 +233,7 @@ def checks(lim, now, state, reading, sensed, memory, motion, contact, command, r
     for i in range(n):
         tracking = state[i] == TRACK
         watched = ((state[i] == APPROACH) | tracking | (state[i] == HOLD) | (state[i] == REZERO_RISE)
-                   | (state[i] == REZERO_WAIT))
+                   | (state[i] == REZERO_WAIT) | (state[i] == EXCITE))
         received, raw, filtered = reading.received_s[i], reading.force_raw_n[i], reading.force_filtered_n[i]
         z_meas, end_of_travel = reading.z_m[i], reading.end_of_travel[i]
         trusted, arrived, controlled = sensed.trusted[i], sensed.arrived[i], sensed.controlled[i]

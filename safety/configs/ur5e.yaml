@@ -69,6 +69,9 @@ drift:                       # the hold budget against a drifting F/T reading (d
   clearance_m: 0.015         # 15 mm above 2·α_max: `wide`'s 3σ breaths reach 2·α_max + 5 mm (with the heartbeat)
   still_s: 0.2               # the arm at rest for 200 ms (the driver's zeroing averages the sensor's last samples)
 
+calibration:                 # the calibration's excitation out of contact (docs/safety.md §17)
+  max_accel_m_per_s2: 2.0    # a 0.3 kg head's inertia reads 0.6 N, below approach.contact_detect_n's 1 N
+
 patient:                     # the envelope these limits are checked against
   max_amplitude_m: 0.02      # deep breathing 10–20 mm; the wide preset's 15 mm plus its 30 % amplitude variability
   min_period_s: 1.5          # 40 breaths/min: the wide preset's 2 s minus its 20 % period variability, and more

@@ -21,14 +21,15 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from auscult.deploy import ros_io
-from auscult.deploy.controllers import load_controller
+from auscult.deploy.controllers import DeployController, load_controller
 from auscult.deploy.exclusivity import RunMark
-from auscult.deploy.runtime_node import Runtime, RuntimeOptions
+from auscult.deploy.runtime_node import Program, Runtime, RuntimeOptions
 from auscult.deploy.summary import RunSummary, print_status
 from auscult.deploy.watchdog import DEFAULT_HEARTBEAT_TIMEOUT_S
 from auscult.errors import ConfigError
@@ -63,8 +64,16 @@ class DeployRequest:
     twin_start_z_m: float | None = None
     twin_report: Path | None = None
     twin_servo: str | None = None
+    twin_robot: Path | None = None
+    """Dry run: the twin's own robot description (a hidden arm for `auscult calibrate`'s tests; default: --robot's)."""
     log_dir: Path | None = None
     status: bool = True
+    program: Program | None = None
+    """The session's plan instead of approach-and-track (`auscult calibrate`)."""
+    desired_force_n: float | None = None
+    """The force to track (None: the safety file's force.desired_n; a policy must have trained on it)."""
+    wrap_controller: Callable[[DeployController, float], DeployController] | None = None
+    """Applied to the loaded controller and the control rate (`auscult calibrate` adds its probe)."""
 
 
 def _child(args: list[str], env: dict[str, str], log: Path) -> subprocess.Popen:
@@ -146,14 +155,17 @@ def _validate(req: DeployRequest):
         raise ConfigError("refusing to command a real robot: a live run needs --confirm-motion and an explicit "
                               "--safety FILE (try --dry-run against the twin, or --shadow)")
     if not req.dry_run and (req.twin_faults or req.twin_report or req.auto_rearm or req.twin_start_z_m is not None
-                            or req.twin_servo is not None):
-        raise ConfigError("--twin-fault, --twin-report, --twin-start-z, --twin-servo and --auto-rearm are for "
-                          "--dry-run only")
+                            or req.twin_servo is not None or req.twin_robot is not None):
+        raise ConfigError("--twin-fault, --twin-report, --twin-start-z, --twin-servo, --twin-robot and --auto-rearm "
+                          "are for --dry-run only")
+    if req.twin_robot is not None:
+        load_robot(str(req.twin_robot))  # a bad twin description fails before anything starts
     if req.twin_servo is not None:
         robot.control.with_servo_member(req.twin_servo, "--twin-servo")  # a bad member fails before anything starts
     limits = load_safety_limits(req.safety if req.safety is not None else shipped_limits_path(robot.name))
     rate = req.rate_hz or robot.control.rate_hz
-    controller = load_controller(req.controller, req.policy, robot, rate, limits.force.desired_n)
+    desired_n = limits.force.desired_n if req.desired_force_n is None else req.desired_force_n
+    controller = load_controller(req.controller, req.policy, robot, rate, desired_n)
     if controller.rate_hz is not None:
         if req.rate_hz is not None and abs(req.rate_hz - controller.rate_hz) > 1e-9:
             raise ConfigError(f"--rate-hz {req.rate_hz:g}: the policy was trained at {controller.rate_hz:g} Hz "
@@ -162,6 +174,8 @@ def _validate(req: DeployRequest):
     if rate > robot.control.rate_hz:
         raise ConfigError(f"control rate {rate:g} Hz exceeds the robot's {robot.control.rate_hz:g} Hz")
     require_action_bound(controller.action_bound_m, limits, controller.label)
+    if req.wrap_controller is not None:
+        controller = req.wrap_controller(controller, rate)
     if not req.shadow:
         require_watchdog_margin(req.watchdog_timeout_s, rate)
     if not (req.duration_s > 0 and math.isfinite(req.duration_s)):
@@ -211,7 +225,8 @@ def run_deploy(req: DeployRequest) -> dict[str, Any]:
         # The children load the description the runtime loaded: a file by its path, not the robot's name.
         robot_arg = req.robot if req.robot in KNOWN_ROBOTS else str(Path(req.robot).expanduser().resolve())
         if req.dry_run and req.domain_id is None:
-            args = ["sim-driver", "--robot", robot_arg, "--randomize", req.twin_randomize, "--seed",
+            twin_robot = str(req.twin_robot.expanduser().resolve()) if req.twin_robot is not None else robot_arg
+            args = ["sim-driver", "--robot", twin_robot, "--randomize", req.twin_randomize, "--seed",
                     str(req.twin_seed), "--parent-pid", str(os.getpid()), "--runtime-pid", str(os.getpid()),
                     "--report", str(twin_report)]
             args += [a for f in req.twin_faults for a in ("--fault", f)]
@@ -236,7 +251,8 @@ def run_deploy(req: DeployRequest) -> dict[str, Any]:
                                      watchdog_timeout_s=None if req.shadow else req.watchdog_timeout_s,
                                      auto_rearm=req.auto_rearm, rearm_file=req.rearm_file or workdir / "rearm",
                                      rearm_service=req.dry_run, mark=mark, read_truth=req.dry_run,
-                                     record=req.record, status=print_status if req.status else None)
+                                     record=req.record, status=print_status if req.status else None,
+                                     program=req.program, desired_force_n=req.desired_force_n)
             runtime = Runtime(rclpy, options, realtime)
             try:
                 error = _run_runtime(runtime)

@@ -16,6 +16,7 @@ the observation is built by the same `ObservationBuilder` as in training, pushed
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -99,6 +100,7 @@ class DeployPipeline:
         self._pending_first = False
         self._sent_z_m = math.nan
         self._speed_m_per_s = 0.0
+        self._excitation: Callable[[float], float] | None = None
 
     # -- inputs --------------------------------------------------------------------------------------------------------
     def on_wrench(self, received_s: float, wrench: np.ndarray) -> None:
@@ -148,6 +150,34 @@ class DeployPipeline:
         self._gate_ok = True
         self._pending_first = True
 
+    def start_excitation(self, excitation: Callable[[float], float], zeroed_s: float | None = None) -> None:
+        """Begin a calibration's excitation out of contact (docs/safety.md §17) from the measured height, the measured
+        joints the first command; `excitation(now_s)` gives each tick's Δz of the target [m] (the controller checks
+        apply to it). zeroed_s as in `start`."""
+        if self.flange is None:
+            raise RuntimeError("start_excitation() needs a finite joint measurement")
+        self.supervisor.reset([True])
+        self.supervisor.start_excitation([True], self.flange.z_m, zeroed_s)
+        self._excitation = excitation
+        self._state = State.EXCITE
+        self.last_sent = self._prev_sent = None
+        self._gate_ok = True
+        self._pending_first = True
+
+    @property
+    def excitation_floor_m(self) -> float:
+        """The lowest height an excitation's target may take (the chest's highest reach + drift.clearance_m) [m]."""
+        return float(self.supervisor.excitation_floor_m[0])
+
+    def request_zero(self) -> None:
+        """During an excitation: zero the sensor once the arm is still (`Cycle.zero_requested`, then `sensor_zeroed`)."""
+        self.supervisor.request_zero([True])
+
+    def end_excitation(self) -> None:
+        """The excitation, at rest, hands over to an approach; contact hands over to the controller as after `start`."""
+        self.supervisor.end_excitation([True])
+        self._state = State.APPROACH
+
     def sensor_zeroed(self, now_s: float) -> bool:
         """The sensor was zeroed on the supervisor's request and its readings are zeroed: the re-zero cycle goes on
         (False: a fault ended it meanwhile). The filter restarts at the zeroed reading, as after any zeroing."""
@@ -181,6 +211,8 @@ class DeployPipeline:
                 filtered_rate_n_per_s=np.array([self.force_rate_n_per_s]),
                 desired_force_n=np.array([self.desired_force_n]), command_latency_s=self._latency_obs)
             dz = float(np.asarray(self.controller.controller.act(obs), dtype=float).reshape(-1)[0])
+        elif self._state == State.EXCITE and self._excitation is not None:
+            dz = float(self._excitation(now_s))
         kinematics = None
         if self.last_sent is not None and flange is not None:
             prev = self._prev_sent if self._prev_sent is not None else self.last_sent

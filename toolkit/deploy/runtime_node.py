@@ -45,7 +45,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import StrEnum
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -96,6 +96,18 @@ ZEROED_READINGS_S = 0.05
 """After the driver's answer, readings this much later are zeroed ones (as after the start-up zeroing)."""
 
 
+class Program(Protocol):
+    """A session's own plan in place of the plain approach-and-track (`auscult calibrate`'s phases): it starts the
+    pipeline and is shown every tick; the supervisor, the watchdog and every way out stay the runtime's."""
+
+    def begin(self, pipe: DeployPipeline, now_s: float, zeroed_s: float | None) -> None:
+        """Start the pipeline (from measurement) at the stream's first tick."""
+
+    def step(self, pipe: DeployPipeline, cycle: Cycle, now_s: float, zeroed_s: float | None) -> str | None:
+        """After each tick: None to go on, or why the session ends now (it then stops as at the end of its
+        duration: retract in contact or within a breath's reach, else hold)."""
+
+
 class Mode(StrEnum):
     """What the runtime is doing outside the supervisor's states; its heartbeat carries it (the supervisor's state
     name while streaming, PAUSED while a stopped program latches)."""
@@ -131,6 +143,10 @@ class RuntimeOptions:
     record: Path | None = None
     """Stream an MCAP log of the run here."""
     status: Callable[[str], None] | None = None
+    program: Program | None = None
+    """The session's plan (None: approach and track, re-armed by the operator after a fault)."""
+    desired_force_n: float | None = None
+    """The force to track (None: the safety file's force.desired_n)."""
 
 
 class Runtime:
@@ -576,6 +592,9 @@ class Runtime:
         self._zero_call = None
         if pipe.sensor_zeroed(now):
             self._zeroed_at_s = now
+            if pipe.state == State.EXCITE:
+                self._event("F/T sensor zeroed at the excitation's rest pose")
+                return
             self.stats.rezeros += 1
             self._event(f"re-zero cycle {self.stats.rezeros}: F/T sensor zeroed at the pose, re-approaching")
 
@@ -640,7 +659,8 @@ class Runtime:
         self._event("F/T sensor zeroed")
 
     def _new_pipeline(self) -> DeployPipeline:
-        return DeployPipeline(self.line, self.opt.limits, self.opt.controller, 1.0 / self.opt.rate_hz)
+        return DeployPipeline(self.line, self.opt.limits, self.opt.controller, 1.0 / self.opt.rate_hz,
+                              self.opt.desired_force_n)
 
     # -- the control loop ----------------------------------------------------------------------------------------------
     def run(self) -> RunStats:
@@ -680,7 +700,11 @@ class Runtime:
         end_at = t_start + self.opt.duration_s
         self.mode = Mode.RUNNING
         self._heartbeat(self.mode, always=True)  # silence is measured from a beat: there is one before any command
-        pipe.start(self._zeroed_at_s)
+        program = self.opt.program
+        if program is None:
+            pipe.start(self._zeroed_at_s)
+        else:
+            program.begin(pipe, clock.now(), self._zeroed_at_s)
         self._event("motion started from the measured joints")
         next_tick, last_status, hand_over_t = clock.now(), -math.inf, math.nan
         latched: str | None = None
@@ -743,6 +767,12 @@ class Runtime:
                 self._event(f"duration {self.opt.duration_s:g} s over: stopping")
             cycle = pipe.tick(now)
             self._rezero(pipe, cycle, now)
+            if program is not None and stopping_since is None:
+                ended = program.step(pipe, cycle, now, self._zeroed_at_s)
+                if ended is not None:
+                    self._stop_reason, stopping_since = ended, now
+                    pipe.request_stop()
+                    self._event(f"{ended}: stopping")
             if cycle.q_cmd is not None:
                 self._send(cycle.q_cmd, now)
             elif cycle.gate_reasons:

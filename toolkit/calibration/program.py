@@ -1,0 +1,170 @@
+"""The calibration session's plan inside the deploy runtime (`auscult.deploy.runtime_node.Program`), and what it records.
+
+Phases, each entered only when the previous ended cleanly (any fault ends the session; the supervisor's response and
+the runtime's ways out are deploy's):
+1. *servo*: the excitation (`ExcitationPath`) in the supervisor's EXCITE state, out of every breath's reach;
+2. *sensor*: the path's still end, `sensor_s` long: the wrench at rest, out of contact;
+3. with `patient`: a zeroing at that pose (the hold budget starts afresh), the excitation hands over to an ordinary
+   approach, and at contact `pi_feedforward` tracks with a small probing sinusoid added to its Δz for `patient_s`.
+The runtime's ticks are recorded as they are (send time and height of each command, receive time and height of each
+joint state, each new wrench sample), so the fits see what the runtime saw.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from auscult.calibration.excitation import ExcitationPath
+from auscult.deploy.controllers import DeployController
+from auscult.deploy.pipeline import Cycle, DeployPipeline
+from auscult.safety.fault import Fault
+from auscult.safety.limits import SafetyLimits
+from auscult.safety.state import State
+
+PROBE_RAMP_S = 1.0
+"""The probing sinusoid's amplitude ramps in over this long (no kick at contact)."""
+
+
+@dataclass(frozen=True)
+class CalibrationPlan:
+    """What a session measures, and for how long."""
+
+    sensor_s: float = 10.0
+    """The sensor's hold at rest [s]."""
+    patient: bool = False
+    patient_s: float = 20.0
+    """Tracking time after contact [s] (four to ten breaths)."""
+    probe_amplitude_m: float = 0.00025
+    """The probing sinusoid's amplitude [m]: 1 N at 4000 N/m."""
+    probe_frequency_hz: float = 3.1
+    """Its frequency [Hz]: well above breathing, between its harmonics, above the force loop's bandwidth."""
+
+
+@dataclass
+class Recording:
+    """The session's raw series, on the runtime's clock [s], heights [m], wrench [N, N·m]."""
+
+    t_cmd_s: list[float] = field(default_factory=list)
+    z_cmd_m: list[float] = field(default_factory=list)
+    t_joint_s: list[float] = field(default_factory=list)
+    z_joint_m: list[float] = field(default_factory=list)
+    t_wrench_s: list[float] = field(default_factory=list)
+    wrench: list[np.ndarray] = field(default_factory=list)
+    t_track_s: list[float] = field(default_factory=list)
+    """Tick times while tracking (the patient phase)."""
+    marks: dict[str, float] = field(default_factory=dict)
+    """When each phase began and ended."""
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        return {name: np.asarray(getattr(self, name), dtype=float) for name in
+                ("t_cmd_s", "z_cmd_m", "t_joint_s", "z_joint_m", "t_wrench_s", "wrench", "t_track_s")}
+
+
+class ProbedController:
+    """The tracking controller with the probing sinusoid added to its Δz (the stiffness shows in the force's answer)."""
+
+    def __init__(self, inner, amplitude_m: float, frequency_hz: float, dt_s: float):
+        self.inner, self.name = inner, f"{inner.name}+probe"
+        self._amplitude_m, self._omega, self._dt_s = amplitude_m, 2 * math.pi * frequency_hz, dt_s
+        self._k = 0
+
+    def reset(self, mask: np.ndarray) -> None:
+        self.inner.reset(mask)
+        self._k = 0
+
+    def _probe_m(self, k: int) -> float:
+        t = k * self._dt_s
+        return self._amplitude_m * min(t / PROBE_RAMP_S, 1.0) * math.sin(self._omega * t)
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        self._k += 1
+        return np.asarray(self.inner.act(obs), dtype=float) + self._probe_m(self._k) - self._probe_m(self._k - 1)
+
+
+def probed(controller: DeployController, plan: CalibrationPlan, rate_hz: float) -> DeployController:
+    return replace(controller, controller=ProbedController(controller.controller, plan.probe_amplitude_m,
+                                                           plan.probe_frequency_hz, 1.0 / rate_hz),
+                   label=f"{controller.label} + {1e3 * plan.probe_amplitude_m:g} mm probe at "
+                         f"{plan.probe_frequency_hz:g} Hz")
+
+
+class CalibrationProgram:
+    """The runtime's `Program` for `auscult calibrate` (see the module docstring)."""
+
+    def __init__(self, plan: CalibrationPlan, limits: SafetyLimits, rate_hz: float):
+        self.plan, self.limits, self.rate_hz = plan, limits, rate_hz
+        self.recording = Recording()
+        self.path: ExcitationPath | None = None
+        self.phase = "servo"
+        self.failure: str | None = None
+        self._t0 = self._zero_asked_s = self._contact_s = math.nan
+        self._z_prev = math.nan
+        self._last_joint_s = self._last_wrench_s = -math.inf
+
+    def begin(self, pipe: DeployPipeline, now_s: float, zeroed_s: float | None) -> None:
+        tracking = self.limits.tracking
+        self.path = ExcitationPath.plan(pipe.flange.z_m, pipe.excitation_floor_m, pipe.line.top_m,
+                                        tracking.max_speed_m_per_s, self.limits.calibration.max_accel_m_per_s2,
+                                        tracking.max_step_m, self.rate_hz)
+        self._t0, self._z_prev = now_s, self.path.z_m(0.0)
+        self.recording.marks["start_s"] = now_s
+        pipe.start_excitation(self._dz, zeroed_s)
+
+    def _dz(self, now_s: float) -> float:
+        z = self.path.z_m(now_s - self._t0)
+        dz, self._z_prev = z - self._z_prev, z
+        return dz
+
+    def step(self, pipe: DeployPipeline, cycle: Cycle, now_s: float, zeroed_s: float | None) -> str | None:
+        self._record(pipe, cycle, now_s)
+        if cycle.faults:
+            names = ", ".join(f.name for f in Fault if cycle.faults & f)
+            self.failure = (f"the supervisor stopped the calibration in its {self.phase} phase ({names}; "
+                            f"{now_s - self._t0:.2f} s in, filtered force {cycle.filtered_force_n:.2f} N, flange "
+                            f"{cycle.measured_z_m:.4f} m)")
+            return "calibration stopped by a fault"
+        t = now_s - self._t0
+        marks = self.recording.marks
+        if self.phase == "servo" and t >= self.path.still_from_s:
+            begin, end = self.path.servo_window_s
+            marks.update(servo_from_s=self._t0 + begin, servo_to_s=self._t0 + end, sensor_from_s=now_s)
+            self.phase = "sensor"
+        elif self.phase == "sensor" and now_s - marks["sensor_from_s"] >= self.plan.sensor_s:
+            marks["sensor_to_s"] = now_s
+            if not self.plan.patient:
+                return "calibration complete"
+            pipe.request_zero()
+            self._zero_asked_s, self.phase = now_s, "zeroing"
+        elif self.phase == "zeroing" and zeroed_s is not None and zeroed_s > self._zero_asked_s:
+            pipe.end_excitation()
+            self.phase = "approach"
+        elif self.phase == "approach" and cycle.state == State.TRACK:
+            self._contact_s, self.phase = now_s, "patient"
+            marks["patient_from_s"] = now_s
+        elif self.phase == "patient":
+            if cycle.in_cycle:
+                self.failure = "the hold budget ran out during the patient phase: shorten --patient-seconds"
+                return "calibration stopped by the hold budget"
+            if now_s - self._contact_s >= self.plan.patient_s:
+                marks["patient_to_s"] = now_s
+                return "calibration complete"
+        return None
+
+    def _record(self, pipe: DeployPipeline, cycle: Cycle, now_s: float) -> None:
+        rec = self.recording
+        if cycle.q_cmd is not None:
+            rec.t_cmd_s.append(now_s)
+            rec.z_cmd_m.append(cycle.setpoint_z_m if rec.t_cmd_s[1:] else pipe.line.flange(cycle.q_cmd).z_m)
+        if pipe.flange is not None and pipe.joints_received_s > self._last_joint_s:
+            self._last_joint_s = pipe.joints_received_s
+            rec.t_joint_s.append(pipe.joints_received_s)
+            rec.z_joint_m.append(pipe.flange.z_m)
+        if pipe.wrench_received_s > self._last_wrench_s:
+            self._last_wrench_s = pipe.wrench_received_s
+            rec.t_wrench_s.append(pipe.wrench_received_s)
+            rec.wrench.append(pipe.wrench.copy())
+        if cycle.state == State.TRACK:
+            rec.t_track_s.append(now_s)
