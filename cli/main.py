@@ -308,6 +308,7 @@ def tune_baselines(
 from auscult.cli import bench as _bench_commands  # noqa: E402,F401  (`auscult bench …`)
 from auscult.cli import deploy as _deploy_commands  # noqa: E402,F401  (deploy, sim-driver, watchdog)
 from auscult.cli import calibrate as _calibrate_commands  # noqa: E402,F401  (auscult calibrate)
+from auscult.cli import replay as _replay_commands  # noqa: E402,F401  (auscult replay)
 
 
 if __name__ == "__main__":  # `python -m auscult.cli.main`, which torchrun needs for multi-GPU training

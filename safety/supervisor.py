@@ -26,8 +26,7 @@ The calibration's excitation (docs/safety.md §17): EXCITE, started from IDLE ou
 the caller's Δz (the controller checks apply to it) with tracking's speed and jerk and `calibration`'s
 acceleration, its target clipped to [chest's highest reach + `drift.clearance_m`, workspace top]; a touch there (the
 filtered force at the contact threshold for approach.contact_persist_s) is
-EXCITATION_CONTACT, and any fault holds or retracts as out of contact (both end higher). At rest it may zero the
-sensor (`request_zero`, then `sensor_zeroed`) and hand over to an approach (`end_excitation`).
+EXCITATION_CONTACT, and any fault holds or retracts as out of contact (both end higher).
 The soft limit is not a fault at first: while the filtered force is at or above it the target may not descend (the
 controller may only lift); held for `force.soft_limit_persist_s` it becomes FORCE_SOFT and retracts.
 
@@ -179,7 +178,6 @@ class Supervisor:
         self._zeroed_s, self._still_since_s = np.full(n, np.nan), np.full(n, np.nan)
         self._detect_since_s = np.full(n, np.nan)
         self._in_cycle = np.zeros(n, dtype=bool)
-        self._zero_pending = np.zeros(n, dtype=bool)
         self._rezeros = np.zeros(n, dtype=np.int64)
         self._memory = SensorMemory.zeros(n)
         self._geometry = GeometryMemory.zeros(n)
@@ -209,7 +207,6 @@ class Supervisor:
         self._interventions[mask] = 0
         self._rezeros[mask] = 0
         self._in_cycle[mask] = False
-        self._zero_pending[mask] = False
         self._zeroed_s[mask] = np.nan
         self._speed[mask] = self._accel[mask] = 0.0
         self._z[mask] = self._z_measured[mask]
@@ -250,22 +247,6 @@ class Supervisor:
         re-zero pose's margin), at most the workspace top."""
         return np.minimum(self._hold_above_m + self._lim.drift.clearance_m, self._top_m)
 
-    def request_zero(self, mask: ArrayLike) -> None:
-        """Ask for a zeroing of the masked robots' sensor during their excitation: once the setpoint is at rest and the
-        arm still (drift.still_s), `zero_requested` says so until `sensor_zeroed`."""
-        mask = self._mask(mask)
-        self._zero_pending |= mask & (self._state == EXCITE)
-
-    def end_excitation(self, mask: ArrayLike) -> None:
-        """Hand the masked robots' excitation, at rest, over to an approach (as after a re-zero cycle's zeroing)."""
-        mask = self._mask(mask) & (self._state == EXCITE)
-        if not np.all(at_rest(self._z, self._speed, self._accel, self._target_m)[mask]):
-            raise RuntimeError("end_excitation() needs the excitation at rest: bring its Δz to 0 first")
-        self._speed[mask] = self._accel[mask] = 0.0
-        self._zero_pending[mask] = False
-        self._approach.reset(mask, self._z)
-        self._state[mask] = APPROACH
-
     def start_tracking(self, mask: ArrayLike, now_s: float, z_m: ArrayLike, force_n: ArrayLike) -> None:
         """Put masked IDLE robots straight into TRACK at rest at their measured height and raw force: the hand-over
         state of envs whose episodes begin in contact. The height becomes the contact-onset height."""
@@ -293,20 +274,14 @@ class Supervisor:
         mask = self._mask(mask)
         if not math.isfinite(now_s):
             raise ValueError(f"sensor_zeroed() needs a finite time, got {now_s!r}")
-        waiting = mask & self._zero_waiting() & self._still(now_s)
-        cycle = waiting & (self._state == REZERO_WAIT)
-        self._zeroed_s[waiting] = now_s
-        self._rezeros += cycle
-        self._zero_pending &= ~waiting
+        zeroed = mask & (self._state == REZERO_WAIT) & self._still(now_s)
+        self._zeroed_s[zeroed] = now_s
+        self._rezeros += zeroed
         # A zeroing steps the reading by the offset it removes: the force-step test starts afresh after it.
-        self._memory.prev_ok[waiting] = False
-        self._approach.reset(cycle, self._z)
-        self._state[cycle] = APPROACH
-        return waiting
-
-    def _zero_waiting(self) -> BoolArray:
-        """Robots whose sensor zeroing is wanted: at a re-zero pose, or asked during an excitation."""
-        return (self._state == REZERO_WAIT) | ((self._state == EXCITE) & self._zero_pending)
+        self._memory.prev_ok[zeroed] = False
+        self._approach.reset(zeroed, self._z)
+        self._state[zeroed] = APPROACH
+        return zeroed
 
     # -- the control cycle -------------------------------------------------------------------------------------------
     def tick(
@@ -359,7 +334,7 @@ class Supervisor:
             self._faults.copy(),
             self._state == TRACK,
             self._interventions.copy(),
-            self._zero_waiting() & self._still(now),
+            (self._state == REZERO_WAIT) & self._still(now),
             self._in_cycle.copy(),
             self._rezeros.copy(),
         )
@@ -391,7 +366,6 @@ class Supervisor:
         self._in_cycle &= ~faulted
         # Off the chest by plan: a fault in a re-zero cycle or an excitation is answered as one in an approach.
         off_chest = (state == APPROACH) | (state == REZERO_RISE) | (state == REZERO_WAIT) | (state == EXCITE)
-        self._zero_pending &= ~faulted
         approaching, holding = faulted & off_chest, faulted & (state == HOLD)
         # Only robots approaching or held may hold; in the batched env they are rare, so the test is skipped there.
         hold_ok = (self._hold_allowed(shows_no_contact) if (approaching | holding).any()
@@ -453,9 +427,7 @@ class Supervisor:
             speed = np.where(target == wanted, dz / self._dt_s, 0.0)
             self._apply(excite, self._run(self._excite, excite, self._target_m, speed))
         # Still: the setpoint at rest (it is, in the wait) and the measured flange within STILL_TOL_M of it.
-        at_pose = self._zero_waiting() & ((self._state == REZERO_WAIT)
-                                          | at_rest(self._z, self._speed, self._accel, self._target_m))
-        still = at_pose & (np.abs(z_measured - self._z) <= STILL_TOL_M)
+        still = (self._state == REZERO_WAIT) & (np.abs(z_measured - self._z) <= STILL_TOL_M)
         self._still_since_s = np.where(still, np.where(np.isnan(self._still_since_s), now_s, self._still_since_s),
                                        np.nan)
 

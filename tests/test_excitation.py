@@ -1,6 +1,6 @@
 """The calibration's excitation state (docs/safety.md §17): it follows the caller's Δz with the tracking limits, never
 below the chest's highest reach plus the re-zero clearance, answers every fault by holding or retracting (both end
-higher), zeroes the sensor at rest on request, and hands over to an ordinary approach."""
+higher)."""
 
 from __future__ import annotations
 
@@ -17,7 +17,6 @@ from auscult.safety.supervisor_checks import AT_REST_TOL
 
 FLOOR_M = SITE_Z_M + 2 * LIMITS.patient.max_amplitude_m + LIMITS.drift.clearance_m
 START_M = min(FLOOR_M + 0.02, TOP_M)
-STILL_TICKS = math.ceil(LIMITS.drift.still_s / DT_S)
 
 
 def exciting(z_m: float = START_M) -> Bench:
@@ -88,35 +87,3 @@ def test_other_faults_hold_out_of_reach(fault: str) -> None:
     assert abs(outs[-1].speed_m_per_s[0]) <= AT_REST_TOL and stack(outs, "z_m").min() >= FLOOR_M
 
 
-def test_a_zeroing_asked_at_rest_comes_after_still_s_and_the_hold_budget_counts_from_it() -> None:
-    bench = exciting()
-    bench.run(100, force_n=0.0, dz_m=1e-5)
-    bench.sup.request_zero(True)
-    outs = bench.run(2000, force_n=0.0)  # the setpoint comes to rest, the arm (perfect) with it
-    asked = [k for k, o in enumerate(outs) if o.zero_requested[0]]
-    assert asked and all(o.state[0] == State.EXCITE for o in outs)
-    rest = next(k for k, o in enumerate(outs) if abs(o.speed_m_per_s[0]) <= AT_REST_TOL
-                and abs(o.accel_m_per_s2[0]) <= AT_REST_TOL)
-    assert asked[0] - rest <= STILL_TICKS + 1
-    t_zero = bench.now_s
-    assert bench.sup.sensor_zeroed(True, t_zero)[0]
-    out = bench.tick(force_n=0.0)
-    assert out.state[0] == State.EXCITE and not out.zero_requested[0] and out.rezeros[0] == 0
-    # Hand over to an approach, touch, track: the re-zero cycle starts hold_s after this zeroing, not the start.
-    bench.sup.end_excitation(True)
-    out = bench.tick(force_n=0.0)
-    assert out.state[0] == State.APPROACH
-    while out.state[0] == State.APPROACH:
-        out = bench.tick(force_n=0.0 if out.z_m[0] > SITE_Z_M else 5.0)
-    assert out.state[0] == State.TRACK
-    while out.state[0] == State.TRACK:
-        out = bench.tick(force_n=5.0)
-    assert out.state[0] == State.REZERO_RISE
-    assert bench.now_s - t_zero == pytest.approx(LIMITS.drift.hold_s, abs=2 * DT_S)
-
-
-def test_the_hand_over_needs_the_excitation_at_rest() -> None:
-    bench = exciting()
-    bench.run(50, force_n=0.0, dz_m=2e-5)
-    with pytest.raises(RuntimeError, match="at rest"):
-        bench.sup.end_excitation(True)

@@ -30,6 +30,7 @@ STAGES = (
     ("auscult.training",),
     ("auscult.faults",),
     ("auscult.deploy",),
+    ("auscult.calibration",),
     # `config_files` gathers every config kind for `auscult check-config`, so it sits with the CLI it serves.
     ("auscult.config_files", "auscult.cli"),
 )

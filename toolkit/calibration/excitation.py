@@ -25,8 +25,8 @@ CHIRP_S = 5.0
 CHIRP_HZ = (0.5, 12.0)
 """Up to ~1/(2π·25 ms): past the corner of the family's smoothing, where the dead time shows in the phase."""
 TAPER_S = 0.3
-MARGIN_M = 0.001
-"""Kept from the band's edges [m]."""
+MARGIN_M = 0.003
+"""Kept from the band's edges [m]: the family's most underdamped member (ζ 0.5) overshoots a step by 16 %."""
 
 
 @dataclass(frozen=True)

@@ -41,7 +41,7 @@ def command_member(fit: ServoFit, state_latency_s: float) -> dict[str, float | s
             "form": fit.form, "damping_ratio": round(fit.damping_ratio, 3) if fit.form == "second_order" else None}
 
 
-def calibrated_description(robot: RobotDescription, source_path: Path, fit: ServoFit, out: Path) -> dict[str, Any]:
+def calibrated_description(robot: RobotDescription, fit: ServoFit) -> dict[str, Any]:
     """The description's data with the identified member; the MJCF path made to resolve from the new file."""
     data = robot.model_dump(mode="json")
     member = command_member(fit, robot.control.state_latency_s)

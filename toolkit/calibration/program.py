@@ -1,13 +1,13 @@
-"""The calibration session's plan inside the deploy runtime (`auscult.deploy.runtime_node.Program`), and what it records.
+"""A calibration session's plan inside the deploy runtime (`auscult.deploy.runtime_node.Program`), and what it records.
 
-Phases, each entered only when the previous ended cleanly (any fault ends the session; the supervisor's response and
-the runtime's ways out are deploy's):
-1. *servo*: the excitation (`ExcitationPath`) in the supervisor's EXCITE state, out of every breath's reach;
-2. *sensor*: the path's still end, `sensor_s` long: the wrench at rest, out of contact;
-3. with `patient`: a zeroing at that pose (the hold budget starts afresh), the excitation hands over to an ordinary
-   approach, and at contact `pi_feedforward` tracks with a small probing sinusoid added to its Δz for `patient_s`.
+Two kinds of session (any fault ends one; the supervisor's response and the runtime's ways out are deploy's):
+- *arm*: the excitation (`ExcitationPath`) in the supervisor's EXCITE state, out of every breath's reach (the
+  servo's phase), then its still end, `sensor_s` long (the sensor's phase: the wrench at rest, out of contact);
+- *patient*: deploy's own approach, then `pi_feedforward` tracking with a small probing sinusoid added to its Δz
+  for `patient_s`. It runs as a session of its own, after the arm's fit, so that the controller is told the arm's
+  identified member, as the servo grid's calibrated mode (told the nominal one, it rings on a mostly-dead-time arm).
 The runtime's ticks are recorded as they are (send time and height of each command, receive time and height of each
-joint state, each new wrench sample), so the fits see what the runtime saw.
+joint state the tick used) and every wrench sample as it arrived, so the fits see what the runtime saw.
 """
 
 from __future__ import annotations
@@ -32,9 +32,10 @@ PROBE_RAMP_S = 1.0
 class CalibrationPlan:
     """What a session measures, and for how long."""
 
+    session: str = "arm"
+    """arm (servo and sensor) or patient."""
     sensor_s: float = 10.0
     """The sensor's hold at rest [s]."""
-    patient: bool = False
     patient_s: float = 20.0
     """Tracking time after contact [s] (four to ten breaths)."""
     probe_amplitude_m: float = 0.00025
@@ -64,10 +65,11 @@ class Recording:
 
 
 class ProbedController:
-    """The tracking controller with the probing sinusoid added to its Δz (the stiffness shows in the force's answer)."""
+    """The tracking controller with the probing sinusoid added to its Δz (the stiffness shows in the force's answer),
+    the sum held to the controller's own Δz bound (past it the supervisor would stop it: CONTROLLER_RANGE)."""
 
-    def __init__(self, inner, amplitude_m: float, frequency_hz: float, dt_s: float):
-        self.inner, self.name = inner, f"{inner.name}+probe"
+    def __init__(self, inner, amplitude_m: float, frequency_hz: float, dt_s: float, bound_m: float):
+        self.inner, self.name, self._bound_m = inner, f"{inner.name}+probe", bound_m
         self._amplitude_m, self._omega, self._dt_s = amplitude_m, 2 * math.pi * frequency_hz, dt_s
         self._k = 0
 
@@ -81,12 +83,14 @@ class ProbedController:
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         self._k += 1
-        return np.asarray(self.inner.act(obs), dtype=float) + self._probe_m(self._k) - self._probe_m(self._k - 1)
+        dz = np.asarray(self.inner.act(obs), dtype=float) + self._probe_m(self._k) - self._probe_m(self._k - 1)
+        return np.clip(dz, -self._bound_m, self._bound_m)
 
 
 def probed(controller: DeployController, plan: CalibrationPlan, rate_hz: float) -> DeployController:
     return replace(controller, controller=ProbedController(controller.controller, plan.probe_amplitude_m,
-                                                           plan.probe_frequency_hz, 1.0 / rate_hz),
+                                                           plan.probe_frequency_hz, 1.0 / rate_hz,
+                                                           controller.action_bound_m),
                    label=f"{controller.label} + {1e3 * plan.probe_amplitude_m:g} mm probe at "
                          f"{plan.probe_frequency_hz:g} Hz")
 
@@ -98,19 +102,23 @@ class CalibrationProgram:
         self.plan, self.limits, self.rate_hz = plan, limits, rate_hz
         self.recording = Recording()
         self.path: ExcitationPath | None = None
-        self.phase = "servo"
+        self.phase = "servo" if plan.session == "arm" else "approach"
         self.failure: str | None = None
-        self._t0 = self._zero_asked_s = self._contact_s = math.nan
+        self._t0 = self._contact_s = math.nan
         self._z_prev = math.nan
-        self._last_joint_s = self._last_wrench_s = -math.inf
+        self._last_joint_s = -math.inf
 
     def begin(self, pipe: DeployPipeline, now_s: float, zeroed_s: float | None) -> None:
+        self._t0 = now_s
+        self.recording.marks["start_s"] = now_s
+        if self.plan.session == "patient":
+            pipe.start(zeroed_s)
+            return
         tracking = self.limits.tracking
         self.path = ExcitationPath.plan(pipe.flange.z_m, pipe.excitation_floor_m, pipe.line.top_m,
                                         tracking.max_speed_m_per_s, self.limits.calibration.max_accel_m_per_s2,
                                         tracking.max_step_m, self.rate_hz)
-        self._t0, self._z_prev = now_s, self.path.z_m(0.0)
-        self.recording.marks["start_s"] = now_s
+        self._z_prev = self.path.z_m(0.0)
         pipe.start_excitation(self._dz, zeroed_s)
 
     def _dz(self, now_s: float) -> float:
@@ -134,13 +142,7 @@ class CalibrationProgram:
             self.phase = "sensor"
         elif self.phase == "sensor" and now_s - marks["sensor_from_s"] >= self.plan.sensor_s:
             marks["sensor_to_s"] = now_s
-            if not self.plan.patient:
-                return "calibration complete"
-            pipe.request_zero()
-            self._zero_asked_s, self.phase = now_s, "zeroing"
-        elif self.phase == "zeroing" and zeroed_s is not None and zeroed_s > self._zero_asked_s:
-            pipe.end_excitation()
-            self.phase = "approach"
+            return "calibration complete"
         elif self.phase == "approach" and cycle.state == State.TRACK:
             self._contact_s, self.phase = now_s, "patient"
             marks["patient_from_s"] = now_s
@@ -153,6 +155,10 @@ class CalibrationProgram:
                 return "calibration complete"
         return None
 
+    def on_wrench(self, received_s: float, wrench: np.ndarray) -> None:
+        self.recording.t_wrench_s.append(received_s)
+        self.recording.wrench.append(np.array(wrench, dtype=float))
+
     def _record(self, pipe: DeployPipeline, cycle: Cycle, now_s: float) -> None:
         rec = self.recording
         if cycle.q_cmd is not None:
@@ -162,9 +168,5 @@ class CalibrationProgram:
             self._last_joint_s = pipe.joints_received_s
             rec.t_joint_s.append(pipe.joints_received_s)
             rec.z_joint_m.append(pipe.flange.z_m)
-        if pipe.wrench_received_s > self._last_wrench_s:
-            self._last_wrench_s = pipe.wrench_received_s
-            rec.t_wrench_s.append(pipe.wrench_received_s)
-            rec.wrench.append(pipe.wrench.copy())
         if cycle.state == State.TRACK:
             rec.t_track_s.append(now_s)

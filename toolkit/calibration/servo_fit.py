@@ -27,6 +27,10 @@ MAX_RELATIVE_RESIDUAL = 0.05
 SECOND_ORDER_GAIN = 0.8
 """The second-order form is chosen only when its residual cost is below this share of the first order's (it has one
 parameter more, and fits a first-order response with ζ near 1)."""
+MAX_EVALUATIONS = 40
+"""Least-squares evaluations per refined start (each simulates the whole excitation): a few seconds in all."""
+REFINED_STARTS = 4
+"""Starts of the grid refined by least squares (the best by cost of the grid's points)."""
 _DEAD_STARTS_S = tuple(np.arange(0.0, 0.1, 0.005))
 _TAU_STARTS_S = (0.001, 0.005, 0.015, 0.03, 0.06)
 
@@ -102,9 +106,12 @@ def _fit_form(t_meas, z_meas, t_cmd, z_cmd, form, damping_range):
     zetas = (np.linspace(*damping_range, 3) if form == "second_order" else [None])
     starts = [[d, tau] + ([z] if z is not None else []) + [offset0]
               for d in _DEAD_STARTS_S for tau in _TAU_STARTS_S for z in zetas]
-    best = min(starts, key=lambda p: float(np.sum(residual(p) ** 2)))
-    result = optimize.least_squares(residual, best, bounds=(low, high), x_scale=[0.01, 0.01] + (
-        [0.1] if form == "second_order" else []) + [1e-3], diff_step=1e-4)
+    # The cost has narrow valleys (a dead time traded against smoothing): refine the few best starts, keep the best.
+    ranked = sorted(starts, key=lambda p: float(np.sum(residual(p) ** 2)))[:REFINED_STARTS]
+    scale = [0.01, 0.01] + ([0.1] if form == "second_order" else []) + [1e-3]
+    result = min((optimize.least_squares(residual, p, bounds=(low, high), x_scale=scale, diff_step=1e-4,
+                                         max_nfev=MAX_EVALUATIONS)
+                  for p in ranked), key=lambda r: r.cost)
     dof = max(len(z_meas) - len(result.x), 1)
     scale = 2.0 * result.cost / dof
     try:

@@ -1,20 +1,19 @@
-"""`auscult calibrate`: one session over deploy's runtime, watchdog and command path (a dry run: against the twin),
-then the fits, then the files — all of them or none.
+"""`auscult calibrate`: sessions over deploy's runtime, watchdog and command path (a dry run: against the twin), then
+the fits, then the files — all of them or none.
 
-The session is `auscult deploy` with the calibration's plan as its program (`CalibrationProgram`) and
-`pi_feedforward` plus the probe as its controller; every way out retracts or holds exactly as deploy does. The
-analysis runs only on a session that completed: a fault, a missing sensor, a fit that fails or an estimate the
-recording cannot give is one line and no file.
+Each session is `auscult deploy` with a calibration plan as its program (`CalibrationProgram`): first the arm (the
+servo's excitation, then the sensor at rest), fitted at once; then, with --patient, the patient under
+`pi_feedforward` plus the probe, the controller told the arm's identified member. Every way out retracts or holds
+exactly as deploy does. A fault, a missing sensor, a fit that fails or an estimate the recording cannot give is one
+line and no file. With --record and --twin-report, the patient session's files carry a `-patient` suffix.
 """
 
 from __future__ import annotations
 
-import math
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
-
-import numpy as np
 
 from auscult.calibration.estimates import EstimateError, estimate_patient, estimate_sensor
 from auscult.calibration.outputs import (calibrated_description, command_member, output_paths, randomization_data,
@@ -27,7 +26,9 @@ from auscult.robots import load_robot
 from auscult.safety.limits import load_safety_limits, shipped_limits_path
 
 SESSION_MARGIN_S = 30.0
-"""The runtime's duration beyond the plan's own length: the approach's time is the patient's, not known before."""
+"""The patient session's duration beyond its contact time: the approach's length is the patient's, not known before."""
+APPROACH_ALLOWANCE_S = 10.0
+"""The approach's share of the hold budget (from the home pose at approach.speed_m_per_s)."""
 
 
 @dataclass
@@ -74,49 +75,80 @@ def _low_end_force_n() -> float:
 
 
 def run_calibrate(req: CalibrateRequest) -> dict[str, Any]:
-    from auscult.deploy.dry_run import DeployRequest, run_deploy
-
     paths = _check_outputs(req)
     robot = load_robot(req.robot)
     limits = load_safety_limits(req.safety if req.safety is not None else shipped_limits_path(robot.name))
     RandomizationConfig.model_validate(_base(req.base_randomize))
-    if req.patient and req.patient_s + 10.0 > limits.drift.hold_s:
+    if req.patient and req.patient_s + APPROACH_ALLOWANCE_S > limits.drift.hold_s:
         raise ConfigError(f"--patient-seconds {req.patient_s:g}: the hold budget (drift.hold_s "
-                          f"{limits.drift.hold_s:g} s) must cover it plus the ~10 s approach")
-    plan = CalibrationPlan(sensor_s=req.sensor_s, patient=req.patient, patient_s=req.patient_s)
+                          f"{limits.drift.hold_s:g} s) must cover it plus the ~{APPROACH_ALLOWANCE_S:g} s approach")
     rate = req.rate_hz or robot.control.rate_hz
-    program = CalibrationProgram(plan, limits, rate)
-    force = req.force_n if req.force_n is not None else _low_end_force_n()
-    duration = 20.0 + plan.sensor_s + (plan.patient_s + SESSION_MARGIN_S if plan.patient else 0.0)
-    summary = run_deploy(DeployRequest(
-        robot=req.robot, dry_run=req.dry_run, confirm_motion=req.confirm_motion, controller="pi_feedforward",
-        safety=req.safety, duration_s=duration, rate_hz=rate, record=req.record, domain_id=req.domain_id,
-        twin_randomize=req.twin_randomize, twin_seed=req.twin_seed, twin_report=req.twin_report,
-        twin_robot=req.twin_robot, log_dir=req.log_dir, status=req.status, program=program, desired_force_n=force,
-        wrap_controller=lambda controller, rate_hz: probed(controller, plan, rate_hz)))
-    if program.failure is not None:
-        raise ConfigError(f"calibration failed, nothing written: {program.failure}")
-    if summary.get("stop_reason") != "calibration complete":
-        raise ConfigError(f"calibration did not complete ({summary.get('stop_reason')}), nothing written")
-    report, series = analyse(program, robot, limits.patient.max_amplitude_m, plan)
-    member = command_member(report["servo_fit"], robot.control.state_latency_s)
-    report["servo"] = member
-    fit = report.pop("servo_fit")
-    report["servo_fit"] = fit.as_dict()
-    description = calibrated_description(robot, Path(req.robot), fit, req.out)
-    load_check = RandomizationConfig.model_validate(randomization_data(req.base_randomize, member, report["sensor"],
-                                                                      report.get("patient")))
-    report.update(session={"duration_s": summary.get("duration_s"), "rate_hz": rate, "desired_force_n": force,
-                           "max_filtered_force_n": summary.get("max_filtered_force_n"),
-                           "faults": summary.get("faults"), "log_dir": summary.get("log_dir")},
-                  files={k: str(v) for k, v in paths.items()})
+    workdir = req.log_dir or Path(tempfile.mkdtemp(prefix="auscult-calibrate-"))
+    arm = CalibrationProgram(CalibrationPlan("arm", sensor_s=req.sensor_s), limits, rate)
+    arm_summary = _session(req, req.robot, arm, 20.0 + req.sensor_s, rate, workdir / "arm", "")
+    fit, sensor, series = analyse_arm(arm)
+    member = command_member(fit, robot.control.state_latency_s)
+    description = calibrated_description(robot, fit)
+    report: dict[str, Any] = {
+        "note": ("Only the round trip from a command to /joint_states is observable: the command latency and dead "
+                 "time here are the round trip less control.state_latency_s "
+                 f"({1e3 * robot.control.state_latency_s:g} ms), which the description states and this session did "
+                 "not measure. No sensor bias is claimed (it needs a reference load)."),
+        "robot": robot.name, "servo": member, "servo_fit": fit.as_dict(), "sensor": sensor.as_dict(),
+        "sessions": {"arm": _session_facts(arm_summary)}}
+    if req.patient:
+        told = workdir / "arm-calibrated.yaml"
+        write_yaml(told, description, "the arm as this calibration's first session identified it: the patient "
+                   "session's controller is told it")
+        patient_program = CalibrationProgram(CalibrationPlan("patient", patient_s=req.patient_s), limits, rate)
+        force = req.force_n if req.force_n is not None else _low_end_force_n()
+        summary = _session(req, str(told), patient_program, req.patient_s + SESSION_MARGIN_S, rate,
+                           workdir / "patient", "-patient", force)
+        patient, patient_series = analyse_patient(patient_program, robot)
+        series.update(patient_series)
+        report["patient"] = patient.as_dict()
+        report["sessions"]["patient"] = _session_facts(summary) | {"desired_force_n": force}
+        if patient.amplitude_m > limits.patient.max_amplitude_m:
+            report["warnings"] = [f"the breathing amplitude {1e3 * patient.amplitude_m:.1f} mm exceeds the safety "
+                                  f"file's patient.max_amplitude_m {1e3 * limits.patient.max_amplitude_m:.1f} mm"]
+    randomization = RandomizationConfig.model_validate(
+        randomization_data(req.base_randomize, member, report["sensor"], report.get("patient")))
+    report["files"] = {k: str(v) for k, v in paths.items()}
     write_yaml(paths["description"], description, f"{robot.name} as calibrated by auscult calibrate: "
                f"{paths['report_html'].name} says how")
-    write_yaml(paths["randomization"], load_check.model_dump(mode="json"),
+    write_yaml(paths["randomization"], randomization.model_dump(mode="json"),
                f"centred on the arm, sensor and patient auscult calibrate identified ({paths['report_json'].name});\n"
                f"the other terms are {req.base_randomize}'s")
     write_report(paths, report, series)
     return report
+
+
+def _session(req: CalibrateRequest, robot: str, program: CalibrationProgram, duration_s: float, rate_hz: float,
+             log_dir: Path, suffix: str, force_n: float | None = None) -> dict[str, Any]:
+    """One deploy session with `program`; ConfigError unless it completed."""
+    from auscult.deploy.dry_run import DeployRequest, run_deploy
+
+    def renamed(path: Path | None) -> Path | None:
+        return None if path is None else path.with_name(f"{path.stem}{suffix}{path.suffix}")
+
+    summary = run_deploy(DeployRequest(
+        robot=robot, dry_run=req.dry_run, confirm_motion=req.confirm_motion, controller="pi_feedforward",
+        safety=req.safety, duration_s=duration_s, rate_hz=rate_hz, record=renamed(req.record),
+        domain_id=req.domain_id, twin_randomize=req.twin_randomize, twin_seed=req.twin_seed,
+        twin_report=renamed(req.twin_report), twin_robot=req.twin_robot, log_dir=log_dir, status=req.status,
+        program=program, desired_force_n=force_n,
+        wrap_controller=((lambda controller, rate: probed(controller, program.plan, rate))
+                         if program.plan.session == "patient" else None)))
+    if program.failure is not None:
+        raise ConfigError(f"calibration failed, nothing written: {program.failure}")
+    if summary.get("stop_reason") != "calibration complete":
+        raise ConfigError(f"calibration did not complete ({summary.get('stop_reason')}), nothing written")
+    return summary
+
+
+def _session_facts(summary: dict[str, Any]) -> dict[str, Any]:
+    return {key: summary.get(key) for key in ("duration_s", "rate_hz", "max_filtered_force_n", "faults", "log_dir",
+                                              "realtime")}
 
 
 def _base(name: str) -> dict:
@@ -125,8 +157,9 @@ def _base(name: str) -> dict:
     return load_randomization(name).model_dump(mode="json")
 
 
-def analyse(program: CalibrationProgram, robot, max_amplitude_m: float, plan: CalibrationPlan):
-    """The fits and estimates of a completed session: (report, plot series); ConfigError if any cannot be made."""
+def analyse_arm(program: CalibrationProgram):
+    """The servo fit and the sensor estimate of a completed arm session, and the series to plot; ConfigError if
+    either cannot be made."""
     rec, marks = program.recording.arrays(), program.recording.marks
     t_cmd, z_cmd, t_joint, z_joint = rec["t_cmd_s"], rec["z_cmd_m"], rec["t_joint_s"], rec["z_joint_m"]
     begin, end = marks["servo_from_s"], marks["servo_to_s"]
@@ -143,33 +176,26 @@ def analyse(program: CalibrationProgram, robot, max_amplitude_m: float, plan: Ca
     hold = (wrench_t >= marks["sensor_from_s"]) & (wrench_t <= marks["sensor_to_s"])
     try:
         sensor = estimate_sensor(wrench_t[hold], wrench[hold])
-        patient = None
-        if plan.patient:
-            patient = estimate_patient(t_joint, z_joint, wrench_t, -wrench[:, 2],
-                                       (marks["patient_from_s"], marks["patient_to_s"]),
-                                       robot.control.state_latency_s, plan.probe_frequency_hz)
     except EstimateError as exc:
         raise ConfigError(f"calibration failed, nothing written: {exc}") from None
     zeta = fit.damping_ratio if fit.form == "second_order" else 1.0
     series = {"cmd_t_s": t_cmd[cmd], "cmd_z_m": z_cmd[cmd], "servo_t_s": t_joint[meas], "servo_z_m": z_joint[meas],
-              "fit_z_m": predict(t_joint[meas], t_cmd[cmd], z_cmd[cmd], fit.form or "first_order",
-                                 fit.round_trip_dead_time_s, fit.smoothing_s, zeta, fit.offset_m),
+              "fit_z_m": predict(t_joint[meas], t_cmd[cmd], z_cmd[cmd], fit.form, fit.round_trip_dead_time_s,
+                                 fit.smoothing_s, zeta, fit.offset_m),
               "sensor_t_s": wrench_t[hold], "sensor_fz_n": -wrench[hold, 2]}
-    report: dict[str, Any] = {
-        "note": ("Only the round trip from a command to /joint_states is observable: the command latency and dead "
-                 f"time here are the round trip less control.state_latency_s "
-                 f"({1e3 * robot.control.state_latency_s:g} ms), which the description states and this session did "
-                 "not measure. No sensor bias is claimed (it needs a reference load)."),
-        "robot": robot.name, "servo_fit": fit, "sensor": sensor.as_dict()}
-    if patient is not None:
-        report["patient"] = patient.as_dict()
-        if patient.amplitude_m > max_amplitude_m:
-            report["warnings"] = [f"the breathing amplitude {1e3 * patient.amplitude_m:.1f} mm exceeds the safety "
-                                  f"file's patient.max_amplitude_m {1e3 * max_amplitude_m:.1f} mm"]
-        window = (t_joint >= marks["patient_from_s"]) & (t_joint <= marks["patient_to_s"])
-        series.update(patient_t_s=wrench_t[(wrench_t >= marks["patient_from_s"])],
-                      patient_force_n=-wrench[wrench_t >= marks["patient_from_s"], 2])
-        report["patient"]["joint_states"] = int(window.sum())
-    if not math.isfinite(fit.round_trip_s):
-        raise ConfigError("cannot fit, nothing written: the fit did not converge")
-    return report, {k: np.asarray(v) for k, v in series.items()}
+    return fit, sensor, series
+
+
+def analyse_patient(program: CalibrationProgram, robot):
+    """The patient estimate of a completed patient session, and the series to plot; ConfigError if it cannot be
+    made."""
+    rec, marks = program.recording.arrays(), program.recording.marks
+    wrench_t, wrench = rec["t_wrench_s"], rec["wrench"].reshape(-1, 6)
+    try:
+        patient = estimate_patient(rec["t_joint_s"], rec["z_joint_m"], wrench_t, -wrench[:, 2],
+                                   (marks["patient_from_s"], marks["patient_to_s"]), robot.control.state_latency_s,
+                                   program.plan.probe_frequency_hz)
+    except EstimateError as exc:
+        raise ConfigError(f"calibration failed, nothing written: {exc}") from None
+    window = (wrench_t >= marks["patient_from_s"]) & (wrench_t <= marks["patient_to_s"])
+    return patient, {"patient_t_s": wrench_t[window], "patient_force_n": -wrench[window, 2]}

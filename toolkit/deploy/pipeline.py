@@ -169,15 +169,6 @@ class DeployPipeline:
         """The lowest height an excitation's target may take (the chest's highest reach + drift.clearance_m) [m]."""
         return float(self.supervisor.excitation_floor_m[0])
 
-    def request_zero(self) -> None:
-        """During an excitation: zero the sensor once the arm is still (`Cycle.zero_requested`, then `sensor_zeroed`)."""
-        self.supervisor.request_zero([True])
-
-    def end_excitation(self) -> None:
-        """The excitation, at rest, hands over to an approach; contact hands over to the controller as after `start`."""
-        self.supervisor.end_excitation([True])
-        self._state = State.APPROACH
-
     def sensor_zeroed(self, now_s: float) -> bool:
         """The sensor was zeroed on the supervisor's request and its readings are zeroed: the re-zero cycle goes on
         (False: a fault ended it meanwhile). The filter restarts at the zeroed reading, as after any zeroing."""

@@ -107,6 +107,9 @@ class Program(Protocol):
         """After each tick: None to go on, or why the session ends now (it then stops as at the end of its
         duration: retract in contact or within a breath's reach, else hold)."""
 
+    def on_wrench(self, received_s: float, wrench: np.ndarray) -> None:
+        """Every wrench sample as the driver sent it (the pipeline sees one control period's mean)."""
+
 
 class Mode(StrEnum):
     """What the runtime is doing outside the supervisor's states; its heartbeat carries it (the supervisor's state
@@ -280,6 +283,8 @@ class Runtime:
             self._raw_force.append((received, -sample.wrench[2]))
             self._wrench_window.append(sample.wrench)
             latest_s = received
+            if self.opt.program is not None:
+                self.opt.program.on_wrench(received, sample.wrench)
             if self.log is not None:
                 self.log.add(self.opt.robot.ros2.topics.wrench.name, self.opt.robot.ros2.topics.wrench.type,
                              _ns(received + clock.origin_s), sample.data)
@@ -592,9 +597,6 @@ class Runtime:
         self._zero_call = None
         if pipe.sensor_zeroed(now):
             self._zeroed_at_s = now
-            if pipe.state == State.EXCITE:
-                self._event("F/T sensor zeroed at the excitation's rest pose")
-                return
             self.stats.rezeros += 1
             self._event(f"re-zero cycle {self.stats.rezeros}: F/T sensor zeroed at the pose, re-approaching")
 
@@ -679,6 +681,7 @@ class Runtime:
             self.finish()  # at once: the clean-up below may pause longer than the watchdog's timeout
         finally:
             gc.enable()
+            gc.unfreeze()  # the loop is over: what it froze may be collected again (at exit, too)
             for sig, handler in previous.items():
                 signal.signal(sig, handler)
         return self.stats
