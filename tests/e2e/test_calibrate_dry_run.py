@@ -1,13 +1,17 @@
 """End to end over real DDS: `auscult calibrate --dry-run` against a twin whose arm, sensor and patient are hidden
 (drawn from the servo family and a patient range; the twin reports its joints late, as a driver does), then the
-recovered numbers against the twin's truth, within bounds stated before the run. A member outside the family is
-"cannot fit" and writes nothing. Runs share the deploy tests' lock file (one loop on the 2 cores at a time)."""
+recovered numbers against the twin's truth, within bounds stated before the run; then `auscult replay` of the
+sessions' MCAPs through the twin's own description, a 15 ms-off one and the calibrated one. A member outside the
+family is "cannot fit" and writes nothing. Runs share the deploy tests' lock file (one loop on the 2 cores at a time).
+
+CI draws members 0 and 1; `AUSCULT_CALIBRATE_SEEDS=0,1,2,3,4,5` draws more (docs/deployment.md has the figures)."""
 
 from __future__ import annotations
 
 import fcntl
 import json
 import math
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -33,6 +37,11 @@ PATIENT = {"stiffness_n_per_m": {"min": 2500, "max": 6000, "distribution": "log_
            "period_s": {"min": 3.0, "max": 5.0}, "amplitude_m": {"min": 0.006, "max": 0.012},
            "ft_force_noise_n": {"min": 0.1, "max": 0.5}}
 """The hidden patients: `paper` with these drawn (a regular breath: the period bound is on one patient's period)."""
+REPLAY_RIGHT_MAX_MM = 0.1
+REPLAY_OFF_S, REPLAY_OFF_RATIO, REPLAY_OFF_MIN_MM = 0.015, 3.0, 0.1
+"""Stated before the runs: the twin's own description replays its run within 0.1 mm RMS at the flange; one with
+15 ms more latency and dead time is at least 3× that and 0.1 mm."""
+SEEDS = [int(s) for s in os.environ.get("AUSCULT_CALIBRATE_SEEDS", "0,1").split(",")]
 RATE_HZ = 250.0
 """As the deploy tests: a loaded 2-core machine holds 250 Hz far more often than 500 Hz."""
 
@@ -78,7 +87,7 @@ def calibrate(tmp_path: Path, member: dict, seed: int, *extra: str) -> subproces
     args = [sys.executable, "-m", "auscult.cli.main", "calibrate", "--dry-run", "--robot", str(told), "--out",
             str(tmp_path / "cal.yaml"), "--twin-robot", str(twin), "--twin-randomize", str(patient), "--twin-seed",
             str(seed), "--twin-report", str(tmp_path / "twin.json"), "--log-dir", str(tmp_path / "logs"),
-            "--rate-hz", str(RATE_HZ), "--quiet", *extra]
+            "--rate-hz", str(RATE_HZ), "--record", str(tmp_path / "run.mcap"), "--quiet", *extra]
     return subprocess.run(args, capture_output=True, text=True, timeout=240, check=False)
 
 
@@ -107,22 +116,44 @@ def assert_within_limits(twin: dict, member: dict, measured: str = "flange_z_m")
     assert speed <= LIMITS.retract.max_speed_m_per_s * (1 + speed_overshoot) * 1.05, (speed, speed_overshoot)
 
 
-def expected_failure_if_stale(result: subprocess.CompletedProcess) -> None:
-    if "SENSOR_STALE" in result.stderr or "cannot hold" in result.stderr:
-        pytest.xfail(f"this host stalled the loop: {result.stderr.strip().splitlines()[-1]}")
+def stalled(result: subprocess.CompletedProcess) -> bool:
+    """This VM's host stalls end a run with a stale sample about once in 20-30 s of loop (docs/safety.md §3 makes
+    that a fault; the deploy tests' RATE_GAP): the run's end is asserted safe, and it is run again."""
+    return result.returncode == 1 and ("SENSOR_STALE" in result.stderr or "cannot hold" in result.stderr)
 
 
-@pytest.mark.parametrize("seed", [0, 1])
+ATTEMPTS = 3
+
+
+def calibrated_until_not_stalled(tmp_path: Path, member: dict, seed: int, *extra: str) -> tuple[Path, subprocess.CompletedProcess]:
+    """(folder, result) of the first calibration the host did not stall (each run's twin log asserted within the
+    limits); an expected failure when every one stalled."""
+    for attempt in range(ATTEMPTS):
+        folder = tmp_path / f"attempt{attempt}"
+        folder.mkdir()
+        result = calibrate(folder, member, seed, *extra)
+        for report in folder.glob("twin*.json"):
+            assert_within_limits(json.loads(report.read_text()), member)
+        if not stalled(result):
+            return folder, result
+    pytest.xfail(f"this host stalled every run: {result.stderr.strip().splitlines()[-1]}")
+
+
+def replay(run: Path, robot: Path, out: Path) -> dict:
+    proc = subprocess.run([sys.executable, "-m", "auscult.cli.main", "replay", str(run), "--robot", str(robot),
+                           "--json", str(out)], capture_output=True, text=True, timeout=120, check=False)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    return json.loads(out.read_text())
+
+
+@pytest.mark.parametrize("seed", SEEDS)
 def test_calibrate_recovers_a_hidden_arm_sensor_and_patient_within_the_stated_bounds(serial, tmp_path: Path,
                                                                                        seed: int) -> None:
     member = hidden_member(seed)
-    result = calibrate(tmp_path, member, seed, "--patient", "--sensor-seconds", "6", "--patient-seconds", "16")
-    print(result.stderr.strip().splitlines()[-1:], result.stdout)
+    tmp_path, result = calibrated_until_not_stalled(tmp_path, member, seed, "--patient", "--sensor-seconds", "4",
+                                                    "--patient-seconds", "16")
+    print(result.stdout)
     twin = json.loads((tmp_path / "twin.json").read_text())
-    assert_within_limits(twin, member)
-    if (tmp_path / "twin-patient.json").is_file():
-        assert_within_limits(json.loads((tmp_path / "twin-patient.json").read_text()), member)
-    expected_failure_if_stale(result)
     assert result.returncode == 0, result.stderr[-2000:]
     truth = twin["truth"]
     report = json.loads((tmp_path / "cal.report.json").read_text())
@@ -143,6 +174,19 @@ def test_calibrate_recovers_a_hidden_arm_sensor_and_patient_within_the_stated_bo
     ranges = yaml.safe_load((tmp_path / "cal.randomization.yaml").read_text())
     k = ranges["stiffness_n_per_m"]
     assert k["min"] < patient["stiffness_n_per_m"] < k["max"]
+    # Replay: the patient session (tracking, the twin's truth logged) through the twin's own description, then one
+    # 15 ms off; the arm session (the excitation) through the calibrated description.
+    right = replay(tmp_path / "run-patient.mcap", tmp_path / "hidden.yaml", tmp_path / "right.json")
+    assert right["flange_rms_mm"] < REPLAY_RIGHT_MAX_MM and right["force"]["chest_source"] == "twin truth", right
+    off_member = {**member, "command_latency_s": member["command_latency_s"] + REPLAY_OFF_S,
+                  "dead_time_s": member["dead_time_s"] + REPLAY_OFF_S}
+    off = replay(tmp_path / "run-patient.mcap", description_file(tmp_path / "off.yaml", off_member),
+                 tmp_path / "off.json")
+    assert off["flange_rms_mm"] >= max(REPLAY_OFF_RATIO * right["flange_rms_mm"], REPLAY_OFF_MIN_MM), (right, off)
+    fitted = replay(tmp_path / "run.mcap", tmp_path / "cal.yaml", tmp_path / "fitted.json")
+    print(f"replay RMS: right {right['flange_rms_mm']:.3f} mm, 15 ms off {off['flange_rms_mm']:.3f} mm, "
+          f"calibrated on the excitation {fitted['flange_rms_mm']:.3f} mm")
+    assert fitted["flange_rms_mm"] < REPLAY_RIGHT_MAX_MM, fitted
 
 
 def test_a_member_outside_the_family_cannot_be_fitted_and_nothing_is_written(serial, tmp_path: Path) -> None:
@@ -151,7 +195,8 @@ def test_a_member_outside_the_family_cannot_be_fitted_and_nothing_is_written(ser
     result = calibrate(tmp_path, member, 0, "--sensor-seconds", "2")
     # Such an arm overshoots what it is sent (that is what puts it outside the family): the commands keep the limits.
     assert_within_limits(json.loads((tmp_path / "twin.json").read_text()), member, "command_z_m")
-    expected_failure_if_stale(result)
+    if stalled(result):
+        pytest.xfail(f"this host stalled the run: {result.stderr.strip().splitlines()[-1]}")
     assert result.returncode == 1 and "cannot fit" in result.stderr, result.stderr[-2000:]
     assert len(result.stderr.strip().splitlines()) == 1 and "Traceback" not in result.stderr
     assert not list(tmp_path.glob("cal*")), "a calibration that cannot fit writes nothing"

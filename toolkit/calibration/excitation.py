@@ -91,7 +91,10 @@ class ExcitationPath:
         f0, f1 = CHIRP_HZ
         f = f0 + (f1 - f0) * t_s / CHIRP_S
         w = 2 * math.pi * f
-        amplitude = min(self.chirp_amplitude_m, self.speed_cap_m_per_s / w, self.accel_cap_m_per_s2 / w**2)
+        # A smooth minimum of the three caps (a plain min kinks the amplitude where the binding cap changes, a spike
+        # of acceleration): at most the smallest, 0.84 of it where two are equal.
+        caps = np.array([self.chirp_amplitude_m, self.speed_cap_m_per_s / w, self.accel_cap_m_per_s2 / w**2])
+        amplitude = float(np.sum(caps**-4.0) ** -0.25)
         taper = min(1.0, t_s / TAPER_S, (CHIRP_S - t_s) / TAPER_S)
         phase = 2 * math.pi * (f0 * t_s + 0.5 * (f1 - f0) * t_s**2 / CHIRP_S)
         return amplitude * 0.5 * (1 - math.cos(math.pi * max(taper, 0.0))) * math.sin(phase)

@@ -24,6 +24,8 @@ from auscult.safety.fault import Fault
 from auscult.safety.limits import SafetyLimits
 from auscult.safety.state import State
 
+STEP_SHARE = 0.9
+"""The excitation's Δz per tick is held to this share of tracking.max_step_m."""
 PROBE_RAMP_S = 1.0
 """The probing sinusoid's amplitude ramps in over this long (no kick at contact)."""
 
@@ -122,8 +124,11 @@ class CalibrationProgram:
         pipe.start_excitation(self._dz, zeroed_s)
 
     def _dz(self, now_s: float) -> float:
-        z = self.path.z_m(now_s - self._t0)
-        dz, self._z_prev = z - self._z_prev, z
+        """The path's step since the last tick, at most STEP_SHARE of the largest Δz: a late tick (the loop ticks
+        now, never a burst) would otherwise double it past the supervisor's bound; the rest follows next tick."""
+        bound = STEP_SHARE * self.limits.tracking.max_step_m
+        dz = min(max(self.path.z_m(now_s - self._t0) - self._z_prev, -bound), bound)
+        self._z_prev += dz
         return dz
 
     def step(self, pipe: DeployPipeline, cycle: Cycle, now_s: float, zeroed_s: float | None) -> str | None:

@@ -1,0 +1,162 @@
+"""The calibration's fits and files against analytic or simulated truth: the servo fit recovers a member of the
+family from `ServoStream`'s own response and refuses one outside it; the sensor and patient estimates recover noise,
+drift, stiffness and breathing from synthetic records; the files it writes load, carry the member, and deploy refuses
+a policy that never trained on it."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from auscult.calibration.estimates import EstimateError, estimate_patient, estimate_sensor
+from auscult.calibration.excitation import ExcitationPath
+from auscult.calibration.outputs import calibrated_description, command_member, randomization_data
+from auscult.calibration.servo_fit import fit_servo
+from auscult.deploy.controllers import load_controller
+from auscult.errors import ConfigError
+from auscult.randomization import RandomizationConfig
+from auscult.robots import RobotDescription, load_robot
+from auscult.safety.limits import load_safety_limits, shipped_limits_path
+from auscult.sim.servo_stream import ServoStream
+
+DT_S = 0.002
+LIMITS = load_safety_limits(shipped_limits_path("ur5e"))
+PATH = ExcitationPath.plan(0.35, 0.385, 0.41, LIMITS.tracking.max_speed_m_per_s,
+                           LIMITS.calibration.max_accel_m_per_s2, LIMITS.tracking.max_step_m, 1 / DT_S)
+REPORT_DELAY_S = 0.003
+"""The response is received this late (+ up to 0.5 ms of jitter)."""
+
+
+def servo_response(latency_s: float, dead_fraction: float, second_order: bool, zeta: float, seed: int = 0):
+    """The excitation through the simulator's own servo model: commands at their send times, the response as a
+    runtime would receive it (late by REPORT_DELAY_S plus a random 0-0.5 ms)."""
+    stream = ServoStream(1, 1, 4, DT_S / 4, 0.1)
+    stream.configure(np.array([True]), np.array([latency_s]), np.array([0.0]), np.array([dead_fraction]),
+                     np.array([second_order]), np.array([zeta]))
+    t = np.arange(0.0, PATH.still_from_s + 0.5, DT_S)
+    z = PATH.sample(t)
+    stream.reset(np.array([True]), np.array([[z[0]]]))
+    y = np.array([stream.push(np.array([[zk]]))[0][0, -1, 0] for zk in z])
+    received = t + REPORT_DELAY_S + np.random.default_rng(seed).uniform(0.0, 0.0005, t.size)
+    window = (t >= PATH.servo_window_s[0]) & (t <= PATH.servo_window_s[1])
+    return t[window], z[window], received[window], y[window]
+
+
+NOMINAL = fit_servo(*servo_response(0.035, 5 / 35, False, 0.7))
+"""The shipped member's fit: the reference the others are measured from (the response's timing convention — when a
+substep's target counts as measured, how a linear interpolation compares with the held commands — is a constant
+offset of every fitted dead time, the same for each member)."""
+
+
+@pytest.mark.parametrize(("latency_s", "dead_fraction", "second_order", "zeta"), [
+    (0.050, 0.5, True, 0.6),
+    (0.022, 0.45, True, 0.52),
+    (0.055, 0.12, False, 0.7),
+    (0.040, 0.95, False, 0.7),
+])
+def test_the_fit_follows_the_member_one_for_one(latency_s, dead_fraction, second_order, zeta) -> None:
+    assert NOMINAL.fits and NOMINAL.form == "first_order"
+    assert NOMINAL.smoothing_s == pytest.approx(0.030, abs=0.001)
+    fit = fit_servo(*servo_response(latency_s, dead_fraction, second_order, zeta))
+    assert fit.fits and fit.form == ("second_order" if second_order else "first_order")
+    # The stream's dead time never goes under one period.
+    dead_s = max(dead_fraction * latency_s, DT_S)
+    assert fit.round_trip_dead_time_s - NOMINAL.round_trip_dead_time_s == pytest.approx(dead_s - 0.005, abs=0.001)
+    assert fit.round_trip_s - NOMINAL.round_trip_s == pytest.approx(latency_s - 0.035, abs=0.001)
+    if second_order:
+        assert fit.damping_ratio == pytest.approx(zeta, abs=0.05)
+    assert fit.residual_rms_m < 0.01 * fit.motion_rms_m
+
+
+def test_a_member_outside_the_family_cannot_be_fitted() -> None:
+    fit = fit_servo(*servo_response(0.035, 0.3, True, 0.15))  # 62 % overshoot; the family's ζ is 0.5-1
+    assert not fit.fits and "no member of the servo family" in fit.reason
+
+
+def test_no_motion_is_no_fit() -> None:
+    t = np.arange(0.0, 5.0, DT_S)
+    fit = fit_servo(t, np.full_like(t, 0.39), t + 0.003, np.full_like(t, 0.39))
+    assert not fit.fits and "no motion" in fit.reason
+
+
+def test_the_excitation_keeps_within_its_band_and_the_calibration_limits() -> None:
+    t = np.arange(0.0, PATH.still_from_s + 1.0, DT_S)
+    z = PATH.sample(t)
+    v, a = np.gradient(z, DT_S), np.gradient(np.gradient(z, DT_S), DT_S)
+    assert z.min() >= 0.385 and z.max() <= 0.41 - 0.002
+    assert np.abs(v).max() <= 0.8 * LIMITS.tracking.max_speed_m_per_s
+    assert np.abs(np.diff(z)).max() <= LIMITS.tracking.max_step_m
+    assert np.abs(a).max() <= LIMITS.calibration.max_accel_m_per_s2
+
+
+def test_the_sensor_estimate_recovers_noise_and_drift() -> None:
+    rng = np.random.default_rng(3)
+    t = np.arange(0.0, 10.0, DT_S)
+    noise = np.array([0.2, 0.25, 0.3, 0.01, 0.01, 0.02])
+    wrench = rng.normal(0.0, noise, (t.size, 6))
+    wrench[:, 2] -= 0.02 * t  # the pressing force (−Fz) drifts up at 0.02 N/s
+    est = estimate_sensor(t, wrench)
+    assert est.noise_std["fz"] == pytest.approx(0.3, rel=0.05) and est.noise_std["fx"] == pytest.approx(0.2, rel=0.05)
+    assert est.normal_drift_n_per_s == pytest.approx(0.02, abs=4 * est.normal_drift_std_n_per_s)
+    assert est.normal_drift_std_n_per_s == pytest.approx(0.3 / math.sqrt(np.sum((t - t.mean()) ** 2)), rel=0.05)
+    with pytest.raises(EstimateError, match="frozen"):
+        estimate_sensor(t, np.zeros((t.size, 6)))
+
+
+def test_the_patient_estimate_recovers_stiffness_period_and_amplitude() -> None:
+    """A chest breathing at 4.2 s, ±8 mm, skin 4500 N/m + 20 N·s/m; the flange follows it imperfectly with the 3.1 Hz
+    probe on top; the force is the skin's answer plus noise; the joints are reported 2 ms late."""
+    rng = np.random.default_rng(0)
+    k, c, period, amplitude, state_latency = 4500.0, 20.0, 4.2, 0.008, 0.002
+    t = np.arange(0.0, 22.0, DT_S)
+    chest = amplitude * np.sin(2 * np.pi * t / period)
+    flange = 0.9 * amplitude * np.sin(2 * np.pi * (t - 0.1) / period) + 0.00025 * np.sin(2 * np.pi * 3.1 * t)
+    indentation = 0.0007 + chest - flange
+    force = k * indentation + c * np.gradient(indentation, DT_S) + rng.normal(0.0, 0.3, t.size)
+    est = estimate_patient(t + state_latency, flange, t, force, (0.0, 22.0), state_latency, 3.1)
+    assert est.stiffness_n_per_m == pytest.approx(k, rel=0.03)
+    assert est.period_s == pytest.approx(period, rel=0.02)
+    assert est.amplitude_m == pytest.approx(amplitude, rel=0.05)
+    assert est.breaths >= 3
+    with pytest.raises(EstimateError, match="too short"):
+        estimate_patient(t, flange, t, force, (0.0, 4.0), state_latency, 3.1)
+
+
+def calibrated(dead_fraction: float) -> RobotDescription:
+    robot = load_robot("ur5e")
+    fit = fit_servo(*servo_response(0.04, dead_fraction, False, 0.7))
+    return RobotDescription.model_validate(calibrated_description(robot, fit))
+
+
+def test_the_calibrated_description_carries_the_member_and_deploy_refuses_a_policy_that_never_trained_on_it() -> None:
+    robot = calibrated(0.8)
+    member = robot.control.servo_model
+    offset_s = NOMINAL.round_trip_s - 0.035  # the synthetic response's timing (see NOMINAL)
+    assert robot.control.command_latency_s == pytest.approx(0.04 + offset_s - robot.control.state_latency_s,
+                                                            abs=0.0015)
+    assert member.dead_time_s == pytest.approx(0.032 + offset_s - robot.control.state_latency_s, abs=0.0015)
+    assert "auscult calibrate" in member.source and robot.mjcf_path.is_file()
+    # The shipped policy trained on the 5 ms + 30 ms member only: an arm that is 80 % dead time is refused.
+    with pytest.raises(ConfigError, match="dead time"):
+        load_controller("policy", None, robot, 500.0, LIMITS.force.desired_n)
+    # The classical baseline takes the identified latency.
+    assert load_controller("pi_feedforward", None, robot, 500.0, LIMITS.force.desired_n).label == "pi_feedforward"
+
+
+def test_the_randomization_file_is_centred_on_what_was_identified() -> None:
+    robot = calibrated(0.5)
+    fit = fit_servo(*servo_response(0.04, 0.5, False, 0.7))
+    member = command_member(fit, robot.control.state_latency_s)
+    sensor = {"noise_std": {"fz": 0.4}, "normal_drift_n_per_s": 0.01, "normal_drift_std_n_per_s": 0.001}
+    patient = {"stiffness_n_per_m": 4000.0, "stiffness_std_n_per_m": 50.0, "period_s": 4.0, "period_spread_s": 0.05,
+               "amplitude_m": 0.008, "amplitude_spread_m": 0.0005}
+    cfg = RandomizationConfig.model_validate(randomization_data("wide", member, sensor, patient))
+    assert cfg.stiffness_n_per_m.min == pytest.approx(3400) and cfg.stiffness_n_per_m.max == pytest.approx(4600)
+    assert cfg.period_s.min == pytest.approx(3.8) and cfg.period_s.max == pytest.approx(4.2)
+    assert cfg.command_latency_s.min < member["command_latency_s"] < cfg.command_latency_s.max
+    assert cfg.ft_force_noise_n.min == pytest.approx(0.32) and cfg.ft_drift_n_per_s.max == pytest.approx(0.012)
+    assert cfg.servo_second_order_share.max == 0.0
+    assert cfg.surface_tilt_deg == RandomizationConfig.model_validate(
+        randomization_data("wide", member, sensor, None)).surface_tilt_deg  # the rest is the base's
