@@ -160,3 +160,60 @@ def test_the_randomization_file_is_centred_on_what_was_identified() -> None:
     assert cfg.servo_second_order_share.max == 0.0
     assert cfg.surface_tilt_deg == RandomizationConfig.model_validate(
         randomization_data("wide", member, sensor, None)).surface_tilt_deg  # the rest is the base's
+
+
+def test_train_and_a_grid_take_the_calibrated_randomization_file(tmp_path) -> None:
+    """The flow after a calibration: `auscult train --randomize FILE` trains on it, a grid's `base:` evaluates on it."""
+    from typer.testing import CliRunner
+
+    from auscult.calibration.outputs import write_yaml
+    from auscult.cli.main import app
+    from auscult.evaluation.scenarios import load_grid
+
+    robot = calibrated(0.5)
+    member = command_member(fit_servo(*servo_response(0.04, 0.5, False, 0.7)), robot.control.state_latency_s)
+    sensor = {"noise_std": {"fz": 0.25}, "normal_drift_n_per_s": 0.0, "normal_drift_std_n_per_s": 0.001}
+    patient = {"stiffness_n_per_m": 4200.0, "stiffness_std_n_per_m": 40.0, "period_s": 3.6, "period_spread_s": 0.1,
+               "amplitude_m": 0.007, "amplitude_spread_m": 0.0004}
+    path = tmp_path / "my_ur5e.randomization.yaml"
+    write_yaml(path, RandomizationConfig.model_validate(
+        randomization_data("wide", member, sensor, patient)).model_dump(mode="json"), "calibrated")
+    result = CliRunner().invoke(app, ["train", "--randomize", str(path), "--iterations", "1", "--num-envs", "4",
+                                      "--run-dir", str(tmp_path / "run")])
+    assert result.exit_code == 0, result.output
+    grid_file = tmp_path / "mine.yaml"
+    grid_file.write_text(f"description: my patient\nbase: {path}\nseeds: [1]\nscenarios:\n"
+                         "  - {name: as measured, values: {}}\n")
+    grid = load_grid(grid_file)
+    assert grid.scenarios[0].randomization.stiffness_n_per_m.min == pytest.approx(4200 - 630)
+
+
+@pytest.mark.parametrize(("args", "says"), [
+    (["--out", "{tmp}/cal.yml.txt", "--dry-run"], "is a .yaml file"),
+    (["--out", "{tmp}/missing/cal.yaml", "--dry-run"], "does not exist"),
+    (["--out", "{tmp}/taken.yaml", "--dry-run"], "exist(s); choose another name"),
+    (["--out", "{tmp}/cal.yaml"], "refusing to command a real robot"),
+    (["--out", "{tmp}/cal.yaml", "--dry-run", "--patient", "--patient-seconds", "25"], "hold budget"),
+    (["--out", "{tmp}/cal.yaml", "--dry-run", "--sensor-seconds", "nan"], "--sensor-seconds"),
+])
+def test_calibrate_refuses_bad_input_in_one_line_before_anything_moves(tmp_path, args, says) -> None:
+    from typer.testing import CliRunner
+
+    from auscult.cli.main import app
+
+    (tmp_path / "taken.randomization.yaml").write_text("x")
+    result = CliRunner().invoke(app, ["calibrate", *(a.format(tmp=tmp_path) for a in args)])
+    assert result.exit_code == 1 and says in result.stderr, result.output
+    assert len(result.stderr.strip().splitlines()) == 1
+
+
+def test_a_measured_drift_faster_than_the_declared_one_is_said_never_written() -> None:
+    from auscult.calibration.session import _sensor_warnings
+
+    t = np.arange(0.0, 10.0, DT_S)
+    wrench = np.random.default_rng(1).normal(0.0, 0.2, (t.size, 6))
+    wrench[:, 2] -= 0.3 * t  # 0.3 N/s, three times the shipped 0.1 N/s
+    (warning,) = _sensor_warnings(estimate_sensor(t, wrench), LIMITS)
+    assert "drift.sensor_rate_n_per_s 0.1 N/s: raise it" in warning
+    wrench[:, 2] = np.random.default_rng(2).normal(0.0, 0.2, t.size)
+    assert _sensor_warnings(estimate_sensor(t, wrench), LIMITS) == []

@@ -98,6 +98,9 @@ def test_unknown_robot_has_no_shipped_limits() -> None:
         ({"approach__speed_m_per_s": 0.0}, "approach.speed_m_per_s", "greater than 0"),
         ({"approach__speed_m_per_s": 0.12}, "approach.speed_m_per_s", "exceeds tracking.max_speed_m_per_s"),
         ({"approach__contact_detect_n": 4.5}, "approach.contact_detect_n", "below the success band's bottom 4.5 N"),
+        ({"calibration__max_accel_m_per_s2": 6.0}, "calibration.max_accel_m_per_s2",
+         "exceeds tracking.max_accel_m_per_s2"),
+        ({"calibration__max_accel_m_per_s2": 0.0}, "calibration.max_accel_m_per_s2", "greater than 0"),
         (
             {"retract__max_speed_m_per_s": 0.12},
             "retract.max_speed_m_per_s",

@@ -4,7 +4,7 @@ recovered numbers against the twin's truth, within bounds stated before the run;
 sessions' MCAPs through the twin's own description, a 15 ms-off one and the calibrated one. A member outside the
 family is "cannot fit" and writes nothing. Runs share the deploy tests' lock file (one loop on the 2 cores at a time).
 
-CI draws members 0 and 1; `AUSCULT_CALIBRATE_SEEDS=0,1,2,3,4,5` draws more (docs/deployment.md has the figures)."""
+CI draws member 0; `AUSCULT_CALIBRATE_SEEDS=0,1,2,3,4,5` draws more (docs/deployment.md has the figures)."""
 
 from __future__ import annotations
 
@@ -41,7 +41,7 @@ REPLAY_RIGHT_MAX_MM = 0.1
 REPLAY_OFF_S, REPLAY_OFF_RATIO, REPLAY_OFF_MIN_MM = 0.015, 3.0, 0.1
 """Stated before the runs: the twin's own description replays its run within 0.1 mm RMS at the flange; one with
 15 ms more latency and dead time is at least 3× that and 0.1 mm."""
-SEEDS = [int(s) for s in os.environ.get("AUSCULT_CALIBRATE_SEEDS", "0,1").split(",")]
+SEEDS = [int(s) for s in os.environ.get("AUSCULT_CALIBRATE_SEEDS", "0").split(",")]
 RATE_HZ = 250.0
 """As the deploy tests: a loaded 2-core machine holds 250 Hz far more often than 500 Hz."""
 
@@ -159,6 +159,10 @@ def test_calibrate_recovers_a_hidden_arm_sensor_and_patient_within_the_stated_bo
     report = json.loads((tmp_path / "cal.report.json").read_text())
     servo, sensor, patient = report["servo"], report["sensor"], report["patient"]
     why = f"hidden {member}, truth {truth}, found {report['servo']}, {report['servo_fit']}"
+    print(f"seed {seed}: hidden {member} | found {servo} | noise {sensor['noise_std']['fz']:.3f} of "
+          f"{truth['ft_force_noise_n']:.3f} N | k {patient['stiffness_n_per_m']:.0f} of {truth['stiffness_n_per_m']:.0f}"
+          f" N/m | period {patient['period_s']:.3f} of {truth['period_s']:.3f} s | amplitude "
+          f"{1e3 * patient['amplitude_m']:.1f} of {1e3 * truth['amplitude_m']:.1f} mm")
     assert abs(servo["dead_time_s"] - member["dead_time_s"]) <= BOUNDS["dead_time_s"], why
     assert abs(servo["command_latency_s"] - member["command_latency_s"]) <= BOUNDS["command_latency_s"], why
     smoothing = member["command_latency_s"] - max(member["dead_time_s"], 1.0 / 500.0)

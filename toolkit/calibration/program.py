@@ -56,14 +56,12 @@ class Recording:
     z_joint_m: list[float] = field(default_factory=list)
     t_wrench_s: list[float] = field(default_factory=list)
     wrench: list[np.ndarray] = field(default_factory=list)
-    t_track_s: list[float] = field(default_factory=list)
-    """Tick times while tracking (the patient phase)."""
     marks: dict[str, float] = field(default_factory=dict)
     """When each phase began and ended."""
 
     def arrays(self) -> dict[str, np.ndarray]:
         return {name: np.asarray(getattr(self, name), dtype=float) for name in
-                ("t_cmd_s", "z_cmd_m", "t_joint_s", "z_joint_m", "t_wrench_s", "wrench", "t_track_s")}
+                ("t_cmd_s", "z_cmd_m", "t_joint_s", "z_joint_m", "t_wrench_s", "wrench")}
 
 
 class ProbedController:
@@ -173,5 +171,3 @@ class CalibrationProgram:
             self._last_joint_s = pipe.joints_received_s
             rec.t_joint_s.append(pipe.joints_received_s)
             rec.z_joint_m.append(pipe.flange.z_m)
-        if cycle.state == State.TRACK:
-            rec.t_track_s.append(now_s)

@@ -96,6 +96,7 @@ def run_calibrate(req: CalibrateRequest) -> dict[str, Any]:
                  "not measure. No sensor bias is claimed (it needs a reference load)."),
         "robot": robot.name, "servo": member, "servo_fit": fit.as_dict(), "sensor": sensor.as_dict(),
         "sessions": {"arm": _session_facts(arm_summary)}}
+    report["warnings"] = _sensor_warnings(sensor, limits)
     if req.patient:
         told = workdir / "arm-calibrated.yaml"
         write_yaml(told, description, "the arm as this calibration's first session identified it: the patient "
@@ -109,7 +110,7 @@ def run_calibrate(req: CalibrateRequest) -> dict[str, Any]:
         report["patient"] = patient.as_dict()
         report["sessions"]["patient"] = _session_facts(summary) | {"desired_force_n": force}
         if patient.amplitude_m > limits.patient.max_amplitude_m:
-            report["warnings"] = [f"the breathing amplitude {1e3 * patient.amplitude_m:.1f} mm exceeds the safety "
+            report["warnings"] += [f"the breathing amplitude {1e3 * patient.amplitude_m:.1f} mm exceeds the safety "
                                   f"file's patient.max_amplitude_m {1e3 * limits.patient.max_amplitude_m:.1f} mm"]
     randomization = RandomizationConfig.model_validate(
         randomization_data(req.base_randomize, member, report["sensor"], report.get("patient")))
@@ -121,6 +122,18 @@ def run_calibrate(req: CalibrateRequest) -> dict[str, Any]:
                f"the other terms are {req.base_randomize}'s")
     write_report(paths, report, series)
     return report
+
+
+def _sensor_warnings(sensor, limits) -> list[str]:
+    """The safety file's declared drift may only be raised by a measurement (docs/safety.md §16): say when this one
+    does; the file stays the user's to edit."""
+    drift = abs(sensor.normal_drift_n_per_s) + 2 * sensor.normal_drift_std_n_per_s
+    declared = limits.drift.sensor_rate_n_per_s
+    if drift <= declared:
+        return []
+    return [f"the sensor drifted {sensor.normal_drift_n_per_s:+.3f} N/s (± {sensor.normal_drift_std_n_per_s:.3f}) over "
+            f"{sensor.seconds:.0f} s, faster than the safety file's drift.sensor_rate_n_per_s {declared:g} N/s: raise "
+            "it (the hold budget shortens with it) before deploying"]
 
 
 def _session(req: CalibrateRequest, robot: str, program: CalibrationProgram, duration_s: float, rate_hz: float,
