@@ -99,7 +99,8 @@ def _shipped_member() -> dict:
 
 def assert_within_limits(twin: dict, member: dict, measured: str = "flange_z_m") -> None:
     """From the twin's own log: the force never past the hard limit, the flange (or the commands it was sent) inside
-    the workspace and never faster than the retract's speed limit (the fastest any mode may move). A second-order
+    the workspace and, unless the twin itself stalled, never faster than the retract's speed limit (the fastest any
+    mode may move). A second-order
     member carries the flange past a stopping command by its ramp-stop overshoot (auscult.sim.servo_stream): at the
     retract's speed, that much past the top is the family's, not the supervisor's."""
     trace = twin["trace"]
@@ -112,8 +113,9 @@ def assert_within_limits(twin: dict, member: dict, measured: str = "flange_z_m")
     speed_overshoot = math.exp(-math.pi * zeta / math.sqrt(1 - zeta**2)) if second and zeta < 1 else 0.0
     assert twin["max_contact_force_n"] <= LIMITS.force.hard_limit_n
     assert z.min() >= LINE.floor_m - 1e-4 and z.max() <= LINE.top_m + overshoot_m + 1e-4, (z.max(), overshoot_m)
-    speed = float(np.max(np.abs(np.diff(z) / np.diff(t))))
-    assert speed <= LIMITS.retract.max_speed_m_per_s * (1 + speed_overshoot) * 1.05, (speed, speed_overshoot)
+    if twin["sim_stalls"] == 0:  # a twin that stalled replays what it missed over fewer steps: its own time runs fast
+        speed = float(np.max(np.abs(np.diff(z) / np.diff(t))))
+        assert speed <= LIMITS.retract.max_speed_m_per_s * (1 + speed_overshoot) * 1.05, (speed, speed_overshoot)
 
 
 def stalled(result: subprocess.CompletedProcess) -> bool:
