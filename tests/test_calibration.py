@@ -6,6 +6,7 @@ a policy that never trained on it."""
 from __future__ import annotations
 
 import math
+from functools import cache
 
 import numpy as np
 import pytest
@@ -44,7 +45,12 @@ def servo_response(latency_s: float, dead_fraction: float, second_order: bool, z
     return t[window], z[window], received[window], y[window]
 
 
-NOMINAL = fit_servo(*servo_response(0.035, 5 / 35, False, 0.7))
+@cache
+def fitted(latency_s: float, dead_fraction: float, second_order: bool, zeta: float):
+    return fit_servo(*servo_response(latency_s, dead_fraction, second_order, zeta))
+
+
+NOMINAL = fitted(0.035, 5 / 35, False, 0.7)
 """The shipped member's fit: the reference the others are measured from (the response's timing convention — when a
 substep's target counts as measured, how a linear interpolation compares with the held commands — is a constant
 offset of every fitted dead time, the same for each member)."""
@@ -59,7 +65,7 @@ offset of every fitted dead time, the same for each member)."""
 def test_the_fit_follows_the_member_one_for_one(latency_s, dead_fraction, second_order, zeta) -> None:
     assert NOMINAL.fits and NOMINAL.form == "first_order"
     assert NOMINAL.smoothing_s == pytest.approx(0.030, abs=0.001)
-    fit = fit_servo(*servo_response(latency_s, dead_fraction, second_order, zeta))
+    fit = fitted(latency_s, dead_fraction, second_order, zeta)
     assert fit.fits and fit.form == ("second_order" if second_order else "first_order")
     # The stream's dead time never goes under one period.
     dead_s = max(dead_fraction * latency_s, DT_S)
@@ -73,6 +79,38 @@ def test_the_fit_follows_the_member_one_for_one(latency_s, dead_fraction, second
 def test_a_member_outside_the_family_cannot_be_fitted() -> None:
     fit = fit_servo(*servo_response(0.035, 0.3, True, 0.15))  # 62 % overshoot; the family's ζ is 0.5-1
     assert not fit.fits and "no member of the servo family" in fit.reason
+
+
+def test_the_twin_with_a_member_outside_the_family_is_cannot_fit_and_the_session_says_so_in_one_line(tmp_path) -> None:
+    """The twin's own plant (MuJoCo arm and servo model) with ζ 0.15, driven by the excitation as a session sends it,
+    its joints reported 2 ms late: the arm session's analysis refuses it (the e2e tests the DDS path in family)."""
+    import yaml
+
+    from auscult.calibration.program import CalibrationPlan, CalibrationProgram
+    from auscult.calibration.session import analyse_arm
+    from auscult.deploy.line import DeployLine
+    from auscult.deploy.twin_driver import TwinPlant
+    from auscult.robots import KNOWN_ROBOTS
+
+    data = yaml.safe_load(KNOWN_ROBOTS["ur5e"].read_text())
+    data["mjcf_file"] = str(KNOWN_ROBOTS["ur5e"].parent / data["mjcf_file"])
+    data["control"]["servo_model"].update(dead_time_s=0.01, form="second_order", damping_ratio=0.15)
+    (tmp_path / "ringing.yaml").write_text(yaml.safe_dump(data))
+    robot = load_robot(str(tmp_path / "ringing.yaml"))
+    plant, line = TwinPlant(robot, "none", 0), DeployLine(robot, LIMITS)
+    program = CalibrationProgram(CalibrationPlan("arm", sensor_s=1.0), LIMITS, 1 / DT_S)
+    rec, (begin, end) = program.recording, PATH.servo_window_s
+    for k in range(int((end + 0.5) / DT_S)):
+        z_cmd = PATH.z_m(k * DT_S)
+        rec.t_cmd_s.append(k * DT_S)
+        rec.z_cmd_m.append(z_cmd)
+        plant.step(line.joints_at(z_cmd))
+        rec.t_joint_s.append(k * DT_S + 0.002)
+        rec.z_joint_m.append(line.flange(plant.core.joint_positions_rad[0]).z_m)
+    rec.marks.update(servo_from_s=begin, servo_to_s=end)
+    with pytest.raises(ConfigError, match="cannot fit, nothing written: no member of the servo family") as info:
+        analyse_arm(program)
+    assert len(info.value.problems) == 1
 
 
 def test_no_motion_is_no_fit() -> None:
@@ -126,8 +164,7 @@ def test_the_patient_estimate_recovers_stiffness_period_and_amplitude() -> None:
 
 def calibrated(dead_fraction: float) -> RobotDescription:
     robot = load_robot("ur5e")
-    fit = fit_servo(*servo_response(0.04, dead_fraction, False, 0.7))
-    return RobotDescription.model_validate(calibrated_description(robot, fit))
+    return RobotDescription.model_validate(calibrated_description(robot, fitted(0.04, dead_fraction, False, 0.7)))
 
 
 def test_the_calibrated_description_carries_the_member_and_deploy_refuses_a_policy_that_never_trained_on_it() -> None:
@@ -147,8 +184,7 @@ def test_the_calibrated_description_carries_the_member_and_deploy_refuses_a_poli
 
 def test_the_randomization_file_is_centred_on_what_was_identified() -> None:
     robot = calibrated(0.5)
-    fit = fit_servo(*servo_response(0.04, 0.5, False, 0.7))
-    member = command_member(fit, robot.control.state_latency_s)
+    member = command_member(fitted(0.04, 0.5, False, 0.7), robot.control.state_latency_s)
     sensor = {"noise_std": {"fz": 0.4}, "normal_drift_n_per_s": 0.01, "normal_drift_std_n_per_s": 0.001}
     patient = {"stiffness_n_per_m": 4000.0, "stiffness_std_n_per_m": 50.0, "period_s": 4.0, "period_spread_s": 0.05,
                "amplitude_m": 0.008, "amplitude_spread_m": 0.0005}
@@ -171,7 +207,7 @@ def test_train_and_a_grid_take_the_calibrated_randomization_file(tmp_path) -> No
     from auscult.evaluation.scenarios import load_grid
 
     robot = calibrated(0.5)
-    member = command_member(fit_servo(*servo_response(0.04, 0.5, False, 0.7)), robot.control.state_latency_s)
+    member = command_member(fitted(0.04, 0.5, False, 0.7), robot.control.state_latency_s)
     sensor = {"noise_std": {"fz": 0.25}, "normal_drift_n_per_s": 0.0, "normal_drift_std_n_per_s": 0.001}
     patient = {"stiffness_n_per_m": 4200.0, "stiffness_std_n_per_m": 40.0, "period_s": 3.6, "period_spread_s": 0.1,
                "amplitude_m": 0.007, "amplitude_spread_m": 0.0004}

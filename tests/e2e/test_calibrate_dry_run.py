@@ -1,8 +1,8 @@
 """End to end over real DDS: `auscult calibrate --dry-run` against a twin whose arm, sensor and patient are hidden
 (drawn from the servo family and a patient range; the twin reports its joints late, as a driver does), then the
 recovered numbers against the twin's truth, within bounds stated before the run; then `auscult replay` of the
-sessions' MCAPs through the twin's own description, a 15 ms-off one and the calibrated one. A member outside the
-family is "cannot fit" and writes nothing. Runs share the deploy tests' lock file (one loop on the 2 cores at a time).
+sessions' MCAPs through the twin's own description, a 15 ms-off one and the calibrated one (a member outside the
+family is "cannot fit": tests/test_calibration.py, on the twin's own plant). Runs share the deploy tests' lock file (one loop on the 2 cores at a time).
 
 CI draws member 0; `AUSCULT_CALIBRATE_SEEDS=0,1,2,3,4,5` draws more (docs/deployment.md has the figures)."""
 
@@ -193,17 +193,3 @@ def test_calibrate_recovers_a_hidden_arm_sensor_and_patient_within_the_stated_bo
     print(f"replay RMS: right {right['flange_rms_mm']:.3f} mm, 15 ms off {off['flange_rms_mm']:.3f} mm, "
           f"calibrated on the excitation {fitted['flange_rms_mm']:.3f} mm")
     assert fitted["flange_rms_mm"] < REPLAY_RIGHT_MAX_MM, fitted
-
-
-def test_a_member_outside_the_family_cannot_be_fitted_and_nothing_is_written(serial, tmp_path: Path) -> None:
-    member = {"command_latency_s": 0.035, "dead_time_s": 0.01, "form": "second_order", "damping_ratio": 0.15,
-              "state_latency_s": 0.002}  # ζ 0.15 rings at 62 % overshoot: the family's ζ is 0.5–1
-    result = calibrate(tmp_path, member, 0, "--sensor-seconds", "2")
-    # Such an arm overshoots what it is sent (that is what puts it outside the family): the commands keep the limits.
-    assert_within_limits(json.loads((tmp_path / "twin.json").read_text()), member, "command_z_m")
-    if stalled(result):
-        pytest.xfail(f"this host stalled the run: {result.stderr.strip().splitlines()[-1]}")
-    assert result.returncode == 1 and "cannot fit" in result.stderr, result.stderr[-2000:]
-    assert len(result.stderr.strip().splitlines()) == 1 and "Traceback" not in result.stderr
-    assert not list(tmp_path.glob("cal*")), "a calibration that cannot fit writes nothing"
-    assert math.isfinite(json.loads((tmp_path / "twin.json").read_text())["max_contact_force_n"])
