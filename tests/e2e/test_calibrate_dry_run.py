@@ -124,7 +124,7 @@ def stalled(result: subprocess.CompletedProcess) -> bool:
     return result.returncode == 1 and ("SENSOR_STALE" in result.stderr or "cannot hold" in result.stderr)
 
 
-ATTEMPTS = 3
+ATTEMPTS = 2
 
 
 def calibrated_until_not_stalled(tmp_path: Path, member: dict, seed: int, *extra: str) -> tuple[Path, subprocess.CompletedProcess]:
