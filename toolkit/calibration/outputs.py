@@ -73,14 +73,13 @@ def randomization_data(base: str, member: dict[str, Any], sensor: dict[str, Any]
         return {"min": round(max(value - spread, low), 6), "max": round(value + spread, 6)}
 
     fraction = dead / latency if latency > 0 else 1.0
+    drift = abs(sensor["normal_drift_n_per_s"]) + 2 * sensor["normal_drift_std_n_per_s"]
     ranges = {"command_latency_s": around(latency, LATENCY_SPREAD_S, 0.002),
               "servo_dead_time_fraction": {"min": round(max(fraction - LATENCY_SPREAD_S / latency, 0.0), 4),
                                            "max": round(min(fraction + LATENCY_SPREAD_S / latency, 1.0), 4)},
               "servo_second_order_share": 1.0 if member["form"] == "second_order" else 0.0,
               "ft_force_noise_n": around(sensor["noise_std"]["fz"], NOISE_SPREAD * sensor["noise_std"]["fz"]),
-              "ft_drift_n_per_s": around(0.0, abs(sensor["normal_drift_n_per_s"])
-                                         + 2 * sensor["normal_drift_std_n_per_s"], -1.0)}
-    ranges["ft_drift_n_per_s"]["min"] = -ranges["ft_drift_n_per_s"]["max"]
+              "ft_drift_n_per_s": {"min": -round(drift, 6), "max": round(drift, 6)}}
     if member["form"] == "second_order":
         ranges["servo_damping_ratio"] = around(member["damping_ratio"], 0.1, 0.05)
     if patient is not None:

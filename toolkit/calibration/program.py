@@ -166,7 +166,8 @@ class CalibrationProgram:
         rec = self.recording
         if cycle.q_cmd is not None:
             rec.t_cmd_s.append(now_s)
-            rec.z_cmd_m.append(cycle.setpoint_z_m if rec.t_cmd_s[1:] else pipe.line.flange(cycle.q_cmd).z_m)
+            # The first command is the measured joints (docs/safety.md §7), not the setpoint.
+            rec.z_cmd_m.append(cycle.setpoint_z_m if len(rec.t_cmd_s) > 1 else pipe.line.flange(cycle.q_cmd).z_m)
         if pipe.flange is not None and pipe.joints_received_s > self._last_joint_s:
             self._last_joint_s = pipe.joints_received_s
             rec.t_joint_s.append(pipe.joints_received_s)

@@ -21,7 +21,7 @@ from auscult.calibration.outputs import (calibrated_description, command_member,
 from auscult.calibration.program import CalibrationPlan, CalibrationProgram, probed
 from auscult.calibration.servo_fit import fit_servo, predict
 from auscult.errors import ConfigError
-from auscult.randomization import RandomizationConfig
+from auscult.randomization import RandomizationConfig, load_randomization
 from auscult.robots import load_robot
 from auscult.safety.limits import load_safety_limits, shipped_limits_path
 
@@ -78,7 +78,7 @@ def run_calibrate(req: CalibrateRequest) -> dict[str, Any]:
     paths = _check_outputs(req)
     robot = load_robot(req.robot)
     limits = load_safety_limits(req.safety if req.safety is not None else shipped_limits_path(robot.name))
-    RandomizationConfig.model_validate(_base(req.base_randomize))
+    load_randomization(req.base_randomize)  # a bad base fails before anything moves
     if req.patient and req.patient_s + APPROACH_ALLOWANCE_S > limits.drift.hold_s:
         raise ConfigError(f"--patient-seconds {req.patient_s:g}: the hold budget (drift.hold_s "
                           f"{limits.drift.hold_s:g} s) must cover it plus the ~{APPROACH_ALLOWANCE_S:g} s approach")
@@ -164,12 +164,6 @@ def _session_facts(summary: dict[str, Any]) -> dict[str, Any]:
                                               "realtime")}
 
 
-def _base(name: str) -> dict:
-    from auscult.randomization import load_randomization
-
-    return load_randomization(name).model_dump(mode="json")
-
-
 def analyse_arm(program: CalibrationProgram):
     """The servo fit and the sensor estimate of a completed arm session, and the series to plot; ConfigError if
     either cannot be made."""
@@ -181,7 +175,7 @@ def analyse_arm(program: CalibrationProgram):
     if meas.sum() < 100:
         raise ConfigError(f"calibration failed, nothing written: {meas.sum()} joint states in the servo's "
                           "excitation (the driver's /joint_states stream stalled?)")
-    damping = RandomizationConfig.model_validate(_base("wide")).servo_damping_ratio
+    damping = load_randomization("wide").servo_damping_ratio
     fit = fit_servo(t_cmd[cmd], z_cmd[cmd], t_joint[meas], z_joint[meas], (damping.min, damping.max))
     if not fit.fits:
         raise ConfigError(f"cannot fit, nothing written: {fit.reason}")
