@@ -202,8 +202,15 @@ def test_an_env_file_changes_the_simulation_and_the_results_say_so(tmp_path):
     assert episodes[0]["rmse_n"] != episodes[1]["rmse_n"]  # the simulation really changed
 
 
-def test_a_grids_baselines_file_drives_its_scenarios_and_the_band_keeps_the_paper_tuned_one(tmp_path):
+def test_a_grids_baselines_file_drives_its_scenarios_and_the_band_keeps_the_paper_tuned_one(tmp_path, monkeypatch):
+    from auscult.evaluation import achievable_band
     from auscult.evaluation.baselines import BASELINES_FILE
+
+    # Which file the band's baselines come from is the property; two of its points on one seed show it (the whole
+    # band took 39 s of the suite).
+    points = achievable_band.band_points()[:2]
+    monkeypatch.setattr(achievable_band, "band_points", lambda: points)
+    monkeypatch.setattr(achievable_band, "BAND_SEEDS", achievable_band.BAND_SEEDS[:1])
 
     tuned = yaml.safe_load(BASELINES_FILE.read_text())
     tuned["baselines"]["pi_feedforward"]["params"]["kp_stiffness_ratio"] = 0.002
