@@ -243,8 +243,6 @@ def run_deploy(req: DeployRequest) -> dict[str, Any]:
         realtime = ros_io.set_realtime("runtime")
         rclpy.init()
         try:
-            if req.dry_run:
-                _wait_for_twin(rclpy, twin, workdir / "twin.log", TWIN_START_TIMEOUT_S)
             topic = robot.ros2.topics.position_commands.name + (ros_io.SHADOW_SUFFIX if req.shadow else "")
             options = RuntimeOptions(robot, limits, controller, rate, req.duration_s, topic,
                                      connect_timeout_s=req.connect_timeout_s, zero_sensor=not req.shadow,
@@ -253,8 +251,13 @@ def run_deploy(req: DeployRequest) -> dict[str, Any]:
                                      rearm_service=req.dry_run, mark=mark, read_truth=req.dry_run,
                                      record=req.record, status=print_status if req.status else None,
                                      program=req.program, desired_force_n=req.desired_force_n)
+            # The runtime's node joins before the twin is up, so that its discovery settles while the twin starts
+            # (docs/safety.md §14 counts the settle from the node's joining; a twin that joins later changes the
+            # graph, which must then hold still again).
             runtime = Runtime(rclpy, options, realtime)
             try:
+                if req.dry_run:
+                    _wait_for_twin(rclpy, twin, workdir / "twin.log", TWIN_START_TIMEOUT_S)
                 error = _run_runtime(runtime)
                 if req.status:
                     sys.stderr.write("\n")
