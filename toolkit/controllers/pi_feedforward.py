@@ -22,6 +22,14 @@ is in step with the position. Otherwise ŝ still contains (1 − k/k̂_s)·P_z a
 extrapolator — whose gain peaks at 2–3 between 1 and 10 Hz — closes a loop on the controller's own motion. On a soft
 patient (k = 1500 N/m against k̂ = 3800 N/m) or through the arm–contact mode near 40 Hz that loop can ring; the
 low-pass and a k̂_s below k̂ trade prediction accuracy for its stability, and the tuning chooses the trade.
+
+The stiffness adaptation (`stiffness_adaptation_s` > 0, off by default) removes the cause instead: a ring is its
+own excitation. Above the breath (a 2 Hz third-order high-pass of both the flange height and the force) the chest
+is all but still, so there F ≈ −k·P_z, and an exponentially forgotten least-squares fit of the two gives k. It is
+believed only while the high-passed motion exceeds `adaptation_motion_m` RMS (a well-tracked breath's leak through
+the high-pass moves the flange with no force change, which biases k towards 0), and held otherwise; k̂_s follows it within
+[¼, 2½] × k̂. While the loop tracks quietly nothing changes; a ring on a soft patient drives k̂_s to the patient's k,
+where the extrapolator no longer sees its own motion.
 """
 
 from __future__ import annotations
@@ -62,6 +70,12 @@ class PIFeedforwardConfig(BaselineConfig):
         TuneRange(0.5, 30.0)] = 5.0
     kp_stiffness_ratio: Annotated[float, Field(ge=0, description=(
         "k̂·K_p of the PI correction [-]; designed 0.01")), TuneRange(0.001, 0.1)] = 0.01
+    stiffness_adaptation_s: Annotated[float, Field(ge=0, description=(
+        "forgetting time constant of the stiffness fit above the breath [s]; 0: off (k̂_s fixed), as designed and "
+        "tuned"))] = 0.0
+    adaptation_motion_m: Annotated[float, Field(gt=0, description=(
+        "high-passed flange motion (RMS) above which the stiffness fit is believed [m]; designed 0.00015, far "
+        "above the 0.02 mm a tracked ±1 cm breath leaks through the 2 Hz high-pass"))] = 0.00015
 
 
 def extrapolation_weights(window_steps: int, dt_s: float, degree: int, horizon_s: np.ndarray) -> np.ndarray:
@@ -72,6 +86,57 @@ def extrapolation_weights(window_steps: int, dt_s: float, degree: int, horizon_s
     fit = np.linalg.pinv(np.vander(t / scale, degree + 1, increasing=True))  # (degree+1, window)
     powers = np.vander(np.asarray(horizon_s, dtype=float) / scale, degree + 1, increasing=True)  # (N, degree+1)
     return powers @ fit
+
+
+ADAPTATION_HIGHPASS_S = 1.0 / (2 * np.pi * 2.0)
+"""Time constant of each of the three cascaded high-passes (2 Hz): a 4 s ±1 cm breath leaks 0.02 mm, a 4 Hz ring
+passes at 0.7 (a second order let 0.16 mm leak, and k came out 9 % low)."""
+ADAPTATION_HIGHPASS_ORDER = 3
+ADAPTED_STIFFNESS_RATIO = (0.25, 2.5)
+"""k̂_s / k̂ the adaptation may reach [-]: a fit on a noisy window never leaves the plausible patients."""
+
+
+class _HighPass:
+    """ADAPTATION_HIGHPASS_ORDER cascaded first-order high-passes per world."""
+
+    def __init__(self, n: int, dt_s: float, tau_s: float):
+        self._a = tau_s / (tau_s + dt_s)
+        self._x = np.full((ADAPTATION_HIGHPASS_ORDER, n), np.nan)
+        self._y = np.zeros((ADAPTATION_HIGHPASS_ORDER, n))
+
+    def reset(self, mask: np.ndarray) -> None:
+        self._x[:, mask] = np.nan
+        self._y[:, mask] = 0.0
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        for stage in range(ADAPTATION_HIGHPASS_ORDER):
+            prev = np.where(np.isnan(self._x[stage]), x, self._x[stage])  # a new episode starts at rest
+            self._y[stage] = self._a * (self._y[stage] + x - prev)
+            self._x[stage] = x
+            x = self._y[stage]
+        return x
+
+
+class StiffnessFit:
+    """k from F ≈ −k·P_z above the breath, exponentially forgotten; NaN until the motion there is large enough."""
+
+    def __init__(self, n: int, dt_s: float, forget_s: float, motion_m: float):
+        self._keep = float(np.exp(-dt_s / forget_s))
+        self._motion_sq = motion_m**2
+        self._height, self._force = _HighPass(n, dt_s, ADAPTATION_HIGHPASS_S), _HighPass(n, dt_s, ADAPTATION_HIGHPASS_S)
+        self._sxx, self._sxy = np.zeros(n), np.zeros(n)
+
+    def reset(self, mask: np.ndarray) -> None:
+        self._height.reset(mask)
+        self._force.reset(mask)
+        self._sxx[mask] = self._sxy[mask] = 0.0
+
+    def __call__(self, height_m: np.ndarray, force_n: np.ndarray) -> np.ndarray:
+        x, y = self._height(height_m), self._force(force_n)
+        self._sxx = self._keep * self._sxx + (1 - self._keep) * x * x
+        self._sxy = self._keep * self._sxy + (1 - self._keep) * x * y
+        excited = self._sxx > self._motion_sq
+        return np.where(excited, -self._sxy / np.where(excited, self._sxx, 1.0), np.nan)
 
 
 class PIFeedforwardController:
@@ -93,7 +158,10 @@ class PIFeedforwardController:
         self._weights = extrapolation_weights(self.window_steps, dt, config.fit_degree, self.horizon_s)
         self._lowpass_keep = float(np.exp(-dt / config.lowpass_s)) if config.lowpass_s > 0 else 0.0
         k = context.nominal_stiffness_n_per_m
-        self._k_surface = k * config.stiffness_scale
+        self._k_designed = k * config.stiffness_scale
+        self._k_surface = self._k_designed.copy()
+        self._fit = (StiffnessFit(n, dt, config.stiffness_adaptation_s, config.adaptation_motion_m)
+                     if config.stiffness_adaptation_s > 0 else None)
         self.kp_m_per_n = config.kp_stiffness_ratio / k
         self.ki_m_per_n_s = config.force_pole_rad_per_s * (1.0 + config.kp_stiffness_ratio) / k
         self._surface_m = np.zeros((n, self.window_steps))  # ring buffer of the low-passed ŝ
@@ -114,10 +182,19 @@ class PIFeedforwardController:
         self._fresh[mask] = True
         self._setpoint_m[mask] = 0.0
         self._correction_m[mask] = 0.0
+        self._k_surface[mask] = self._k_designed[mask]
+        if self._fit is not None:
+            self._fit.reset(mask)
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         reading = ForceReading(self._view, obs)
-        surface = self._view(obs, "pz_m") + reading.force_n / self._k_surface
+        height = self._view(obs, "pz_m")
+        if self._fit is not None:
+            fitted = self._fit(height, reading.force_n)
+            low, high = ADAPTED_STIFFNESS_RATIO
+            self._k_surface = np.where(np.isfinite(fitted), np.clip(fitted, low * self._k_designed,
+                                                                    high * self._k_designed), self._k_surface)
+        surface = height + reading.force_n / self._k_surface
         e = reading.excess_n
         fresh = self._fresh
         if fresh.any():  # a new episode: the history so far is this first estimate, held still

@@ -24,17 +24,19 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from auscult.deploy import ros_io
 from auscult.deploy.controllers import DeployController, load_controller
 from auscult.deploy.exclusivity import RunMark
-from auscult.deploy.runtime_node import Program, Runtime, RuntimeOptions
 from auscult.deploy.summary import RunSummary, print_status
 from auscult.deploy.watchdog import DEFAULT_HEARTBEAT_TIMEOUT_S
 from auscult.errors import ConfigError
 from auscult.robots import KNOWN_ROBOTS, RobotDescription, load_robot
 from auscult.safety.limits import load_safety_limits, require_action_bound, shipped_limits_path
+
+if TYPE_CHECKING:
+    from auscult.deploy.runtime_node import Program, Runtime
 
 TWIN_START_TIMEOUT_S = 30.0
 CHILD_STOP_TIMEOUT_S = 5.0
@@ -240,6 +242,10 @@ def run_deploy(req: DeployRequest) -> dict[str, Any]:
             dog = _child(["watchdog", "--robot", robot_arg, *safety_args, "--rate-hz", str(rate), "--timeout",
                           str(req.watchdog_timeout_s), "--result", str(workdir / "watchdog.json"), "--run-mark",
                           mark.nonce], env, workdir / "watchdog.log")
+        # Imported once the children are starting: the pipeline's imports (filterpy, scipy: ~2 s) then load while
+        # the twin and the watchdog start, not before them.
+        from auscult.deploy.runtime_node import Runtime, RuntimeOptions
+
         realtime = ros_io.set_realtime("runtime")
         rclpy.init()
         try:

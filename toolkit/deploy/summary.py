@@ -11,12 +11,14 @@ from __future__ import annotations
 import math
 import sys
 from dataclasses import asdict, dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from auscult.deploy.pipeline import Cycle
 from auscult.safety.fault import Fault
 from auscult.safety.limits import SafetyLimits
 from auscult.safety.state import State
+
+if TYPE_CHECKING:  # the type only: the pipeline's imports load after the dry run's children start
+    from auscult.deploy.pipeline import Cycle
 
 
 HISTOGRAM_BIN_S = 1e-5

@@ -1,0 +1,56 @@
+"""pi_feedforward's stiffness adaptation: the fit above the breath recovers k from a ring, believes nothing from a
+quietly tracked breath, and in closed loop keeps a soft patient that the fixed k̂ rings on (the supervisor ends it)."""
+
+import numpy as np
+import pytest
+
+from auscult.controllers.pi_feedforward import PIFeedforwardConfig, StiffnessFit
+from auscult.env_config import EnvConfig
+from auscult.evaluation.baselines import baseline_factory
+from auscult.evaluation.runner import run_scenarios
+from auscult.evaluation.scenarios import ScenarioEntry, resolve_scenario
+from auscult.randomization import load_randomization
+
+DT_S = 0.002
+BREATH_M, PERIOD_S = 0.01, 4.0
+
+
+def _run_fit(height_m: np.ndarray, force_n: np.ndarray) -> np.ndarray:
+    fit = StiffnessFit(1, DT_S, forget_s=0.5, motion_m=PIFeedforwardConfig().adaptation_motion_m)
+    return np.array([fit(np.array([z]), np.array([f]))[0] for z, f in zip(height_m, force_n)])
+
+
+@pytest.mark.parametrize("stiffness_n_per_m", [1500.0, 3800.0, 6000.0])
+def test_a_ring_on_a_breathing_chest_gives_the_chest_stiffness(stiffness_n_per_m):
+    """F = k·(s − P_z): the 4 Hz ring of the flange is the regressor, the breath below it drops out."""
+    rng = np.random.default_rng(0)
+    t = np.arange(0.0, 4.0, DT_S)
+    chest = BREATH_M * np.sin(2 * np.pi * t / PERIOD_S)
+    height = chest - 5.0 / stiffness_n_per_m + 0.0005 * np.sin(2 * np.pi * 4.0 * t)
+    force = stiffness_n_per_m * (chest - height) + rng.normal(0.0, 0.05, t.size)
+    k = _run_fit(height, force)
+    assert np.isfinite(k[-1]) and k[-1] == pytest.approx(stiffness_n_per_m, rel=0.05)
+
+
+def test_a_quietly_tracked_breath_is_not_believed():
+    """A flange that follows the chest holds the force: its breath leaks through the high-pass with no force change,
+    which read as a fit would say k ≈ 0; below the motion threshold the fit says nothing (NaN)."""
+    rng = np.random.default_rng(1)
+    t = np.arange(0.0, 8.0, DT_S)
+    height = BREATH_M * np.sin(2 * np.pi * t / PERIOD_S) - 5.0 / 3800.0 + rng.normal(0.0, 2e-6, t.size)
+    force = 5.0 + rng.normal(0.0, 0.05, t.size)
+    assert np.isnan(_run_fit(height, force)).all()
+
+
+def test_a_soft_patient_the_fixed_stiffness_rings_on_is_held_with_the_adaptation():
+    """The paper patient at 1500 N/m (k̂ = 3800 N/m, 35 ms): the designed controller rings and the supervisor ends the
+    episode; with the adaptation it is held in the band."""
+    entry = ScenarioEntry(name="soft", values={"stiffness": 1500.0, "period": 4.0})
+    scenario = resolve_scenario(entry, load_randomization("paper"), "paper", cycles=2)
+    factories = {"fixed": baseline_factory("pi_feedforward", PIFeedforwardConfig()),
+                 "adapted": baseline_factory("pi_feedforward", PIFeedforwardConfig(stiffness_adaptation_s=0.5))}
+    (result,) = run_scenarios([scenario], seeds=(7,), controllers=factories, env_config=EnvConfig(), workers=1)
+    fixed, adapted = result.episodes["fixed"][0], result.episodes["adapted"][0]
+    assert fixed["ended_by_supervisor"]
+    assert not adapted["ended_by_supervisor"], adapted["faults"]
+    assert adapted["within_band_pct"] >= 95.0
