@@ -17,16 +17,17 @@ BREATH_M, PERIOD_S = 0.01, 4.0
 
 def _run_fit(height_m: np.ndarray, force_n: np.ndarray) -> np.ndarray:
     fit = StiffnessFit(1, DT_S, forget_s=0.5, motion_m=PIFeedforwardConfig().adaptation_motion_m)
-    return np.array([fit(np.array([z]), np.array([f]))[0] for z, f in zip(height_m, force_n)])
+    return np.array([fit(np.array([z]), np.array([f]), np.array([5.0]))[0] for z, f in zip(height_m, force_n)])
 
 
-@pytest.mark.parametrize("stiffness_n_per_m", [1500.0, 3800.0, 6000.0])
+@pytest.mark.parametrize("stiffness_n_per_m", [1500.0, 2500.0])  # the soft patients a fixed 3800 N/m k̂ rings on
 def test_a_ring_on_a_breathing_chest_gives_the_chest_stiffness(stiffness_n_per_m):
-    """F = k·(s − P_z): the 4 Hz ring of the flange is the regressor, the breath below it drops out."""
+    """F = k·(s − P_z): the 2 Hz ring of the flange (as a fixed k̂ starts on 1500 N/m) is the regressor, the breath
+    below it drops out."""
     rng = np.random.default_rng(0)
     t = np.arange(0.0, 4.0, DT_S)
     chest = BREATH_M * np.sin(2 * np.pi * t / PERIOD_S)
-    height = chest - 5.0 / stiffness_n_per_m + 0.0005 * np.sin(2 * np.pi * 4.0 * t)
+    height = chest - 5.0 / stiffness_n_per_m + 0.002 * np.sin(2 * np.pi * 2.0 * t)
     force = stiffness_n_per_m * (chest - height) + rng.normal(0.0, 0.05, t.size)
     k = _run_fit(height, force)
     assert np.isfinite(k[-1]) and k[-1] == pytest.approx(stiffness_n_per_m, rel=0.05)

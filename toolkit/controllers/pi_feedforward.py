@@ -24,11 +24,12 @@ patient (k = 1500 N/m against k̂ = 3800 N/m) or through the arm–contact mode 
 low-pass and a k̂_s below k̂ trade prediction accuracy for its stability, and the tuning chooses the trade.
 
 The stiffness adaptation (`stiffness_adaptation_s` > 0, off by default) removes the cause instead: a ring is its
-own excitation. Above the breath (a 2 Hz third-order high-pass of both the flange height and the force) the chest
-is all but still, so there F ≈ −k·P_z, and an exponentially forgotten least-squares fit of the two gives k. It is
-believed only while the high-passed motion exceeds `adaptation_motion_m` RMS (a well-tracked breath's leak through
-the high-pass moves the flange with no force change, which biases k towards 0), and held otherwise; k̂_s follows it within
-[¼, 2½] × k̂. While the loop tracks quietly nothing changes; a ring on a soft patient drives k̂_s to the patient's k,
+own excitation. In a band above the breath (1.5–8 Hz, both the flange height and the force) the chest is all but
+still, so there F ≈ −k·P_z, and an exponentially forgotten least-squares fit of the two gives k. It is
+fitted from the contact onset and believed only while the band-passed motion exceeds `adaptation_motion_m` RMS (the
+breath's motion entering the band as the band-pass starts at the onset moves the flange with no force change and
+biases k towards 0: believed, it turned quiet mostly-dead-time members into rings), and held otherwise; k̂_s follows
+it within [¼, 2½] × k̂. While the loop tracks quietly nothing changes; a ring on a soft patient drives k̂_s to the patient's k,
 where the extrapolator no longer sees its own motion.
 """
 
@@ -74,8 +75,9 @@ class PIFeedforwardConfig(BaselineConfig):
         "forgetting time constant of the stiffness fit above the breath [s]; 0: off (k̂_s fixed), as designed and "
         "tuned"))] = 0.0
     adaptation_motion_m: Annotated[float, Field(gt=0, description=(
-        "high-passed flange motion (RMS) above which the stiffness fit is believed [m]; designed 0.00015, far "
-        "above the 0.02 mm a tracked ±1 cm breath leaks through the 2 Hz high-pass"))] = 0.00015
+        "band-passed flange motion (RMS) above which the stiffness fit is believed [m]; designed 0.00035: above "
+        "the 0.2–0.25 mm a breath's motion puts into the band at the contact onset (k read 40 % low from it)"))
+    ] = 0.00035
 
 
 def extrapolation_weights(window_steps: int, dt_s: float, degree: int, horizon_s: np.ndarray) -> np.ndarray:
@@ -88,53 +90,80 @@ def extrapolation_weights(window_steps: int, dt_s: float, degree: int, horizon_s
     return powers @ fit
 
 
-ADAPTATION_HIGHPASS_S = 1.0 / (2 * np.pi * 2.0)
-"""Time constant of each of the three cascaded high-passes (2 Hz): a 4 s ±1 cm breath leaks 0.02 mm, a 4 Hz ring
-passes at 0.7 (a second order let 0.16 mm leak, and k came out 9 % low)."""
-ADAPTATION_HIGHPASS_ORDER = 3
+ADAPTATION_BAND_HZ = (1.5, 8.0)
+"""The band the stiffness is fitted in [Hz], each edge three cascaded first-order stages: the ring a fixed k̂ starts
+on a 1500 N/m patient is ~2 Hz (passed at 0.5); a 4 s ±1 cm breath leaks 0.05 mm (a 2 Hz second-order high-pass
+let 0.16 mm through and k came out 9 % low); above the band, the tool's inertia (m·ω² passes k near 10 Hz) and a
+mostly-dead-time servo's shaking (tens of Hz) would read as a stiffness (a high-pass alone ended 8 of 24 episodes of
+the `servo` grid's 90 %-dead-time cells)."""
+ADAPTATION_STAGES = 3
 ADAPTED_STIFFNESS_RATIO = (0.25, 2.5)
 """k̂_s / k̂ the adaptation may reach [-]: a fit on a noisy window never leaves the plausible patients."""
 
 
-class _HighPass:
-    """ADAPTATION_HIGHPASS_ORDER cascaded first-order high-passes per world."""
+class _BandPass:
+    """ADAPTATION_STAGES first-order high-passes, then as many low-passes, per world, over ADAPTATION_BAND_HZ."""
 
-    def __init__(self, n: int, dt_s: float, tau_s: float):
-        self._a = tau_s / (tau_s + dt_s)
-        self._x = np.full((ADAPTATION_HIGHPASS_ORDER, n), np.nan)
-        self._y = np.zeros((ADAPTATION_HIGHPASS_ORDER, n))
+    def __init__(self, n: int, dt_s: float):
+        low_hz, high_hz = ADAPTATION_BAND_HZ
+        tau_high_s, tau_low_s = 1.0 / (2 * np.pi * low_hz), 1.0 / (2 * np.pi * high_hz)
+        self._keep_high = tau_high_s / (tau_high_s + dt_s)
+        self._keep_low = float(np.exp(-dt_s / tau_low_s))
+        self._x = np.full((ADAPTATION_STAGES, n), np.nan)
+        self._high = np.zeros((ADAPTATION_STAGES, n))
+        self._low = np.zeros((ADAPTATION_STAGES, n))
 
     def reset(self, mask: np.ndarray) -> None:
         self._x[:, mask] = np.nan
-        self._y[:, mask] = 0.0
+        self._high[:, mask] = 0.0
+        self._low[:, mask] = 0.0
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
-        for stage in range(ADAPTATION_HIGHPASS_ORDER):
+        for stage in range(ADAPTATION_STAGES):
             prev = np.where(np.isnan(self._x[stage]), x, self._x[stage])  # a new episode starts at rest
-            self._y[stage] = self._a * (self._y[stage] + x - prev)
+            self._high[stage] = self._keep_high * (self._high[stage] + x - prev)
             self._x[stage] = x
-            x = self._y[stage]
+            x = self._high[stage]
+        for stage in range(ADAPTATION_STAGES):
+            self._low[stage] = x + self._keep_low * (self._low[stage] - x)
+            x = self._low[stage]
         return x
 
 
+ADAPTATION_ONSET_SHARE = 0.5
+"""The fit starts at contact: the first reading above this share of the desired force [-] (before it the approach's
+motion, with no force, would read as k = 0)."""
+
+
 class StiffnessFit:
-    """k from F ≈ −k·P_z above the breath, exponentially forgotten; NaN until the motion there is large enough."""
+    """k from F ≈ −k·P_z above the breath, from contact onset, exponentially forgotten; NaN until the motion there is
+    large enough."""
 
     def __init__(self, n: int, dt_s: float, forget_s: float, motion_m: float):
         self._keep = float(np.exp(-dt_s / forget_s))
         self._motion_sq = motion_m**2
-        self._height, self._force = _HighPass(n, dt_s, ADAPTATION_HIGHPASS_S), _HighPass(n, dt_s, ADAPTATION_HIGHPASS_S)
+        self._height, self._force = _BandPass(n, dt_s), _BandPass(n, dt_s)
         self._sxx, self._sxy = np.zeros(n), np.zeros(n)
+        self._touched = np.zeros(n, dtype=bool)  # the contact onset was seen
 
     def reset(self, mask: np.ndarray) -> None:
         self._height.reset(mask)
         self._force.reset(mask)
         self._sxx[mask] = self._sxy[mask] = 0.0
+        self._touched[mask] = False
 
-    def __call__(self, height_m: np.ndarray, force_n: np.ndarray) -> np.ndarray:
+    def __call__(self, height_m: np.ndarray, force_n: np.ndarray, desired_n: np.ndarray) -> np.ndarray:
+        onset = ~self._touched & (force_n > ADAPTATION_ONSET_SHARE * desired_n)
+        if onset.any():
+            self._height.reset(onset)
+            self._force.reset(onset)
+            self._touched |= onset
         x, y = self._height(height_m), self._force(force_n)
-        self._sxx = self._keep * self._sxx + (1 - self._keep) * x * x
-        self._sxy = self._keep * self._sxy + (1 - self._keep) * x * y
+        # From the onset on, at once: the band-pass starts there at rest, and the ring a fixed k̂ starts on a soft
+        # patient grows within 0.5 s (a fit that waited 0.5 s for the band-pass to settle came too late).
+        fitting = self._touched
+        self._sxx = np.where(fitting, self._keep * self._sxx + (1 - self._keep) * x * x, self._sxx)
+        self._sxy = np.where(fitting, self._keep * self._sxy + (1 - self._keep) * x * y, self._sxy)
         excited = self._sxx > self._motion_sq
         return np.where(excited, -self._sxy / np.where(excited, self._sxx, 1.0), np.nan)
 
@@ -146,7 +175,7 @@ class PIFeedforwardController:
     still_surface_rmse_n = 0.25
     """Documented error with the designed values on a still 3800 N/m surface, 0.3 N noise, 35 ms (measured ≈ 0.12 N).
     Known limit: on a patient much softer than k̂ (1500 against 3800 N/m) the loop rings even on a still surface and
-    the supervisor ends the episode."""
+    the supervisor ends the episode, unless the stiffness adaptation is on."""
 
     def __init__(self, config: PIFeedforwardConfig, context: ControllerContext):
         self.config = config
@@ -190,7 +219,7 @@ class PIFeedforwardController:
         reading = ForceReading(self._view, obs)
         height = self._view(obs, "pz_m")
         if self._fit is not None:
-            fitted = self._fit(height, reading.force_n)
+            fitted = self._fit(height, reading.force_n, reading.desired_n)
             low, high = ADAPTED_STIFFNESS_RATIO
             self._k_surface = np.where(np.isfinite(fitted), np.clip(fitted, low * self._k_designed,
                                                                     high * self._k_designed), self._k_surface)
