@@ -127,10 +127,11 @@ than the sensor timeout, so a few-second run cannot be kept free of a stale samp
 first."""
 
 
-ATTEMPTS = 3
+ATTEMPTS = 2
 """Dry runs per test at most: one that the host ended before the path under test (a stale sample, say) is run again,
 so the path is tested in most CI runs; each run's end is asserted safe. Only when every run ended early is the test
-an expected failure (a clean-clone CI run saw both of two 12 s runs at 500 Hz end stale)."""
+an expected failure. Two, not three: on a stalling host a third run per test took CI past its 15 minutes (a
+clean-clone run: 16.6 min, four tests still ended early), and on a quiet one the first run passes."""
 
 
 def _until_reached(tmp_path: Path, run: Callable[[Path], tuple[dict, dict]],
