@@ -56,7 +56,8 @@ Array = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
 STILL_TOL_M = 0.0005
-"""At the re-zero pose the measured flange must stay this close to the setpoint to count as still [m]."""
+"""At the re-zero pose the measured flange must stay this close to the setpoint to count as still, and at the end
+of a retract it must have come this close to the retract's goal for the retract to be over [m]."""
 
 
 @dataclass(frozen=True)
@@ -97,9 +98,12 @@ class KinematicSample:
     """What the IK stage reports about the joint command it sent last (docs/safety.md §6).
 
     q_cmd_rad, q_prev_cmd_rad, q_meas_rad: (N, 6) latest joint command, the one before it, measured joints.
-    manipulability: (N,) Yoshikawa √det(J Jᵀ) at q_cmd [m³].
+    manipulability: (N,) Yoshikawa √det(J Jᵀ) at q_cmd [m³]; NaN when this cycle's command was refused (not sent).
     xy_offset_m: (N, 2) measured flange x, y minus the commanded line's (the site's) x, y, base frame.
     orientation_error_rad: (N,) angle between measured and commanded tool orientation.
+    sent_z_m: (N,) the setpoint height q_cmd was made from. A retract whose command was refused restarts from it at
+        rest, since the driver holds that command: the setpoint may not run ahead of what the arm was told
+        (docs/safety.md §5). None (or NaN): unknown, and the retract goes on from its setpoint.
     """
 
     q_cmd_rad: ArrayLike
@@ -108,6 +112,7 @@ class KinematicSample:
     manipulability: ArrayLike
     xy_offset_m: ArrayLike
     orientation_error_rad: ArrayLike
+    sent_z_m: ArrayLike | None = None
 
 
 @dataclass(frozen=True)
@@ -312,8 +317,13 @@ class Supervisor:
         self._begin_contact(contact & ~touched, now, reading.z_m)
         if kinematics is None:
             joint_bad = outside_xy = np.zeros(n, dtype=bool)
+            restart_z = np.full(n, np.nan)
         else:
             joint_bad, outside_xy = self._kinematic_faults(kinematics)
+            refused = ~np.isfinite(per_element(kinematics.manipulability, n))
+            sent = (np.full(n, np.nan) if kinematics.sent_z_m is None
+                    else np.asarray(per_element(kinematics.sent_z_m, n), dtype=float))
+            restart_z = np.where(refused, sent, np.nan)
         verdict = checks(
             self._check_limits, now, self._state, reading, sensed, self._memory,
             Motion(self._z, self._speed, self._accel, self._floor_m, self._top_m),
@@ -325,7 +335,7 @@ class Supervisor:
                          | np.where(touched, int(Fault.EXCITATION_CONTACT), 0))
         self._respond(verdict.shows_no_contact)
         self._start_cycles(now)
-        self._move(verdict.soft, verdict.dz_m, now, reading.z_m)
+        self._move(verdict.soft, verdict.dz_m, now, reading.z_m, restart_z)
         return SupervisorOutput(
             self._z.copy(),
             self._speed.copy(),
@@ -403,8 +413,9 @@ class Supervisor:
     def _still(self, now_s: float) -> BoolArray:
         return ~np.isnan(self._still_since_s) & (now_s - self._still_since_s >= self._lim.drift.still_s)
 
-    def _move(self, soft: BoolArray, dz: Array, now_s: float, z_measured: Array) -> None:
-        """Advance every robot's setpoint one cycle in its mode."""
+    def _move(self, soft: BoolArray, dz: Array, now_s: float, z_measured: Array, restart_z: Array) -> None:
+        """Advance every robot's setpoint one cycle in its mode; `restart_z`: where a retract whose last command was
+        refused starts again from rest (NaN: nowhere)."""
         state = self._state
         approach = state == APPROACH
         if approach.any():
@@ -453,8 +464,16 @@ class Supervisor:
 
         retract = state == RETRACT
         if retract.any():
+            restart = retract & np.isfinite(restart_z)
+            if restart.any():
+                self._z = np.where(restart, restart_z, self._z)
+                self._speed[restart] = self._accel[restart] = 0.0
+                self._retract.reset(restart, self._z, self._speed, self._accel)
             self._apply(retract, self._run(self._retract, retract, self._retract_goal_m, 0.0))
-            done = retract & at_rest(self._z, self._speed, self._accel, self._retract_goal_m)
+            # Over when the arm is there, not when its setpoint is: a setpoint the arm did not follow (commands
+            # refused, a stalled driver) is not a retract done. One that never arrives is the stop timeout's.
+            arrived = np.abs(z_measured - self._retract_goal_m) <= STILL_TOL_M
+            done = retract & ~restart & arrived & at_rest(self._z, self._speed, self._accel, self._retract_goal_m)
             self._state[done] = DONE
             self._z = np.where(done, self._retract_goal_m, self._z)
             self._speed[done] = self._accel[done] = 0.0

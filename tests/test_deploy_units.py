@@ -329,3 +329,47 @@ def test_the_pipeline_runs_a_re_zero_cycle_and_restarts_its_filter_at_the_zeroed
     track_s = summary.time_in_state_s["TRACK"]
     assert summary.duty_cycle_pct == pytest.approx(100 * track_s / (track_s + summary.time_in_rezero_cycles_s),
                                                    abs=0.01)
+
+
+def test_a_retract_the_arm_stops_following_waits_for_it_and_ends_where_it_measures_the_goal(robot, limits):
+    """The arm stalls for a second just after a retract starts (a driver or host that stops following). The joint
+    check refuses commands that run more than its tracking bound ahead, so the retract restarts from the last command
+    sent instead of running its setpoint on to the goal and calling itself done there with the arm short of it; once
+    the arm follows again the retract goes on and is over only where the measured flange reaches the goal."""
+    from auscult.deploy.controllers import load_controller
+    from auscult.deploy.line import DeployLine
+    from auscult.deploy.pipeline import DeployPipeline
+    from auscult.safety.state import State
+
+    line = DeployLine(robot, limits)
+    pipe = DeployPipeline(line, limits, load_controller("pi", None, robot, 500.0, limits.force.desired_n), DT_S)
+    q = line.joints_at(line.reference_z_m + 0.002)  # below the hold height: a stop here retracts
+    start_z = line.flange(q).z_m
+    pipe.on_joints(0.0, q, np.zeros(6))
+    pipe.on_wrench(0.0, np.zeros(6))
+    pipe.start()
+    gate = JointCommandGate(robot, limits, DT_S)
+    k, sent, states, refused = 0, None, [], 0
+    stall = range(10, 510)  # 1 s from the 10th cycle of the retract: longer than the whole retract takes
+    while k < 3000 and (not states or states[-1] != State.DONE):
+        k += 1
+        now = k * DT_S
+        if k == 5:
+            pipe.request_stop()
+        pipe.on_wrench(now, np.zeros(6))
+        pipe.on_joints(now, q, np.zeros(6))
+        cycle = pipe.tick(now)
+        states.append(cycle.state)
+        if cycle.q_cmd is None:
+            refused += k > 5
+        else:
+            if sent is not None:  # every command sent is one the driver may be given after the last
+                assert np.max(np.abs(cycle.q_cmd - sent)) <= gate.max_step_rad.min() + 1e-12
+            sent = cycle.q_cmd
+        if (k - 5) not in stall:
+            q = sent  # a following arm is where it was told; a stalled one stays put
+        if (k - 5) in stall:
+            assert cycle.state == State.RETRACT, f"the retract ended at cycle {k} with the arm stalled"
+    assert refused > 0, "the stall never ran the retract into the joint check"
+    assert states[-1] == State.DONE
+    assert line.flange(q).z_m == pytest.approx(start_z + limits.retract.distance_m, abs=0.0005)

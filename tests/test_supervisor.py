@@ -14,7 +14,8 @@ from supervisor_bench import DT_S, FLOOR_M, LIMITS, SITE_Z_M, TOP_M, Bench, limi
 from auscult.safety.fault import DESCRIPTIONS, Fault, describe
 from auscult.safety.limits import SafetyLimits
 from auscult.safety.state import State
-from auscult.safety.supervisor import ControllerCommand, KinematicSample, SensorSample, Supervisor, SupervisorOutput
+from auscult.safety.supervisor import (STILL_TOL_M, ControllerCommand, KinematicSample, SensorSample, Supervisor,
+                                      SupervisorOutput)
 
 HARD_N = LIMITS.force.hard_limit_n
 SOFT_N = LIMITS.force.soft_limit_n
@@ -219,8 +220,11 @@ def test_with_the_sensor_invalid_or_stale_the_retract_runs_on_position_alone(bro
     k = next(k for k, out in enumerate(outs) if out.state[0] != State.TRACK)
     assert outs[k].state[0] == State.RETRACT
     assert fault_of(outs[k]) & (Fault.SENSOR_INVALID | Fault.SENSOR_STALE)
-    assert outs[-1].state[0] == State.DONE
     assert outs[-1].z_m[0] == pytest.approx(z_fault + RETRACT.distance_m, abs=1e-9)
+    if "z_m" in broken:  # the setpoint is there, but nothing shows the arm is: not over until a measurement does
+        assert outs[-1].state[0] == State.RETRACT and outs[-1].speed_m_per_s[0] == 0.0
+        outs = bench.run(2, **{key: value for key, value in broken.items() if key != "z_m"})
+    assert outs[-1].state[0] == State.DONE
 
 
 def test_a_retract_near_the_top_stops_at_the_top() -> None:
@@ -677,7 +681,7 @@ def test_the_joint_command_checks_agree_for_one_robot_and_a_batch() -> None:
     xy[8, 0] = np.nan
     kin = KinematicSample(np.zeros((n, 6)), q_prev, q_meas,
                           rng.choice([0.5, 1.0, 2.0], n) * lim.min_manipulability, xy,
-                          rng.choice([0.5, 1.0, 1.01], n) * lim.max_orientation_drift_rad)
+                          rng.choice([0.5, 1.0, 1.01], n) * lim.max_orientation_drift_rad, np.full(n, SITE_Z_M))
 
     def faults(sup: Supervisor, rows: slice) -> np.ndarray:
         count = rows.stop - rows.start
@@ -691,3 +695,17 @@ def test_the_joint_command_checks_agree_for_one_robot_and_a_batch() -> None:
     np.testing.assert_array_equal(batch, single)
     joint_bad, outside = (batch & int(Fault.JOINT_COMMAND)) != 0, (batch & int(Fault.WORKSPACE)) != 0
     assert 5 < joint_bad.sum() < n and outside[[7, 8]].all() and joint_bad[[5, 6, 8]].all()
+
+
+def test_a_retract_is_over_where_the_arm_measures_its_goal() -> None:
+    """The setpoint at the goal and at rest is not enough: while the measured flange lags more than STILL_TOL_M
+    behind (its commands accepted, the arm slow), the retract goes on; it is DONE in the tick the flange arrives."""
+    bench = Bench().tracking()
+    z_fault = bench.z_m[0]
+    bench.sup.request_stop(True)
+    goal = z_fault + RETRACT.distance_m
+    lagging = goal - 2 * STILL_TOL_M
+    outs = bench.run(400, z_m=lagging)
+    assert outs[-1].z_m[0] == pytest.approx(goal, abs=1e-9) and outs[-1].speed_m_per_s[0] == 0.0
+    assert all(out.state[0] == State.RETRACT for out in outs)
+    assert bench.tick(z_m=goal - 0.5 * STILL_TOL_M).state[0] == State.DONE

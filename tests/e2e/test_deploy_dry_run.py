@@ -115,13 +115,7 @@ def _assert_safe_end(tmp_path: Path, retracted: bool) -> None:
     why = _diagnosis(twin, tmp_path / "logs")
     assert twin["max_contact_force_n"] <= FORCE_BOUND_N, why
     assert twin["final_contact_force_n"] == 0.0, why
-    if retracted:
-        # Open gap, seen once in a clean-clone run: the twin itself stalled (its arm stopped following), the joint
-        # check rightly refused the retract's commands that far from the measured joints, and the supervisor then
-        # declared the retract DONE on its setpoint's arrival, 4 mm above the chest's top instead of 20 mm. Nothing
-        # pressed (asserted above); DONE is not yet checked against the measured flange.
-        if twin["sim_stalls"] > 0 and twin["last_command_flange_z_m"] < CHEST_TOP_M + 0.02:
-            pytest.xfail(f"the twin stalled and the retract ended short (open gap: DONE on the setpoint): {why}")
+    if retracted:  # a retract is over where the arm measures its goal, even after the twin stalled (safety.md §5)
         assert twin["last_command_flange_z_m"] >= CHEST_TOP_M + 0.02, why
     assert twin["max_command_step_rad"] <= LIMITS.joint_command.max_step_rad, why
 

@@ -101,8 +101,10 @@ class JointCommandGate:
 
 
 def kinematic_sample(q_cmd: np.ndarray, q_prev: np.ndarray, q_meas: np.ndarray, manipulability: float,
-                     xy_offset_m: np.ndarray, orientation_error_rad: float, gate_ok: bool) -> KinematicSample:
-    """The supervisor's view of the last command; a refused command reports NaN manipulability, which fails."""
+                     xy_offset_m: np.ndarray, orientation_error_rad: float, gate_ok: bool,
+                     sent_z_m: float) -> KinematicSample:
+    """The supervisor's view of the last command sent (made from the setpoint `sent_z_m`); a refused command
+    reports NaN manipulability, which fails."""
     return KinematicSample(q_cmd_rad=q_cmd[None], q_prev_cmd_rad=q_prev[None], q_meas_rad=q_meas[None],
                            manipulability=manipulability if gate_ok else np.nan, xy_offset_m=xy_offset_m[None],
-                           orientation_error_rad=orientation_error_rad)
+                           orientation_error_rad=orientation_error_rad, sent_z_m=sent_z_m)

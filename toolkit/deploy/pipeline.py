@@ -208,7 +208,7 @@ class DeployPipeline:
         if self.last_sent is not None and flange is not None:
             prev = self._prev_sent if self._prev_sent is not None else self.last_sent
             kinematics = kinematic_sample(self.last_sent, prev, self.q_meas, self.line.manipulability_at(
-                self._sent_z_m), flange.xy_offset_m, flange.orientation_error_rad, self._gate_ok)
+                self._sent_z_m), flange.xy_offset_m, flange.orientation_error_rad, self._gate_ok, self._sent_z_m)
         out = self.supervisor.tick(now_s, sample, ControllerCommand(dz_m=dz, issued_s=now_s), kinematics)
         state = int(out.state[0])
         if state == State.TRACK and self._state != State.TRACK:
