@@ -37,9 +37,6 @@ class RewardConfig(_Strict):
     coarse_weight: float = Field(0.3, ge=0, description="auscult: weight of the coarse bell [-]")
     force_rate_weight_per_n: float = Field(0.02, ge=0, description="penalty per N of step-to-step force change [1/N]")
     termination_penalty: float = Field(10.0, ge=0, description="auscult: penalty when the supervisor takes over [-]")
-    correction_cost: float = Field(0.0, ge=0, le=1, description=(
-        "a residual policy's: each step's reward is scaled by 1 - cost·u², u its clipped correction in network "
-        "units, so a correction must pay for itself and the reward stays non-negative [-]"))
 
 
 class ResidualConfig(_Strict):
@@ -80,8 +77,6 @@ class EnvConfig(_Strict):
     pz_history_stride: int = Field(50, ge=1, description="control steps between those samples [-]")
     observe_command_latency: bool = Field(False, description=(
         "append the arm's nominal command latency to the actor observation (auscult.observations.LATENCY_TERM)"))
-    critic_observes_servo: bool = Field(False, description=(
-        "give the privileged critic each world's servo member (dead-time fraction, form, damping ratio, jitter)"))
     max_latency_s: float = Field(0.08, gt=0, description="longest command latency + jitter supported [s]")
     spring_mount: bool | None = Field(None, description="fit the spring mount; None uses the robot description")
     reward: RewardConfig = RewardConfig()

@@ -76,14 +76,11 @@ class AuscultationVecEnv(VecEnv):
 
     def step(self, actions: torch.Tensor):
         started_s = time.perf_counter()
-        units = np.clip(actions.detach().to("cpu", torch.float64).numpy().reshape(self.num_envs), -1.0, 1.0)
-        dz = self.action_filter(units * self.action_scale_m)
+        units = actions.detach().to("cpu", torch.float64).numpy().reshape(self.num_envs)
+        dz = self.action_filter(np.clip(units, -1.0, 1.0) * self.action_scale_m)
         if self.base is not None:
             dz = bounded_dz(self.base.act(self._actor_obs) + dz, self.action_bound_m)
         result = self.core.step(dz)
-        reward = result.reward
-        if self.base is not None and self.env_config.reward.correction_cost > 0:
-            reward = reward * (1.0 - self.env_config.reward.correction_cost * units * units)
         done = result.terminated | result.truncated
         error = np.abs(result.info["force_error_n"])
         log = {
@@ -106,5 +103,5 @@ class AuscultationVecEnv(VecEnv):
         # The env's share of an iteration's collection (the rest is the policy's inference and the rollout storage).
         log["time/env_step_s"] = time.perf_counter() - started_s
         extras = {"time_outs": torch.as_tensor(result.truncated, device=self.device), "log": log}
-        return (observations, torch.as_tensor(reward, dtype=torch.float32, device=self.device),
+        return (observations, torch.as_tensor(result.reward, dtype=torch.float32, device=self.device),
                 torch.as_tensor(done, device=self.device), extras)

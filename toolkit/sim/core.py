@@ -558,17 +558,12 @@ class AuscultationCore:
             command_latency_s=self.params["command_latency_s"] if self.config.observe_command_latency else None)
 
     def critic_observation(self) -> np.ndarray:
-        """(N, D + 6) privileged critic observation: actor observation plus simulation ground truth; (N, D + 10)
-        with `EnvConfig.critic_observes_servo`, so the value of a world is not averaged over servo members that
-        the actor cannot tell apart from its inputs."""
+        """(N, D + 6) privileged critic observation: actor observation plus simulation ground truth."""
         phase = self.breathing.phase
-        columns = [self.actor_observation(), self.contact_force_n, self.params["stiffness_n_per_m"] / 1000.0,
-                   np.sin(2 * np.pi * phase), np.cos(2 * np.pi * phase), self.deformation_m * 1000.0,
-                   self.params["command_latency_s"] * 1000.0]
-        if self.config.critic_observes_servo:
-            columns += [self.params["servo_dead_time_fraction"], self.params["servo_second_order_share"] > 0.5,
-                        self.params["servo_damping_ratio"], self.params["command_latency_jitter_s"] * 1000.0]
-        return np.column_stack(columns)
+        return np.column_stack([
+            self.actor_observation(), self.contact_force_n, self.params["stiffness_n_per_m"] / 1000.0,
+            np.sin(2 * np.pi * phase), np.cos(2 * np.pi * phase), self.deformation_m * 1000.0,
+            self.params["command_latency_s"] * 1000.0])
 
 
 def available_cores() -> set[int]:

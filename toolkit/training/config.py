@@ -65,9 +65,8 @@ class ActorConfig(NetworkConfig):
     min_noise_std: float = Field(0.05, gt=0, description="floor of the action std, in units of the Δz bound: "
                                  "without it the std collapsed (0.2 → 0.001 in 400 iterations), the adaptive "
                                  "learning rate followed it to zero and learning stopped [-]")
-    output_init_gain: float = Field(0.01, ge=0, le=1, description="scale of the initial last-layer weights of the "
-                                    "action mean, so the untrained policy commands ~0 instead of a drift (0: exactly "
-                                    "0, so an untrained residual policy is its base) [-]")
+    output_init_gain: float = Field(0.01, gt=0, le=1, description="scale of the initial last-layer weights of the "
+                                    "action mean, so the untrained policy commands ~0 instead of a drift [-]")
 
 
 def _known_parameters(ranges: dict[str, ParamRange]) -> dict[str, ParamRange]:
