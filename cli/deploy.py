@@ -19,6 +19,8 @@ def deploy(
                                           "ROS domain; never addresses a real robot.")] = False,
     policy: Annotated[Path | None, typer.Option(help="Policy bundle directory (default: the shipped policy).")] = None,
     controller: Annotated[str, typer.Option(help="policy | pi | pi_feedforward.")] = "policy",
+    baselines: Annotated[Path | None, typer.Option(help="A classical controller's parameters: a baselines file as "
+                                                   "`auscult eval --baselines` takes (default: designed).")] = None,
     safety: Annotated[Path | None, typer.Option(help="Safety-limit file (default: the robot's shipped one; "
                                                 "required for a live run).")] = None,
     duration: Annotated[float, typer.Option(help="Seconds of motion before the runtime stops.")] = 20.0,
@@ -61,7 +63,7 @@ def deploy(
     require("--twin-seed", twin_seed, at_least=0)
     summary = run_deploy(DeployRequest(
         robot=robot, dry_run=dry_run, shadow=shadow, confirm_motion=confirm_motion, policy=policy,
-        controller=controller, safety=safety, duration_s=duration, rate_hz=rate_hz, record=record,
+        controller=controller, baselines=baselines, safety=safety, duration_s=duration, rate_hz=rate_hz, record=record,
         summary_json=summary_json, domain_id=domain_id, connect_timeout_s=connect_timeout,
         watchdog_timeout_s=watchdog_timeout, auto_rearm=auto_rearm, rearm_file=rearm_file,
         twin_faults=list(twin_fault or []),

@@ -373,3 +373,28 @@ def test_a_retract_the_arm_stops_following_waits_for_it_and_ends_where_it_measur
     assert refused > 0, "the stall never ran the retract into the joint check"
     assert states[-1] == State.DONE
     assert line.flange(q).z_m == pytest.approx(start_z + limits.retract.distance_m, abs=0.0005)
+
+
+def test_a_classical_controller_runs_a_baselines_files_parameters_and_the_policy_refuses_one(robot, limits, tmp_path):
+    """`--baselines FILE` gives `deploy` the parameters `auscult eval --baselines` would use (here the latency
+    identification on); without it the designed ones; a policy, a malformed file and a bad value are one-line
+    refusals."""
+    import yaml
+
+    from auscult.deploy.controllers import load_controller
+    from auscult.errors import ConfigError
+
+    good = tmp_path / "identifying.yaml"
+    good.write_text(yaml.safe_dump({"baselines": {"pi_feedforward": {"params": {"latency_identification_s": 2.0}}}}))
+    loaded = load_controller("pi_feedforward", None, robot, 500.0, limits.force.desired_n, good)
+    assert loaded.controller.config.latency_identification_s == 2.0 and str(good) in loaded.label
+    designed = load_controller("pi_feedforward", None, robot, 500.0, limits.force.desired_n)
+    assert designed.controller.config.latency_identification_s == 0.0
+    with pytest.raises(ConfigError, match="--baselines: the policy takes no baseline parameters"):
+        load_controller("policy", None, robot, 500.0, limits.force.desired_n, good)
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump({"baselines": {"pi_feedforward": {"params": {"latency_identification_s": -1}}}}))
+    with pytest.raises(ConfigError, match="latency_identification_s"):
+        load_controller("pi_feedforward", None, robot, 500.0, limits.force.desired_n, bad)
+    out = _cli("deploy", "--dry-run", "--controller", "pi_feedforward", "--baselines", str(bad))
+    assert out.returncode == 1 and out.stderr.strip().count("\n") == 0 and "Traceback" not in out.stderr, out.stderr

@@ -42,6 +42,7 @@ from pydantic import Field
 
 from auscult.controllers.config import BaselineConfig, TuneRange
 from auscult.controllers.context import ControllerContext, ForceReading, bounded_dz
+from auscult.controllers.latency_fit import LatencyFit
 
 
 class PIFeedforwardConfig(BaselineConfig):
@@ -78,6 +79,26 @@ class PIFeedforwardConfig(BaselineConfig):
         "band-passed flange motion (RMS) above which the stiffness fit is believed [m]; designed 0.00035: above "
         "the 0.2–0.25 mm a breath's motion puts into the band at the contact onset (k read 40 % low from it)"))
     ] = 0.00035
+    latency_identification_s: Annotated[float, Field(ge=0, description=(
+        "window of tracking over which the command latency is identified from the setpoints and the measured "
+        "flange (auscult.controllers.latency_fit) [s]; 0: off (the latency told is used), as designed and tuned"))
+    ] = 0.0
+    identification_offset_s: Annotated[float, Field(ge=0, description=(
+        "taken off the identified round trip to give the latency the horizon is built on [s]; designed 0.004: "
+        "the simulator's flange reading has no delay of its own, so 0 is its unbiased latency, but on the `servo` "
+        "grid 4 ms shorter held the worst cell at 98.3 % where 0 held 95.5 % (the designed horizon_extra_s was "
+        "tuned at a told latency); on an arm the joint state's own delay is in the round trip too"))] = 0.004
+
+
+IDENTIFICATION_EVERY_STEPS = 50
+"""Control steps between latency estimates (0.1 s at 500 Hz): each one aligns a whole window."""
+IDENTIFICATION_MAX_LAG_S = 0.1
+"""Longest round trip the identification considers [s]: above the family's 60 ms plus its observation delays."""
+IDENTIFICATION_SLEW_S_PER_S = 0.02
+"""The latency used moves toward the identified one at most this fast [s/s]: a horizon that jumps jumps the
+target by the surface's speed × the change (0.2 mm for 15 ms of a 15 mm/s breath)."""
+IDENTIFICATION_MIN_MOTION_M = 0.001
+"""RMS of the measured height over the window below which nothing is identified [m] (a ±1 cm breath: 7 mm)."""
 
 
 def extrapolation_weights(window_steps: int, dt_s: float, degree: int, horizon_s: np.ndarray) -> np.ndarray:
@@ -183,8 +204,14 @@ class PIFeedforwardController:
         self._view = context.view
         n, dt = context.num_worlds, context.control_dt_s
         self.window_steps = max(config.fit_degree + 1, round(config.fit_window_s / dt))
-        self.horizon_s = context.latency_s + config.lowpass_s + config.horizon_extra_s
+        self.latency_s = np.array(context.latency_s, dtype=float)
+        """The latency the horizon is built on: the one told, then the identified one (if identification is on)."""
+        self.horizon_s = self.latency_s + config.lowpass_s + config.horizon_extra_s
         self._weights = extrapolation_weights(self.window_steps, dt, config.fit_degree, self.horizon_s)
+        self._latency_fit = (LatencyFit(n, dt, config.latency_identification_s, IDENTIFICATION_MAX_LAG_S,
+                                        config.identification_offset_s, IDENTIFICATION_MIN_MOTION_M)
+                             if config.latency_identification_s > 0 else None)
+        self._steps = 0
         self._lowpass_keep = float(np.exp(-dt / config.lowpass_s)) if config.lowpass_s > 0 else 0.0
         k = context.nominal_stiffness_n_per_m
         self._k_designed = k * config.stiffness_scale
@@ -205,9 +232,10 @@ class PIFeedforwardController:
         """Also re-reads the masked worlds' latency from the context: in training each episode is a new arm, and
         its owner updates `context.latency_s` before the reset."""
         mask = np.asarray(mask, dtype=bool)
-        self.horizon_s = self.context.latency_s + self.config.lowpass_s + self.config.horizon_extra_s
-        self._weights[mask] = extrapolation_weights(self.window_steps, self.context.control_dt_s,
-                                                    self.config.fit_degree, self.horizon_s[mask])
+        self.latency_s = np.where(mask, self.context.latency_s, self.latency_s)
+        self._set_horizon(mask)
+        if self._latency_fit is not None:
+            self._latency_fit.reset(mask)
         self._fresh[mask] = True
         self._setpoint_m[mask] = 0.0
         self._correction_m[mask] = 0.0
@@ -242,4 +270,27 @@ class PIFeedforwardController:
         target = self.config.feedforward_gain * predicted - reading.desired_n / self._k_surface + self._correction_m
         dz = bounded_dz(target - self._setpoint_m, self.context.action_bound_m)
         self._setpoint_m = self._setpoint_m + np.nan_to_num(dz)
+        if self._latency_fit is not None:
+            self._identify(height)
         return dz
+
+    def _set_horizon(self, mask: np.ndarray) -> None:
+        self.horizon_s = self.latency_s + self.config.lowpass_s + self.config.horizon_extra_s
+        self._weights[mask] = extrapolation_weights(self.window_steps, self.context.control_dt_s,
+                                                    self.config.fit_degree, self.horizon_s[mask])
+
+    def _identify(self, height_m: np.ndarray) -> None:
+        """Feed the latency fit this step's setpoint and height; every IDENTIFICATION_EVERY_STEPS, move the latency
+        used toward what it identifies (slew-limited) and rebuild the horizons that moved."""
+        self._latency_fit.push(self._setpoint_m, height_m)
+        self._steps += 1
+        if self._steps % IDENTIFICATION_EVERY_STEPS:
+            return
+        identified = self._latency_fit.estimate_s()
+        found = np.isfinite(identified)
+        if not found.any():
+            return
+        step = IDENTIFICATION_SLEW_S_PER_S * IDENTIFICATION_EVERY_STEPS * self.context.control_dt_s
+        wanted = np.clip(np.where(found, identified, self.latency_s), 0.0, IDENTIFICATION_MAX_LAG_S)
+        self.latency_s = self.latency_s + np.clip(wanted - self.latency_s, -step, step)
+        self._set_horizon(found)

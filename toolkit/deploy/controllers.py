@@ -37,9 +37,10 @@ class DeployController:
 
 
 def load_controller(name: str, policy_dir: Path | None, robot: RobotDescription, rate_hz: float,
-                    desired_force_n: float) -> DeployController:
+                    desired_force_n: float, baselines: Path | None = None) -> DeployController:
     """Build the named controller for one robot at `rate_hz` (the policy ignores it: its manifest decides); a policy
-    must have been trained at the safety file's desired force."""
+    must have been trained at the safety file's desired force. A classical controller runs its designed parameters,
+    or those of `baselines` (a file as `auscult eval --baselines` takes)."""
     from auscult.controllers.context import ControllerContext
 
     mount = robot.tool.spring_mount
@@ -47,6 +48,8 @@ def load_controller(name: str, policy_dir: Path | None, robot: RobotDescription,
     # Behind a fitted mount the gains are scheduled on the spring in series, as in evaluation.
     mount_n_per_m = mount.stiffness_n_per_m if mount.fitted else None
     if name == "policy":
+        if baselines is not None:
+            raise ConfigError("--baselines: the policy takes no baseline parameters (a classical --controller does)")
         from auscult.controllers.bundle import DEFAULT_BUNDLE_DIR, load_bundle
 
         bundle_dir = policy_dir or DEFAULT_BUNDLE_DIR
@@ -67,16 +70,17 @@ def load_controller(name: str, policy_dir: Path | None, robot: RobotDescription,
                                 m.history.pz_history_stride)
     if policy_dir is not None:
         raise ConfigError(f"--policy: only the 'policy' controller takes a bundle, not {name!r}")
-    env = EnvConfig(control_dt_s=1.0 / rate_hz)
-    context = ControllerContext.for_env(env, [latency_s], mount_n_per_m)
-    if name == "pi":
-        from auscult.controllers.pi import PIConfig, PIController
-
-        controller: Controller = PIController(PIConfig(), context)
-    elif name == "pi_feedforward":
-        from auscult.controllers.pi_feedforward import PIFeedforwardConfig, PIFeedforwardController
-
-        controller = PIFeedforwardController(PIFeedforwardConfig(), context)
-    else:
+    if name not in CONTROLLER_NAMES:
         raise ConfigError(f"--controller: unknown controller {name!r}; choose one of {', '.join(CONTROLLER_NAMES)}")
-    return DeployController(controller, None, env.history_len, env.history_stride, env.action_bound_m, name)
+    from auscult.controllers.registry import BASELINES
+
+    if baselines is None:
+        config = BASELINES[name].config_cls()
+    else:
+        from auscult.evaluation.baselines import load_baselines
+
+        config = load_baselines(baselines)[name][0]
+    env = EnvConfig(control_dt_s=1.0 / rate_hz)
+    controller: Controller = BASELINES[name].build(config, ControllerContext.for_env(env, [latency_s], mount_n_per_m))
+    label = name if baselines is None else f"{name} ({baselines})"
+    return DeployController(controller, None, env.history_len, env.history_stride, env.action_bound_m, label)

@@ -65,6 +65,8 @@ class DeployRequest:
     twin_seed: int = 0
     twin_start_z_m: float | None = None
     twin_report: Path | None = None
+    baselines: Path | None = None
+    """A classical controller's parameters (a baselines file, as `auscult eval --baselines`); None: designed."""
     twin_servo: str | None = None
     twin_robot: Path | None = None
     """Dry run: the twin's own robot description (a hidden arm for `auscult calibrate`'s tests; default: --robot's)."""
@@ -167,7 +169,7 @@ def _validate(req: DeployRequest):
     limits = load_safety_limits(req.safety if req.safety is not None else shipped_limits_path(robot.name))
     rate = req.rate_hz or robot.control.rate_hz
     desired_n = limits.force.desired_n if req.desired_force_n is None else req.desired_force_n
-    controller = load_controller(req.controller, req.policy, robot, rate, desired_n)
+    controller = load_controller(req.controller, req.policy, robot, rate, desired_n, req.baselines)
     if controller.rate_hz is not None:
         if req.rate_hz is not None and abs(req.rate_hz - controller.rate_hz) > 1e-9:
             raise ConfigError(f"--rate-hz {req.rate_hz:g}: the policy was trained at {controller.rate_hz:g} Hz "
