@@ -45,6 +45,8 @@ def deploy(
     twin_seed: Annotated[int, typer.Option(help="Dry run: the twin's seed.")] = 0,
     twin_servo: Annotated[str | None, typer.Option(help="Dry run: the twin's servo member (as sim-driver --servo); "
                                                    "default: the robot description's.")] = None,
+    twin_robot: Annotated[Path | None, typer.Option(help="Dry run: the twin's own robot description (an arm other "
+                                                    "than the one --robot tells the runtime about).")] = None,
     twin_start_z: Annotated[float | None, typer.Option(help="Dry run: the twin's start flange height \\[m] "
                                                        "(default: the home pose).")] = None,
     twin_report: Annotated[Path | None, typer.Option(help="Dry run: where the twin writes its report.")] = None,
@@ -68,7 +70,7 @@ def deploy(
         watchdog_timeout_s=watchdog_timeout, auto_rearm=auto_rearm, rearm_file=rearm_file,
         twin_faults=list(twin_fault or []),
         twin_randomize=twin_randomize, twin_seed=twin_seed, twin_start_z_m=twin_start_z, twin_report=twin_report,
-        twin_servo=twin_servo, log_dir=log_dir, status=not quiet))
+        twin_servo=twin_servo, twin_robot=twin_robot, log_dir=log_dir, status=not quiet))
     typer.echo(format_summary(summary))
 
 

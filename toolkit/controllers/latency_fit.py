@@ -50,10 +50,16 @@ class LatencyFit:
         oldest_first = (self._head + 1 + np.arange(self.length)) % self.length
         setpoint, measured = self._setpoint_m[:, oldest_first], self._measured_m[:, oldest_first]
         newest = measured[:, self.max_lag:]  # (N, window): the heights aligned against each lag
-        # windows[:, j] is the setpoint window ending max_lag - j samples before the newest: lag L = max_lag - j.
-        windows = sliding_window_view(setpoint, self.window, axis=1)[:, ::-1]  # (N, max_lag + 1, window), lag order
-        diff = newest[:, None, :] - windows
-        cost = diff.var(axis=2)  # the offset (a static servo error, the onset's height) removed
+        centred = newest - newest.mean(axis=1, keepdims=True)
+        # Lag L aligns the setpoint window ending L samples before the newest: index max_lag - L of the views.
+        windows = sliding_window_view(setpoint, self.window, axis=1)[:, ::-1]  # (N, max_lag + 1, window), a view
+        sums = np.concatenate([np.zeros((len(setpoint), 1)), np.cumsum(setpoint, axis=1)], axis=1)
+        squares = np.concatenate([np.zeros((len(setpoint), 1)), np.cumsum(setpoint * setpoint, axis=1)], axis=1)
+        ends = self.length - np.arange(self.max_lag + 1)  # exclusive end of each lag's window
+        mean = (sums[:, ends] - sums[:, ends - self.window]) / self.window
+        var = (squares[:, ends] - squares[:, ends - self.window]) / self.window - mean * mean
+        cov = np.einsum("nlw,nw->nl", windows, centred) / self.window
+        cost = centred.var(axis=1, keepdims=True) + var - 2.0 * cov  # var(height - setpoint), offset removed
         lag = np.argmin(cost, axis=1)
         inner = np.clip(lag, 1, self.max_lag - 1)
         rows = np.arange(len(lag))
