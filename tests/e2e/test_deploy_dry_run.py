@@ -413,6 +413,34 @@ def test_a_stall_of_the_watchdog_alone_does_not_take_over_a_healthy_run(tmp_path
     _ended_safely(folder, summary)
 
 
+IDENTIFYING = {"baselines": {"pi_feedforward": {"params": {"latency_identification_s": 2.0,
+                                                           "stiffness_adaptation_s": 0.5}}}}
+"""docs/deployment.md's identifying baseline: pi_feedforward finding the arm's latency while it tracks."""
+
+
+def test_an_arm_told_35_ms_that_is_20_ms_mostly_dead_time_is_identified_and_held_over_dds(tmp_path, serial):
+    """An arm nobody measured, over the real runtime: the twin is 20 ms, 90 % of it dead time, the runtime is told the
+    shipped description's 35 ms. The identifying pi_feedforward holds ≥ 90 % of the settled steps in band by the
+    twin's true force (98.7 % measured by hand; the designed controller 87.8 %, 80.6–86.9 % in the `servo` grid's
+    20 ms cells told 35 ms)."""
+    import yaml
+    from test_calibrate_dry_run import _shipped_member, description_file
+
+    twin_robot = description_file(tmp_path / "twin20.yaml", {**_shipped_member(), "command_latency_s": 0.02,
+                                                             "dead_time_s": 0.018, "form": "first_order",
+                                                             "state_latency_s": 0.002})
+    params = tmp_path / "identifying.yaml"
+    params.write_text(yaml.safe_dump(IDENTIFYING))
+    folder, summary, twin = _until_reached(
+        tmp_path, _deployed_safely(12.0, "--baselines", str(params), "--twin-robot", str(twin_robot)),
+        lambda summary, _twin: _ran_its_course(summary), f"{RATE_GAP}: every run ended before its 12 s")
+    assert twin["truth"]["command_latency_s"] == 0.02 and twin["truth"]["servo_dead_time_s"] == 0.018
+    assert str(params) in summary["controller"]
+    true = summary["true_force"]
+    print(f"identifying pi_feedforward on the 20 ms arm told 35 ms: {true['within_band_pct']:.1f} % in band")
+    assert true["within_band_pct"] >= 90.0, _diagnosis(twin, folder / "logs")
+
+
 def test_the_twin_and_watchdog_load_the_description_file_the_runtime_was_given(tmp_path, serial):
     """`--robot FILE` reaches the child processes as the file, not as the robot's name (which would load the shipped
     description): a copy whose MJCF is broken must stop the dry run at the twin, naming that MJCF."""
