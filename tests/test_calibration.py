@@ -253,3 +253,14 @@ def test_a_measured_drift_faster_than_the_declared_one_is_said_never_written() -
     assert "drift.sensor_rate_n_per_s 0.1 N/s: raise it" in warning
     wrench[:, 2] = np.random.default_rng(2).normal(0.0, 0.2, t.size)
     assert _sensor_warnings(estimate_sensor(t, wrench), LIMITS) == []
+
+
+def test_a_lying_sensor_stop_in_the_servo_phase_says_what_it_most_likely_is():
+    """Out of contact in the servo phase a SENSOR_LIE is the sensor or the tool shaking behind a servo with almost no
+    smoothing; the line says so and how to space the commands. Other phases and faults get no such guess."""
+    from auscult.calibration.program import _hint
+    from auscult.safety.fault import Fault
+
+    assert "--rate-hz" in _hint("servo", int(Fault.SENSOR_LIE | Fault.SENSOR_STALE))
+    assert _hint("patient", int(Fault.SENSOR_LIE)) == ""
+    assert _hint("servo", int(Fault.FORCE_HARD)) == ""

@@ -135,7 +135,7 @@ class CalibrationProgram:
             names = ", ".join(f.name for f in Fault if cycle.faults & f)
             self.failure = (f"the supervisor stopped the calibration in its {self.phase} phase ({names}; "
                             f"{now_s - self._t0:.2f} s in, filtered force {cycle.filtered_force_n:.2f} N, flange "
-                            f"{cycle.measured_z_m:.4f} m)")
+                            f"{cycle.measured_z_m:.4f} m)" + _hint(self.phase, cycle.faults))
             return "calibration stopped by a fault"
         t = now_s - self._t0
         marks = self.recording.marks
@@ -172,3 +172,13 @@ class CalibrationProgram:
             self._last_joint_s = pipe.joints_received_s
             rec.t_joint_s.append(pipe.joints_received_s)
             rec.z_joint_m.append(pipe.flange.z_m)
+
+
+def _hint(phase: str, faults: int) -> str:
+    """What a lying-sensor stop out of contact most likely means: measured on the twin, a servo with almost no
+    smoothing (a 22 ms dead time before 1.5 ms) turns the command stream's timing jitter into tool shaking that the
+    wrist reads as ±10 N steps (docs/deployment.md, "Calibrate, deploy, replay")."""
+    if phase != "servo" or not faults & Fault.SENSOR_LIE:
+        return ""
+    return (": out of contact, a force step the motion cannot explain is the sensor or a servo with almost no "
+            "smoothing shaking the tool under the commands' timing jitter; a lower --rate-hz spaces the commands")
