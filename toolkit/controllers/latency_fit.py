@@ -59,7 +59,8 @@ class LatencyFit:
         mean = (sums[:, ends] - sums[:, ends - self.window]) / self.window
         var = (squares[:, ends] - squares[:, ends - self.window]) / self.window - mean * mean
         cov = np.einsum("nlw,nw->nl", windows, centred) / self.window
-        cost = centred.var(axis=1, keepdims=True) + var - 2.0 * cov  # var(height - setpoint), offset removed
+        height_var = centred.var(axis=1, keepdims=True)
+        cost = height_var + var - 2.0 * cov  # var(height - setpoint), offset removed
         lag = np.argmin(cost, axis=1)
         inner = np.clip(lag, 1, self.max_lag - 1)
         rows = np.arange(len(lag))
@@ -67,5 +68,5 @@ class LatencyFit:
         curvature = left - 2 * mid + right
         shift = np.where(curvature > 0, 0.5 * (left - right) / np.where(curvature > 0, curvature, 1.0), 0.0)
         refined = np.where(lag == inner, inner + np.clip(shift, -0.5, 0.5), lag)
-        valid = (self._count >= self.length) & (newest.std(axis=1) >= self.min_motion_m)
+        valid = (self._count >= self.length) & (height_var[:, 0] >= self.min_motion_m**2)
         return np.where(valid, refined * self.dt_s - self.offset_s, np.nan)
