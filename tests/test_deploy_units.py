@@ -256,6 +256,9 @@ def test_the_printed_summary_says_when_the_watchdog_took_the_arm():
            "log_dir": "/tmp/logs"}
     assert "watchdog took over" not in format_summary({**run, "watchdog_took_over": False})
     assert "the watchdog took over the arm" in format_summary({**run, "watchdog_took_over": True})
+    identified = format_summary({**run, "controller_estimates": {"latency_told_s": 0.035, "latency_used_s": 0.0183}})
+    assert "latency identified while tracking: 18.3 ms, told 35.0 ms" in identified
+    assert "latency identified" not in format_summary({**run, "controller_estimates": {}})
 
 
 def test_the_run_log_streams_to_disk_and_its_float_fast_path_is_ros_cdr(tmp_path):

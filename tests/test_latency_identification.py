@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
+from auscult.controllers.base import online_estimates
 from auscult.controllers.latency_fit import LatencyFit
 from auscult.controllers.pi_feedforward import PIFeedforwardConfig
 from auscult.env_config import EnvConfig
@@ -83,3 +84,7 @@ def test_an_arm_told_35_ms_that_is_20_ms_of_mostly_dead_time_is_identified_and_h
     assert controller.context.latency_s[0] == pytest.approx(0.035)  # told the nominal latency ...
     # ... and found the arm's round trip (the simulator's flange reading has no delay of its own), less the offset
     assert controller.latency_s[0] == pytest.approx(0.020 - controller.config.identification_offset_s, abs=0.003)
+    # what a deployment reports of it: the same figures, by name and unit
+    assert online_estimates(controller) == {"latency_told_s": pytest.approx(0.035),
+                                            "latency_used_s": pytest.approx(controller.latency_s[0])}
+    assert online_estimates(factories["designed"](controller.context)) == {}  # a controller that identifies nothing

@@ -19,6 +19,7 @@ import pytest
 
 pytest.importorskip("rclpy")
 
+from auscult.controllers.pi_feedforward import PIFeedforwardConfig
 from auscult.deploy import watchdog
 from auscult.deploy.line import DeployLine
 from auscult.faults.world import force_bound_n
@@ -416,13 +417,17 @@ def test_a_stall_of_the_watchdog_alone_does_not_take_over_a_healthy_run(tmp_path
 IDENTIFYING = {"baselines": {"pi_feedforward": {"params": {"latency_identification_s": 2.0,
                                                            "stiffness_adaptation_s": 0.5}}}}
 """docs/deployment.md's identifying baseline: pi_feedforward finding the arm's latency while it tracks."""
+IDENTIFYING_OFFSET_S = PIFeedforwardConfig().identification_offset_s
 
 
 def test_an_arm_told_35_ms_that_is_20_ms_mostly_dead_time_is_identified_and_held_over_dds(tmp_path, serial):
-    """An arm nobody measured, over the real runtime: the twin is 20 ms, 90 % of it dead time, the runtime is told the
-    shipped description's 35 ms. The identifying pi_feedforward holds ≥ 90 % of the settled steps in band by the
-    twin's true force (98.7 % measured by hand; the designed controller 87.8 %, 80.6–86.9 % in the `servo` grid's
-    20 ms cells told 35 ms)."""
+    """An arm nobody measured, over the real runtime: the twin is 20 ms, 90 % of it dead time, and its joint states
+    come 2 ms late; the runtime is told the shipped description's 35 ms. The identifying pi_feedforward moves the
+    latency it uses to the round trip it sees less its 4 ms offset: 20 + 2 ms, plus about a control period between
+    a command's send and the read of the state it shows (20.7, 21.7, 23.1 ms in three runs). The identified latency
+    is the assertion that separates it from the designed controller; the band's is that the loop holds (84.7–98.7 %
+    of the settled steps in band in five runs on this 2-core VM, the designed controller 87.8 % in one; a ringing
+    loop holds < 50 %)."""
     import yaml
     from test_calibrate_dry_run import _shipped_member, description_file
 
@@ -436,9 +441,13 @@ def test_an_arm_told_35_ms_that_is_20_ms_mostly_dead_time_is_identified_and_held
         lambda summary, _twin: _ran_its_course(summary), f"{RATE_GAP}: every run ended before its 12 s")
     assert twin["truth"]["command_latency_s"] == 0.02 and twin["truth"]["servo_dead_time_s"] == 0.018
     assert str(params) in summary["controller"]
-    true = summary["true_force"]
-    print(f"identifying pi_feedforward on the 20 ms arm told 35 ms: {true['within_band_pct']:.1f} % in band")
-    assert true["within_band_pct"] >= 90.0, _diagnosis(twin, folder / "logs")
+    true, found = summary["true_force"], summary["controller_estimates"]
+    print(f"identifying pi_feedforward on the 20 ms arm told 35 ms: {1e3 * found['latency_used_s']:.1f} ms used, "
+          f"{true['within_band_pct']:.1f} % in band")
+    assert found["latency_told_s"] == pytest.approx(0.035)
+    round_trip_s = 0.020 + 0.002 + 1.0 / RATE_HZ
+    assert found["latency_used_s"] == pytest.approx(round_trip_s - IDENTIFYING_OFFSET_S, abs=0.004), found
+    assert true["within_band_pct"] >= 80.0, _diagnosis(twin, folder / "logs")
 
 
 def test_the_twin_and_watchdog_load_the_description_file_the_runtime_was_given(tmp_path, serial):

@@ -26,6 +26,13 @@ class Controller(Protocol):
         """(N, D) actor observation → (N,) Δz for this control step [m]."""
 
 
+def online_estimates(controller: Controller, world: int = 0) -> dict[str, float]:
+    """One world's `online_estimates()` (name → value, the unit in the name), for a controller that identifies
+    something while it runs (the identifying `pi_feedforward`); {} for one that does not."""
+    report = getattr(controller, "online_estimates", None)
+    return {} if report is None else {name: float(values[world]) for name, values in report().items()}
+
+
 class ObservationView:
     """Named slices of the actor observation, so controllers never hard-code column numbers."""
 

@@ -274,6 +274,18 @@ class PIFeedforwardController:
             self._identify(height)
         return dz
 
+    def online_estimates(self) -> dict[str, np.ndarray]:
+        """What this controller has learned of the arm and the patient while it ran, (N,) each: a deployment reports
+        them, so that a latency identified on an arm nobody measured can be written into its description."""
+        out: dict[str, np.ndarray] = {}
+        if self._latency_fit is not None:
+            out["latency_told_s"] = np.broadcast_to(np.asarray(self.context.latency_s, dtype=float),
+                                                    self.latency_s.shape).copy()
+            out["latency_used_s"] = self.latency_s.copy()
+        if self._fit is not None:
+            out["surface_stiffness_n_per_m"] = self._k_surface.copy()
+        return out
+
     def _set_horizon(self, mask: np.ndarray) -> None:
         self.horizon_s = self.latency_s + self.config.lowpass_s + self.config.horizon_extra_s
         self._weights[mask] = extrapolation_weights(self.window_steps, self.context.control_dt_s,

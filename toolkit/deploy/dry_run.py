@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from auscult.controllers.base import online_estimates
 from auscult.deploy import ros_io
 from auscult.deploy.controllers import DeployController, load_controller
 from auscult.deploy.exclusivity import RunMark
@@ -272,7 +273,8 @@ def run_deploy(req: DeployRequest) -> dict[str, Any]:
                 summary.update(RunSummary.of(runtime.stats).as_dict())
                 summary.update({"realtime": realtime, "preflight_compute_p90_ms": 1e3 * runtime.preflight_p90_s,
                                 "ft_zeroed": runtime.zeroed, "watchdog_took_over": runtime.watchdog_active,
-                                "stop_reason": runtime.stop_reason})
+                                "stop_reason": runtime.stop_reason,
+                                "controller_estimates": online_estimates(controller.controller)})
                 if req.record is not None:
                     summary["record"] = {"path": str(req.record), "messages": runtime.log.close()}
             finally:

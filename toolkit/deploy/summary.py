@@ -312,6 +312,13 @@ def format_summary(summary: dict[str, Any]) -> str:
             lines.append(f"{label} over {summary['settled_steps']} settled steps: mean {f['mean_n']:.2f} N, std "
                          f"{f['std_n']:.2f} N, range [{f['min_n']:.2f}, {f['max_n']:.2f}] N, RMSE {f['rmse_n']:.2f} N, "
                          f"{f['within_band_pct']:.1f} % within band")
+    estimates = summary.get("controller_estimates") or {}
+    if "latency_used_s" in estimates:
+        lines.append(f"latency identified while tracking: {1e3 * estimates['latency_used_s']:.1f} ms, told "
+                     f"{1e3 * estimates['latency_told_s']:.1f} ms (the robot description's control.command_latency_s; "
+                     "docs/deployment.md says how to use the figure)")
+    if "surface_stiffness_n_per_m" in estimates:
+        lines.append(f"surface stiffness fitted while tracking: {estimates['surface_stiffness_n_per_m']:.0f} N/m")
     if "true_force_max_n" in summary:
         lines.append(f"largest true force: {summary['true_force_max_n']:.2f} N")
     if summary.get("rezero_cycles"):
