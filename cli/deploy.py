@@ -37,6 +37,9 @@ def deploy(
         help="Heartbeat silence that makes the watchdog retract \\[s].")] = 0.03,
     auto_rearm: Annotated[bool, typer.Option("--auto-rearm", help="Dry run: re-arm by itself after a fault's "
                                              "response (otherwise with the one-time code it prints).")] = False,
+    end_at_rest: Annotated[bool, typer.Option("--end-at-rest", help="End the session once a fault's stop has come "
+                                              "to rest, instead of offering a re-arm until the duration is over "
+                                              "(unattended runs: scripts, CI).")] = False,
     rearm_file: Annotated[Path | None, typer.Option(help="The file to write the printed re-arm code into (default: "
                                                     "rearm in the log folder); a terminal's line works too.")] = None,
     twin_fault: Annotated[list[str] | None, typer.Option(help="Dry run: a fault for the twin, "
@@ -67,7 +70,8 @@ def deploy(
         robot=robot, dry_run=dry_run, shadow=shadow, confirm_motion=confirm_motion, policy=policy,
         controller=controller, baselines=baselines, safety=safety, duration_s=duration, rate_hz=rate_hz, record=record,
         summary_json=summary_json, domain_id=domain_id, connect_timeout_s=connect_timeout,
-        watchdog_timeout_s=watchdog_timeout, auto_rearm=auto_rearm, rearm_file=rearm_file,
+        watchdog_timeout_s=watchdog_timeout, auto_rearm=auto_rearm, end_at_rest=end_at_rest,
+        rearm_file=rearm_file,
         twin_faults=list(twin_fault or []),
         twin_randomize=twin_randomize, twin_seed=twin_seed, twin_start_z_m=twin_start_z, twin_report=twin_report,
         twin_servo=twin_servo, twin_robot=twin_robot, log_dir=log_dir, status=not quiet))

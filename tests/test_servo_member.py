@@ -152,6 +152,7 @@ def test_a_bundle_trained_on_the_family_accepts_members_inside_it():
 @pytest.mark.parametrize("args, message", [
     (["--dry-run", "--twin-servo", "dead_time_fraction=2"], "--twin-servo: dead_time_fraction: 2 is outside [0, 1]"),
     (["--twin-servo", "form=second_order", "--shadow"], "--twin-robot and --auto-rearm are for --dry-run only"),
+    (["--dry-run", "--auto-rearm", "--end-at-rest"], "--auto-rearm and --end-at-rest: choose one"),
 ])
 def test_deploy_refuses_a_bad_twin_servo_in_one_line_before_anything_starts(args, message):
     result = CliRunner().invoke(app, ["deploy", "--robot", "ur5e", "--duration", "1", *args])

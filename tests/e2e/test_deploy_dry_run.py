@@ -88,8 +88,11 @@ def _finished_summary(tmp_path: Path, returncode: int, stderr: str) -> dict:
 
 def _deploy(tmp_path: Path, duration_s: float, *extra: str, timeout_s: float = 90.0,
             rate_hz: float = RATE_HZ, controller: str = CONTROLLER, start_z_m: float = START_Z_M) -> tuple[dict, dict]:
-    out = subprocess.run(_args(tmp_path, duration_s, "--quiet", *extra, rate_hz=rate_hz, controller=controller,
-                               start_z_m=start_z_m), capture_output=True, text=True, timeout=timeout_s, check=False)
+    """One unattended dry run (`--end-at-rest`: a run the host ended early with a stale sample does not wait out its
+    duration at the rest, which cost CI up to 30 s a run)."""
+    out = subprocess.run(_args(tmp_path, duration_s, "--quiet", "--end-at-rest", *extra, rate_hz=rate_hz,
+                               controller=controller, start_z_m=start_z_m),
+                         capture_output=True, text=True, timeout=timeout_s, check=False)
     summary = _finished_summary(tmp_path, out.returncode, out.stderr)
     return summary, summary["twin"]
 
@@ -252,6 +255,9 @@ def test_fault_out_of_contact_holds(tmp_path, serial):
     assert twin["first_contact_s"] is None
     assert "→ HOLD" in _first_response(summary)
     assert twin["last_command_flange_z_m"] > REACH_TOP_M
+    # --end-at-rest: the hold at rest ended the session, before the 3 s duration (motion started at the first command)
+    assert summary["stop_reason"] == "at rest", summary["events"]
+    assert twin["last_command_s"] - twin["first_command_s"] < 3.0, twin
 
 
 def _first_response(summary: dict) -> str:
@@ -296,7 +302,7 @@ def _until_tracking(proc: subprocess.Popen, timeout_s: float = 15.0) -> str:
 
 
 def test_ctrl_c_mid_contact_retracts(tmp_path, serial):
-    with _dry_run(tmp_path) as proc:
+    with _dry_run(tmp_path, "--end-at-rest") as proc:
         seen = _until_tracking(proc)
         time.sleep(1.0)
         proc.send_signal(signal.SIGINT)
@@ -361,7 +367,7 @@ def test_a_watchdog_that_takes_over_a_live_runtime_finishes_its_retract(tmp_path
     for attempt in range(ATTEMPTS):  # a stale sample can retract a run before it tracks: run it again
         folder = tmp_path / f"run{attempt}"
         folder.mkdir()
-        with _dry_run(folder) as proc:
+        with _dry_run(folder, "--end-at-rest") as proc:  # one a stale sample stopped ends at its rest
             seen = _until_tracking(proc)
             tracking = "TRACK" in seen and proc.poll() is None
             if tracking:
@@ -388,7 +394,7 @@ def test_a_stall_of_the_watchdog_alone_does_not_take_over_a_healthy_run(tmp_path
     for attempt in range(ATTEMPTS):  # a run a stale sample retracted before it tracked, or a stall of the runtime's
         folder = tmp_path / f"run{attempt}"  # own (its silence hands the arm over, rightly), is run again
         folder.mkdir()
-        with _dry_run(folder, duration_s=6.0) as proc:
+        with _dry_run(folder, "--end-at-rest", duration_s=6.0) as proc:
             seen = _until_tracking(proc)
             dog = subprocess.run(["pgrep", "-f", f"watchdog .*{folder / 'logs' / 'watchdog.json'}"],
                                  capture_output=True, text=True, check=False).stdout.split()

@@ -60,6 +60,7 @@ class DeployRequest:
     connect_timeout_s: float = 10.0
     watchdog_timeout_s: float = DEFAULT_HEARTBEAT_TIMEOUT_S
     auto_rearm: bool = False
+    end_at_rest: bool = False
     rearm_file: Path | None = None
     twin_faults: list[str] = field(default_factory=list)
     twin_randomize: str = "paper"
@@ -163,6 +164,9 @@ def _validate(req: DeployRequest):
                             or req.twin_servo is not None or req.twin_robot is not None):
         raise ConfigError("--twin-fault, --twin-report, --twin-start-z, --twin-servo, --twin-robot and --auto-rearm "
                           "are for --dry-run only")
+    if req.auto_rearm and req.end_at_rest:
+        raise ConfigError("--auto-rearm and --end-at-rest: choose one (re-arm by itself after a fault's stop, or "
+                          "end the session at its rest)")
     if req.twin_robot is not None:
         load_robot(str(req.twin_robot))  # a bad twin description fails before anything starts
     if req.twin_servo is not None:
@@ -256,7 +260,8 @@ def run_deploy(req: DeployRequest) -> dict[str, Any]:
             options = RuntimeOptions(robot, limits, controller, rate, req.duration_s, topic,
                                      connect_timeout_s=req.connect_timeout_s, zero_sensor=not req.shadow,
                                      watchdog_timeout_s=None if req.shadow else req.watchdog_timeout_s,
-                                     auto_rearm=req.auto_rearm, rearm_file=req.rearm_file or workdir / "rearm",
+                                     auto_rearm=req.auto_rearm, end_at_rest=req.end_at_rest,
+                                     rearm_file=req.rearm_file or workdir / "rearm",
                                      rearm_service=req.dry_run, mark=mark, read_truth=req.dry_run,
                                      record=req.record, status=print_status if req.status else None,
                                      program=req.program, desired_force_n=req.desired_force_n)

@@ -136,6 +136,9 @@ class RuntimeOptions:
     until it listens; once commands have been sent, a silence of this runtime's own longer than this hands it the
     arm."""
     auto_rearm: bool = False
+    end_at_rest: bool = False
+    """A fault's stop that has come to rest (and the arm with it) ends the run as its duration would: no re-arm
+    (unattended runs, whose rest would otherwise wait out the duration for an operator)."""
     rearm_file: Path | None = None
     """The file the runtime watches for the one-time re-arm code (None: the console only)."""
     rearm_service: bool = False
@@ -806,6 +809,10 @@ class Runtime:
                     self._stop_contested()
                 if self._settling():
                     rearm = False
+                elif self.opt.end_at_rest and self._dashboard_stop is None:  # a program stop asked is seen through
+                    self._stop_reason, stopping_since, rearm = "at rest", now, False
+                    pipe.request_stop()
+                    self._event(f"{state.name} at rest: ending (--end-at-rest)")
                 elif self.opt.auto_rearm:
                     rearm = self._not_ready(now >= end_at) is None
                 else:
