@@ -464,19 +464,15 @@ class Runtime:
                             f"{mount.switch_input_pin} {how}): check the mount and its wiring")
         if problems:
             raise ConfigError(problems)
-        self._tick_until(lambda: self.graph.settled(self.clock.now()), self.opt.connect_timeout_s,
-                         "waiting for DDS discovery to name every publisher of the topics the run trusts")
-        others = self.graph.problems()
-        if others:
-            raise ConfigError(others)
+        self._require_graph_clear("waiting for DDS discovery to name every publisher of the topics the run trusts")
         self._tick_until(self._may_move, self.opt.connect_timeout_s,
                          "waiting for robot_program_running = true and speed_scaling = 1")
         if self.opt.watchdog_timeout_s is not None:
             self._tick_until(self._watchdog_listening, self.opt.connect_timeout_s,
                              "waiting for the watchdog to subscribe to the heartbeat and the commands")
-        others = self.graph.problems()  # anyone who joined meanwhile; then the endpoints seen now are the run's
-        if others:
-            raise ConfigError(others)
+        # Anyone who joined meanwhile, named first: a publisher seen before its node's name (the watchdog's, once,
+        # on a loaded host) read as foreign. Then the endpoints seen now are the run's.
+        self._require_graph_clear("waiting for DDS discovery to name the publishers that joined since")
         self.graph_watch = GraphWatch(self.rclpy, f"{self.opt.mark.runtime_node}_graph", self.graph.topics,
                                       self.graph.allowed())
         self.preflight_p90_s = self._pipeline_cost_p90_s()
@@ -607,6 +603,14 @@ class Runtime:
         self._zero_call = None
         pipe.request_stop(Fault.SENSOR_ZERO)
         self._event(f"SENSOR_ZERO: {why} → stopping")
+
+    def _require_graph_clear(self, waiting_for: str) -> None:
+        """Once discovery has settled (every publisher named, none new for a while): nobody else publishes what
+        the run commands or trusts, else ConfigError naming them."""
+        self._tick_until(lambda: self.graph.settled(self.clock.now()), self.opt.connect_timeout_s, waiting_for)
+        others = self.graph.problems()
+        if others:
+            raise ConfigError(others)
 
     def _pipeline_cost_p90_s(self) -> float:
         """p90 compute of one cycle on this machine: a scratch pipeline ticked from the live measurement."""
