@@ -10,6 +10,7 @@ import pytest
 from scipy import signal
 
 from auscult.controllers.base import online_estimates
+from auscult.controllers.context import residual_dz
 from auscult.controllers.latency_fit import LatencyFit
 from auscult.controllers.pi_feedforward import PIFeedforwardConfig
 from auscult.env_config import EnvConfig
@@ -88,3 +89,48 @@ def test_an_arm_told_35_ms_that_is_20_ms_of_mostly_dead_time_is_identified_and_h
     assert online_estimates(controller) == {"latency_told_s": pytest.approx(0.035),
                                             "latency_used_s": pytest.approx(controller.latency_s[0])}
     assert online_estimates(factories["designed"](controller.context)) == {}  # a controller that identifies nothing
+
+
+class _Residual:
+    """A residual policy stand-in: the identifying base plus a correction the base never commanded (a 0.6 mm,
+    1.3 Hz sine), summed by `residual_dz` as the env and the bundle sum them."""
+
+    name = "residual"
+
+    def __init__(self, base, dt_s: float, bound_m: float):
+        self.base, self.dt_s, self.bound_m, self.t_s = base, dt_s, bound_m, 0.0
+
+    def reset(self, mask: np.ndarray) -> None:
+        self.base.reset(mask)
+        self.t_s = 0.0
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        self.t_s += self.dt_s
+        omega = 2 * np.pi * 1.3
+        correction = np.full(len(obs), 0.0006 * omega * self.dt_s * np.cos(omega * self.t_s))
+        return residual_dz(self.base, obs, correction, self.bound_m)
+
+
+def test_under_a_residual_the_fit_aligns_what_the_arm_was_sent():
+    """A residual's correction moves the arm too: the base's latency fit is told the sum (`observe_sent`), so it
+    still finds the arm's latency (16.1 ms, the 20 ms less the offset); aligned with the base's own setpoints the
+    correction reads as latency (20-36 ms estimates, 24.5 ms at the end)."""
+    grid = load_grid("servo")
+    (scenario,) = [s for s in grid.scenarios if s.name == "latency=0.02 dead_time=0.9 · uncalibrated"]
+    scenario = dataclasses.replace(scenario, cycles=2)
+    built = {}
+
+    def residual(told: bool):
+        def build(context):
+            base = baseline_factory("pi_feedforward", PIFeedforwardConfig(latency_identification_s=2.0))(context)
+            if not told:
+                base.observe_sent = lambda dz: None  # the base left to align its own setpoints
+            built[told] = base
+            return _Residual(base, context.control_dt_s, context.action_bound_m)
+        return build
+
+    run_scenarios([scenario], seeds=(4000,), controllers={"told": residual(True), "untold": residual(False)},
+                  env_config=EnvConfig(), workers=1)
+    expected_s = 0.020 - built[True].config.identification_offset_s
+    assert built[True].latency_s[0] == pytest.approx(expected_s, abs=0.003)
+    assert abs(built[False].latency_s[0] - expected_s) > 0.003, built[False].latency_s

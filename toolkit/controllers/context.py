@@ -91,3 +91,13 @@ class ForceReading:
 def bounded_dz(dz_m: np.ndarray, bound_m: float) -> np.ndarray:
     """Clip a Δz to the action bound (the supervisor treats anything beyond its step limit as a fault); NaN stays."""
     return np.clip(dz_m, -bound_m, bound_m)
+
+
+def residual_dz(base, obs: np.ndarray, correction_m: np.ndarray, bound_m: float) -> np.ndarray:
+    """A residual policy's Δz: its base controller's plus the correction, bounded. A base that learns from what the
+    arm was sent (`observe_sent`: the identifying `pi_feedforward`'s latency fit) is told the sum, not its own."""
+    dz = bounded_dz(base.act(obs) + correction_m, bound_m)
+    observe = getattr(base, "observe_sent", None)
+    if observe is not None:
+        observe(dz)
+    return dz

@@ -11,8 +11,9 @@ joint state's on an arm). The estimate is that less `offset_s`. Sub-step resolut
 the cost's three lowest lags.
 
 It needs the breath's motion in the window (`min_motion_m` RMS of the measured height); with less it says NaN, and
-a controller keeps what it was told. It assumes the controller's setpoints are the commands (no residual policy and
-no supervisor clamping in between): otherwise the alignment is with something the arm was not sent.
+a controller keeps what it was told. It aligns the commands the arm was sent: a residual policy tells its base the
+sum (`amend_newest`, through `PIFeedforwardController.observe_sent`); a supervisor clamping in between is not seen
+(the alignment is then with something the arm was not sent, for as long as it clamps).
 """
 
 from __future__ import annotations
@@ -44,6 +45,10 @@ class LatencyFit:
         self._setpoint_m[:, self._head] = setpoint_m
         self._measured_m[:, self._head] = measured_m
         self._count += 1
+
+    def amend_newest(self, setpoint_m: np.ndarray) -> None:
+        """Replace the newest step's setpoint (the command turned out other than the one pushed)."""
+        self._setpoint_m[:, self._head] = setpoint_m
 
     def estimate_s(self) -> np.ndarray:
         """(N,) identified command latency [s]; NaN where the window is not full or shows too little motion."""

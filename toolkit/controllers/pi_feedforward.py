@@ -225,6 +225,9 @@ class PIFeedforwardController:
         self._head = 0
         self._fresh = np.ones(n, dtype=bool)
         self._setpoint_m = np.zeros(n)
+        self._sent_m = np.zeros(n)
+        """The sum of the Δz the arm was sent (this controller's own, unless `observe_sent` says otherwise)."""
+        self._last_dz_m = np.zeros(n)
         self._correction_m = np.zeros(n)
         self._last_error_n = np.zeros(n)
 
@@ -238,6 +241,7 @@ class PIFeedforwardController:
             self._latency_fit.reset(mask)
         self._fresh[mask] = True
         self._setpoint_m[mask] = 0.0
+        self._sent_m[mask] = 0.0
         self._correction_m[mask] = 0.0
         self._k_surface[mask] = self._k_designed[mask]
         if self._fit is not None:
@@ -269,10 +273,21 @@ class PIFeedforwardController:
         self._last_error_n = e
         target = self.config.feedforward_gain * predicted - reading.desired_n / self._k_surface + self._correction_m
         dz = bounded_dz(target - self._setpoint_m, self.context.action_bound_m)
-        self._setpoint_m = self._setpoint_m + np.nan_to_num(dz)
+        self._last_dz_m = np.nan_to_num(dz)
+        self._setpoint_m = self._setpoint_m + self._last_dz_m
+        self._sent_m = self._sent_m + self._last_dz_m
         if self._latency_fit is not None:
             self._identify(height)
         return dz
+
+    def observe_sent(self, dz_m: np.ndarray) -> None:
+        """The Δz the arm was actually sent this step, when something added to this controller's (a residual
+        policy): the latency fit aligns the measured flange with what the arm was sent, not with what this
+        controller alone would have sent. Its own control law keeps its own setpoint."""
+        self._sent_m = self._sent_m + np.nan_to_num(dz_m) - self._last_dz_m
+        self._last_dz_m = np.nan_to_num(dz_m)
+        if self._latency_fit is not None:
+            self._latency_fit.amend_newest(self._sent_m)
 
     def online_estimates(self) -> dict[str, np.ndarray]:
         """What this controller has learned of the arm and the patient while it ran, (N,) each: a deployment reports
@@ -294,7 +309,7 @@ class PIFeedforwardController:
     def _identify(self, height_m: np.ndarray) -> None:
         """Feed the latency fit this step's setpoint and height; every IDENTIFICATION_EVERY_STEPS, move the latency
         used toward what it identifies (slew-limited) and rebuild the horizons that moved."""
-        self._latency_fit.push(self._setpoint_m, height_m)
+        self._latency_fit.push(self._sent_m, height_m)
         self._steps += 1
         if self._steps % IDENTIFICATION_EVERY_STEPS:
             return

@@ -9,7 +9,7 @@ import numpy as np
 from auscult.action_filter import ActionFilter
 from auscult.controllers.base import ObservationView
 from auscult.controllers.bundle import DEFAULT_BUNDLE_DIR, BundleManifest, PolicyBundle, load_bundle
-from auscult.controllers.context import ControllerContext, bounded_dz
+from auscult.controllers.context import ControllerContext, residual_dz
 from auscult.controllers.registry import build_residual_base
 from auscult.env_config import EnvConfig
 from auscult.robots import load_robot
@@ -43,7 +43,7 @@ class PolicyController:
         dz = self.action_filter(np.atleast_1d(self.bundle.act(np.atleast_2d(obs))))
         if self.base is None:
             return dz
-        return bounded_dz(self.base.act(np.atleast_2d(obs)) + dz, self.bundle.manifest.action.bound_m)
+        return residual_dz(self.base, np.atleast_2d(obs), dz, self.bundle.manifest.action.bound_m)
 
 
 class Policy:

@@ -20,7 +20,7 @@ from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
 from auscult.action_filter import ActionFilter
-from auscult.controllers.context import ControllerContext, bounded_dz
+from auscult.controllers.context import ControllerContext, residual_dz
 from auscult.controllers.registry import build_residual_base
 from auscult.sim.core import AuscultationCore
 from auscult.env_config import EnvConfig
@@ -79,7 +79,7 @@ class AuscultationVecEnv(VecEnv):
         units = actions.detach().to("cpu", torch.float64).numpy().reshape(self.num_envs)
         dz = self.action_filter(np.clip(units, -1.0, 1.0) * self.action_scale_m)
         if self.base is not None:
-            dz = bounded_dz(self.base.act(self._actor_obs) + dz, self.action_bound_m)
+            dz = residual_dz(self.base, self._actor_obs, dz, self.action_bound_m)
         result = self.core.step(dz)
         done = result.terminated | result.truncated
         error = np.abs(result.info["force_error_n"])
