@@ -326,12 +326,12 @@ def _mounted_robot_file(folder: Path) -> Path:
     return path
 
 
-@pytest.mark.parametrize("mounted", [False, True], ids=["rigid", "spring_mount"])
-def test_killed_runtime_is_retracted_by_the_watchdog(tmp_path, serial, mounted):
-    """Behind a spring mount the watchdog's retract adds the mount's drop back, as the supervisor's does, so it still
-    ends clear of the chest."""
+def test_killed_runtime_is_retracted_by_the_watchdog(tmp_path, serial):
+    """A runtime killed mid-track, behind a spring mount: the watchdog's retract adds the mount's drop back, as the
+    supervisor's does, so it still ends clear of the chest. (The rigid tool's watchdog retract, rise included, is
+    asserted by the take-over tests below; a rigid twin of this run cost CI 14 s for nothing else.)"""
     report = tmp_path / "twin.json"
-    robot = ("--robot", str(_mounted_robot_file(tmp_path))) if mounted else ()
+    robot = ("--robot", str(_mounted_robot_file(tmp_path)))
     proc = subprocess.run(_args(tmp_path, 30.0, "--quiet", "--twin-fault", "runtime_kill@2.5", *robot),
                           capture_output=True, text=True, timeout=90, check=False)
     _xfail_if_refused(proc.returncode, proc.stderr)
@@ -349,11 +349,15 @@ def test_killed_runtime_is_retracted_by_the_watchdog(tmp_path, serial, mounted):
     _assert_safe_end(tmp_path, retracted=True)
     dog = json.loads(dog_result.read_text())
     assert dog["took_over"] and dog["arrived"], dog
-    line = DeployLine(load_robot(robot[1]), LIMITS) if mounted else LINE
-    rise = min(LIMITS.retract.distance_m + line.mount_drop_m, line.top_m - dog["retract_from_z_m"])
-    assert dog["retract_to_z_m"] - dog["retract_from_z_m"] == pytest.approx(rise, abs=1e-9), dog
+    _assert_watchdog_rise(dog, DeployLine(load_robot(robot[1]), LIMITS))
     # The program was stopped only once the arm was there: a stop mid-retract would freeze it on the chest.
     assert twin["final_flange_z_m"] >= CHEST_TOP_M + 0.02 - watchdog.ARRIVAL_TOL_M, _diagnosis(twin, tmp_path / "logs")
+
+
+def _assert_watchdog_rise(dog: dict, line: DeployLine) -> None:
+    """The watchdog rose by the retract distance plus the mount's drop, capped at the workspace's top."""
+    rise = min(LIMITS.retract.distance_m + line.mount_drop_m, line.top_m - dog["retract_from_z_m"])
+    assert dog["retract_to_z_m"] - dog["retract_from_z_m"] == pytest.approx(rise, abs=1e-9), dog
 
 
 @pytest.mark.parametrize("stall_s", [0.3, 1.5], ids=["wakes_mid_retract", "wakes_after_the_watchdog_exited"])
@@ -382,6 +386,7 @@ def test_a_watchdog_that_takes_over_a_live_runtime_finishes_its_retract(tmp_path
     assert summary["stop_reason"] == "watchdog", summary["events"]
     dog, twin = summary["watchdog"], summary["twin"]
     assert dog["took_over"] and dog["arrived"], dog
+    _assert_watchdog_rise(dog, LINE)
     assert twin["final_flange_z_m"] >= dog["retract_to_z_m"] - watchdog.ARRIVAL_TOL_M, _diagnosis(
         twin, folder / "logs")
     assert twin["final_contact_force_n"] == 0.0
