@@ -68,6 +68,9 @@ from auscult.safety.state import State
 STILL_WINDOW_S = 1.0
 """Before zeroing, the arm must be still and the force steady for this long: long enough that a breathing chest in
 contact would change the force (a quarter of a 4 s breath)."""
+STILL_WINDOW_MAX_S = 5.0
+"""The window starts with the preflight, whose discovery waits run inside it (1.5-2.5 s); a window that would be
+longer than this starts afresh at the zeroing (over a long wait a slow drift reads as an unsteady force)."""
 STILL_JOINT_SPEED_RAD_PER_S = 1e-3
 STEADY_FORCE_STD_N = 1.0
 """Standard deviation of the raw force allowed over the window: a few times the sensor's noise, far below what a
@@ -438,7 +441,9 @@ class Runtime:
         self._event("driver found")
 
     def preflight(self) -> None:
-        """docs/safety.md §9 conventions and §7 preconditions, and whether the control rate can be held."""
+        """docs/safety.md §9 conventions and §7 preconditions, and whether the control rate can be held. The
+        zeroing's still window starts here: the waits for discovery run inside it, not before it."""
+        self._still_since = (self.clock.now(), self._measured_q())
         robot, lim = self.opt.robot, self.opt.limits
         problems = []
         if self.frame_id != robot.frames.ft_frame:
@@ -464,6 +469,13 @@ class Runtime:
                             f"{mount.switch_input_pin} {how}): check the mount and its wiring")
         if problems:
             raise ConfigError(problems)
+        # Measured first: its 350 cycles of compute overlap discovery's settling instead of following it.
+        self.preflight_p90_s = self._pipeline_cost_p90_s()
+        period = 1.0 / self.opt.rate_hz
+        if self.preflight_p90_s > COMPUTE_BUDGET_SHARE * period:
+            raise ConfigError(f"the pipeline takes {1000 * self.preflight_p90_s:.2f} ms per cycle (p90) here: it cannot "
+                              f"hold {self.opt.rate_hz:g} Hz ({1000 * period:.1f} ms); "
+                              "use a controller or bundle at a lower control rate")
         self._require_graph_clear("waiting for DDS discovery to name every publisher of the topics the run trusts")
         self._tick_until(self._may_move, self.opt.connect_timeout_s,
                          "waiting for robot_program_running = true and speed_scaling = 1")
@@ -475,12 +487,6 @@ class Runtime:
         self._require_graph_clear("waiting for DDS discovery to name the publishers that joined since")
         self.graph_watch = GraphWatch(self.rclpy, f"{self.opt.mark.runtime_node}_graph", self.graph.topics,
                                       self.graph.allowed())
-        self.preflight_p90_s = self._pipeline_cost_p90_s()
-        period = 1.0 / self.opt.rate_hz
-        if self.preflight_p90_s > COMPUTE_BUDGET_SHARE * period:
-            raise ConfigError(f"the pipeline takes {1000 * self.preflight_p90_s:.2f} ms per cycle (p90) here: it cannot "
-                              f"hold {self.opt.rate_hz:g} Hz ({1000 * period:.1f} ms); "
-                              "use a controller or bundle at a lower control rate")
 
     def _watchdog_listening(self) -> bool:
         """docs/safety.md §2: a watchdog that has not yet discovered the command stream cannot retract from it, so no
@@ -637,16 +643,19 @@ class Runtime:
             self.zeroed = None
             return
         self.mode = Mode.ZEROING
-        t_end = self.clock.now() + STILL_WINDOW_S
-        start_q = self._measured_q()
+        since_s, start_q = self._still_since
+        if self.clock.now() - since_s > STILL_WINDOW_MAX_S:  # the preflight waited long: a fresh window
+            since_s, start_q = self.clock.now(), self._measured_q()
+        t_end = max(self.clock.now(), since_s + STILL_WINDOW_S)
         self._tick_until(lambda: self.clock.now() >= t_end, STILL_WINDOW_S + 1.0, "checking the arm is still")
-        window = [f for t, f in self._raw_force if t >= t_end - STILL_WINDOW_S]
+        window = [f for t, f in self._raw_force if t >= since_s]
         q = self._measured_q()
-        moved = float(np.max(np.abs(q - start_q))) / STILL_WINDOW_S
+        # The displacement a 1 s window allows, over the whole window (1-5 s): never looser than the last second.
+        moved_rad = float(np.max(np.abs(q - start_q)))
         fl = self.line.flange(q)
         problems = []
-        if moved > STILL_JOINT_SPEED_RAD_PER_S:
-            problems.append(f"the arm moved ({moved:.4f} rad/s)")
+        if moved_rad > STILL_JOINT_SPEED_RAD_PER_S * STILL_WINDOW_S:
+            problems.append(f"the arm moved ({moved_rad:.4f} rad in {self.clock.now() - since_s:.1f} s)")
         if not window or float(np.std(window)) > STEADY_FORCE_STD_N:
             problems.append("the force reading is not steady (in contact with a breathing chest?)")
         if fl.z_m < self.line.reference_z_m + ZERO_CLEARANCE_M:
