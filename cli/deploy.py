@@ -20,7 +20,9 @@ def deploy(
     policy: Annotated[Path | None, typer.Option(help="Policy bundle directory (default: the shipped policy).")] = None,
     controller: Annotated[str, typer.Option(help="policy | pi | pi_feedforward.")] = "policy",
     baselines: Annotated[Path | None, typer.Option(help="A classical controller's parameters: a baselines file as "
-                                                   "`auscult eval --baselines` takes (default: designed).")] = None,
+                                                   "`auscult eval --baselines` takes, or a shipped one by name "
+                                                   "(identifying: pi_feedforward finds the arm's latency while it "
+                                                   "tracks; default: designed).")] = None,
     safety: Annotated[Path | None, typer.Option(help="Safety-limit file (default: the robot's shipped one; "
                                                 "required for a live run).")] = None,
     duration: Annotated[float, typer.Option(help="Seconds of motion before the runtime stops.")] = 20.0,

@@ -172,9 +172,9 @@ def evaluate(
     policy: Annotated[Path | None, typer.Option(help="Policy bundle directory (default: the shipped policy).")] = None,
     grid: Annotated[str, typer.Option(help="paper | wide | sensitivity | servo | a grid YAML file.")] = "paper",
     out: Annotated[Path | None, typer.Option(help="Output directory (default: eval/<time>-<grid>).")] = None,
-    baselines: Annotated[Path | None, typer.Option(help="Baseline parameter file (default: the one the grid names, "
-                                                 "tuned on its distribution, else the shipped paper-tuned one)."
-                                                 )] = None,
+    baselines: Annotated[Path | None, typer.Option(help="Baseline parameter file, or a shipped one by name "
+                                                 "(identifying, wide; default: the one the grid names, tuned on its "
+                                                 "distribution, else the shipped paper-tuned one).")] = None,
     controllers: Annotated[str | None, typer.Option(help="Comma-separated subset of ppo, pi_feedforward, pi, avic, "
                                                    "explicit_force (default: all).")] = None,
     no_band: Annotated[bool, typer.Option("--no-band", help="Skip the achievable-band sweeps (noise, latency, "

@@ -62,6 +62,24 @@ def test_bad_baselines_file_is_one_line_per_problem(tmp_path):
         load_baselines(path)
 
 
+def test_a_shipped_baselines_file_is_taken_by_name_and_a_file_of_that_name_wins(tmp_path, monkeypatch):
+    """`--baselines identifying` is configs/baselines_identifying.yaml: the identifying pi_feedforward, every other
+    field and baseline designed; a file in the working folder named so is the user's, and an unknown name says
+    which names there are."""
+    found = load_baselines("identifying")
+    pi_ff = found["pi_feedforward"][0]
+    assert (pi_ff.latency_identification_s, pi_ff.stiffness_adaptation_s) == (2.0, 0.5)
+    designed = BASELINES["pi_feedforward"].config_cls()
+    assert pi_ff.model_copy(update={"latency_identification_s": 0.0, "stiffness_adaptation_s": 0.0}) == designed
+    assert found["pi"][0] == BASELINES["pi"].config_cls()
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "identifying").write_text("baselines:\n  pi: {params: {force_pole_rad_per_s: 2}}\n")
+    assert load_baselines("identifying")["pi_feedforward"][0] == designed
+    with pytest.raises(ConfigError, match=r"nonesuch: no such baselines file, nor a shipped one of that name "
+                                          r"\(identifying, wide\)"):
+        load_baselines("nonesuch")
+
+
 def test_tuning_gives_each_baseline_the_same_budget_and_writes_a_readable_file(tmp_path):
     short = ScenarioEntry(name="short", values={"amplitude": 0.002, "period": 0.25})
     scenario = resolve_scenario(short, load_randomization("paper"), "paper", cycles=2)

@@ -425,9 +425,6 @@ def test_a_stall_of_the_watchdog_alone_does_not_take_over_a_healthy_run(tmp_path
     _ended_safely(folder, summary)
 
 
-IDENTIFYING = {"baselines": {"pi_feedforward": {"params": {"latency_identification_s": 2.0,
-                                                           "stiffness_adaptation_s": 0.5}}}}
-"""docs/deployment.md's identifying baseline: pi_feedforward finding the arm's latency while it tracks."""
 IDENTIFYING_OFFSET_S = PIFeedforwardConfig().identification_offset_s
 
 
@@ -439,19 +436,16 @@ def test_an_arm_told_35_ms_that_is_20_ms_mostly_dead_time_is_identified_and_held
     is the assertion that separates it from the designed controller; the band's is that the loop holds (84.7–98.7 %
     of the settled steps in band in five runs on this 2-core VM, the designed controller 87.8 % in one; a ringing
     loop holds < 50 %)."""
-    import yaml
     from test_calibrate_dry_run import _shipped_member, description_file
 
     twin_robot = description_file(tmp_path / "twin20.yaml", {**_shipped_member(), "command_latency_s": 0.02,
                                                              "dead_time_s": 0.018, "form": "first_order",
                                                              "state_latency_s": 0.002})
-    params = tmp_path / "identifying.yaml"
-    params.write_text(yaml.safe_dump(IDENTIFYING))
-    folder, summary, twin = _until_reached(
-        tmp_path, _deployed_safely(12.0, "--baselines", str(params), "--twin-robot", str(twin_robot)),
+    folder, summary, twin = _until_reached(  # the shipped identifying baselines, by name
+        tmp_path, _deployed_safely(12.0, "--baselines", "identifying", "--twin-robot", str(twin_robot)),
         lambda summary, _twin: _ran_its_course(summary), f"{RATE_GAP}: every run ended before its 12 s")
     assert twin["truth"]["command_latency_s"] == 0.02 and twin["truth"]["servo_dead_time_s"] == 0.018
-    assert str(params) in summary["controller"]
+    assert "baselines_identifying.yaml" in summary["controller"]
     true, found = summary["true_force"], summary["controller_estimates"]
     print(f"identifying pi_feedforward on the 20 ms arm told 35 ms: {1e3 * found['latency_used_s']:.1f} ms used, "
           f"{true['within_band_pct']:.1f} % in band")

@@ -77,8 +77,9 @@ def load_controller(name: str, policy_dir: Path | None, robot: RobotDescription,
     if baselines is None:
         config = BASELINES[name].config_cls()
     else:
-        from auscult.evaluation.baselines import load_baselines
+        from auscult.evaluation.baselines import load_baselines, resolve_baselines
 
+        baselines = resolve_baselines(baselines)  # a shipped file by name: the label names the file
         config = load_baselines(baselines)[name][0]
     env = EnvConfig(control_dt_s=1.0 / rate_hz)
     controller: Controller = BASELINES[name].build(config, ControllerContext.for_env(env, [latency_s], mount_n_per_m))

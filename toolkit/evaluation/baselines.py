@@ -70,9 +70,27 @@ class BaselinesFile(_Strict):
     baselines: dict[str, BaselineEntry]
 
 
+def shipped_baselines() -> list[str]:
+    """The names `load_baselines` takes for the shipped files (configs/baselines_NAME.yaml)."""
+    return sorted(p.stem.removeprefix("baselines_") for p in BASELINES_FILE.parent.glob("baselines_*.yaml"))
+
+
+def resolve_baselines(path: str | Path) -> Path:
+    """A baselines file by path, or a shipped one by name (`identifying`: configs/baselines_identifying.yaml)."""
+    given = Path(path).expanduser()
+    if given.suffix or given.exists() or len(given.parts) > 1:
+        return given
+    shipped = BASELINES_FILE.parent / f"baselines_{path}.yaml"
+    if not shipped.is_file():
+        raise ConfigError(f"{path}: no such baselines file, nor a shipped one of that name "
+                          f"({', '.join(shipped_baselines())})")
+    return shipped
+
+
 def load_baselines(path: str | Path | None = None) -> dict[str, tuple[BaselineConfig, TuningRecord | None]]:
-    """Every baseline's config (the file's values over the designed defaults) and tuning record."""
-    path = Path(path) if path is not None else BASELINES_FILE
+    """Every baseline's config (the file's values over the designed defaults) and tuning record; `path` is a file
+    or a shipped file's name (`shipped_baselines()`)."""
+    path = resolve_baselines(path) if path is not None else BASELINES_FILE
     spec = load_yaml_model(path, BaselinesFile)
     unknown = sorted(set(spec.baselines) - set(BASELINES))
     if unknown:

@@ -22,7 +22,8 @@ from auscult.config_io import load_yaml_model
 from auscult.env_config import EnvConfig
 from auscult.errors import ConfigError
 from auscult.evaluation import achievable_band
-from auscult.evaluation.baselines import BASELINES_FILE, POLICY_NAME, baseline_factory, load_baselines, policy_factory
+from auscult.evaluation.baselines import (BASELINES_FILE, POLICY_NAME, baseline_factory, load_baselines, policy_factory,
+                                         resolve_baselines)
 from auscult.evaluation.metrics import BAND_N, METRICS, summarize
 from auscult.sim.core import available_cores
 from auscult.evaluation.runner import EVAL_STREAM, ScenarioResult, controller_context, episode_seed, run_scenarios
@@ -94,8 +95,9 @@ def run_evaluation(request: EvalRequest, progress: bool = False) -> dict:
     grid = load_grid(request.grid)
     # --baselines, else the file tuned for the grid's distribution; the band's sweeps are the paper's patient, so
     # they take --baselines or the paper-tuned file whatever the grid.
-    baselines_file = Path(request.baselines_file or grid.baselines or BASELINES_FILE).resolve()
-    band_baselines_file = Path(request.baselines_file or BASELINES_FILE).resolve()
+    given = resolve_baselines(request.baselines_file) if request.baselines_file is not None else None
+    baselines_file = Path(given or grid.baselines or BASELINES_FILE).resolve()
+    band_baselines_file = Path(given or BASELINES_FILE).resolve()
     baselines = load_baselines(baselines_file)
     env_config = _env_config(request.env_file, bundle.manifest)
     factories = _factories(bundle, policy_dir, baselines, request.controllers)
