@@ -257,10 +257,10 @@ def test_a_measured_drift_faster_than_the_declared_one_is_said_never_written() -
 
 def test_a_lying_sensor_stop_in_the_servo_phase_says_what_it_most_likely_is():
     """Out of contact in the servo phase a SENSOR_LIE is the sensor or the tool shaking behind a servo with almost no
-    smoothing; the line says so and how to space the commands. Other phases and faults get no such guess."""
+    smoothing; the line says so and what adds smoothing. Other phases and faults get no such guess."""
     from auscult.calibration.program import _hint
     from auscult.safety.fault import Fault
 
-    assert "--rate-hz" in _hint("servo", int(Fault.SENSOR_LIE | Fault.SENSOR_STALE))
+    assert "servoj lookahead_time" in _hint("servo", int(Fault.SENSOR_LIE | Fault.SENSOR_STALE))
     assert _hint("patient", int(Fault.SENSOR_LIE)) == ""
     assert _hint("servo", int(Fault.FORCE_HARD)) == ""

@@ -181,4 +181,5 @@ def _hint(phase: str, faults: int) -> str:
     if phase != "servo" or not faults & Fault.SENSOR_LIE:
         return ""
     return (": out of contact, a force step the motion cannot explain is the sensor or a servo with almost no "
-            "smoothing shaking the tool under the commands' timing jitter; a lower --rate-hz spaces the commands")
+            "smoothing shaking the tool under the commands' timing jitter (a longer servoj lookahead_time adds "
+            "smoothing; a real-time host sends with less jitter)")
