@@ -432,7 +432,7 @@ def test_an_arm_told_35_ms_that_is_20_ms_mostly_dead_time_is_identified_and_held
     """An arm nobody measured, over the real runtime: the twin is 20 ms, 90 % of it dead time, and its joint states
     come 2 ms late; the runtime is told the shipped description's 35 ms. The identifying pi_feedforward moves the
     latency it uses to the round trip it sees less its 4 ms offset: 20 + 2 ms, plus about a control period between
-    a command's send and the read of the state it shows (20.6–23.1 ms in eight runs). The identified latency is the
+    a command's send and the read of the state it shows (20.6–23.1 ms in seven runs). The identified latency is the
     assertion that separates it from the designed controller; the band's is that the loop holds (84.6–98.7 % of the
     settled steps in band in eight runs on this 2-core VM, the designed controller 86.7–88.4 % in three: over DDS
     this host moves the band more than the controller does; a ringing loop holds < 50 %)."""
