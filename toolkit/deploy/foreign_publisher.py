@@ -49,12 +49,11 @@ def run_foreign_publisher(kind: str, topic: str, rate_hz: float, seconds: float,
             if os.getppid() != parent:  # the twin is gone: nothing to inject into
                 return 0
             time.sleep(0.005)
-        if kind == "command":
-            joints.take(ros_io.RosClock())  # what arrived while waiting is old
         # Read before the endpoint exists: discovery can announce it to the runtime before create_publisher
         # returns (a CI run saw the latch 0.7 ms before a time read after it).
         since_unix_s = time.time()
         if kind == "command":
+            joints.take(ros_io.RosClock())  # what arrived while waiting is old
             pub, msg = node.create_publisher(Float64MultiArray, topic, 10), Float64MultiArray()
         else:
             pub, msg = node.create_publisher(WrenchStamped, topic, 10), WrenchStamped()
