@@ -671,3 +671,47 @@ def test_a_frozen_actor_keeps_its_weights_while_the_critic_learns(tiny_cfg, tmp_
     assert any(not torch.equal(v, weights(states[2], "actor")[k]) for k, v in weights(states[1], "actor").items())
     assert any(not torch.equal(v, weights(states[1], "critic")[k]) for k, v in weights(states[0], "critic").items())
     assert done.iterations == 3
+
+
+def test_the_anchor_shrinks_only_the_mean_head_by_lr_times_decay_and_not_while_frozen():
+    """Decoupled decay: with a zero gradient Adam moves nothing, so after a step the head is exactly w·(1 − lr·d)."""
+    from auscult.training.anchor import anchor_mean_head
+
+    torch.manual_seed(0)
+    net = torch.nn.Sequential(torch.nn.Linear(3, 4), torch.nn.ELU(), torch.nn.Linear(4, 1))
+    optimizer = torch.optim.Adam(net.parameters(), lr=0.01)
+    anchor_mean_head(net, optimizer, decay=5.0)
+    before = [p.detach().clone() for p in net.parameters()]
+    for p in net.parameters():
+        p.grad = torch.zeros_like(p)
+    optimizer.step()
+    hidden_w, hidden_b, head_w, head_b = net.parameters()
+    assert torch.equal(hidden_w, before[0]) and torch.equal(hidden_b, before[1])
+    torch.testing.assert_close(head_w, before[2] * 0.95, rtol=0, atol=1e-7)
+    torch.testing.assert_close(head_b, before[3] * 0.95, rtol=0, atol=1e-7)
+    for p in net.parameters():
+        p.requires_grad_(False)
+    frozen = [p.clone() for p in net.parameters()]
+    optimizer.step()
+    assert all(torch.equal(p, q) for p, q in zip(net.parameters(), frozen))
+
+
+def test_a_residual_anchored_without_limit_stays_its_base_and_an_unanchored_one_moves(tiny_cfg, tmp_path):
+    """Through train(): a decay with lr·decay ≥ 1 zeroes the head after every update, so the exported policy's
+    correction is exactly 0 (the base); without the decay the same run's correction is not."""
+    heads = {}
+    for decay in (0.0, 1e6):
+        cfg = tiny_cfg.with_overrides(env={"residual": RESIDUAL}, actor={"hidden_dims": [16, 16],
+                                                                         "output_init_gain": 0.0,
+                                                                         "output_decay": decay})
+        done = train(cfg, tmp_path / f"d{decay:g}", show_progress=False)
+        state = torch.load(done.checkpoint, weights_only=False)["actor_state_dict"]
+        last = sorted(k for k in state if k.startswith("mlp.") and k.endswith(".weight"))[-1]
+        heads[decay] = state[last]
+    assert torch.count_nonzero(heads[1e6]) == 0
+    assert torch.count_nonzero(heads[0.0]) > 0
+
+
+def test_an_anchor_without_a_residual_base_is_refused():
+    with pytest.raises(ValueError, match="output_decay anchors a residual policy"):
+        TrainConfig.model_validate({**TINY, "actor": {"output_decay": 1.0}})

@@ -65,8 +65,13 @@ class ActorConfig(NetworkConfig):
     min_noise_std: float = Field(0.05, gt=0, description="floor of the action std, in units of the Δz bound: "
                                  "without it the std collapsed (0.2 → 0.001 in 400 iterations), the adaptive "
                                  "learning rate followed it to zero and learning stopped [-]")
-    output_init_gain: float = Field(0.01, gt=0, le=1, description="scale of the initial last-layer weights of the "
-                                    "action mean, so the untrained policy commands ~0 instead of a drift [-]")
+    output_init_gain: float = Field(0.01, ge=0, le=1, description="scale of the initial last-layer weights of the "
+                                    "action mean, so the untrained policy commands ~0 instead of a drift; 0 "
+                                    "starts a residual policy exactly at its base [-]")
+    output_decay: float = Field(0.0, ge=0, description="decoupled weight decay of the action mean's last layer "
+                                "toward zero, per unit of learning rate (auscult.training.anchor); a residual "
+                                "policy's zero is its base controller, so the correction must keep earning its "
+                                "size. Only with env.residual [-]")
 
 
 def _known_parameters(ranges: dict[str, ParamRange]) -> dict[str, ParamRange]:
@@ -130,6 +135,8 @@ class TrainConfig(_Strict):
     def _consistent(self) -> TrainConfig:
         if self.actor.min_noise_std > self.actor.init_noise_std:
             raise ValueError("actor.min_noise_std must not exceed actor.init_noise_std")
+        if self.actor.output_decay > 0 and self.env.residual is None:
+            raise ValueError("actor.output_decay anchors a residual policy to its base: set env.residual or use 0")
         return self
 
     def retargeted(self, randomize: str) -> TrainConfig:

@@ -40,6 +40,7 @@ from auscult.env_config import EnvConfig
 from auscult.envs.vec_env import AuscultationVecEnv
 from auscult.errors import ConfigError
 from auscult.randomization import RandomizationConfig
+from auscult.training.anchor import anchor_mean_head
 from auscult.training.config import TrainConfig, runner_config
 from auscult.training.export import export_bundle
 from auscult.training.progress import GracefulStop, StopTraining, TrainingMonitor
@@ -297,6 +298,7 @@ def _session(cfg: TrainConfig, stages: list[Stage], run_dir: Path, dist: Distrib
         with _quiet():  # rsl-rl prints both networks in full
             runner = OnPolicyRunner(env, runner_config(cfg), log_dir=str(run_dir) if dist.is_main else None,
                                     device=device)
+        anchor_mean_head(runner.alg.actor, runner.alg.optimizer, cfg.actor.output_decay)
         if checkpoint is not None:
             _load(runner, checkpoint, device)
             runner.current_learning_iteration = start_it  # rsl-rl would redo (and overwrite) the loaded iteration
