@@ -68,9 +68,10 @@ def test_a_shipped_baselines_file_is_taken_by_name_and_a_file_of_that_name_wins(
     which names there are."""
     found = load_baselines("identifying")
     pi_ff = found["pi_feedforward"][0]
-    assert (pi_ff.latency_identification_s, pi_ff.stiffness_adaptation_s) == (2.0, 0.5)
+    assert (pi_ff.latency_identification_s, pi_ff.stiffness_adaptation_s, pi_ff.prediction_ramp_s) == (2.0, 0.5, 1.0)
     designed = BASELINES["pi_feedforward"].config_cls()
-    assert pi_ff.model_copy(update={"latency_identification_s": 0.0, "stiffness_adaptation_s": 0.0}) == designed
+    assert pi_ff.model_copy(update={"latency_identification_s": 0.0, "stiffness_adaptation_s": 0.0,
+                                    "prediction_ramp_s": 0.0}) == designed
     assert found["pi"][0] == BASELINES["pi"].config_cls()
     monkeypatch.chdir(tmp_path)
     (tmp_path / "identifying").write_text("baselines:\n  pi: {params: {force_pole_rad_per_s: 2}}\n")

@@ -88,6 +88,12 @@ class PIFeedforwardConfig(BaselineConfig):
         "the simulator's flange reading has no delay of its own, so 0 is its unbiased latency, but on the `servo` "
         "grid 4 ms shorter held the worst cell at 98.3 % where 0 held 95.5 % (the designed horizon_extra_s was "
         "tuned at a told latency); on an arm the joint state's own delay is in the round trip too"))] = 0.004
+    prediction_ramp_s: Annotated[float, Field(ge=0, description=(
+        "time after the hand-over over which the feed-forward's extrapolation grows from none to all of it [s]; 0: "
+        "all of it from the first step, as designed and tuned. At the hand-over the fit window holds one estimate "
+        "copied, so the first real samples read as a kink that the quadratic extrapolates steeply: at 60 ms, 90 % "
+        "dead time the designed step pressed to 13.5 N for a 5 N target and bounced off the skin, 1.0 s peaked at "
+        "6.7 N"))] = 0.0
 
 
 IDENTIFICATION_EVERY_STEPS = 50
@@ -230,6 +236,7 @@ class PIFeedforwardController:
         self._last_dz_m = np.zeros(n)
         self._correction_m = np.zeros(n)
         self._last_error_n = np.zeros(n)
+        self._since_handover_s = np.zeros(n)
 
     def reset(self, mask: np.ndarray) -> None:
         """Also re-reads the masked worlds' latency from the context: in training each episode is a new arm, and
@@ -243,6 +250,7 @@ class PIFeedforwardController:
         self._setpoint_m[mask] = 0.0
         self._sent_m[mask] = 0.0
         self._correction_m[mask] = 0.0
+        self._since_handover_s[mask] = 0.0
         self._k_surface[mask] = self._k_designed[mask]
         if self._fit is not None:
             self._fit.reset(mask)
@@ -268,9 +276,13 @@ class PIFeedforwardController:
         self._surface_m[:, self._head] = self._lowpassed_m
         newest_first = (self._head - np.arange(self.window_steps)) % self.window_steps
         predicted = np.einsum("nw,nw->n", self._weights, self._surface_m[:, newest_first])
+        if self.config.prediction_ramp_s > 0:  # the extrapolation's lead over the newest estimate, ramped in
+            share = np.minimum(self._since_handover_s / self.config.prediction_ramp_s, 1.0)
+            predicted = self._lowpassed_m + share * (predicted - self._lowpassed_m)
         self._correction_m += self.kp_m_per_n * (e - self._last_error_n) + (
             self.ki_m_per_n_s * self.context.control_dt_s * e)
         self._last_error_n = e
+        self._since_handover_s = self._since_handover_s + self.context.control_dt_s
         target = self.config.feedforward_gain * predicted - reading.desired_n / self._k_surface + self._correction_m
         dz = bounded_dz(target - self._setpoint_m, self.context.action_bound_m)
         self._last_dz_m = np.nan_to_num(dz)

@@ -28,6 +28,7 @@ actor:
   init_noise_std: 0.2      # small: exploration noise in Δz integrates into position
   min_noise_std: 0.05      # floor: a collapsing std drags the adaptive learning rate to zero
   output_init_gain: 0.01   # the untrained policy commands ~0 (a default init drifts at ~50 mm/s)
+  output_decay: 0.0        # no pull toward zero: only a residual policy has a base to anchor to
 critic:                    # privileged: sees the actor observation plus simulation truth
   hidden_dims: [128, 128]
   activation: elu
