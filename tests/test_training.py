@@ -715,3 +715,11 @@ def test_a_residual_anchored_without_limit_stays_its_base_and_an_unanchored_one_
 def test_an_anchor_without_a_residual_base_is_refused():
     with pytest.raises(ValueError, match="output_decay anchors a residual policy"):
         TrainConfig.model_validate({**TINY, "actor": {"output_decay": 1.0}})
+
+
+@pytest.mark.parametrize("name", ["default", "residual", "residual_anchored", "wide_finetune"])
+def test_every_shipped_training_config_validates_and_names_a_loadable_randomisation(name):
+    from auscult.training.config import DEFAULT_CONFIG_PATH
+
+    cfg = load_train_config(DEFAULT_CONFIG_PATH.parent / f"{name}.yaml")
+    assert cfg.randomization().command_latency_s is not None
