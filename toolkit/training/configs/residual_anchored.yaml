@@ -3,7 +3,7 @@
 # shipped `--baselines identifying` file's parameters), its correction's last layer starting at exactly 0 and pulled
 # back toward 0 after every update (`actor.output_decay`, auscult.training.anchor). Three seeds each held every
 # `servo` cell >= 96.0 % in both modes, the paper grid at >= 99.3 % and sensitivity at >= 95.3 %, but on `wide`
-# it holds what its base holds (13.7-15.0 %, the shipped policy 34.0 %): the family's robustness is the base's,
+# it holds what its base holds (13.7-15.0 %, the shipped policy 20.3 %): the family's robustness is the base's,
 # and the correction adds nothing measurable.
 #   auscult train --config toolkit/training/configs/residual_anchored.yaml --run-dir runs/residual_anchored
 # Every field not listed here is default.yaml's.
