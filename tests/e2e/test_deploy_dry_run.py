@@ -435,7 +435,11 @@ def test_an_arm_told_35_ms_that_is_20_ms_mostly_dead_time_is_identified_and_held
     a command's send and the read of the state it shows (20.6–23.1 ms in seven runs). The identified latency is the
     assertion that separates it from the designed controller; the band's is that the loop holds (84.6–98.7 % of the
     settled steps in band in eight runs on this 2-core VM, the designed controller 86.7–88.4 % in three: over DDS
-    this host moves the band more than the controller does; a ringing loop holds < 50 %)."""
+    this host moves the band more than the controller does; a ringing loop holds < 50 %). A run that a fault ended
+    before its 12 s is retried, its safe end asserted: on this VM one run in five to six ended by a SENSOR_LIE
+    retract before the first estimate, with the prediction ramp and without it alike (2 of 10 and 1 of 6; the one
+    read closely 1.4 s after contact, its twin stalled once), and a run ended before 2.1 s of tracking has
+    identified nothing."""
     from test_calibrate_dry_run import _shipped_member, description_file
 
     twin_robot = description_file(tmp_path / "twin20.yaml", {**_shipped_member(), "command_latency_s": 0.02,
@@ -443,7 +447,8 @@ def test_an_arm_told_35_ms_that_is_20_ms_mostly_dead_time_is_identified_and_held
                                                              "state_latency_s": 0.002})
     folder, summary, twin = _until_reached(  # the shipped identifying baselines, by name
         tmp_path, _deployed_safely(12.0, "--baselines", "identifying", "--twin-robot", str(twin_robot)),
-        lambda summary, _twin: _ran_its_course(summary), f"{RATE_GAP}: every run ended before its 12 s")
+        lambda summary, _twin: _ran_its_course(summary) and summary["stop_reason"] == "duration",
+        f"{RATE_GAP}, or a SENSOR_LIE retract: every run ended before its 12 s")
     assert twin["truth"]["command_latency_s"] == 0.02 and twin["truth"]["servo_dead_time_s"] == 0.018
     assert "baselines_identifying.yaml" in summary["controller"]
     true, found = summary["true_force"], summary["controller_estimates"]
