@@ -436,10 +436,10 @@ def test_an_arm_told_35_ms_that_is_20_ms_mostly_dead_time_is_identified_and_held
     assertion that separates it from the designed controller; the band's is that the loop holds (84.6–98.7 % of the
     settled steps in band in eight runs on this 2-core VM, the designed controller 86.7–88.4 % in three: over DDS
     this host moves the band more than the controller does; a ringing loop holds < 50 %). A run that a fault ended
-    before its 12 s is retried, its safe end asserted: on this VM one run in five to six ended by a SENSOR_LIE
-    retract before the first estimate, with the prediction ramp and without it alike (3 of 16 runs and 1 of 6, and one CI run; the one
-    read closely 1.4 s after contact, its twin stalled once), and a run ended before 2.1 s of tracking has
-    identified nothing."""
+    before its 12 s is retried, its safe end asserted: on this VM one run in four to six ended by a SENSOR_LIE
+    retract before the first estimate, with the prediction ramp and without it alike (3 of 16 runs and one CI run,
+    and 1 of 6; the one read closely 1.4 s after contact, its twin stalled once), and a run ended before 2.1 s of
+    tracking has identified nothing."""
     from test_calibrate_dry_run import _shipped_member, description_file
 
     twin_robot = description_file(tmp_path / "twin20.yaml", {**_shipped_member(), "command_latency_s": 0.02,
