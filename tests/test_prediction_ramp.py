@@ -19,10 +19,9 @@ from auscult.evaluation.scenarios import load_grid
 IDENTIFYING = {"latency_identification_s": 2.0, "stiffness_adaptation_s": 0.5}
 
 
-def test_after_the_ramp_the_controller_is_the_unramped_one_and_during_it_leads_less():
+def test_after_the_ramp_the_controller_is_the_unramped_one_and_during_it_is_not():
     """Fed the same observations (open loop, a breathing chest), the ramped and the unramped controller command
-    the same Δz once the ramp has run, and during it the ramped setpoint sits between the newest estimate and the
-    full extrapolation."""
+    the same Δz once the ramp has run, and a different one during it."""
     cfg = EnvConfig()
     env = AuscultationVecEnv(1, "narrow", cfg, seed=2)
     context = ControllerContext.for_env(cfg, np.array([0.035]), None)

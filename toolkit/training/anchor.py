@@ -13,6 +13,8 @@ from __future__ import annotations
 import torch
 from torch import nn
 
+from auscult.training.model import last_linear
+
 
 def anchor_mean_head(actor: nn.Module, optimizer: torch.optim.Optimizer, decay: float) -> None:
     """After each `optimizer` step, scale `actor`'s last linear layer (weights and bias) by 1 − lr·`decay`.
@@ -21,7 +23,7 @@ def anchor_mean_head(actor: nn.Module, optimizer: torch.optim.Optimizer, decay: 
     """
     if decay <= 0:
         return
-    last = [m for m in actor.modules() if isinstance(m, nn.Linear)][-1]
+    last = last_linear(actor)
 
     def shrink(opt: torch.optim.Optimizer, *_: object) -> None:
         if not last.weight.requires_grad:

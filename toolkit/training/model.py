@@ -27,8 +27,13 @@ class NormEpsMLPModel(MLPModel):
     def _shrink_mean_head(self, gain: float) -> None:
         """Start the policy mean near zero (Andrychowicz et al. 2021): a default-initialised last layer outputs
         ±0.5 of the Δz bound, a 50 mm/s drift that leaves the 0.5 N band within a few steps."""
-        last = [m for m in self.mlp.modules() if isinstance(m, nn.Linear)][-1]
+        last = last_linear(self.mlp)
         rows = self.distribution.output_dim if self.distribution is not None else last.out_features
         with torch.no_grad():
             last.weight[:rows] *= gain
             last.bias[:rows] = 0.0
+
+
+def last_linear(module: nn.Module) -> nn.Linear:
+    """The last linear layer of `module`: an MLP's action-mean head."""
+    return [m for m in module.modules() if isinstance(m, nn.Linear)][-1]
