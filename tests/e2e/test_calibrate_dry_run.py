@@ -120,8 +120,11 @@ def assert_within_limits(twin: dict, member: dict, measured: str = "flange_z_m")
 
 def stalled(result: subprocess.CompletedProcess) -> bool:
     """This VM's host stalls end a run with a stale sample about once in 20-30 s of loop (docs/safety.md §3 makes
-    that a fault; the deploy tests' RATE_GAP): the run's end is asserted safe, and it is run again."""
-    return result.returncode == 1 and ("SENSOR_STALE" in result.stderr or "cannot hold" in result.stderr)
+    that a fault; the deploy tests' RATE_GAP), or with the watchdog taking over a runtime stalled past its 30 ms
+    (the deploy tests' `_ran_its_course` counts that as the host's too; a clean-clone CI run saw it): the run's end
+    is asserted safe, and it is run again."""
+    return result.returncode == 1 and any(sign in result.stderr for sign in (
+        "SENSOR_STALE", "cannot hold", "did not complete (watchdog)"))
 
 
 ATTEMPTS = 2
