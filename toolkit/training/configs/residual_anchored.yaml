@@ -4,7 +4,8 @@
 # back toward 0 after every update (`actor.output_decay`, auscult.training.anchor). Three seeds each held every
 # `servo` cell >= 96.0 % in both modes, the paper grid at >= 99.3 % and sensitivity at >= 95.3 %, but on `wide`
 # it holds what its base holds (13.7-15.0 %, the shipped policy 20.3 %): the family's robustness is the base's,
-# and the correction adds nothing measurable.
+# and the correction adds nothing measurable. Retrained on another VM, seed 0 held every servo cell >= 96.1 % but
+# `sensitivity` at 92.3 % (a chest tilted 20 deg: 51.7 %, the base 94.0 %).
 #   auscult train --config toolkit/training/configs/residual_anchored.yaml --run-dir runs/residual_anchored
 # Every field not listed here is default.yaml's.
 randomize: paper_robot     # the paper grid's patients on a real robot, across the servo family and latency
