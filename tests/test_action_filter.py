@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from auscult.action_filter import ActionFilter
+from auscult.action_filter import ActionFilter, CorrectionLeak
 
 
 def test_step_response_is_the_continuous_first_order_lag_at_every_sample():
@@ -42,3 +42,32 @@ def test_the_filter_refuses_a_different_number_of_worlds_and_bad_settings():
     for dt, tau in ((0.0, 0.005), (0.002, -1.0), (0.002, math.nan)):
         with pytest.raises(ValueError):
             ActionFilter(dt, tau)
+
+
+def test_a_steady_correction_leaves_a_bounded_displacement_with_the_leak():
+    """c each step puts D_k = c·(1 − (1−p)^k)/p into the arm, p = 1 − exp(−dt/T): bounded by c/p, where without the
+    leak it grows as k·c (a velocity the base can only chase with a steady force error)."""
+    dt, leak_s, c = 0.002, 1.0, 1e-6
+    leak = CorrectionLeak(dt, leak_s)
+    leak.reset(np.ones(2, dtype=bool))
+    p = -math.expm1(-dt / leak_s)
+    displacement = np.zeros(2)
+    for k in range(1, 5001):
+        displacement += leak(np.array([c, -c]))
+    assert displacement == pytest.approx([c * (1 - (1 - p) ** 5000) / p, -c * (1 - (1 - p) ** 5000) / p], rel=1e-9)
+    assert abs(displacement[0]) < c / p < 5000 * c
+
+
+def test_no_leak_passes_the_correction_and_a_reset_forgets_the_displacement():
+    passing = CorrectionLeak(0.002, 0.0)
+    u = np.array([3e-6, -2e-6])
+    assert np.array_equal(passing(u), u)
+    leak = CorrectionLeak(0.002, 0.5)
+    leak.reset(np.ones(2, dtype=bool))
+    for _ in range(100):
+        leak(np.array([1e-5, 1e-5]))
+    leak.reset(np.array([True, False]))
+    out = leak(np.zeros(2))
+    assert out[0] == 0.0 and out[1] < 0.0  # the reset world holds nothing to give back; the other pulls back
+    with pytest.raises(ValueError, match="time_constant_s >= 0"):
+        CorrectionLeak(0.002, -1.0)

@@ -21,6 +21,7 @@ from auscult.randomization import RandomizationConfig
 from auscult.robots import RobotDescription, load_robot
 from auscult.safety.limits import load_safety_limits, shipped_limits_path
 from auscult.sim.servo_stream import ServoStream
+from test_servo_member import one_member_bundle
 
 DT_S = 0.002
 LIMITS = load_safety_limits(shipped_limits_path("ur5e"))
@@ -167,7 +168,8 @@ def calibrated(dead_fraction: float) -> RobotDescription:
     return RobotDescription.model_validate(calibrated_description(robot, fitted(0.04, dead_fraction, False, 0.7)))
 
 
-def test_the_calibrated_description_carries_the_member_and_deploy_refuses_a_policy_that_never_trained_on_it() -> None:
+def test_the_calibrated_description_carries_the_member_and_deploy_refuses_a_policy_that_never_trained_on_it(
+        tmp_path) -> None:
     robot = calibrated(0.8)
     member = robot.control.servo_model
     offset_s = NOMINAL.round_trip_s - 0.035  # the synthetic response's timing (see NOMINAL)
@@ -175,9 +177,11 @@ def test_the_calibrated_description_carries_the_member_and_deploy_refuses_a_poli
                                                             abs=0.0015)
     assert member.dead_time_s == pytest.approx(0.032 + offset_s - robot.control.state_latency_s, abs=0.0015)
     assert "auscult calibrate" in member.source and robot.mjcf_path.is_file()
-    # The shipped policy trained on the 5 ms + 30 ms member only: an arm that is 80 % dead time is refused.
+    # The shipped policy trained on dead time 10-100 % of the latency: it takes the 80 %-dead-time arm. A bundle
+    # that trained on the 5 ms + 30 ms member only (as policies before the servo family did) refuses it.
+    assert load_controller("policy", None, robot, 500.0, LIMITS.force.desired_n).label
     with pytest.raises(ConfigError, match="dead time"):
-        load_controller("policy", None, robot, 500.0, LIMITS.force.desired_n)
+        load_controller("policy", one_member_bundle(tmp_path), robot, 500.0, LIMITS.force.desired_n)
     # The classical baseline takes the identified latency.
     assert load_controller("pi_feedforward", None, robot, 500.0, LIMITS.force.desired_n).label == "pi_feedforward"
 

@@ -1,14 +1,18 @@
 """The servo member of a real arm: stated by the robot description, refused when impossible (check-config, the
 twin's --servo) or outside the family the policy trained on (deploy)."""
 
+import json
+import shutil
+from pathlib import Path
+
 import pytest
 from typer.testing import CliRunner
 
 from auscult.cli.main import app
-from auscult.controllers.bundle import DEFAULT_BUNDLE_DIR, load_bundle
+from auscult.controllers.bundle import DEFAULT_BUNDLE_DIR, MANIFEST_FILE, load_bundle
 from auscult.errors import ConfigError
 from auscult.randomization import load_randomization
-from auscult.randomization.params import PRESET_DIR, SERVO_NOMINAL_DEAD_TIME_FRACTION
+from auscult.randomization.params import PRESET_DIR, SERVO_MEMBER_FIELDS, SERVO_NOMINAL_DEAD_TIME_FRACTION
 from auscult.robots import load_robot
 from auscult.robots.description import KNOWN_ROBOTS
 
@@ -110,20 +114,34 @@ def test_sim_driver_refuses_a_bad_servo_member_in_one_line():
     assert len(lines) == 1 and "--servo: servo_model.damping_ratio" in lines[0], result.output
 
 
+def one_member_bundle(folder: Path) -> Path:
+    """A copy of the shipped bundle whose manifest records no servo member terms: what a policy from before the
+    servo family recorded, so the robot's nominal member is all it trained on."""
+    bundle = folder / "one_member"
+    shutil.copytree(DEFAULT_BUNDLE_DIR, bundle)
+    manifest = json.loads((bundle / MANIFEST_FILE).read_text())
+    for name in SERVO_MEMBER_FIELDS:
+        manifest["randomization"]["values"].pop(name, None)
+    (bundle / MANIFEST_FILE).write_text(json.dumps(manifest))
+    return bundle
+
+
 @pytest.mark.parametrize("member, message", [
     ("dead_time_fraction=0.9", "servo dead time (control.servo_model.dead_time_s) of 90 % of the latency, but this "
                                "policy was trained at 14.2857 % of the latency only"),
     ("form=second_order", "gives a second_order servo (control.servo_model.form), but this policy was trained on "
                           "the other form only"),
 ])
-def test_deploy_refuses_a_servo_member_outside_the_trained_family(member, message):
+def test_deploy_refuses_a_servo_member_outside_the_trained_family(member, message, tmp_path):
     from auscult.deploy.controllers import load_controller
 
     robot = load_robot("ur5e")
-    load_controller("policy", None, robot, 500.0, 5.0)  # the described nominal member: accepted
+    pre_family = one_member_bundle(tmp_path)
+    load_controller("policy", pre_family, robot, 500.0, 5.0)  # the described nominal member: accepted
     other = robot.model_copy(update={"control": robot.control.with_servo_member(member, "x")})
+    load_controller("policy", None, other, 500.0, 5.0)  # the shipped policy trained on the family: accepted
     with pytest.raises(ConfigError, match=message.replace("(", r"\(").replace(")", r"\)")):
-        load_controller("policy", None, other, 500.0, 5.0)
+        load_controller("policy", pre_family, other, 500.0, 5.0)
 
 
 def test_deploy_refuses_servoj_settings_the_family_was_not_simulated_for():

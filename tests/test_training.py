@@ -565,7 +565,8 @@ def test_train_wide_on_the_default_config_names_the_shipped_recipe(tmp_path):
     assert "is skipped" in result.stderr and "--init-from runs/robot" in result.stderr
 
 
-RESIDUAL = {"controller": "pi_feedforward", "params": {"stiffness_scale": 0.8}, "authority": 0.5}
+RESIDUAL = {"controller": "pi_feedforward", "params": {"stiffness_scale": 0.8}, "authority": 0.5, "leak_s": 0.05}
+"""A leak as short as 50 ms, so that the equivalence below would see a consumer that forgot it."""
 
 
 @pytest.fixture(scope="module")
@@ -628,6 +629,35 @@ def test_a_zero_correction_is_its_base_controller_told_each_worlds_latency(tiny_
             reference.context.latency_s[done.numpy()] = env.core.params["command_latency_s"][done.numpy()]
             reference.reset(done.numpy())
     assert not np.allclose(env.core.params["command_latency_s"], first)  # the second episodes drew new arms
+
+
+@pytest.mark.parametrize("leak_s", [0.0, 0.5])
+def test_a_correction_with_a_steady_mean_offsets_the_force_only_without_the_leak(tiny_cfg, leak_s):
+    """A correction that keeps a small mean c (Δz up each step) is a velocity the base's PI can only follow with a
+    steady force error e = −c / (K_i·dt), K_i = pole·(1 + k̂·K_p)/k̂: on the paper patient (k = k̂ = 3800 N/m, where
+    the feed-forward's surface estimate does not see the offset) 1 µm a step holds −0.376 N. With the leak the
+    correction's displacement is bounded and the base's integral takes the error back to zero."""
+    from auscult.controllers.pi_feedforward import PIFeedforwardConfig
+
+    env_cfg = type(tiny_cfg.env).model_validate({
+        **tiny_cfg.env.model_dump(), "episode_length_s": 9.0, "action_filter_time_constant_s": 0.0,
+        "residual": {"controller": "pi_feedforward", "authority": 1.0, "leak_s": leak_s}})
+    env = AuscultationVecEnv(1, "paper", env_cfg, seed=2)
+    c_m = 1e-6
+    base = PIFeedforwardConfig()
+    k_hat = env.core.params["stiffness_n_per_m"][0]
+    ki = base.force_pole_rad_per_s * (1.0 + base.kp_stiffness_ratio) / k_hat
+    errors = []
+    for _ in range(4000):  # 8 s: the last 4 s are one whole breath
+        env.get_observations()
+        _obs, _reward, done, extras = env.step(torch.full((1, 1), c_m / env_cfg.action_bound_m))
+        assert not done.any()
+        errors.append(float(env.core.contact_force_n[0] - env.core.params["desired_force_n"][0]))
+    offset_n = float(np.mean(errors[-2000:]))
+    if leak_s == 0.0:
+        assert offset_n == pytest.approx(-c_m / (ki * env_cfg.control_dt_s), rel=0.15)
+    else:
+        assert abs(offset_n) < 0.03
 
 
 def test_pi_feedforward_rereads_a_worlds_latency_at_its_reset():

@@ -49,6 +49,9 @@ class ResidualConfig(_Strict):
     authority: float = Field(1.0, gt=0, le=1, description=(
         "the correction's reach, as a fraction of the Δz bound (action_bound_m): one unit of network output; the "
         "sum with the base is clipped to the bound [-]"))
+    leak_s: float = Field(0.0, ge=0, description=(
+        "time constant over which the correction's summed displacement decays back to the base's [s]; 0: none, "
+        "each correction's Δz stays in the arm's position (auscult.action_filter.CorrectionLeak)"))
 
 
 class PipelineConfig(_Strict):

@@ -200,6 +200,30 @@ def test_dry_run_tracks_logs_and_ends_retracted(tmp_path, serial):
     assert true["within_band_pct"] >= 90.0, true
 
 
+def test_the_shipped_policy_holds_a_mostly_dead_time_arm_over_dds(tmp_path, serial):
+    """The servo family's hard end over the real runtime: a twin whose 35 ms is 90 % dead time, on which the policy
+    shipped before the family held 19.8 % in band (docs/training.md). The shipped policy (a residual on the
+    identifying pi_feedforward, trained across the family) at its trained 500 Hz, 15 s, must hold >= 90 % of the
+    settled steps in band by the twin's true force, as the servo-family issue asks. A host that starved the loop
+    did not run the policy the bar is about (as in the test above)."""
+    def run(folder: Path) -> tuple[dict, dict]:
+        summary, twin = _deploy(folder, 15.0, "--twin-servo", "dead_time_fraction=0.9", rate_hz=DRIVER_RATE_HZ,
+                                controller="policy")
+        _ended_safely(folder, summary)
+        return summary, twin
+
+    folder, summary, twin = _until_reached(tmp_path, run, lambda summary, _: _ran_its_course(summary),
+                                           f"{RATE_GAP}: every run ended before its 15 s")
+    assert twin["truth"]["servo_dead_time_s"] == pytest.approx(0.9 * 0.035, abs=1e-9)
+    true = summary["true_force"]
+    print(f"shipped policy on the 90 %-dead-time twin: {true['within_band_pct']:.1f} % in band, RMSE "
+          f"{true['rmse_n']:.2f} N; loop {summary['loop']['achieved_hz']:.1f} Hz")
+    assert summary["settled_steps"] > 5.0 * DRIVER_RATE_HZ
+    _xfail_unless(true["within_band_pct"] >= 90.0 or summary["loop"]["rate_held"],
+                  f"the loop did not keep {DRIVER_RATE_HZ:g} Hz (the policy's trained rate) on this machine now", summary)
+    assert true["within_band_pct"] >= 90.0, _diagnosis(twin, folder / "logs")
+
+
 def _ended_safely(tmp_path: Path, summary: dict) -> None:
     """Whatever path the run took: nothing pressing, and clear of the chest (retracted) or above it (held)."""
     _assert_safe_end(tmp_path, retracted="RETRACT" in summary["states_visited"])

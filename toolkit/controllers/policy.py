@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from auscult.action_filter import ActionFilter
+from auscult.action_filter import ActionFilter, CorrectionLeak
 from auscult.controllers.base import ObservationView
 from auscult.controllers.bundle import DEFAULT_BUNDLE_DIR, BundleManifest, PolicyBundle, load_bundle
 from auscult.controllers.context import ControllerContext, residual_dz
@@ -32,18 +32,20 @@ class PolicyController:
                 raise ValueError(f"a policy residual on {action.residual_on.controller} needs the robot facts its "
                                  "base is told (a ControllerContext)")
             self.base = build_residual_base(action.residual_on, context)
+            self.leak = CorrectionLeak(1.0 / bundle.manifest.control_rate_hz, action.residual_on.leak_s)
 
     def reset(self, mask: np.ndarray) -> None:
         """The masked worlds' action filters (and base controller) start from rest."""
         self.action_filter.reset(mask)
         if self.base is not None:
             self.base.reset(mask)
+            self.leak.reset(mask)
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         dz = self.action_filter(np.atleast_1d(self.bundle.act(np.atleast_2d(obs))))
         if self.base is None:
             return dz
-        return residual_dz(self.base, np.atleast_2d(obs), dz, self.bundle.manifest.action.bound_m)
+        return residual_dz(self.base, np.atleast_2d(obs), self.leak(dz), self.bundle.manifest.action.bound_m)
 
 
 class Policy:

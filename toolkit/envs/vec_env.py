@@ -19,7 +19,7 @@ import torch
 from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
-from auscult.action_filter import ActionFilter
+from auscult.action_filter import ActionFilter, CorrectionLeak
 from auscult.controllers.context import ControllerContext, residual_dz
 from auscult.controllers.registry import build_residual_base
 from auscult.sim.core import AuscultationCore
@@ -56,6 +56,8 @@ class AuscultationVecEnv(VecEnv):
                                                            self.core.nominal_mount_stiffness_n_per_m)
             self.base = build_residual_base(self.env_config.residual, self._base_context)
             self.base.reset(everyone)
+            self.leak = CorrectionLeak(self.env_config.control_dt_s, self.env_config.residual.leak_s)
+            self.leak.reset(everyone)
         self._actor_obs = self.core.actor_observation()
 
     @property
@@ -79,7 +81,7 @@ class AuscultationVecEnv(VecEnv):
         units = actions.detach().to("cpu", torch.float64).numpy().reshape(self.num_envs)
         dz = self.action_filter(np.clip(units, -1.0, 1.0) * self.action_scale_m)
         if self.base is not None:
-            dz = residual_dz(self.base, self._actor_obs, dz, self.action_bound_m)
+            dz = residual_dz(self.base, self._actor_obs, self.leak(dz), self.action_bound_m)
         result = self.core.step(dz)
         done = result.terminated | result.truncated
         error = np.abs(result.info["force_error_n"])
@@ -99,6 +101,7 @@ class AuscultationVecEnv(VecEnv):
             self.action_filter.reset(fresh)
             if self.base is not None:
                 self.base.reset(fresh)
+                self.leak.reset(fresh)
         observations = self.get_observations()
         # The env's share of an iteration's collection (the rest is the policy's inference and the rollout storage).
         log["time/env_step_s"] = time.perf_counter() - started_s

@@ -1,12 +1,11 @@
-# Experiment (not the shipped recipe): recipe J in docs/training.md, "A residual policy across the servo family".
-# A residual on the identifying `pi_feedforward` (latency identification, stiffness adaptation, prediction ramp: the
-# shipped `--baselines identifying` file's parameters), its correction's last layer starting at exactly 0 and pulled
-# back toward 0 after every update (`actor.output_decay`, auscult.training.anchor). Three seeds each held every
-# `servo` cell >= 96.0 % in both modes, the paper grid at >= 99.3 % and sensitivity at >= 95.3 %, but on `wide`
-# it holds what its base holds (13.7-15.0 %, the shipped policy 20.3 %): the family's robustness is the base's,
-# and the correction adds nothing measurable. Retrained on another VM, seed 0 held every servo cell >= 96.1 % but
-# `sensitivity` at 92.3 % (a chest tilted 20 deg: 51.7 %, the base 94.0 %).
-#   auscult train --config toolkit/training/configs/residual_anchored.yaml --run-dir runs/residual_anchored
+# The shipped policy's recipe (recipe K in docs/training.md): a residual on the identifying `pi_feedforward`
+# (latency identification, stiffness adaptation, prediction ramp: the shipped `--baselines identifying` file's
+# parameters), its correction's last layer starting at exactly 0 and pulled back toward 0 after every update
+# (`actor.output_decay`, auscult.training.anchor), and the displacement the correction puts into the arm leaking
+# back over 1 s (`residual.leak_s`, auscult.action_filter.CorrectionLeak), so that it cannot hold a force offset.
+# Seeds 0, 1, 2 held every `servo` cell >= 95.0 % in both modes and `sensitivity` >= 94.1 %; the paper grid at
+# 98.9 / 97.7 / 99.9 %; `wide` 15.0 % (seed 2), 5 points below the policy shipped before it.
+#   auscult train --config toolkit/training/configs/residual_anchored.yaml --run-dir runs/residual_anchored --seed 2
 # Every field not listed here is default.yaml's.
 randomize: paper_robot     # the paper grid's patients on a real robot, across the servo family and latency
 ranges:
@@ -29,6 +28,7 @@ actor:
 env:
   observe_command_latency: true   # the robot description's control.command_latency_s at deploy (s)
   residual: {controller: pi_feedforward, authority: 0.25,
+             leak_s: 1.0,                      # s, the correction's displacement decays back over it
              params: {latency_identification_s: 2.0,   # s of tracking the latency is aligned over
                       stiffness_adaptation_s: 0.5,     # s, forgetting time of the stiffness fit
                       prediction_ramp_s: 1.0}}         # s after the hand-over over which the feed-forward comes in
