@@ -140,10 +140,10 @@ def train(
                 typer.echo(f"note: --randomize {randomize} replaces the config's {cfg.randomize}: its curriculum "
                            f"({', '.join(s.randomize for s in cfg.curriculum)}) is skipped", err=True)
                 if config is None and randomize == "wide":
-                    typer.echo("note: from scratch, `wide` trains far worse than the shipped policy's recipe, which "
-                               "warm-starts from a default run: `auscult train --run-dir runs/robot`, then `auscult "
-                               "train --randomize wide --config toolkit/training/configs/wide_finetune.yaml "
-                               "--init-from runs/robot` (README, Set-up)", err=True)
+                    typer.echo("note: from scratch, `wide` trains far worse than the recipe that warm-starts it from a "
+                               "default run: `auscult train --run-dir runs/robot`, then `auscult train --randomize wide "
+                               "--config toolkit/training/configs/wide_finetune.yaml --init-from runs/robot` (the policy "
+                               "shipped before; the shipped one: README, Set-up)", err=True)
             if randomize is not None:
                 cfg = cfg.retargeted(randomize)
             cfg = cfg.with_overrides(num_envs=num_envs, max_iterations=iterations, seed=seed, device=device)

@@ -14,39 +14,50 @@ import math
 import numpy as np
 
 
-class ActionFilter:
-    """y_k = y_{k−1} + α·(u_k − y_{k−1}) per world, α = 1 − exp(−dt/τ) (the exact first-order hold); τ = 0 passes u."""
+class _FirstOrderPerWorld:
+    """One state per world, advanced by a first-order step of share 1 − exp(−dt/τ) each control step (τ = 0: all
+    of it): the one shape both of the policy's output stages share."""
 
     def __init__(self, dt_s: float, time_constant_s: float):
         if not (math.isfinite(dt_s) and dt_s > 0 and math.isfinite(time_constant_s) and time_constant_s >= 0):
             raise ValueError(f"need dt_s > 0 and time_constant_s >= 0, got {dt_s!r}, {time_constant_s!r}")
-        self.alpha = 1.0 if time_constant_s == 0 else -math.expm1(-dt_s / time_constant_s)
-        self._y: np.ndarray | None = None
+        self.share = 1.0 if time_constant_s == 0 else -math.expm1(-dt_s / time_constant_s)
+        self._state: np.ndarray | None = None
 
     def reset(self, mask: np.ndarray) -> None:
-        """The masked worlds start from rest (no Δz in flight); the first reset or call sizes the filter."""
+        """The masked worlds start from rest; the first reset or call sizes the state."""
         mask = np.asarray(mask, dtype=bool)
-        if self._y is None or self._y.shape != mask.shape:
-            self._y = np.zeros(mask.shape)
-        self._y[mask] = 0.0
+        if self._state is None or self._state.shape != mask.shape:
+            self._state = np.zeros(mask.shape)
+        self._state[mask] = 0.0
+
+    def _held(self, dz_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(the input as float, the state sized to it), refusing another number of worlds."""
+        dz = np.asarray(dz_m, dtype=float)
+        if self._state is None:
+            self._state = np.zeros(dz.shape)
+        if self._state.shape != dz.shape:
+            raise ValueError(f"the filter holds {self._state.shape} worlds, got Δz of shape {dz.shape}")
+        return dz, self._state
+
+
+class ActionFilter(_FirstOrderPerWorld):
+    """y_k = y_{k−1} + α·(u_k − y_{k−1}) per world, α = 1 − exp(−dt/τ) (the exact first-order hold); τ = 0 passes u.
+    The state is y, the Δz in flight."""
 
     def __call__(self, dz_m: np.ndarray) -> np.ndarray:
         """(N,) Δz in → (N,) smoothed Δz out [m]."""
-        dz = np.asarray(dz_m, dtype=float)
-        if self._y is None:
-            self._y = np.zeros(dz.shape)
-        if self._y.shape != dz.shape:
-            raise ValueError(f"the filter holds {self._y.shape} worlds, got Δz of shape {dz.shape}")
-        if self.alpha == 1.0:
-            self._y[...] = dz  # exactly u: y + (u − y) can differ from u in the last bit
+        dz, y = self._held(dz_m)
+        if self.share == 1.0:
+            y[...] = dz  # exactly u: y + (u − y) can differ from u in the last bit
         else:
-            self._y += self.alpha * (dz - self._y)
-        return self._y.copy()
+            y += self.share * (dz - y)
+        return y.copy()
 
 
-class CorrectionLeak:
-    """A residual correction's Δz u_k = c_k − (1 − a)·D_{k−1}, D_k = D_{k−1} + u_k, a = exp(−dt/T), per world: the
-    displacement D the correction has put into the arm decays back over T (T = 0 passes c).
+class CorrectionLeak(_FirstOrderPerWorld):
+    """A residual correction's Δz u_k = c_k − p·D_{k−1}, D_k = D_{k−1} + u_k, p = 1 − exp(−dt/T), per world: the
+    displacement D the correction has put into the arm decays back over T (T = 0 passes c). The state is D.
 
     Why: the base's PI answers a correction that keeps a small mean (a velocity the base must chase) only with a
     steady force error, since its integral is what moves its setpoint. 0.7 µm a step, 1.4 % of the correction's
@@ -56,27 +67,15 @@ class CorrectionLeak:
     """
 
     def __init__(self, dt_s: float, time_constant_s: float):
-        if not (math.isfinite(dt_s) and dt_s > 0 and math.isfinite(time_constant_s) and time_constant_s >= 0):
-            raise ValueError(f"need dt_s > 0 and time_constant_s >= 0, got {dt_s!r}, {time_constant_s!r}")
-        self.pull = 0.0 if time_constant_s == 0 else -math.expm1(-dt_s / time_constant_s)
-        self._displacement_m: np.ndarray | None = None
-
-    def reset(self, mask: np.ndarray) -> None:
-        """The masked worlds start with none of the correction's displacement in the arm."""
-        mask = np.asarray(mask, dtype=bool)
-        if self._displacement_m is None or self._displacement_m.shape != mask.shape:
-            self._displacement_m = np.zeros(mask.shape)
-        self._displacement_m[mask] = 0.0
+        super().__init__(dt_s, time_constant_s)
+        if time_constant_s == 0:
+            self.share = 0.0  # no leak: nothing is pulled back
 
     def __call__(self, correction_m: np.ndarray) -> np.ndarray:
         """(N,) correction Δz in → (N,) Δz to add to the base's [m]."""
-        c = np.asarray(correction_m, dtype=float)
-        if self.pull == 0.0:
+        c, displacement = self._held(correction_m)
+        if self.share == 0.0:
             return c.copy()
-        if self._displacement_m is None:
-            self._displacement_m = np.zeros(c.shape)
-        if self._displacement_m.shape != c.shape:
-            raise ValueError(f"the leak holds {self._displacement_m.shape} worlds, got Δz of shape {c.shape}")
-        u = c - self.pull * self._displacement_m
-        self._displacement_m += u
+        u = c - self.share * displacement
+        displacement += u
         return u
