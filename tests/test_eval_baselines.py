@@ -63,15 +63,16 @@ def test_bad_baselines_file_is_one_line_per_problem(tmp_path):
 
 
 def test_a_shipped_baselines_file_is_taken_by_name_and_a_file_of_that_name_wins(tmp_path, monkeypatch):
-    """`--baselines identifying` is configs/baselines_identifying.yaml: the identifying pi_feedforward, every other
-    field and baseline designed; a file in the working folder named so is the user's, and an unknown name says
+    """`--baselines identifying` is configs/baselines_identifying.yaml: the identifying pi_feedforward (with 0.7 of the
+    curvature), every other field and baseline designed; a file in the working folder named so is the user's, and an unknown name says
     which names there are."""
     found = load_baselines("identifying")
     pi_ff = found["pi_feedforward"][0]
-    assert (pi_ff.latency_identification_s, pi_ff.stiffness_adaptation_s, pi_ff.prediction_ramp_s) == (2.0, 0.5, 1.0)
+    assert (pi_ff.latency_identification_s, pi_ff.stiffness_adaptation_s, pi_ff.prediction_ramp_s,
+            pi_ff.curvature_share) == (2.0, 0.5, 1.0, 0.7)
     designed = BASELINES["pi_feedforward"].config_cls()
     assert pi_ff.model_copy(update={"latency_identification_s": 0.0, "stiffness_adaptation_s": 0.0,
-                                    "prediction_ramp_s": 0.0}) == designed
+                                    "prediction_ramp_s": 0.0, "curvature_share": 1.0}) == designed
     assert found["pi"][0] == BASELINES["pi"].config_cls()
     monkeypatch.chdir(tmp_path)
     (tmp_path / "identifying").write_text("baselines:\n  pi: {params: {force_pole_rad_per_s: 2}}\n")

@@ -88,6 +88,12 @@ class PIFeedforwardConfig(BaselineConfig):
         "the simulator's flange reading has no delay of its own, so 0 is its unbiased latency, but on the `servo` "
         "grid 4 ms shorter held the worst cell at 98.3 % where 0 held 95.5 % (the designed horizon_extra_s was "
         "tuned at a told latency); on an arm the joint state's own delay is in the round trip too"))] = 0.004
+    curvature_share: Annotated[float, Field(ge=0, le=1, description=(
+        "share of the fitted polynomial's terms above the line that the extrapolation keeps [-]; 1: all of them, as "
+        "designed and tuned. The quadratic follows the breath's curvature on the paper patient, and the same curvature "
+        "extrapolated 40–70 ms ahead amplifies noise and rings on soft, noisy chests: 0.7 held `wide` at 19.1 % where "
+        "1 held 14.5 % (the identifying file), with every `servo` cell ≥ 99.2 % and the paper grid unchanged (99.7 %)"))
+    ] = 1.0
     prediction_ramp_s: Annotated[float, Field(ge=0, description=(
         "time after the hand-over over which the feed-forward's extrapolation grows from none to all of it [s]; 0: "
         "all of it from the first step, as designed and tuned. At the hand-over the fit window holds one estimate "
@@ -213,7 +219,7 @@ class PIFeedforwardController:
         self.latency_s = np.array(context.latency_s, dtype=float)
         """The latency the horizon is built on: the one told, then the identified one (if identification is on)."""
         self.horizon_s = self.latency_s + config.lowpass_s + config.horizon_extra_s
-        self._weights = extrapolation_weights(self.window_steps, dt, config.fit_degree, self.horizon_s)
+        self._weights = self._extrapolation(self.horizon_s)
         self._latency_fit = (LatencyFit(n, dt, config.latency_identification_s, IDENTIFICATION_MAX_LAG_S,
                                         config.identification_offset_s, IDENTIFICATION_MIN_MOTION_M)
                              if config.latency_identification_s > 0 else None)
@@ -315,8 +321,17 @@ class PIFeedforwardController:
 
     def _set_horizon(self, mask: np.ndarray) -> None:
         self.horizon_s = self.latency_s + self.config.lowpass_s + self.config.horizon_extra_s
-        self._weights[mask] = extrapolation_weights(self.window_steps, self.context.control_dt_s,
-                                                    self.config.fit_degree, self.horizon_s[mask])
+        self._weights[mask] = self._extrapolation(self.horizon_s[mask])
+
+    def _extrapolation(self, horizon_s: np.ndarray) -> np.ndarray:
+        """The fit's weights, its terms above the line scaled by `curvature_share` (a blend of the two fits' weights,
+        which is the same linear filter)."""
+        dt, cfg = self.context.control_dt_s, self.config
+        full = extrapolation_weights(self.window_steps, dt, cfg.fit_degree, horizon_s)
+        if cfg.curvature_share == 1.0 or cfg.fit_degree <= 1:
+            return full
+        line = extrapolation_weights(self.window_steps, dt, 1, horizon_s)
+        return line + cfg.curvature_share * (full - line)
 
     def _identify(self, height_m: np.ndarray) -> None:
         """Feed the latency fit this step's setpoint and height; every IDENTIFICATION_EVERY_STEPS, move the latency

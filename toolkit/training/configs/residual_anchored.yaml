@@ -1,10 +1,11 @@
 # The shipped policy's recipe (recipe K in docs/training.md): a residual on the identifying `pi_feedforward`
-# (latency identification, stiffness adaptation, prediction ramp: the shipped `--baselines identifying` file's
-# parameters), its correction's last layer starting at exactly 0 and pulled back toward 0 after every update
-# (`actor.output_decay`, auscult.training.anchor), and the displacement the correction puts into the arm leaking
+# (latency identification, stiffness adaptation, prediction ramp, curvature share: the shipped `--baselines
+# identifying` file's parameters), its correction's last layer starting at exactly 0 and pulled back toward 0
+# after every update (`actor.output_decay`, auscult.training.anchor), and the displacement the correction puts into the arm leaking
 # back over 1 s (`residual.leak_s`, auscult.action_filter.CorrectionLeak), so that it cannot hold a force offset.
-# Seeds 0, 1, 2 held every `servo` cell >= 95.0 % in both modes and `sensitivity` >= 94.1 %; the paper grid at
-# 98.9 / 97.7 / 99.9 %; `wide` 15.0 % (seed 2), 5 points below the policy shipped before it.
+# Its base extrapolates 0.7 of the fitted curvature (`curvature_share`). Seeds 0, 1, 2 held every `servo` cell
+# >= 98.3 % in both modes and `sensitivity` >= 95.1 %; the paper grid at 93.7 / 97.3 / 100.0 %; `wide` 20.7 %
+# (seed 2), level with the best baseline.
 #   auscult train --config toolkit/training/configs/residual_anchored.yaml --run-dir runs/residual_anchored --seed 2
 # Every field not listed here is default.yaml's.
 randomize: paper_robot     # the paper grid's patients on a real robot, across the servo family and latency
@@ -31,4 +32,5 @@ env:
              leak_s: 1.0,                      # s, the correction's displacement decays back over it
              params: {latency_identification_s: 2.0,   # s of tracking the latency is aligned over
                       stiffness_adaptation_s: 0.5,     # s, forgetting time of the stiffness fit
-                      prediction_ramp_s: 1.0}}         # s after the hand-over over which the feed-forward comes in
+                      prediction_ramp_s: 1.0,          # s after the hand-over over which the feed-forward comes in
+                      curvature_share: 0.7}}           # -, of the fit's curvature extrapolated
