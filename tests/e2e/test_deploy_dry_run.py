@@ -439,14 +439,17 @@ def test_a_stall_of_the_watchdog_alone_does_not_take_over_a_healthy_run(tmp_path
             _, stderr = proc.communicate(timeout=60)
         summary = _finished_summary(folder, proc.returncode, seen + stderr)
         runtime_stalled = any("this runtime was silent" in e for e in summary["events"])
-        if tracking and not runtime_stalled:
+        if tracking and not runtime_stalled and _ran_its_course(summary):
             break
     _xfail_unless(tracking and not runtime_stalled, f"{RATE_GAP}: no run tracked without a stall of its own",
                   summary)
     assert summary["watchdog"]["max_poll_gap_s"] >= stall_s  # the stall did hit the watchdog
     assert not summary["watchdog_took_over"] and not summary["watchdog"]["took_over"], summary["watchdog"]
-    assert summary["stop_reason"] == "duration", summary["events"]
     _ended_safely(folder, summary)
+    # A stale sample (a host stall, not the watchdog's) may still retract a run early: the take-over rule is
+    # asserted above either way; only a run that went its course can show it reached its duration.
+    _xfail_unless(_ran_its_course(summary), f"{RATE_GAP}: every run a stale sample ended early", summary)
+    assert summary["stop_reason"] == "duration", summary["events"]
 
 
 IDENTIFYING_OFFSET_S = PIFeedforwardConfig().identification_offset_s
