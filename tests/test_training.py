@@ -682,7 +682,7 @@ def test_deploy_runs_a_residual_policy_with_its_base_told_the_robots_latency(res
     _cfg, run = residual_run
     robot = load_robot("ur5e")
     deployed = load_controller("policy", run.bundle_dir, robot, 500.0, 5.0)
-    base = deployed.controller.base
+    base = deployed.controller.residual.base
     assert type(base).__name__ == "PIFeedforwardController" and base.config.stiffness_scale == 0.8
     np.testing.assert_array_equal(base.context.latency_s, [robot.control.command_latency_s])
 

@@ -6,11 +6,11 @@ from pathlib import Path
 
 import numpy as np
 
-from auscult.action_filter import ActionFilter, CorrectionLeak
+from auscult.action_filter import ActionFilter
 from auscult.controllers.base import ObservationView
 from auscult.controllers.bundle import DEFAULT_BUNDLE_DIR, BundleManifest, PolicyBundle, load_bundle
-from auscult.controllers.context import ControllerContext, residual_dz
-from auscult.controllers.registry import build_residual_base
+from auscult.controllers.context import ControllerContext
+from auscult.controllers.registry import ResidualSum
 from auscult.env_config import EnvConfig
 from auscult.robots import load_robot
 
@@ -26,26 +26,25 @@ class PolicyController:
         self.bundle = bundle
         action = bundle.manifest.action
         self.action_filter = ActionFilter(1.0 / bundle.manifest.control_rate_hz, action.filter_time_constant_s)
-        self.base = None
+        self.residual = None
         if action.residual_on is not None:
             if context is None:
                 raise ValueError(f"a policy residual on {action.residual_on.controller} needs the robot facts its "
                                  "base is told (a ControllerContext)")
-            self.base = build_residual_base(action.residual_on, context)
-            self.leak = CorrectionLeak(1.0 / bundle.manifest.control_rate_hz, action.residual_on.leak_s)
+            self.residual = ResidualSum(action.residual_on, context, 1.0 / bundle.manifest.control_rate_hz,
+                                        action.bound_m)
 
     def reset(self, mask: np.ndarray) -> None:
         """The masked worlds' action filters (and base controller) start from rest."""
         self.action_filter.reset(mask)
-        if self.base is not None:
-            self.base.reset(mask)
-            self.leak.reset(mask)
+        if self.residual is not None:
+            self.residual.reset(mask)
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         dz = self.action_filter(np.atleast_1d(self.bundle.act(np.atleast_2d(obs))))
-        if self.base is None:
+        if self.residual is None:
             return dz
-        return residual_dz(self.base, np.atleast_2d(obs), self.leak(dz), self.bundle.manifest.action.bound_m)
+        return self.residual(np.atleast_2d(obs), dz)
 
 
 class Policy:

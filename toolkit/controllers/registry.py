@@ -4,12 +4,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
 from pydantic import ValidationError
+
+from auscult.action_filter import CorrectionLeak
 
 from auscult.config_io import validation_problems
 from auscult.controllers.avic import AVICConfig, AVICController
 from auscult.controllers.config import BaselineConfig
-from auscult.controllers.context import ControllerContext
+from auscult.controllers.context import ControllerContext, residual_dz
 from auscult.controllers.explicit_force import ExplicitForceConfig, ExplicitForceController
 from auscult.controllers.pi import PIConfig, PIController
 from auscult.controllers.pi_feedforward import PIFeedforwardConfig, PIFeedforwardController
@@ -49,3 +52,22 @@ def build_residual_base(residual: ResidualConfig, context: ControllerContext):
         raise ConfigError("; ".join(validation_problems(exc, f"residual base {residual.controller}",
                                                         baseline.config_cls))) from None
     return baseline.build(config, context)
+
+
+class ResidualSum:
+    """A residual policy's Δz from its correction: the base controller's plus the correction through its leak,
+    bounded. Training's env and the bundle's controller each hold one, so the base and the leak are built, reset and
+    summed the same way in both."""
+
+    def __init__(self, residual: ResidualConfig, context: ControllerContext, dt_s: float, bound_m: float):
+        self.base = build_residual_base(residual, context)
+        self.leak = CorrectionLeak(dt_s, residual.leak_s)
+        self.bound_m = bound_m
+
+    def reset(self, mask: np.ndarray) -> None:
+        """The masked worlds' base starts afresh and holds none of the correction's displacement."""
+        self.base.reset(mask)
+        self.leak.reset(mask)
+
+    def __call__(self, obs: np.ndarray, correction_m: np.ndarray) -> np.ndarray:
+        return residual_dz(self.base, obs, self.leak(correction_m), self.bound_m)

@@ -19,9 +19,9 @@ import torch
 from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
-from auscult.action_filter import ActionFilter, CorrectionLeak
-from auscult.controllers.context import ControllerContext, residual_dz
-from auscult.controllers.registry import build_residual_base
+from auscult.action_filter import ActionFilter
+from auscult.controllers.context import ControllerContext
+from auscult.controllers.registry import ResidualSum
 from auscult.sim.core import AuscultationCore
 from auscult.env_config import EnvConfig
 from auscult.envs.gym_env import load_env_config
@@ -50,14 +50,13 @@ class AuscultationVecEnv(VecEnv):
         self.action_filter = ActionFilter(self.env_config.control_dt_s, self.env_config.action_filter_time_constant_s)
         everyone = np.ones(num_envs, dtype=bool)
         self.action_filter.reset(everyone)
-        self.base = None
+        self.residual = None
         if self.env_config.residual is not None:  # told each world's drawn latency, as the latency input is
             self._base_context = ControllerContext.for_env(self.env_config, self.core.params["command_latency_s"],
                                                            self.core.nominal_mount_stiffness_n_per_m)
-            self.base = build_residual_base(self.env_config.residual, self._base_context)
-            self.base.reset(everyone)
-            self.leak = CorrectionLeak(self.env_config.control_dt_s, self.env_config.residual.leak_s)
-            self.leak.reset(everyone)
+            self.residual = ResidualSum(self.env_config.residual, self._base_context, self.env_config.control_dt_s,
+                                        self.action_bound_m)
+            self.residual.reset(everyone)
         self._actor_obs = self.core.actor_observation()
 
     @property
@@ -80,8 +79,8 @@ class AuscultationVecEnv(VecEnv):
         started_s = time.perf_counter()
         units = actions.detach().to("cpu", torch.float64).numpy().reshape(self.num_envs)
         dz = self.action_filter(np.clip(units, -1.0, 1.0) * self.action_scale_m)
-        if self.base is not None:
-            dz = residual_dz(self.base, self._actor_obs, self.leak(dz), self.action_bound_m)
+        if self.residual is not None:
+            dz = self.residual(self._actor_obs, dz)
         result = self.core.step(dz)
         done = result.terminated | result.truncated
         error = np.abs(result.info["force_error_n"])
@@ -95,13 +94,12 @@ class AuscultationVecEnv(VecEnv):
         fresh = done | result.info["handed_over"]
         if done.any():
             self.core.reset(done)
-            if self.base is not None:
+            if self.residual is not None:
                 self._base_context.latency_s[done] = self.core.params["command_latency_s"][done]
         if fresh.any():
             self.action_filter.reset(fresh)
-            if self.base is not None:
-                self.base.reset(fresh)
-                self.leak.reset(fresh)
+            if self.residual is not None:
+                self.residual.reset(fresh)
         observations = self.get_observations()
         # The env's share of an iteration's collection (the rest is the policy's inference and the rollout storage).
         log["time/env_step_s"] = time.perf_counter() - started_s

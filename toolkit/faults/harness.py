@@ -269,8 +269,9 @@ class GeometryBench:
 
 
 GEOMETRY_CONTROLLERS = ("policy", "pi_feedforward", "integral")
-"""The controllers `run_geometry_bench` drives with: the shipped policy (a residual on the identifying `pi_feedforward`), the designed baseline
-(told each world's latency; tuned at 3800 N/m, it rings on soft chests) or the fault harness's stand-in."""
+"""The controllers `run_geometry_bench` drives with: the shipped policy (a residual on the identifying
+`pi_feedforward`), the designed baseline (told each world's latency; tuned at 3800 N/m, it rings on soft chests) or
+the fault harness's stand-in."""
 
 
 def run_geometry_bench(randomize: str = "wide", episodes: int = 100, seconds: float = 60.0, seed: int = 0,
