@@ -240,8 +240,12 @@ class DriftLimits(_Group):
 
 
 class CalibrationLimits(_Group):
-    """The calibration's excitation out of contact (docs/safety.md §17); tracking's speed and jerk limits apply."""
+    """The calibration's excitation out of contact (docs/safety.md §17); tracking's jerk limit applies."""
 
+    max_speed_m_per_s: float = _positive(
+        "speed limit of the excitation and of its rise to the excitation's floor [m/s]: a servo with almost no "
+        "smoothing follows each command as a step, so the tool's inertia reads the command stream's steps and "
+        "catch-ups as force steps, which grow with the speed and must stay below sensor_check.max_force_step_n")
     max_accel_m_per_s2: float = _positive(
         "acceleration limit of the excitation [m/s²]: the F/T sensor reads the tool's inertia, which must stay well "
         "below approach.contact_detect_n (0.3 kg × 2 m/s² is 0.6 N), or the excitation takes itself for a touch")
@@ -465,6 +469,13 @@ def _hold_outlasts_reapproach(drift: DriftLimits, approach: ApproachLimits, pati
 def _excitation_within_tracking(calibration: CalibrationLimits, tracking: TrackingLimits) -> list[Check]:
     return [
         (
+            calibration.max_speed_m_per_s > tracking.max_speed_m_per_s,
+            ("calibration", "max_speed_m_per_s"),
+            calibration.max_speed_m_per_s,
+            f"{calibration.max_speed_m_per_s:g} m/s exceeds tracking.max_speed_m_per_s "
+            f"{tracking.max_speed_m_per_s:g} m/s",
+        ),
+        (
             calibration.max_accel_m_per_s2 > tracking.max_accel_m_per_s2,
             ("calibration", "max_accel_m_per_s2"),
             calibration.max_accel_m_per_s2,
@@ -518,9 +529,10 @@ class SafetyLimits(_Group):
     sensor_check: SensorCheck
     joint_command: JointCommandLimits
     drift: DriftLimits
-    calibration: CalibrationLimits = Field(default_factory=lambda: CalibrationLimits(max_accel_m_per_s2=2.0),
-                                           description="The excitation's limits; files written before `auscult "
-                                                       "calibrate` get its 2 m/s² default.")
+    calibration: CalibrationLimits = Field(
+        default_factory=lambda: CalibrationLimits(max_speed_m_per_s=0.01, max_accel_m_per_s2=2.0),
+        description="The excitation's limits; files written before `auscult calibrate` get its 0.01 m/s and 2 m/s² "
+                    "defaults.")
     patient: PatientEnvelope
 
     @model_validator(mode="wrap")

@@ -23,7 +23,7 @@ re-zero cycle, a planned sequence and not a fault: REZERO_RISE (a jerk-limited r
 over to the controller at contact as the first approach does. A fault inside the cycle latches and responds as it does
 out of contact (hold or retract); only `reset`, the operator's re-arm, clears it.
 The calibration's excitation (docs/safety.md §17): EXCITE, started from IDLE out of contact, moves the setpoint by
-the caller's Δz (the controller checks apply to it) with tracking's speed and jerk and `calibration`'s
+the caller's Δz (the controller checks apply to it) with tracking's jerk and `calibration`'s speed and
 acceleration, its target clipped to [chest's highest reach + `drift.clearance_m`, workspace top]; a touch there (the
 filtered force at the contact threshold for approach.contact_persist_s) is
 EXCITATION_CONTACT, and any fault holds or retracts as out of contact (both end higher).
@@ -169,7 +169,7 @@ class Supervisor:
         self._retract = BatchSetpointSmoother(n, dt_s, limits.retract.axis_limits(), self._floor_m, self._top_m)
         self._rezero = BatchSetpointSmoother(n, dt_s, tracking.axis_limits(), self._floor_m, self._top_m)
         self._excite = BatchSetpointSmoother(
-            n, dt_s, AxisLimits(tracking.max_speed_m_per_s, limits.calibration.max_accel_m_per_s2,
+            n, dt_s, AxisLimits(limits.calibration.max_speed_m_per_s, limits.calibration.max_accel_m_per_s2,
                                 tracking.max_jerk_m_per_s3), self._floor_m, self._top_m)
         self._last_now_s = -math.inf
         self._z, self._speed, self._accel = np.full(n, np.nan), np.zeros(n), np.zeros(n)

@@ -42,7 +42,8 @@ def step_limits(limits: SafetyLimits, prev_state: int, state: int) -> tuple[floa
     if state == State.APPROACH:
         return limits.approach.speed_m_per_s, limits.approach.max_accel_m_per_s2, tracking.max_jerk_m_per_s3
     if state == State.EXCITE:
-        return tracking.max_speed_m_per_s, limits.calibration.max_accel_m_per_s2, tracking.max_jerk_m_per_s3
+        return (limits.calibration.max_speed_m_per_s, limits.calibration.max_accel_m_per_s2,
+                tracking.max_jerk_m_per_s3)
     if state in (State.TRACK, State.HOLD, State.REZERO_RISE):
         return tracking.max_speed_m_per_s, tracking.max_accel_m_per_s2, tracking.max_jerk_m_per_s3
     if state == State.RETRACT:

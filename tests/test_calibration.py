@@ -25,7 +25,7 @@ from test_servo_member import one_member_bundle
 
 DT_S = 0.002
 LIMITS = load_safety_limits(shipped_limits_path("ur5e"))
-PATH = ExcitationPath.plan(0.35, 0.385, 0.41, LIMITS.tracking.max_speed_m_per_s,
+PATH = ExcitationPath.plan(0.35, 0.385, 0.41, LIMITS.calibration.max_speed_m_per_s,
                            LIMITS.calibration.max_accel_m_per_s2, LIMITS.tracking.max_step_m, 1 / DT_S)
 REPORT_DELAY_S = 0.003
 """The response is received this late (+ up to 0.5 ms of jitter)."""
@@ -125,7 +125,7 @@ def test_the_excitation_keeps_within_its_band_and_the_calibration_limits() -> No
     z = PATH.sample(t)
     v, a = np.gradient(z, DT_S), np.gradient(np.gradient(z, DT_S), DT_S)
     assert z.min() >= 0.385 and z.max() <= 0.41 - 0.002
-    assert np.abs(v).max() <= 0.8 * LIMITS.tracking.max_speed_m_per_s
+    assert np.abs(v).max() <= 0.8 * LIMITS.calibration.max_speed_m_per_s
     assert np.abs(np.diff(z)).max() <= LIMITS.tracking.max_step_m
     assert np.abs(a).max() <= LIMITS.calibration.max_accel_m_per_s2
 

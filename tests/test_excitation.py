@@ -1,5 +1,5 @@
-"""The calibration's excitation state (docs/safety.md §17): it follows the caller's Δz with the tracking limits, never
-below the chest's highest reach plus the re-zero clearance, answers every fault by holding or retracting (both end
+"""The calibration's excitation state (docs/safety.md §17): it follows the caller's Δz within the calibration's speed
+and acceleration limits, never below the chest's highest reach plus the re-zero clearance, answers every fault by holding or retracting (both end
 higher)."""
 
 from __future__ import annotations
@@ -30,13 +30,14 @@ def test_the_floor_is_the_highest_chest_plus_the_clearance_and_from_below_it_the
     bench = Bench()
     assert bench.sup.excitation_floor_m[0] == pytest.approx(FLOOR_M)
     bench = exciting(SITE_Z_M + 0.02)  # the home pose's height, within a breath's reach
-    outs = bench.run(1000, force_n=0.0, dz_m=-1e-4)  # asked down: it rises first
+    rise_s = (FLOOR_M - SITE_Z_M - 0.02) / LIMITS.calibration.max_speed_m_per_s
+    outs = bench.run(round(1.2 * rise_s / DT_S) + 200, force_n=0.0, dz_m=-1e-4)  # asked down: it rises first
     z = stack(outs, "z_m")[:, 0]
     assert np.all(np.diff(z) >= 0) and z[-1] == pytest.approx(FLOOR_M, abs=1e-9)
     assert all(o.state[0] == State.EXCITE and o.faults[0] == 0 for o in outs)
 
 
-def test_it_follows_a_descent_within_the_tracking_limits_and_never_goes_below_its_floor() -> None:
+def test_it_follows_a_descent_within_the_calibration_limits_and_never_goes_below_its_floor() -> None:
     high_m = TOP_M - 0.002
     bench = exciting(high_m)
     t = np.arange(3000) * DT_S

@@ -2,10 +2,10 @@
 
 One path, fixed before it starts from the measured height and the limits: hold while the supervisor lifts the arm
 to the excitation's floor (if it starts below), move to the middle of the band [floor, top], then four smooth steps
-(±a, raised-cosine ramps as fast as the limits allow) and a chirp 0.5 → 6 Hz whose amplitude follows the speed and
-acceleration caps, then still. Every segment stays within 70 % of the tracking limits and of the largest Δz per
-cycle, so the supervisor's smoother passes it unchanged (the fit uses the commands actually sent anyway). The still
-end is the sensor's hold.
+(±a, raised-cosine ramps as fast as the limits allow) and a chirp 0.5 → 12 Hz whose amplitude follows the speed and
+acceleration caps, then still. Every segment stays within 70 % of the calibration's speed and acceleration limits
+and of the largest Δz per cycle, so the supervisor's smoother passes it unchanged (the fit uses the commands actually
+sent anyway). The still end is the sensor's hold.
 """
 
 from __future__ import annotations
@@ -17,9 +17,9 @@ import numpy as np
 
 LIMIT_SHARE = 0.7
 """The share of each limit (speed, acceleration, Δz per cycle) the excitation uses."""
-LIFT_S = 1.0
-"""Held at the start: the supervisor's rise to the floor from the home pose (≤ 60 mm at 0.1 m/s, 5 m/s²) is done."""
-MOVE_S = 1.0
+LIFT_MARGIN_S = 0.5
+"""Held beyond the supervisor's rise to the floor at the full speed and acceleration limits (its jerk ramps)."""
+MIN_MOVE_S = 1.0
 DWELL_S = 0.4
 CHIRP_S = 5.0
 CHIRP_HZ = (0.5, 12.0)
@@ -34,6 +34,10 @@ class ExcitationPath:
     """z(t) for t seconds after the excitation began [m]; `servo_window_s` and `still_from_s` split it."""
 
     start_m: float
+    lift_s: float
+    """Held at the start while the supervisor rises from below the floor [s]."""
+    move_s: float
+    """The raised-cosine move from the floor (or start) to the centre [s]."""
     centre_m: float
     step_m: float
     ramp_s: float
@@ -50,9 +54,20 @@ class ExcitationPath:
         accel = LIMIT_SHARE * max_accel_m_per_s2
         half = 0.5 * (top_m - floor_m) - MARGIN_M
         step = 0.5 * half
-        # A raised cosine over distance D in T peaks at πD/(2T) m/s and π²D/(2T²) m/s².
-        ramp = max(math.pi * 2 * step / (2 * speed), math.sqrt(math.pi**2 * 2 * step / (2 * accel)))
-        return cls(max(start_m, floor_m), 0.5 * (top_m + floor_m), step, ramp, speed, accel, half)
+        rise_m = max(floor_m - start_m, 0.0)
+        lift = rise_m / max_speed_m_per_s + max_speed_m_per_s / max_accel_m_per_s2 + LIFT_MARGIN_S if rise_m else 0.0
+        begin, centre = max(start_m, floor_m), 0.5 * (top_m + floor_m)
+        move = max(MIN_MOVE_S, _ramp_s(abs(centre - begin), speed, accel))
+        return cls(begin, lift, move, centre, step, _ramp_s(2 * step, speed, accel), speed, accel, half)
+
+    @classmethod
+    def longest_s(cls, floor_m: float, top_m: float, *limits: float) -> float:
+        """An upper bound on any path's `still_from_s` within the workspace [floor_m, top_m] under `limits` (as
+        `plan`'s): its band at the widest, after a rise across the whole workspace."""
+        path = cls.plan(floor_m, floor_m, top_m, *limits)
+        max_speed_m_per_s, max_accel_m_per_s2 = limits[:2]
+        rise_s = (top_m - floor_m) / max_speed_m_per_s + max_speed_m_per_s / max_accel_m_per_s2 + LIFT_MARGIN_S
+        return path.still_from_s + rise_s
 
     @property
     def _steps_s(self) -> float:
@@ -61,7 +76,7 @@ class ExcitationPath:
     @property
     def servo_window_s(self) -> tuple[float, float]:
         """When the servo's excitation (steps, chirp) runs, from the path's start [s]."""
-        begin = LIFT_S + MOVE_S + DWELL_S
+        begin = self.lift_s + self.move_s + DWELL_S
         return begin, begin + self._steps_s + CHIRP_S + DWELL_S
 
     @property
@@ -69,12 +84,12 @@ class ExcitationPath:
         return self.servo_window_s[1]
 
     def z_m(self, t_s: float) -> float:
-        if t_s < LIFT_S:
+        if t_s < self.lift_s:
             return self.start_m
-        t = t_s - LIFT_S
-        if t < MOVE_S:
-            return _ramp(self.start_m, self.centre_m, t / MOVE_S)
-        t -= MOVE_S + DWELL_S
+        t = t_s - self.lift_s
+        if t < self.move_s:
+            return _ramp(self.start_m, self.centre_m, t / self.move_s)
+        t -= self.move_s + DWELL_S
         if t < 0:
             return self.centre_m
         if t < self._steps_s:
@@ -101,6 +116,11 @@ class ExcitationPath:
 
     def sample(self, t_s: np.ndarray) -> np.ndarray:
         return np.array([self.z_m(float(t)) for t in t_s])
+
+
+def _ramp_s(distance_m: float, speed_m_per_s: float, accel_m_per_s2: float) -> float:
+    """The shortest raised cosine over distance D within both caps: it peaks at πD/(2T) m/s and π²D/(2T²) m/s²."""
+    return max(math.pi * distance_m / (2 * speed_m_per_s), math.sqrt(math.pi**2 * distance_m / (2 * accel_m_per_s2)))
 
 
 def _ramp(a: float, b: float, s: float) -> float:

@@ -108,16 +108,26 @@ class CalibrationProgram:
         self._z_prev = math.nan
         self._last_joint_s = -math.inf
 
+    def longest_s(self, floor_m: float, top_m: float) -> float:
+        """An upper bound on the session's length in a workspace [floor_m, top_m], its approach aside (a cap for the
+        session, not its duration: the program ends it)."""
+        if self.plan.session == "patient":
+            return self.plan.patient_s
+        calibration = self.limits.calibration
+        return self.plan.sensor_s + ExcitationPath.longest_s(
+            floor_m, top_m, calibration.max_speed_m_per_s, calibration.max_accel_m_per_s2,
+            self.limits.tracking.max_step_m, self.rate_hz)
+
     def begin(self, pipe: DeployPipeline, now_s: float, zeroed_s: float | None) -> None:
         self._t0 = now_s
         self.recording.marks["start_s"] = now_s
         if self.plan.session == "patient":
             pipe.start(zeroed_s)
             return
-        tracking = self.limits.tracking
+        calibration = self.limits.calibration
         self.path = ExcitationPath.plan(pipe.flange.z_m, pipe.excitation_floor_m, pipe.line.top_m,
-                                        tracking.max_speed_m_per_s, self.limits.calibration.max_accel_m_per_s2,
-                                        tracking.max_step_m, self.rate_hz)
+                                        calibration.max_speed_m_per_s, calibration.max_accel_m_per_s2,
+                                        self.limits.tracking.max_step_m, self.rate_hz)
         self._z_prev = self.path.z_m(0.0)
         pipe.start_excitation(self._dz, zeroed_s)
 

@@ -20,13 +20,15 @@ from auscult.calibration.outputs import (calibrated_description, command_member,
                                          write_report, write_yaml)
 from auscult.calibration.program import CalibrationPlan, CalibrationProgram, probed
 from auscult.calibration.servo_fit import fit_servo, predict
+from auscult.deploy.line import DeployLine
 from auscult.errors import ConfigError
 from auscult.randomization import RandomizationConfig, load_randomization
 from auscult.robots import load_robot
 from auscult.safety.limits import load_safety_limits, shipped_limits_path
 
 SESSION_MARGIN_S = 30.0
-"""The patient session's duration beyond its contact time: the approach's length is the patient's, not known before."""
+"""A session's cap beyond its planned length: the approach's length is the patient's, not known before, and the
+deploy runtime's own start (zeroing, preflight) comes first."""
 APPROACH_ALLOWANCE_S = 10.0
 """The approach's share of the hold budget (from the home pose at approach.speed_m_per_s)."""
 
@@ -84,8 +86,10 @@ def run_calibrate(req: CalibrateRequest) -> dict[str, Any]:
                           f"{limits.drift.hold_s:g} s) must cover it plus the ~{APPROACH_ALLOWANCE_S:g} s approach")
     rate = req.rate_hz or robot.control.rate_hz
     workdir = req.log_dir or Path(tempfile.mkdtemp(prefix="auscult-calibrate-"))
+    line = DeployLine(robot, limits)
     arm = CalibrationProgram(CalibrationPlan("arm", sensor_s=req.sensor_s), limits, rate)
-    arm_summary = _session(req, req.robot, arm, 20.0 + req.sensor_s, rate, workdir / "arm", "")
+    arm_summary = _session(req, req.robot, arm, arm.longest_s(line.floor_m, line.top_m) + SESSION_MARGIN_S, rate,
+                           workdir / "arm", "")
     fit, sensor, series = analyse_arm(arm)
     member = command_member(fit, robot.control.state_latency_s)
     description = calibrated_description(robot, fit)
@@ -103,7 +107,8 @@ def run_calibrate(req: CalibrateRequest) -> dict[str, Any]:
                    "session's controller is told it")
         patient_program = CalibrationProgram(CalibrationPlan("patient", patient_s=req.patient_s), limits, rate)
         force = req.force_n if req.force_n is not None else _low_end_force_n()
-        summary = _session(req, str(told), patient_program, req.patient_s + SESSION_MARGIN_S, rate,
+        summary = _session(req, str(told), patient_program, patient_program.longest_s(line.floor_m, line.top_m)
+                           + SESSION_MARGIN_S, rate,
                            workdir / "patient", "-patient", force)
         patient, patient_series = analyse_patient(patient_program, robot)
         series.update(patient_series)
