@@ -130,6 +130,50 @@ def test_the_excitation_keeps_within_its_band_and_the_calibration_limits() -> No
     assert np.abs(a).max() <= LIMITS.calibration.max_accel_m_per_s2
 
 
+def wrist_steps_n(robot: RobotDescription, speed_m_per_s: float, rate_hz: float, seconds: float = 0.5) -> np.ndarray:
+    """The pressing force's sample-to-sample steps the runtime reads out of contact while it commands a rise at
+    `speed_m_per_s` (reached at the calibration's acceleration) through the twin's plant (noiseless): its ticks
+    late by 0–1.5 ms, as on this VM, the driver's 500 Hz playing the newest command it has."""
+    import mujoco
+
+    from auscult.deploy.twin_driver import TwinPlant
+
+    plant = TwinPlant(robot, randomize="none")
+    plant.core.models[0].opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+    z0, accel = plant.line.home_z_m, LIMITS.calibration.max_accel_m_per_s2
+    ticks = np.arange(0.0, seconds, 1.0 / rate_hz)
+    ticks += np.random.default_rng(0).uniform(0.0, 0.0015, ticks.size)
+    q, read, newest, k = plant.line.joints_at(z0), [], 0.0, 0
+    for step in range(round(seconds / plant.dt_s)):
+        while k < ticks.size and ticks[k] <= step * plant.dt_s:
+            t = ticks[k]
+            rise = 0.5 * accel * min(t, speed_m_per_s / accel) ** 2 + speed_m_per_s * max(t - speed_m_per_s / accel, 0)
+            read.append(newest)
+            q, k = plant.line.joints_at(z0 + rise), k + 1
+        plant.step(q)
+        newest = -plant.core.measured_wrench[0][2]
+    return np.abs(np.diff(read))
+
+
+def test_the_calibration_speed_keeps_a_servo_without_smoothing_from_shaking_the_sensor_into_a_lie() -> None:
+    """A member that is all dead time (20 ms, the family's edge) follows each command as a step: at tracking's
+    0.1 m/s the tool's inertia reads force steps past sensor_check.max_force_step_n (the lying-sensor check stopped
+    calibrate's rise on such a member); at calibration.max_speed_m_per_s well below it."""
+    import yaml
+
+    from auscult.robots import KNOWN_ROBOTS
+
+    data = yaml.safe_load(KNOWN_ROBOTS["ur5e"].read_text())
+    data["mjcf_file"] = str(KNOWN_ROBOTS["ur5e"].parent / data["mjcf_file"])
+    data["control"]["command_latency_s"] = 0.020
+    data["control"]["servo_model"].update(dead_time_s=0.020, form="first_order")
+    robot = RobotDescription.model_validate(data)
+    bound_n = LIMITS.sensor_check.max_force_step_n
+    assert wrist_steps_n(robot, LIMITS.tracking.max_speed_m_per_s, 500.0).max() > 2 * bound_n
+    assert wrist_steps_n(robot, LIMITS.calibration.max_speed_m_per_s, 500.0).max() < 0.75 * bound_n
+    assert LIMITS.calibration.max_speed_m_per_s <= LIMITS.tracking.max_speed_m_per_s
+
+
 def test_the_sensor_estimate_recovers_noise_and_drift() -> None:
     rng = np.random.default_rng(3)
     t = np.arange(0.0, 10.0, DT_S)
@@ -268,3 +312,15 @@ def test_a_lying_sensor_stop_in_the_servo_phase_says_what_it_most_likely_is():
     assert "servoj lookahead_time" in _hint("servo", int(Fault.SENSOR_LIE | Fault.SENSOR_STALE))
     assert _hint("patient", int(Fault.SENSOR_LIE)) == ""
     assert _hint("servo", int(Fault.FORCE_HARD)) == ""
+
+
+def test_a_servo_that_smooths_less_than_a_command_period_is_warned_of_at_that_rate():
+    """Seed 5's kind of arm (94 % dead time, 1.5 ms of smoothing) follows a 250 Hz stream's 4 ms steps: the report
+    warns, and would add the warning to a patient session's failure; the nominal 30 ms of smoothing gets none."""
+    from auscult.calibration.session import _servo_warnings
+
+    short = fitted(0.0233, 0.0218 / 0.0233, True, 0.819)
+    assert short.smoothing_s < 0.004
+    (warning,) = _servo_warnings(short, 250.0)
+    assert "less than a command period at 250 Hz" in warning and "lookahead_time" in warning
+    assert _servo_warnings(NOMINAL, 250.0) == _servo_warnings(NOMINAL, 500.0) == []

@@ -70,7 +70,7 @@ drift:                       # the hold budget against a drifting F/T reading (d
   still_s: 0.2               # the arm at rest for 200 ms (the driver's zeroing averages the sensor's last samples)
 
 calibration:                 # the calibration's excitation out of contact (docs/safety.md §17)
-  max_speed_m_per_s: 0.01    # approach's speed: on a servo with no smoothing the tool's shaking reads ≤ 3.7 N steps
+  max_speed_m_per_s: 0.01    # a servo of pure dead time shakes the tool into ≤ 3.6 N steps at it (19 N at 0.1 m/s)
   max_accel_m_per_s2: 2.0    # a 0.3 kg head's inertia reads 0.6 N, below approach.contact_detect_n's 1 N
 
 patient:                     # the envelope these limits are checked against

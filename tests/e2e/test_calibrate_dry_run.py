@@ -156,7 +156,7 @@ def test_calibrate_recovers_a_hidden_arm_sensor_and_patient_within_the_stated_bo
                                                                                        seed: int) -> None:
     member = hidden_member(seed)
     tmp_path, result = calibrated_until_not_stalled(tmp_path, member, seed, "--patient", "--sensor-seconds", "4",
-                                                    "--patient-seconds", "16")
+                                                    "--patient-seconds", "20")
     print(result.stdout)
     twin = json.loads((tmp_path / "twin.json").read_text())
     assert result.returncode == 0, result.stderr[-2000:]

@@ -100,16 +100,19 @@ def run_calibrate(req: CalibrateRequest) -> dict[str, Any]:
                  "not measure. No sensor bias is claimed (it needs a reference load)."),
         "robot": robot.name, "servo": member, "servo_fit": fit.as_dict(), "sensor": sensor.as_dict(),
         "sessions": {"arm": _session_facts(arm_summary)}}
-    report["warnings"] = _sensor_warnings(sensor, limits)
+    report["warnings"] = _servo_warnings(fit, rate) + _sensor_warnings(sensor, limits)
     if req.patient:
         told = workdir / "arm-calibrated.yaml"
         write_yaml(told, description, "the arm as this calibration's first session identified it: the patient "
                    "session's controller is told it")
         patient_program = CalibrationProgram(CalibrationPlan("patient", patient_s=req.patient_s), limits, rate)
         force = req.force_n if req.force_n is not None else _low_end_force_n()
-        summary = _session(req, str(told), patient_program, patient_program.longest_s(line.floor_m, line.top_m)
-                           + SESSION_MARGIN_S, rate,
-                           workdir / "patient", "-patient", force)
+        try:
+            summary = _session(req, str(told), patient_program, patient_program.longest_s(line.floor_m, line.top_m)
+                               + SESSION_MARGIN_S, rate, workdir / "patient", "-patient", force)
+        except ConfigError as failed:
+            # What the arm session found may be why the patient's failed: one line still, with that said.
+            raise ConfigError("; ".join([*failed.problems, *_servo_warnings(fit, rate)])) from None
         patient, patient_series = analyse_patient(patient_program, robot)
         series.update(patient_series)
         report["patient"] = patient.as_dict()
@@ -127,6 +130,17 @@ def run_calibrate(req: CalibrateRequest) -> dict[str, Any]:
                f"the other terms are {req.base_randomize}'s")
     write_report(paths, report, series)
     return report
+
+
+def _servo_warnings(fit, rate_hz: float) -> list[str]:
+    """A servo that smooths less than a command period follows the stream's steps: say what that does to the tool
+    (docs/deployment.md, "Calibrate, deploy, replay")."""
+    if fit.smoothing_s >= 1.0 / rate_hz:
+        return []
+    return [f"the servo smooths over only {1e3 * fit.smoothing_s:.1f} ms, less than a command period at "
+            f"{rate_hz:g} Hz: the arm follows each command as a step and the tool shakes (on the twin, tracking on "
+            "such a member at 250 Hz swung the true contact force by ±2 N); send at the driver's rate from a "
+            "real-time host, or lengthen servoj lookahead_time"]
 
 
 def _sensor_warnings(sensor, limits) -> list[str]:

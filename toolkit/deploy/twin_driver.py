@@ -270,7 +270,7 @@ class TwinDriver:
         self.report = TwinReport(realtime=realtime)
         self._q_cmd: np.ndarray | None = None
         """The command the servo is executing (the driver holds the last one for ever)."""
-        self._received: list[np.ndarray] = []
+        self._received: list[tuple[float, np.ndarray]] = []  # (arrival on the loop clock [s], q)
         """Commands taken this tick, not yet executed: a catch-up tick replays them across its physics steps."""
         self._last_received: np.ndarray | None = None
         self._last_seq: int | None = None
@@ -288,8 +288,10 @@ class TwinDriver:
         self._stop = False
         self._sim_t = 0.0
         # A real driver reports the joints late (docs/deployment.md, calibration): the twin publishes the joint state
-        # (and the TCP pose computed from it) of control.state_latency_s ago.
-        delay_steps = round(robot.control.state_latency_s / plant.dt_s)
+        # (and the TCP pose computed from it) of control.state_latency_s ago, interpolated between the two periods
+        # that bracket it (rounded to whole periods, 2.9 ms was reported as 2 ms: calibrate's error budget).
+        delay_steps = math.ceil(robot.control.state_latency_s / plant.dt_s - 1e-9)
+        self._older_weight = robot.control.state_latency_s / plant.dt_s - (delay_steps - 1) if delay_steps else 1.0
         self._joint_history: deque = deque([(plant.core.joint_positions_rad[0].copy(),
                                              plant.core.joint_velocities_rad_per_s[0].copy())] * (delay_steps + 1),
                                            maxlen=delay_steps + 1)
@@ -358,7 +360,7 @@ class TwinDriver:
     def run(self) -> TwinReport:
         ros_io.freeze_heap()  # a robot does not fall silent for a garbage collection (before its clock starts)
         service_thread = ros_io.ServiceThread(self.rclpy, self.io_node)
-        clock = ros_io.RosClock()
+        clock = self._clock = ros_io.RosClock()  # one origin for the ticks and the commands' arrival times
         dt = self.plant.dt_s
         slow_every = max(1, round(1.0 / (SLOW_RATE_HZ * dt)))
         trace_every = max(1, round(1.0 / (TRACE_RATE_HZ * dt)))
@@ -377,7 +379,7 @@ class TwinDriver:
                     k = int(clock.now() / dt)
                 self._take_commands(sim_t)
                 for step in range(steps):  # a late tick catches up, publishing every sample as the robot would
-                    self._next_command(steps - step)
+                    self._next_command((k - steps + step) * dt)
                     sim_t += dt
                     self._sim_t = sim_t
                     self._apply_faults(sim_t)
@@ -405,7 +407,7 @@ class TwinDriver:
             self.parent_pid, self.duration_s = None, sim_t + 3.0
 
     def _take_commands(self, sim_t: float) -> None:
-        for msg, _rx, seq in self.sub_cmd.take_numbered(self._clock):
+        for msg, rx, seq in self.sub_cmd.take_numbered(self._clock):
             q = np.asarray(msg.data, dtype=float)
             consecutive = seq is not None and self._last_seq is not None and seq == self._last_seq + 1
             self._last_seq = seq
@@ -420,19 +422,24 @@ class TwinDriver:
                     if step > self.report.max_command_step_rad:
                         self.report.max_command_step_rad, self.report.max_command_step_at_s = step, sim_t
             self._last_received = q if self.program_running else None
-            self._received.append(q)
+            self._received.append((rx, q))
             self.report.commands_received += 1
             self.report.last_command_s = sim_t
             if self.report.first_command_s is None:
                 self.report.first_command_s = sim_t
 
-    def _next_command(self, steps_left: int) -> None:
-        """Execute this tick's commands in order, spread over its remaining physics steps (all by the last): after a
-        stall of the twin the servo follows the stream it missed instead of jumping to its newest command."""
-        if self._received:
-            take = -(-len(self._received) // steps_left)
-            self._q_cmd = self._received[take - 1]
-            del self._received[:take]
+    def _next_command(self, period_start_s: float) -> None:
+        """The period starting at period_start_s (on the loop's clock) executes the newest command received by then,
+        as a controller's cycle sends what came before it: a command acts 0-2 ms after it arrived, and after a stall
+        of the twin its catch-up replays the stream it missed in the order and at the times it came. (Executing a
+        tick's commands from the period before it let each act before it arrived: the command path 1 ms shorter
+        than its member on average, which calibrate read as a shorter latency.)"""
+        arrived = 0
+        while arrived < len(self._received) and self._received[arrived][0] <= period_start_s:
+            arrived += 1
+        if arrived:
+            self._q_cmd = self._received[arrived - 1][1]
+            del self._received[:arrived]
 
     def _executed_command(self) -> np.ndarray:
         plant = self.plant
@@ -542,7 +549,9 @@ class TwinDriver:
         ros_io.stamp_now(joints.header.stamp)
         self._joint_history.append((plant.core.joint_positions_rad[0].copy(),
                                     plant.core.joint_velocities_rad_per_s[0].copy()))
-        q, qd = self._joint_history[0]
+        history, w = self._joint_history, self._older_weight
+        (q_old, qd_old), (q_new, qd_new) = history[0], history[min(1, len(history) - 1)]
+        q, qd = w * q_old + (1 - w) * q_new, w * qd_old + (1 - w) * qd_new
         joints.position = self._map.from_controller(self._names, q).tolist()
         joints.velocity = self._map.from_controller(self._names, qd).tolist()
         joints.effort = [0.0] * 6
