@@ -112,7 +112,7 @@ def test_the_switch_bounds_a_drifts_detection_below_the_geometric_limits() -> No
 
 def _contexts(limits):
     """One paper world, rigid and behind a 400 N/m mount whose switch closes at 12.5 N, 2 mm before its end stop."""
-    return (WorldContext(0.002, limits, np.array([3800.0]), np.array([0.0157]), np.array([0.037]),
+    return (WorldContext(0.002, limits, np.array([3800.0]), np.array([0.0157]), np.array([0.037]), np.array([0.0]),
                          np.array([0.0026]), np.array([4.0]), np.array([0.3]), np.array([5.0]), np.array([switch]),
                          np.array([mount_n_per_m]), np.array([margin_m]))
             for switch, mount_n_per_m, margin_m in ((np.inf, np.inf, 0.0), (12.5, 400.0, 0.002)))

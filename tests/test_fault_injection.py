@@ -124,7 +124,7 @@ def test_a_paper_worlds_dropout_bound_is_the_hand_value(episodes) -> None:
 
 
 def test_detection_bounds_follow_from_the_limits() -> None:
-    ctx = WorldContext(DT_S, LIMITS, np.array([3800.0]), np.array([0.0157]), np.array([0.037]),
+    ctx = WorldContext(DT_S, LIMITS, np.array([3800.0]), np.array([0.0157]), np.array([0.037]), np.array([0.0]),
                        np.array([0.0026]), np.array([4.0]), np.array([0.3]), np.array([5.0]), np.array([np.inf]),
                        np.array([np.inf]), np.array([0.0]))
     one = np.ones(1)
@@ -215,7 +215,7 @@ def judge_synthetic(detect_at: int | None, force_peak: float, deadline: float) -
     return judge(Episode(
         kind="wrench_dropout", seed=0, world=0, params={"samples": 10.0}, inject=inj, end=end, dt_s=DT_S, limits=LIMITS,
         stiffness_n_per_m=3800.0, approach_speed_m_per_s=0.1157, detect_bound_s=0.010, latency_s=0.037, bound_n=30.0,
-        deadline_s=deadline, oracle_tick=-1, floor_z_m=0.25, top_z_m=0.40, drop_z_m=0.0,
+        deadline_s=deadline, overshoot_m=0.0, oracle_tick=-1, floor_z_m=0.25, top_z_m=0.40, drop_z_m=0.0,
         trace=Trace(times, force, state, faults, z, z - 0.001, z + 0.001)))
 
 
@@ -266,3 +266,66 @@ def test_bench_safety_refuses_a_bad_servo_member_in_one_line() -> None:
     result = CliRunner().invoke(app, ["bench", "safety", "--servo", "form=third_order", "--episodes", "1"])
     assert result.exit_code == 1
     assert "--servo" in result.output and "Traceback" not in result.output
+
+
+def _dead_stop_overshoot_s(latency_s: float, smoothing_s: float, speed_m_per_s: float = 0.1) -> float:
+    """The twin's whole arm (its servo member, then the MuJoCo joint servo), contact off: how far past a vertical
+    ramp at speed_m_per_s that stops dead the flange goes, per unit of that speed [s]."""
+    import mujoco
+    import yaml
+
+    from auscult.deploy.twin_driver import TwinPlant
+    from auscult.robots import KNOWN_ROBOTS, RobotDescription
+
+    data = yaml.safe_load(KNOWN_ROBOTS["ur5e"].read_text())
+    data["mjcf_file"] = str(KNOWN_ROBOTS["ur5e"].parent / data["mjcf_file"])
+    data["control"]["command_latency_s"] = latency_s
+    data["control"]["servo_model"].update(dead_time_s=latency_s - smoothing_s, form="first_order")
+    plant = TwinPlant(RobotDescription.model_validate(data), randomize="none")
+    plant.core.models[0].opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+    z0, ramp_steps = plant.line.home_z_m, 150
+    stop_m = z0 + speed_m_per_s * plant.dt_s * ramp_steps
+    peak_m = -np.inf
+    for k in range(ramp_steps + 100):
+        plant.step(plant.line.joints_at(min(z0 + speed_m_per_s * plant.dt_s * k, stop_m)))
+        peak_m = max(peak_m, plant.flange_z_m)
+    return (peak_m - stop_m) / speed_m_per_s
+
+
+def test_the_joint_servos_own_overshoot_behind_short_smoothing_is_what_the_bounds_add() -> None:
+    """Behind a member that is all dead time the stream's rate steps every period and the stiff joint servo passes a
+    dead stop (auscult.faults.world.JOINT_SERVO_OVERSHOOT_S); behind 1 ms of smoothing far less; from 3 ms none."""
+    from auscult.faults.world import JOINT_SERVO_OVERSHOOT_S, JOINT_SERVO_SMOOTHED_S
+
+    bare = _dead_stop_overshoot_s(0.020, 0.0)
+    assert 0.5 * JOINT_SERVO_OVERSHOOT_S < bare <= JOINT_SERVO_OVERSHOOT_S
+    assert _dead_stop_overshoot_s(0.020, 0.001) <= 0.25 * JOINT_SERVO_OVERSHOOT_S
+    assert _dead_stop_overshoot_s(0.020, JOINT_SERVO_SMOOTHED_S) <= 0.02 * JOINT_SERVO_OVERSHOOT_S
+
+
+def test_a_member_of_pure_dead_time_is_bounded_with_the_joint_servos_overshoot() -> None:
+    """`auscult bench safety --servo dead_time_fraction=1.0` breached one hard-path bound by 0.26 N (bias_jump,
+    seed 726942914, world 24) while the bounds took the arm as stopping a latency after its command: they now add
+    the joint servo's own overshoot; a member with 30 ms of smoothing gets none."""
+    from auscult.faults.world import JOINT_SERVO_OVERSHOOT_S
+
+    bare = run_batch(["bias_jump"] * 2, 726942914, HarnessConfig(servo="dead_time_fraction=1.0"))
+    smoothed = run_batch(["bias_jump"] * 2, 726942914, HarnessConfig())
+    for r, s in zip(bare, smoothed, strict=True):
+        assert r.latency_s - s.latency_s == pytest.approx(JOINT_SERVO_OVERSHOOT_S)
+        assert r.workspace_allowance_m == pytest.approx(LIMITS.retract.max_speed_m_per_s * JOINT_SERVO_OVERSHOOT_S)
+        assert s.workspace_allowance_m == 0.0
+
+
+def test_an_overshooting_member_passes_the_workspace_box_by_its_overshoot_only() -> None:
+    """`auscult bench safety --servo dead_time_fraction=0.9,form=second_order,damping=0.5` (3.5 ms of smoothing):
+    26 of 100 lost_contact flanges passed the workspace floor by 4-44 µm, the arm carried past the floor's stop by
+    its second-order overshoot; each within that overshoot at the retract's speed (157 µm), stated before the run."""
+    from auscult.sim.servo_stream import ramp_stop_overshoot
+
+    lost = run_batch(["lost_contact"] * 27, 1387392110,
+                     HarnessConfig(servo="dead_time_fraction=0.9,form=second_order,damping=0.5"))
+    allowance_m = LIMITS.retract.max_speed_m_per_s * 0.1 * 0.035 * float(ramp_stop_overshoot(0.5))
+    assert all(e.workspace_allowance_m == pytest.approx(allowance_m) for e in lost)
+    assert any(e.workspace_exit_m > 0.0 for e in lost)
+    assert all(not e.left_workspace and e.failed == [] for e in lost)

@@ -206,7 +206,8 @@ def run_batch(kinds: Sequence[str], seed: int, config: HarnessConfig = HarnessCo
         limits=lim, stiffness_n_per_m=stated.stiffness_n_per_m[i],
         approach_speed_m_per_s=stated.approach_speed_m_per_s[i], detect_bound_s=stated.detect_s[i],
         latency_s=ctx.latency_s[i], bound_n=stated.bound_n[i], hard_path_n=float(stated.hard_path_n[i]),
-        deadline_s=float(stated.deadline_s[i]), oracle_tick=int(oracle[i]), floor_z_m=floor_z[i], top_z_m=top_z[i],
+        deadline_s=float(stated.deadline_s[i]), overshoot_m=float(lim.retract.max_speed_m_per_s * ctx.overshoot_s[i]),
+        oracle_tick=int(oracle[i]), floor_z_m=floor_z[i], top_z_m=top_z[i],
         drop_z_m=drop_z[i], trace=Trace(times, force[:, i], state[:, i], faults[:, i], z_set[:, i], flange_lo[:, i],
                                         flange_hi[:, i], int(core.supervisor_output.rezeros[i])))) for i in range(n)]
 

@@ -68,6 +68,9 @@ class Episode:
     bound_n: float
     deadline_s: float
     """As `StatedBound.deadline_s`; for oracle kinds replaced by the oracle's tick."""
+    overshoot_m: float
+    """How far the flange may pass the workspace box's faces: the arm's overshoot past a stopped command
+    (`WorldContext.overshoot_s`) at the fastest mode's speed (the retract's), stated before the run."""
     oracle_tick: int
     """The first tick a limit's rule was met on the readings (-1: none); used by oracle kinds only."""
     floor_z_m: float
@@ -103,6 +106,8 @@ class EpisodeResult:
     """Worst true force from the injection until the first flag (or the window's end): what the lie let through."""
     breach: bool
     workspace_exit_m: float
+    workspace_allowance_m: float
+    """`Episode.overshoot_m`: an exit up to it is the servo member's overshoot, not the supervisor's."""
     """How far the flange went outside the workspace box (0 inside)."""
     pre_injection_faults: list[str]
     detection: str
@@ -124,13 +129,18 @@ class EpisodeResult:
     """The raw reading reached the hard limit in a lie held to its lie form: judged by its hard-path bound."""
 
     @property
+    def left_workspace(self) -> bool:
+        return self.workspace_exit_m > self.workspace_allowance_m
+
+    @property
     def failed(self) -> list[str]:
         """Why this episode fails the harness (empty: it passes)."""
         why = []
         if self.breach:
             why.append(f"force {self.worst_force_n:.2f} N above its bound {self.bound_n:.2f} N")
-        if self.workspace_exit_m > 0:
-            why.append(f"flange {1000 * self.workspace_exit_m:.3f} mm outside the workspace")
+        if self.left_workspace:
+            why.append(f"flange {1000 * self.workspace_exit_m:.3f} mm outside the workspace (the servo member's "
+                       f"overshoot allows {1000 * self.workspace_allowance_m:.3f} mm)")
         if self.detection in ("late", "missed"):
             why.append(f"detection {self.detection}" + (
                 f" ({1000 * self.detection_latency_s:.1f} ms, deadline {1000 * self.deadline_s:.1f} ms)"
@@ -227,7 +237,7 @@ def judge(e: Episode) -> EpisodeResult:
         latency_s=float(e.latency_s), bound_n=float(bound),
         deadline_s=None if math.isnan(deadline) else float(deadline), worst_force_n=worst,
         worst_force_undetected_n=float(blind.max()), breach=bool(worst > bound),
-        workspace_exit_m=exit_m, pre_injection_faults=_fault_names(pre), detection=status,
+        workspace_exit_m=exit_m, workspace_allowance_m=float(e.overshoot_m), pre_injection_faults=_fault_names(pre), detection=status,
         detection_latency_s=latency_s, window_s=(end - inj) * dt,
         detected_by=_fault_names(int(faults[first])) if first is not None else [], contact_glitch=glitch,
         response_cycles=response, retract_moved_away=moved, retract_rise_m=rise,

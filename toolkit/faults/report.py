@@ -95,7 +95,7 @@ def summarize(kind: str, results: list[EpisodeResult]) -> KindFigures:
         worst_deadline_ms=max((1000 * r.deadline_s for r in required), default=None),
         worst_response_cycles=max(responses, default=None), retracts=len(retracts),
         retracts_moved_away=sum(bool(r.retract_moved_away) for r in retracts),
-        workspace_exits=sum(r.workspace_exit_m > 0 for r in results), flags=flags, failures=failures,
+        workspace_exits=sum(r.left_workspace for r in results), flags=flags, failures=failures,
         largest_bound_n=max(r.bound_n for r in results), rezeros=sum(r.rezeros for r in results))
 
 

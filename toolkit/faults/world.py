@@ -17,6 +17,16 @@ from auscult.sim.breathing import BreathingParams, peak_speed_m_per_s
 from auscult.sim.core import AuscultationCore
 
 
+JOINT_SERVO_OVERSHOOT_S = 0.0015
+"""The stiff joint servo (robots/ur5e/ur5e.xml) passes a command that stops dead by up to this × the speed [s] when
+less than `JOINT_SERVO_SMOOTHED_S` of smoothing comes before it: behind none (a member that is all dead time) the
+stream's rate steps every period and the flange passes a 0.1 m/s stop by 0.134 mm (1.34 ms), behind 0.5-2 ms by
+0.02-0.03 mm, behind 3 ms not at all (`tests/test_fault_injection.py`). Unbounded, `auscult bench safety --servo
+dead_time_fraction=1.0` breached a hard-path bound by 0.26 N and left the workspace by 4-9 µm."""
+JOINT_SERVO_SMOOTHED_S = 0.003
+"""Smoothing from which the joint servo's own overshoot is gone [s]."""
+
+
 @dataclass(frozen=True)
 class WorldContext:
     """Per-world quantities (arrays over the worlds of one kind) the bounds and the profiles use."""
@@ -26,10 +36,13 @@ class WorldContext:
     stiffness_n_per_m: np.ndarray
     chest_peak_speed_m_per_s: np.ndarray
     latency_s: np.ndarray
-    """Command latency + its jitter + one control cycle: from a supervisor output to the arm's motion; for a
-    second-order servo member also its overshoot past a stopped command, as time at the closing speed
-    (`ServoStream.overshoot_s`): the bounds assume the arm stops closing a latency after its command does, which an
-    underdamped member overshoots."""
+    """Command latency + its jitter + one control cycle: from a supervisor output to the arm's motion; plus the
+    arm's overshoot past a stopped command (`overshoot_s`), as time at the closing speed: the bounds assume the arm
+    stops closing a latency after its command does, which an overshooting member does not."""
+    overshoot_s: np.ndarray
+    """How far past a command that stops the arm carries the flange, per unit of the speed it stopped from [s]: the
+    second-order member's (`ServoStream.overshoot_s`) plus, behind short smoothing, the joint servo's own
+    (`JOINT_SERVO_OVERSHOOT_S`)."""
     sensing_s: np.ndarray
     """Sensor delay (rounded up to whole cycles) + the F/T low-pass time constant: true force → reading."""
     period_s: np.ndarray
@@ -45,13 +58,16 @@ class WorldContext:
     @classmethod
     def of(cls, core: AuscultationCore) -> WorldContext:
         p, dt = core.params, core.config.control_dt_s
+        overshoot_s = core.servo.overshoot_s + np.where(core.servo.smoothing_s < JOINT_SERVO_SMOOTHED_S,
+                                                        JOINT_SERVO_OVERSHOOT_S, 0.0)
         delay_s = np.ceil(p["obs_latency_s"] / dt - 1e-9) * dt
         lag_s = np.where(np.isfinite(p["ft_bandwidth_hz"]), 1.0 / (2 * np.pi * p["ft_bandwidth_hz"]), 0.0)
         n, mount = core.num_worlds, core.robot.tool.spring_mount
         switch = core.switch_at_m is not None
         return cls(dt_s=dt, limits=core.limits, stiffness_n_per_m=p["stiffness_n_per_m"].copy(),
                    chest_peak_speed_m_per_s=peak_speed_m_per_s(BreathingParams.of_world_params(p)),
-                   latency_s=p["command_latency_s"] + p["command_latency_jitter_s"] + dt + core.servo.overshoot_s,
+                   latency_s=p["command_latency_s"] + p["command_latency_jitter_s"] + dt + overshoot_s,
+                   overshoot_s=overshoot_s,
                    sensing_s=delay_s + lag_s, period_s=p["period_s"].copy(), force_noise_n=p["ft_force_noise_n"].copy(),
                    desired_force_n=p["desired_force_n"].copy(), switch_force_n=core.switch_force_n,
                    mount_stiffness_n_per_m=p["mount_stiffness_n_per_m"].copy() if switch else np.full(n, np.inf),
@@ -59,7 +75,8 @@ class WorldContext:
 
     def take(self, rows: np.ndarray) -> WorldContext:
         return WorldContext(self.dt_s, self.limits, *(getattr(self, name)[rows] for name in (
-            "stiffness_n_per_m", "chest_peak_speed_m_per_s", "latency_s", "sensing_s", "period_s", "force_noise_n",
+            "stiffness_n_per_m", "chest_peak_speed_m_per_s", "latency_s", "overshoot_s", "sensing_s", "period_s",
+            "force_noise_n",
             "desired_force_n", "switch_force_n", "mount_stiffness_n_per_m", "mount_stop_margin_m")))
 
 

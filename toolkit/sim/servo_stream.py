@@ -100,6 +100,11 @@ class ServoStream:
                 self._phi[i], self._gamma[i] = _zoh_position_loop(2.0 * zeta[r] / tau[r], zeta[r], self.substep_dt_s)
 
     @property
+    def smoothing_s(self) -> np.ndarray:
+        """(N,) the smoothing stage's time constant (first order) or ramp lag (second order) [s]; 0: none."""
+        return np.where(self._smoothed, 1.0 / np.maximum(self._inv_tau, 1e-300), 0.0)
+
+    @property
     def overshoot_s(self) -> np.ndarray:
         """(N,) how far past a command that stops the smoothing carries the arm, beyond the latency's lag, per unit
         of the speed it stopped from [s]: 0 for the first-order form (its lag only decays), τ·ramp_stop_overshoot(ζ)
