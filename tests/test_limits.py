@@ -101,6 +101,9 @@ def test_unknown_robot_has_no_shipped_limits() -> None:
         ({"calibration__max_accel_m_per_s2": 6.0}, "calibration.max_accel_m_per_s2",
          "exceeds tracking.max_accel_m_per_s2"),
         ({"calibration__max_accel_m_per_s2": 0.0}, "calibration.max_accel_m_per_s2", "greater than 0"),
+        ({"calibration__max_speed_m_per_s": 0.2}, "calibration.max_speed_m_per_s",
+         "exceeds tracking.max_speed_m_per_s"),
+        ({"calibration__max_speed_m_per_s": -0.01}, "calibration.max_speed_m_per_s", "greater than 0"),
         (
             {"retract__max_speed_m_per_s": 0.12},
             "retract.max_speed_m_per_s",
