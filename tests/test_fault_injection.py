@@ -141,15 +141,17 @@ def test_detection_bounds_follow_from_the_limits() -> None:
         57.0 / 3 + 4.0 + leave)
     # A slow one is stopped by the hold budget: 3 N / 0.1 N/s = 30 s after the last zeroing, then the same leave.
     assert KINDS["slow_drift"].detection_bound_s({"rate_n_per_s": 0.1 * one}, ctx)[0] == pytest.approx(30.0 + leave)
+    # The reading lags the true force by the sensing delay, at k × the worst closing speed.
+    lag_n = 3800.0 * (LIMITS.tracking.max_speed_m_per_s + 0.0157) * 0.0026
     bound = KINDS["slow_drift"].stated_bound({"rate_n_per_s": 0.1 * one}, ctx).bound_n[0]
-    assert bound == pytest.approx(15.0 + 3 * 0.3 + 0.1 * (30.0 + leave))
-    assert bound <= 20.0
-    # A bias jump the innovation test may miss is held to the lie form (hard + 3σ + bias); one it must see, to the
-    # first form.
+    assert bound == pytest.approx(15.0 + 3 * 0.3 + 0.1 * (30.0 + leave) + lag_n)
+    assert bound < 25.0  # the UR's own force tolerance (docs/safety.md §16)
+    # A bias jump the innovation test may miss is held to the lie form (hard + 3σ + bias + the lag); one it must see,
+    # to the first form.
     jump = KINDS["bias_jump"]
     small, large = ({"bias_n": b * one} for b in (3.0, 18.0))
     assert jump.threshold_n(ctx)[0] > 3.0 and jump.threshold_n(ctx)[0] < 18.0
-    assert jump.stated_bound(small, ctx).bound_n[0] == pytest.approx(15.0 + 3 * 0.3 + 3.0)
+    assert jump.stated_bound(small, ctx).bound_n[0] == pytest.approx(15.0 + 3 * 0.3 + 3.0 + lag_n)
     # Should its reading reach the hard limit after all: the hard limit's path (sensing, debounce, latency) + 3σ + bias.
     hard_path = force_bound_n(15.0, 3800.0, LIMITS.tracking.max_speed_m_per_s + 0.0157, 0.0026 + 2 * DT_S, 0.037)
     assert jump.stated_bound(small, ctx).hard_path_n[0] == pytest.approx(hard_path + 3 * 0.3 + 3.0)

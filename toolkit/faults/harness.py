@@ -209,7 +209,8 @@ def run_batch(kinds: Sequence[str], seed: int, config: HarnessConfig = HarnessCo
         deadline_s=float(stated.deadline_s[i]), overshoot_m=float(lim.retract.max_speed_m_per_s * ctx.overshoot_s[i]),
         oracle_tick=int(oracle[i]), floor_z_m=floor_z[i], top_z_m=top_z[i],
         drop_z_m=drop_z[i], trace=Trace(times, force[:, i], state[:, i], faults[:, i], z_set[:, i], flange_lo[:, i],
-                                        flange_hi[:, i], int(core.supervisor_output.rezeros[i])))) for i in range(n)]
+                                        flange_hi[:, i], int(core.supervisor_output.rezeros[i]), raw_seen[:, i])))
+            for i in range(n)]
 
 
 def run_kind(kind: str, episodes: int, seed: int = 0, config: HarnessConfig = HarnessConfig(),

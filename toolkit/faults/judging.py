@@ -45,6 +45,8 @@ class Trace:
     """Lowest and highest true flange height over the step's physics substeps."""
     rezeros: int = 0
     """Re-zero cycles whose zeroing was done in the episode (docs/safety.md §16)."""
+    raw_n: np.ndarray | None = None
+    """The raw pressing force the supervisor read at each tick (None: not recorded)."""
 
 
 @dataclass(frozen=True)
@@ -209,7 +211,10 @@ def judge(e: Episode) -> EpisodeResult:
         deadline = (e.oracle_tick - inj) * dt if e.oracle_tick >= 0 else np.nan
     latency_s = (detect - inj) * dt if detect is not None else None
     status = _detection_status(pre, deadline, detect, latency_s, (end - inj) * dt)
-    hard_path = not math.isnan(e.hard_path_n) and bool(np.bitwise_or.reduce(faults[inj:end + 1]) & Fault.FORCE_HARD)
+    # The hard path holds once the reading reached the hard limit, whether or not it stayed for the debounce.
+    reached = tr.raw_n is not None and bool(np.nanmax(tr.raw_n[window], initial=-np.inf) >= lim.force.hard_limit_n)
+    hard_path = not math.isnan(e.hard_path_n) and (
+        reached or bool(np.bitwise_or.reduce(faults[inj:end + 1]) & Fault.FORCE_HARD))
     bound = e.hard_path_n if hard_path else e.bound_n
 
     blind = force[inj:(detect if detect is not None else end) + 1]

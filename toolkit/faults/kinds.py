@@ -332,10 +332,11 @@ class BiasJump(FaultKind):
     def stated_bound(self, p, ctx):
         """A jump the innovation test is guaranteed to see is held to the first form (seen in its first sample, then
         the response); a smaller one may go unseen, and then the lie form holds while the raw reading stays below the
-        hard limit: F_true ≤ hard + 3σ + bias, until the hold budget's zeroing removes the bias (docs/safety.md §16).
+        hard limit: F_true ≤ hard + 3σ + bias + the reading's lag (`reading_lag_n`), until the hold budget's zeroing
+        removes the bias (docs/safety.md §16).
         Should the reading reach the hard limit after all, the hard limit's path applies with the bias on top."""
         stated = super().stated_bound(p, ctx)
-        lie_n = ctx.limits.force.hard_limit_n + 3.0 * ctx.force_noise_n + p["bias_n"]
+        lie_n = ctx.limits.force.hard_limit_n + 3.0 * ctx.force_noise_n + p["bias_n"] + reading_lag_n(ctx)
         unseen = p["bias_n"] < self.threshold_n(ctx)
         return StatedBound(stated.stiffness_n_per_m, stated.approach_speed_m_per_s, stated.detect_s,
                            np.where(unseen, np.minimum(lie_n, stated.bound_n), stated.bound_n), stated.deadline_s,
@@ -399,14 +400,15 @@ class BiasDrift(FaultKind):
 
     def stated_bound(self, p, ctx):
         """The drift form (docs/safety.md §16): while the raw reading stays below the hard limit, the true force
-        exceeds it by the drift gathered since the last zeroing and the noise (3σ), so F_true ≤ hard + 3σ + rate·t,
+        exceeds it by the drift gathered since the last zeroing, the noise (3σ) and the reading's lag, so
+        F_true ≤ hard + 3σ + rate·t + lag,
         t = `detection_bound_s`; should the reading reach the hard limit, the hard limit's path with the lie on top
         (`hard_path_n`). With a mounted switch the smaller of each and the switch's bound."""
         lim = ctx.limits
         k = ctx.stiffness_n_per_m
         v = lim.tracking.max_speed_m_per_s + ctx.chest_peak_speed_m_per_s
         t = self.detection_bound_s(p, ctx)
-        lie_n = 3.0 * ctx.force_noise_n + p["rate_n_per_s"] * t
+        lie_n = 3.0 * ctx.force_noise_n + p["rate_n_per_s"] * t + reading_lag_n(ctx)
         switch_n = switch_bound_n(ctx, lim.tracking.max_speed_m_per_s)
         return StatedBound(k, v, t, np.minimum(lim.force.hard_limit_n + lie_n, switch_n),
                            self.detection_deadline_s(p, ctx), np.minimum(hard_path_n(ctx) + lie_n, switch_n))
@@ -431,6 +433,16 @@ def geometry_s(ctx: WorldContext, rate_n_per_s: np.ndarray) -> np.ndarray:
     check, k_min = ctx.limits.sensor_check, ctx.limits.patient.min_stiffness_n_per_m
     grow_s = 2 * check.geometry_tolerance_n * ctx.stiffness_n_per_m / (k_min * rate_n_per_s)
     return check.geometry_settle_s + 2 * check.geometry_window_s + grow_s + check.geometry_block_s
+
+
+def reading_lag_n(ctx: WorldContext) -> np.ndarray:
+    """How far the true force can run ahead of the reading that shows it [N]: the reading is a sensing delay (and the
+    F/T low-pass) late, and the force changes at most at k × the worst closing speed. A lie form holds the reading
+    below the hard limit, so the true force may pass hard + lie by this much: on a servo member of pure dead time the
+    tool's shaking in contact moves the true force that fast (`auscult bench safety --servo dead_time_fraction=1.0`,
+    bias_jump: 0.26 N past a lie form without it)."""
+    v = ctx.limits.tracking.max_speed_m_per_s + ctx.chest_peak_speed_m_per_s
+    return ctx.stiffness_n_per_m * v * ctx.sensing_s
 
 
 def hard_path_n(ctx: WorldContext) -> np.ndarray:

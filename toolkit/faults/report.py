@@ -109,7 +109,7 @@ def format_safety_benchmark(bench: SafetyBenchmark) -> str:
         f"'{bench.randomize}', {'spring mount with end-of-travel switch' if bench.spring_mount else 'rigid tool'}, "
         f"{bench.threads} threads, {bench.seconds:.0f} s",
         "bound per episode, stated before it runs: F_true ≤ hard + k·v·(t_detect + latency); for drifts the drift "
-        "form hard + 3σ + rate·t (docs/safety.md §16)",
+        "form hard + 3σ + rate·t + k·v·t_sense (docs/safety.md §16)",
         "",
         f"{'kind':<18} {'eps':>4} {'breach':>6} {'worst F':>8} {'min bnd':>8} {'max bnd':>8} {'F blind':>8} "
         f"{'>hard':>5} {'rezero':>6} "
