@@ -3,6 +3,8 @@ formula by hand, the realisable profiles, and the judging of synthetic episodes 
 
 from __future__ import annotations
 
+import dataclasses
+
 import json
 import math
 
@@ -221,6 +223,33 @@ def judge_synthetic(detect_at: int | None, force_peak: float, deadline: float) -
         trace=Trace(times, force, state, faults, z, z - 0.001, z + 0.001)))
 
 
+def test_a_lie_whose_raw_reading_touched_the_hard_limit_is_judged_by_its_hard_path() -> None:
+    """The lie form holds only while the raw reading stays below the hard limit: one sample at it, shorter than the
+    debounce (no FORCE_HARD), already puts the episode on its hard path; without the raw record, the flag decides."""
+    steps, inj = 200, 50
+    times = np.arange(steps) * DT_S
+    force = np.full(steps, 20.0)
+    raw = np.full(steps, 14.0)
+    z = np.full(steps, 0.30)
+    trace = Trace(times, force, np.full(steps, State.TRACK, dtype=np.int8), np.zeros(steps, dtype=np.int64), z,
+                  z - 0.001, z + 0.001, 0, raw)
+
+    def judged(raw_n):
+        return judge(Episode(
+            kind="bias_jump", seed=0, world=0, params={"bias_n": 4.0}, inject=inj, end=steps - 1, dt_s=DT_S,
+            limits=LIMITS, stiffness_n_per_m=3800.0, approach_speed_m_per_s=0.1157, detect_bound_s=0.002,
+            latency_s=0.037, bound_n=19.9, deadline_s=float("nan"), overshoot_m=0.0, oracle_tick=-1, floor_z_m=0.25,
+            top_z_m=0.40, drop_z_m=0.0, trace=dataclasses.replace(trace, raw_n=raw_n), hard_path_n=35.0))
+
+    below = judged(raw)
+    assert not below.hard_path and below.breach and below.bound_n == 19.9
+    touched = raw.copy()
+    touched[120] = LIMITS.force.hard_limit_n
+    at = judged(touched)
+    assert at.hard_path and not at.breach and at.bound_n == 35.0
+    assert not judged(None).hard_path
+
+
 def test_the_judge_flags_late_and_missed_detections_and_breaches() -> None:
     ok = judge_synthetic(55, 10.0, 0.010)
     assert ok.detection == "detected" and ok.detection_latency_s == pytest.approx(0.010) and ok.failed == []
@@ -306,9 +335,10 @@ def test_the_joint_servos_own_overshoot_behind_short_smoothing_is_what_the_bound
 
 
 def test_a_member_of_pure_dead_time_is_bounded_with_the_joint_servos_overshoot() -> None:
-    """`auscult bench safety --servo dead_time_fraction=1.0` breached one hard-path bound by 0.26 N (bias_jump,
-    seed 726942914, world 24) while the bounds took the arm as stopping a latency after its command: they now add
-    the joint servo's own overshoot; a member with 30 ms of smoothing gets none."""
+    """Behind a member that is all dead time the bounds take the arm as stopping a latency plus the joint servo's own
+    overshoot after its command, and the workspace allows that overshoot at the retract's speed (`auscult bench
+    safety --servo dead_time_fraction=1.0` judged flanges 4-9 µm below the floor as exits); a member with 30 ms of
+    smoothing gets neither."""
     from auscult.faults.world import JOINT_SERVO_OVERSHOOT_S
 
     bare = run_batch(["bias_jump"] * 2, 726942914, HarnessConfig(servo="dead_time_fraction=1.0"))

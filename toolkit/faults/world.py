@@ -21,8 +21,8 @@ JOINT_SERVO_OVERSHOOT_S = 0.0015
 """The stiff joint servo (robots/ur5e/ur5e.xml) passes a command that stops dead by up to this × the speed [s] when
 less than `JOINT_SERVO_SMOOTHED_S` of smoothing comes before it: behind none (a member that is all dead time) the
 stream's rate steps every period and the flange passes a 0.1 m/s stop by 0.134 mm (1.34 ms), behind 0.5-2 ms by
-0.02-0.03 mm, behind 3 ms not at all (`tests/test_fault_injection.py`). Unbounded, `auscult bench safety --servo
-dead_time_fraction=1.0` breached a hard-path bound by 0.26 N and left the workspace by 4-9 µm."""
+0.02-0.03 mm, behind 3 ms not at all (`tests/test_fault_injection.py`). Uncounted, `auscult bench safety --servo
+dead_time_fraction=1.0` judged three lost_contact flanges 4-9 µm below the workspace floor as exits."""
 JOINT_SERVO_SMOOTHED_S = 0.003
 """Smoothing from which the joint servo's own overshoot is gone [s]."""
 
