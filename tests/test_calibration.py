@@ -21,7 +21,7 @@ from auscult.randomization import RandomizationConfig
 from auscult.robots import RobotDescription, load_robot
 from auscult.safety.limits import load_safety_limits, shipped_limits_path
 from auscult.sim.servo_stream import ServoStream
-from test_servo_member import one_member_bundle
+from test_servo_member import member_description, one_member_bundle
 
 DT_S = 0.002
 LIMITS = load_safety_limits(shipped_limits_path("ur5e"))
@@ -159,15 +159,7 @@ def test_the_calibration_speed_keeps_a_servo_without_smoothing_from_shaking_the_
     """A member that is all dead time (20 ms, the family's edge) follows each command as a step: at tracking's
     0.1 m/s the tool's inertia reads force steps past sensor_check.max_force_step_n (the lying-sensor check stopped
     calibrate's rise on such a member); at calibration.max_speed_m_per_s well below it."""
-    import yaml
-
-    from auscult.robots import KNOWN_ROBOTS
-
-    data = yaml.safe_load(KNOWN_ROBOTS["ur5e"].read_text())
-    data["mjcf_file"] = str(KNOWN_ROBOTS["ur5e"].parent / data["mjcf_file"])
-    data["control"]["command_latency_s"] = 0.020
-    data["control"]["servo_model"].update(dead_time_s=0.020, form="first_order")
-    robot = RobotDescription.model_validate(data)
+    robot = member_description(0.020, 0.020)
     bound_n = LIMITS.sensor_check.max_force_step_n
     assert wrist_steps_n(robot, LIMITS.tracking.max_speed_m_per_s, 500.0).max() > 2 * bound_n
     assert wrist_steps_n(robot, LIMITS.calibration.max_speed_m_per_s, 500.0).max() < 0.75 * bound_n

@@ -303,16 +303,11 @@ def _dead_stop_overshoot_s(latency_s: float, smoothing_s: float, speed_m_per_s: 
     """The twin's whole arm (its servo member, then the MuJoCo joint servo), contact off: how far past a vertical
     ramp at speed_m_per_s that stops dead the flange goes, per unit of that speed [s]."""
     import mujoco
-    import yaml
+    from test_servo_member import member_description
 
     from auscult.deploy.twin_driver import TwinPlant
-    from auscult.robots import KNOWN_ROBOTS, RobotDescription
 
-    data = yaml.safe_load(KNOWN_ROBOTS["ur5e"].read_text())
-    data["mjcf_file"] = str(KNOWN_ROBOTS["ur5e"].parent / data["mjcf_file"])
-    data["control"]["command_latency_s"] = latency_s
-    data["control"]["servo_model"].update(dead_time_s=latency_s - smoothing_s, form="first_order")
-    plant = TwinPlant(RobotDescription.model_validate(data), randomize="none")
+    plant = TwinPlant(member_description(latency_s, latency_s - smoothing_s), randomize="none")
     plant.core.models[0].opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
     z0, ramp_steps = plant.line.home_z_m, 150
     stop_m = z0 + speed_m_per_s * plant.dt_s * ramp_steps

@@ -29,6 +29,19 @@ def test_the_shipped_description_states_the_nominal_member_for_its_servoj_settin
                                              "servo_second_order_share": 0.0, "servo_damping_ratio": 0.7}
 
 
+def member_description(latency_s: float, dead_time_s: float, form: str = "first_order", damping_ratio: float = 0.7):
+    """The shipped UR5e description with this command latency and servo member (in memory, its MJCF absolute)."""
+    import yaml
+
+    from auscult.robots import RobotDescription
+
+    data = yaml.safe_load(SHIPPED)
+    data["mjcf_file"] = str(KNOWN_ROBOTS["ur5e"].parent / data["mjcf_file"])
+    data["control"]["command_latency_s"] = latency_s
+    data["control"]["servo_model"].update(dead_time_s=dead_time_s, form=form, damping_ratio=damping_ratio)
+    return RobotDescription.model_validate(data)
+
+
 def _robot_file(tmp_path, old: str, new: str):
     path = tmp_path / "robot.yaml"
     text = SHIPPED.replace("mjcf_file: ur5e.xml", f"mjcf_file: {KNOWN_ROBOTS['ur5e'].parent / 'ur5e.xml'}")

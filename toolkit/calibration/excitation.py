@@ -55,7 +55,7 @@ class ExcitationPath:
         half = 0.5 * (top_m - floor_m) - MARGIN_M
         step = 0.5 * half
         rise_m = max(floor_m - start_m, 0.0)
-        lift = rise_m / max_speed_m_per_s + max_speed_m_per_s / max_accel_m_per_s2 + LIFT_MARGIN_S if rise_m else 0.0
+        lift = _lift_s(rise_m, max_speed_m_per_s, max_accel_m_per_s2) if rise_m else 0.0
         begin, centre = max(start_m, floor_m), 0.5 * (top_m + floor_m)
         move = max(MIN_MOVE_S, _ramp_s(abs(centre - begin), speed, accel))
         return cls(begin, lift, move, centre, step, _ramp_s(2 * step, speed, accel), speed, accel, half)
@@ -64,10 +64,7 @@ class ExcitationPath:
     def longest_s(cls, floor_m: float, top_m: float, *limits: float) -> float:
         """An upper bound on any path's `still_from_s` within the workspace [floor_m, top_m] under `limits` (as
         `plan`'s): its band at the widest, after a rise across the whole workspace."""
-        path = cls.plan(floor_m, floor_m, top_m, *limits)
-        max_speed_m_per_s, max_accel_m_per_s2 = limits[:2]
-        rise_s = (top_m - floor_m) / max_speed_m_per_s + max_speed_m_per_s / max_accel_m_per_s2 + LIFT_MARGIN_S
-        return path.still_from_s + rise_s
+        return cls.plan(floor_m, floor_m, top_m, *limits).still_from_s + _lift_s(top_m - floor_m, *limits[:2])
 
     @property
     def _steps_s(self) -> float:
@@ -116,6 +113,11 @@ class ExcitationPath:
 
     def sample(self, t_s: np.ndarray) -> np.ndarray:
         return np.array([self.z_m(float(t)) for t in t_s])
+
+
+def _lift_s(rise_m: float, speed_m_per_s: float, accel_m_per_s2: float) -> float:
+    """The supervisor's rise over rise_m at the full limits, and a margin for its jerk ramps."""
+    return rise_m / speed_m_per_s + speed_m_per_s / accel_m_per_s2 + LIFT_MARGIN_S
 
 
 def _ramp_s(distance_m: float, speed_m_per_s: float, accel_m_per_s2: float) -> float:
