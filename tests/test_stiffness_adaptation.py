@@ -55,3 +55,16 @@ def test_a_soft_patient_the_fixed_stiffness_rings_on_is_held_with_the_adaptation
     assert fixed["ended_by_supervisor"]
     assert not adapted["ended_by_supervisor"], adapted["faults"]
     assert adapted["within_band_pct"] >= 95.0
+
+
+def test_a_fast_deep_breath_leaking_through_the_band_is_not_believed():
+    """A 2 s ±15 mm breath followed 60 ms late moves the band-passed flange 0.5–0.9 mm with the force all but still in
+    the band (traced on `wide`: believed, the fit read a 3800 N/m chest as 600 N/m and the loop it scheduled hit the
+    hard limit). It never swings from one side to the other twice within a band period, so nothing is believed."""
+    rng = np.random.default_rng(2)
+    t = np.arange(0.0, 8.0, DT_S)
+    breath = lambda s: 0.015 * np.sin(2 * np.pi * s / 2.0)  # noqa: E731
+    height = breath(t - 0.06) - 5.0 / 3800.0
+    force = 3800.0 * (breath(t) - height) + rng.normal(0.0, 0.3, t.size)
+    assert np.isnan(_run_fit(height, force)).all()
+

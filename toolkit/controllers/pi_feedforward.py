@@ -178,18 +178,40 @@ class StiffnessFit:
         self._height, self._force = _BandPass(n, dt_s), _BandPass(n, dt_s)
         self._sxx, self._sxy = np.zeros(n), np.zeros(n)
         self._touched = np.zeros(n, dtype=bool)  # the contact onset was seen
+        self._dt_s, self._hysteresis_m = dt_s, 0.5 * motion_m
+        self._since_onset_s = np.zeros(n)
+        self._side = np.zeros(n)  # +1 / −1: which side of ± the hysteresis the band-passed motion was last on
+        self._turns_s = np.full((2, n), -np.inf)  # when it last changed side, and the time before
 
     def reset(self, mask: np.ndarray) -> None:
         self._height.reset(mask)
         self._force.reset(mask)
         self._sxx[mask] = self._sxy[mask] = 0.0
         self._touched[mask] = False
+        self._restart_turns(mask)
+
+    def _restart_turns(self, mask: np.ndarray) -> None:
+        self._since_onset_s[mask] = 0.0
+        self._side[mask] = 0.0
+        self._turns_s[:, mask] = -np.inf
+
+    def _ringing(self, x: np.ndarray) -> np.ndarray:
+        """Whether the band's motion swung from one side to the other twice within one period of the band's lower
+        edge: a ring does, a fast deep breath leaking through the edge does not (a 2 s ±15 mm breath leaks 0.5–0.9 mm,
+        and a fit believed on it read a 3800 N/m chest as 600 N/m)."""
+        self._since_onset_s = self._since_onset_s + self._dt_s
+        side = np.where(x > self._hysteresis_m, 1.0, np.where(x < -self._hysteresis_m, -1.0, self._side))
+        turned = (side != self._side) & (self._side != 0)
+        self._turns_s = np.where(turned, np.stack([self._turns_s[1], self._since_onset_s]), self._turns_s)
+        self._side = side
+        return self._since_onset_s - self._turns_s[0] < 1.0 / ADAPTATION_BAND_HZ[0]
 
     def __call__(self, height_m: np.ndarray, force_n: np.ndarray, desired_n: np.ndarray) -> np.ndarray:
         onset = ~self._touched & (force_n > ADAPTATION_ONSET_SHARE * desired_n)
         if onset.any():
             self._height.reset(onset)
             self._force.reset(onset)
+            self._restart_turns(onset)
             self._touched |= onset
         x, y = self._height(height_m), self._force(force_n)
         # From the onset on, at once: the band-pass starts there at rest, and the ring a fixed k̂ starts on a soft
@@ -197,7 +219,7 @@ class StiffnessFit:
         fitting = self._touched
         self._sxx = np.where(fitting, self._keep * self._sxx + (1 - self._keep) * x * x, self._sxx)
         self._sxy = np.where(fitting, self._keep * self._sxy + (1 - self._keep) * x * y, self._sxy)
-        excited = self._sxx > self._motion_sq
+        excited = (self._sxx > self._motion_sq) & self._ringing(x)
         return np.where(excited, -self._sxy / np.where(excited, self._sxx, 1.0), np.nan)
 
 
