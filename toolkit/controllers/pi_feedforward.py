@@ -28,7 +28,9 @@ own excitation. In a band above the breath (1.5–8 Hz, both the flange height a
 still, so there F ≈ −k·P_z, and an exponentially forgotten least-squares fit of the two gives k. It is
 fitted from the contact onset and believed only while the band-passed motion exceeds `adaptation_motion_m` RMS (the
 breath's motion entering the band as the band-pass starts at the onset moves the flange with no force change and
-biases k towards 0: believed, it turned quiet mostly-dead-time members into rings), and held otherwise; k̂_s follows
+biases k towards 0: believed, it turned quiet mostly-dead-time members into rings) and only while that motion swings
+from one side to the other twice within a period of the band's lower edge (a fast deep breath leaks through the edge
+as a slow swing, with the force all but still), and held otherwise; k̂_s follows
 it within [¼, 2½] × k̂. While the loop tracks quietly nothing changes; a ring on a soft patient drives k̂_s to the patient's k,
 where the extrapolator no longer sees its own motion.
 """
