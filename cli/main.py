@@ -102,7 +102,8 @@ def train(
         help="Training config YAML (default: the shipped default.yaml).")] = None,
     num_envs: Annotated[int | None, typer.Option(help="Parallel worlds (default: the config's).")] = None,
     iterations: Annotated[int | None, typer.Option(
-        help="PPO iterations (default: the config's max_iterations; with --resume: up to it).")] = None,
+        help="PPO iterations (default: the config's max_iterations; with --resume: this many more, by default up "
+             "to max_iterations).")] = None,
     seed: Annotated[int | None, typer.Option(help="Seed (default: the config's).")] = None,
     run_dir: Annotated[Path | None, typer.Option(
         help="New run directory (default: runs/<timestamp>-<randomize>).")] = None,

@@ -4,7 +4,7 @@
 # after every update (`actor.output_decay`, auscult.training.anchor), and the displacement the correction puts into the arm leaking
 # back over 1 s (`residual.leak_s`, auscult.action_filter.CorrectionLeak), so that it cannot hold a force offset.
 # Its base extrapolates 0.7 of the fitted curvature (`curvature_share`). Seeds 0, 1, 2 held every `servo` cell
-# >= 98.3 % in both modes and `sensitivity` >= 95.1 %; the paper grid at 93.7 / 97.3 / 100.0 %; `wide` 20.7 %
+# >= 98.3 % in both modes and `sensitivity` >= 95.1 %; the paper grid at 93.7 / 97.3 / 100.0 %; `wide` 21.6 %
 # (seed 2), level with the best baseline.
 #   auscult train --config toolkit/training/configs/residual_anchored.yaml --run-dir runs/residual_anchored --seed 2
 # Every field not listed here is default.yaml's.
