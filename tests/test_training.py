@@ -747,7 +747,7 @@ def test_an_anchor_without_a_residual_base_is_refused():
         TrainConfig.model_validate({**TINY, "actor": {"output_decay": 1.0}})
 
 
-@pytest.mark.parametrize("name", ["default", "residual", "residual_anchored", "wide_finetune"])
+@pytest.mark.parametrize("name", ["default", "residual", "residual_anchored", "residual_heartbeat", "wide_finetune"])
 def test_every_shipped_training_config_validates_and_names_a_loadable_randomisation(name):
     from auscult.training.config import DEFAULT_CONFIG_PATH
 

@@ -1,7 +1,7 @@
 """Typed configuration of the auscultation environment: timing, action bound, observation history, reward.
 
-Defaults are the values the shipped policies train with (recipe K adds a residual base and the latency input: its
-config file); every field carries its unit. Randomised physics lives in auscult.randomization, and every limit that protects the patient (force limits, workspace, smoother limits, when an
+Defaults are the values the shipped policies train with (recipe N adds a residual base, the latency input and a
+400 ms history: its config file); every field carries its unit. Randomised physics lives in auscult.randomization, and every limit that protects the patient (force limits, workspace, smoother limits, when an
 episode must end) in the safety-limit file the env loads (auscult.safety.limits), not here.
 """
 
