@@ -43,8 +43,8 @@ def test_after_the_ramp_the_controller_is_the_unramped_one_and_during_it_is_not(
 
 def test_the_ramped_prediction_lands_without_the_bounce_of_the_step():
     """The `servo` grid's 60 ms, 90 %-dead-time arm, calibrated, held-out seed 4000: the identifying controller with
-    the designed step pressed to 13.5 N and came off the skin (0 N) after it; ramped over 1 s it peaks below 8 N
-    and stays on the skin."""
+    the designed step presses to 13.3 N and swings down to 1.5 N after it (before the stiffness fit stopped
+    believing a breath, to 0 N, off the skin); ramped over 1 s it peaks below 8 N and stays above 4 N."""
     (scenario,) = [s for s in load_grid("servo").scenarios if s.name == "latency=0.06 dead_time=0.9 · calibrated"]
     scenario = dataclasses.replace(scenario, cycles=1)
     factories = {"step": baseline_factory("pi_feedforward", PIFeedforwardConfig(**IDENTIFYING)),
@@ -58,5 +58,5 @@ def test_the_ramped_prediction_lands_without_the_bounce_of_the_step():
         force, second = np.asarray(trace["force_n"]), round(1.0 / trace["dt_s"])
         first = int(np.argmax(force >= 4.5))  # the first time the force reaches the band's lower half
         landing[name] = (force.max(), force[first:first + second].min())  # peak, least force in the second after
-    assert landing["step"][0] > 12.0 and landing["step"][1] < 0.1, landing
-    assert landing["ramped"][0] < 8.0 and landing["ramped"][1] > 2.0, landing
+    assert landing["step"][0] > 12.0 and landing["step"][1] < 2.0, landing
+    assert landing["ramped"][0] < 8.0 and landing["ramped"][1] > 3.0, landing

@@ -100,8 +100,8 @@ class PIFeedforwardConfig(BaselineConfig):
         "time after the hand-over over which the feed-forward's extrapolation grows from none to all of it [s]; 0: "
         "all of it from the first step, as designed and tuned. At the hand-over the fit window holds one estimate "
         "copied, so the first real samples read as a kink that the quadratic extrapolates steeply: at 60 ms, 90 % "
-        "dead time the designed step pressed to 13.5 N for a 5 N target and bounced off the skin, 1.0 s peaked at "
-        "6.7 N"))] = 0.0
+        "dead time the designed step pressed to 13.3 N for a 5 N target and swung down to 1.5 N, 1.0 s peaked at "
+        "6.7 N and stayed above 4 N"))] = 0.0
 
 
 IDENTIFICATION_EVERY_STEPS = 50
