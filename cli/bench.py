@@ -184,6 +184,8 @@ def bench_loop(
     require("--host-seconds", host_seconds, at_least=1.0)
     result = run_loop_benchmark(controller, seconds, host_seconds)
     typer.echo(json.dumps(result, indent=2) if json_out else format_loop_benchmark(result))
+    if result.get("dds_refused"):  # the figures above stand; the run over DDS did not happen
+        raise typer.Exit(1)
 
 
 @bench_app.command("soak")

@@ -21,6 +21,7 @@ from auscult.deploy.controllers import load_controller
 from auscult.deploy.host_timing import wake_lateness
 from auscult.deploy.pipeline import DeployPipeline
 from auscult.deploy.twin_driver import TwinPlant
+from auscult.errors import ConfigError
 from auscult.robots import load_robot
 from auscult.safety.limits import load_safety_limits, shipped_limits_path
 from auscult.safety.state import State
@@ -102,13 +103,16 @@ def run_loop_benchmark(controller_name: str = "policy", seconds: float = 6.0, ho
     host = wake_lateness(host_seconds, robot.control.rate_hz, (1e3 / robot.control.rate_hz,
                                                               1e3 * limits.watchdog.sensor_timeout_s))
     compute = pipeline_compute(controller_name)
-    summary = run_deploy(DeployRequest(dry_run=True, controller=controller_name, duration_s=seconds, status=False,
-                                       twin_start_z_m=None))
-    loop = summary.get("loop", {})
-    return {"host": host.__dict__, "sensor_timeout_ms": 1e3 * limits.watchdog.sensor_timeout_s,
-            "compute": compute.__dict__, "target_p99_ms": TARGET_P99_MS,
-            "compute_within_target": compute.p99_ms <= TARGET_P99_MS, "dds": loop,
-            "realtime": summary.get("realtime"), "controller": summary.get("controller")}
+    result = {"host": host.__dict__, "sensor_timeout_ms": 1e3 * limits.watchdog.sensor_timeout_s,
+              "compute": compute.__dict__, "target_p99_ms": TARGET_P99_MS,
+              "compute_within_target": compute.p99_ms <= TARGET_P99_MS, "controller": controller_name}
+    try:
+        summary = run_deploy(DeployRequest(dry_run=True, controller=controller_name, duration_s=seconds,
+                                           status=False, twin_start_z_m=None))
+    except ConfigError as exc:  # the runtime refusing a rate this host cannot hold: what was measured stays
+        return {**result, "dds": {}, "dds_refused": str(exc), "realtime": None}
+    return {**result, "dds": summary.get("loop", {}), "realtime": summary.get("realtime"),
+            "controller": summary.get("controller")}
 
 
 def format_loop_benchmark(result: dict[str, Any]) -> str:
@@ -124,6 +128,8 @@ def format_loop_benchmark(result: dict[str, Any]) -> str:
               f"{c['max_ms']:.3f} ms of a {c['budget_ms']:.1f} ms budget (target p99 ≤ {result['target_p99_ms']} "
               f"ms: {'met' if result['compute_within_target'] else 'missed'}); p50 by stage: "
               + ", ".join(f"{name} {ms:.3f} ms" for name, ms in c["stage_p50_ms"].items()))]
+    if result.get("dds_refused"):
+        lines.append(f"over DDS with the twin: refused, {result['dds_refused']}")
     if d:
         lines.append(f"over DDS with the twin: {d['achieved_hz']:.1f} Hz of {d['target_hz']:g} Hz "
                      f"({'within' if d['rate_held'] else 'outside'} 2 %), period jitter std {d['jitter_std_ms']:.3f} "
