@@ -4,6 +4,7 @@
 # history (a heartbeat's period is 0.5-1 s). The shipped bundle is seed 0 continued for 351 iterations (below).
 # Measured at 1051 iterations, seeds 0, 1, 2: every `servo` cell >= 99.3 / 99.9 / 96.3 % in both modes; `wide`
 # +5.0, +1.1, +6.4 points against the wide-tuned PI + FF, paired; seed 0 `paper` 99.9 %, `sensitivity` 95.8 %.
+# Seeds 3, 4 of these two commands: `servo` >= 98.3 / 97.8 %, `wide` +6.2 / +4.6, `paper` 97.6 / 81.8 %.
 # At 700 every seed holds `servo` within 1.5 points of PI + FF but `wide` scatters (-1.0 to +4.5); at 1400 seed 0
 # falls to 79.9 % in a `servo` cell.
 #   auscult train --config toolkit/training/configs/residual_heartbeat.yaml --run-dir runs/residual_heartbeat --seed 0
