@@ -67,4 +67,3 @@ def test_a_fast_deep_breath_leaking_through_the_band_is_not_believed():
     height = breath(t - 0.06) - 5.0 / 3800.0
     force = 3800.0 * (breath(t) - height) + rng.normal(0.0, 0.3, t.size)
     assert np.isnan(_run_fit(height, force)).all()
-

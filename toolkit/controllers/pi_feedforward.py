@@ -204,7 +204,8 @@ class StiffnessFit:
         self._since_onset_s = self._since_onset_s + self._dt_s
         side = np.where(x > self._hysteresis_m, 1.0, np.where(x < -self._hysteresis_m, -1.0, self._side))
         turned = (side != self._side) & (self._side != 0)
-        self._turns_s = np.where(turned, np.stack([self._turns_s[1], self._since_onset_s]), self._turns_s)
+        self._turns_s[0] = np.where(turned, self._turns_s[1], self._turns_s[0])
+        self._turns_s[1] = np.where(turned, self._since_onset_s, self._turns_s[1])
         self._side = side
         return self._since_onset_s - self._turns_s[0] < 1.0 / ADAPTATION_BAND_HZ[0]
 
