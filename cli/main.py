@@ -71,6 +71,9 @@ def export(
     iteration: Annotated[int | None, typer.Option(help="Checkpoint iteration (default: the latest).")] = None,
     score: Annotated[bool, typer.Option(help="Score it on the paper scenarios at 35 ms and record the figures in "
                                              "the manifest.")] = True,
+    average: Annotated[int | None, typer.Option(help="Average the actor's weights over this many latest "
+                                                     "checkpoints up to it (default: the run's "
+                                                     "average_checkpoints; 1: that checkpoint alone).")] = None,
 ) -> None:
     """Export a chosen checkpoint as a policy bundle (e.g. the best one by evaluation, not the last)."""
     from auscult.config_io import write_atomic
@@ -81,7 +84,7 @@ def export(
     if out.exists() and (not out.is_dir() or any(out.iterdir())):
         what = "already holds a bundle" if (out / MANIFEST_FILE).exists() else "exists and is not an empty folder"
         raise ConfigError(f"--out {out}: {what}; choose another --out (nothing is overwritten)")
-    bundle_dir = export_checkpoint(run_dir, iteration, out, command=shlex.join(sys.argv))
+    bundle_dir = export_checkpoint(run_dir, iteration, out, command=shlex.join(sys.argv), average=average)
     if score:
         bundle = load_bundle(bundle_dir)
         metrics = paper_grid_metrics(bundle, CRITERIA["robot"].regime)

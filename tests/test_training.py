@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 import torch
 import yaml
+from pydantic import ValidationError
 from rsl_rl.runners import OnPolicyRunner
 from rsl_rl.utils import resolve_class
 from tensordict import TensorDict
@@ -530,6 +531,62 @@ def test_export_writes_a_chosen_checkpoint_as_a_bundle_that_names_it(run, tmp_pa
     assert again.exit_code == 1 and "already holds a bundle" in again.stderr
     missing = CliRunner().invoke(app, ["export", str(run.run_dir), "--iteration", "99", "--out", str(tmp_path / "x")])
     assert missing.exit_code == 1 and "model_99.pt: no such checkpoint" in missing.stderr
+
+
+def _mean_actor(cfg, checkpoints, obs_size):
+    """The actor of the last checkpoint with its MLP weights replaced by their arithmetic mean over all of them."""
+    actor = _actor_from_checkpoint(cfg, checkpoints[-1], obs_size)
+    states = [torch.load(c, weights_only=False)["actor_state_dict"] for c in checkpoints]
+    own = actor.state_dict()
+    for name in own:
+        if name.startswith("mlp."):
+            own[name] = torch.stack([s[name] for s in states]).mean(dim=0)
+    actor.load_state_dict(own)
+    return actor
+
+
+def test_an_averaged_export_acts_as_the_mean_of_its_checkpoints_weights_and_names_them(run, tmp_path):
+    cfg, out = TrainConfig.model_validate(TINY), tmp_path / "averaged"
+    result = CliRunner().invoke(app, ["export", str(run.run_dir), "--iteration", "2", "--average", "3", "--out",
+                                      str(out), "--no-score"])
+    assert result.exit_code == 0, result.output
+    bundle = load_bundle(out)
+    assert bundle.manifest.training.averaged_iterations == [0, 1, 2]
+    obs = torch.randn(16, bundle.obs_size)
+    batch = TensorDict({"policy": obs}, batch_size=[16])
+    mean = _mean_actor(cfg, [run.run_dir / f"model_{i}.pt" for i in range(3)], bundle.obs_size)
+    assert np.allclose(bundle.actions(obs.numpy()), mean(batch)[:, 0].detach().numpy(), atol=1e-5)
+    last = _actor_from_checkpoint(cfg, run.run_dir / "model_2.pt", bundle.obs_size)(batch)[:, 0].detach().numpy()
+    assert not np.allclose(bundle.actions(obs.numpy()), last, atol=1e-5)  # the average is not the last checkpoint
+    single = tmp_path / "single"
+    train_module.export_checkpoint(run.run_dir, 2, single, command="pytest export")  # TINY averages 1 checkpoint
+    assert load_bundle(single).manifest.training.averaged_iterations is None
+    assert np.allclose(load_bundle(single).actions(obs.numpy()), last, atol=1e-5)
+    zero = CliRunner().invoke(app, ["export", str(run.run_dir), "--average", "0", "--out", str(tmp_path / "z")])
+    assert zero.exit_code == 1 and "--average: expected at least 1 checkpoint, got 0" in zero.stderr
+
+
+def test_a_run_that_averages_exports_the_mean_and_resumes_from_its_last_checkpoint_as_trained(run, tmp_path):
+    d = tmp_path / "averaging"
+    shutil.copytree(run.run_dir, d)
+    config = yaml.safe_load((d / "config.yaml").read_text())
+    (d / "config.yaml").write_text(yaml.safe_dump(config | {"average_checkpoints": 2}))
+    resume(d, iterations=2, command="pytest resume", show_progress=False)
+    bundle = load_bundle(d / "bundle")
+    assert bundle.manifest.training.averaged_iterations == [3, 4]
+    cfg = TrainConfig.model_validate(TINY)
+    obs = torch.randn(16, bundle.obs_size)
+    mean = _mean_actor(cfg, [d / "model_3.pt", d / "model_4.pt"], bundle.obs_size)
+    assert np.allclose(bundle.actions(obs.numpy()), mean(TensorDict({"policy": obs}, batch_size=[16]))[:, 0]
+                       .detach().numpy(), atol=1e-5)
+    # the checkpoint keeps the weights PPO left, not the average
+    last = torch.load(d / "model_4.pt", weights_only=False)["actor_state_dict"]
+    assert any(not torch.equal(last[k], mean.state_dict()[k]) for k in last if k.startswith("mlp."))
+
+
+def test_average_checkpoints_below_one_is_refused():
+    with pytest.raises(ValidationError, match="average_checkpoints"):
+        TrainConfig.model_validate(TINY | {"average_checkpoints": 0})
 
 
 def test_a_policy_that_observes_the_latency_gets_the_robots_figure_and_refuses_one_it_never_trained_on(

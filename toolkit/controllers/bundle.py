@@ -113,6 +113,9 @@ class TrainingRecord(_Strict):
     metrics: dict[str, float]
     exported_from: str | None = None
     """For a bundle exported from a chosen checkpoint (`auscult export`): that checkpoint and the export command."""
+    averaged_iterations: list[int] | None = None
+    """The checkpoints whose actor weights the network is the mean of (`average_checkpoints`), oldest first; None:
+    the last checkpoint's own weights."""
     warm_started_from: str | None = None
     """For a run whose networks started from another run's checkpoint (`--init-from`): that checkpoint and the
     source run's first command, so the chain can be reproduced."""

@@ -41,6 +41,7 @@ from auscult.envs.vec_env import AuscultationVecEnv
 from auscult.errors import ConfigError
 from auscult.randomization import RandomizationConfig
 from auscult.training.anchor import anchor_mean_head
+from auscult.training.averaging import average_actor, latest_iterations
 from auscult.training.config import TrainConfig, runner_config
 from auscult.training.export import export_bundle
 from auscult.training.progress import GracefulStop, StopTraining, TrainingMonitor
@@ -183,9 +184,11 @@ def resume(run_dir: str | Path, *, iterations: int | None = None, num_envs: int 
 
 
 def export_checkpoint(run_dir: str | Path, iteration: int | None, out_dir: str | Path, *, command: str,
-                      metrics: dict[str, float] | None = None) -> Path:
+                      metrics: dict[str, float] | None = None, average: int | None = None) -> Path:
     """Export `model_<iteration>.pt` (default: the latest) of a run as a bundle in `out_dir`, recording the run's
-    first command, the checkpoint and `command`; the randomisation recorded is the one that iteration trained on."""
+    first command, the checkpoint and `command`; the randomisation recorded is the one that iteration trained on.
+    Its actor is the mean of the `average` latest checkpoints up to it (default: the run's `average_checkpoints`),
+    as the run's own bundle is."""
     run_dir, out_dir = Path(run_dir), Path(out_dir)
     if not run_dir.is_dir():
         raise ConfigError(f"{run_dir}: not a run directory")
@@ -196,6 +199,8 @@ def export_checkpoint(run_dir: str | Path, iteration: int | None, out_dir: str |
         if not checkpoint.is_file():
             raise ConfigError(f"{checkpoint}: no such checkpoint")
     cfg = load_yaml_model(run_dir / CONFIG_FILE, TrainConfig)
+    if average is not None and average < 1:
+        raise ConfigError(f"--average: expected at least 1 checkpoint, got {average}")
     target = load_yaml_model(run_dir / RANDOMIZATION_FILE, RandomizationConfig)
     stage = next(st for st in _stages(cfg, target, _read_curriculum(run_dir, cfg)) if iteration < st.end)
     run = _read_run(run_dir / RUN_FILE)
@@ -203,12 +208,13 @@ def export_checkpoint(run_dir: str | Path, iteration: int | None, out_dir: str |
         env = AuscultationVecEnv(1, stage.randomization, cfg.env, seed=0, device="cpu", num_threads=1)
         runner = OnPolicyRunner(env, runner_config(cfg), log_dir=None, device="cpu")
     _load(runner, checkpoint, "cpu")
+    averaged = _average(runner, run_dir, iteration, cfg.average_checkpoints if average is None else average)
     # The code that trained the checkpoint: the last session that started at or before it (not today's tree).
     trained_by = [s for s in run["sessions"] if s["start_iteration"] <= iteration][-1]
     record = TrainingRecord(command=run["sessions"][0]["command"], seed=cfg.seed, iterations=iteration + 1,
                             code_version=trained_by["code_version"], metrics=metrics or {},
                             exported_from=f"{checkpoint.name} of {run_dir} by: {command}",
-                            warm_started_from=run["sessions"][0].get("init_from"))
+                            warm_started_from=run["sessions"][0].get("init_from"), averaged_iterations=averaged)
     return export_bundle(runner.alg.get_policy(), out_dir, cfg.env, stage.randomization, stage.name, record)
 
 
@@ -219,6 +225,17 @@ def latest_checkpoint(run_dir: Path) -> tuple[Path, int]:
         raise ConfigError(f"{run_dir}: no checkpoints (model_<iteration>.pt) in this folder; is it a run directory?")
     it, path = max(found)
     return path, it
+
+
+def _average(runner: OnPolicyRunner, run_dir: Path, last: int, count: int) -> list[int] | None:
+    """Make the runner's actor the mean of the `count` latest checkpoints up to `last`; the iterations averaged, or
+    None for one checkpoint alone (nothing changed)."""
+    if count == 1:
+        return None
+    found = [int(m.group(1)) for p in run_dir.iterdir() if (m := CHECKPOINT_PATTERN.fullmatch(p.name))]
+    iterations = latest_iterations(found, last, count)
+    average_actor(runner.alg.actor, [run_dir / f"model_{it}.pt" for it in iterations])
+    return iterations
 
 
 def resolve_device(requested: str, dist: Distributed) -> str:
@@ -319,9 +336,11 @@ def _session(cfg: TrainConfig, stages: list[Stage], run_dir: Path, dist: Distrib
     stage = next(st for st in stages if last_it < st.end)
     if not dist.is_main:
         return TrainResult(run_dir, None, None, last_it + 1, interrupted, monitor.metrics)
+    averaged = _average(runner, run_dir, last_it, cfg.average_checkpoints)
     training = TrainingRecord(command=command, seed=cfg.seed, iterations=last_it + 1,
                               code_version=record["code_version"], metrics=monitor.metrics,
-                              warm_started_from=_read_run(run_dir / RUN_FILE)["sessions"][0].get("init_from"))
+                              warm_started_from=_read_run(run_dir / RUN_FILE)["sessions"][0].get("init_from"),
+                              averaged_iterations=averaged)
     bundle_dir = export_bundle(runner.alg.get_policy(), run_dir / BUNDLE_DIR, cfg.env, stage.randomization,
                                stage.name, training)
     _update_last_session(run_dir, {"end_time": _now(), "last_iteration": last_it, "interrupted": interrupted,

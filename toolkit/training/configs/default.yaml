@@ -9,6 +9,7 @@ num_envs: 64               # parallel MuJoCo worlds (per GPU process under torch
 num_steps_per_env: 32      # control steps per world per iteration (64 ms)
 max_iterations: 1800       # PPO iterations, curriculum included; a resumed run continues up to this
 save_interval: 50          # iterations between checkpoints (a final one is always written)
+average_checkpoints: 1     # the bundle's actor: the mean of this many latest checkpoints' weights (1: the last)
 seed: 0
 device: cpu                # cpu | cuda | cuda:N
 torch_threads: 1           # torch CPU threads; more fight the MuJoCo worlds for the cores
