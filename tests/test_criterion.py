@@ -27,6 +27,8 @@ and on this test's two short episodes; the margin is for seed noise."""
 def test_shipped_policy_holds_the_band_on_the_paper_scenario_at_the_robots_latency():
     bundle = load_bundle(DEFAULT_BUNDLE_DIR)
     assert bundle.manifest.training.exported_from is not None  # a chosen checkpoint, named in its manifest
+    # recipe N averaged: the mean of the run's last five checkpoints (docs/training.md)
+    assert bundle.manifest.training.averaged_iterations == [850, 900, 950, 1000, 1050]
     crit = CRITERIA["robot"]
     (result,) = score(bundle, crit.regime, crit.scenarios, seeds=2, breaths=2.0)
     assert result.ended_early == 0

@@ -545,6 +545,14 @@ def _mean_actor(cfg, checkpoints, obs_size):
     return actor
 
 
+def _typical_obs(actor, n):
+    """Observations as the run saw them (its normaliser's mean and std): outputs of order one, where a last-bit
+    difference in a weight cannot pass for a different network as it can on inputs a million of its std away."""
+    norm = actor.obs_normalizer
+    mean, std = norm._mean.reshape(-1), norm._std.reshape(-1)
+    return mean + std * torch.randn(n, mean.numel())
+
+
 def test_an_averaged_export_acts_as_the_mean_of_its_checkpoints_weights_and_names_them(run, tmp_path):
     cfg, out = TrainConfig.model_validate(TINY), tmp_path / "averaged"
     result = CliRunner().invoke(app, ["export", str(run.run_dir), "--iteration", "2", "--average", "3", "--out",
@@ -552,12 +560,14 @@ def test_an_averaged_export_acts_as_the_mean_of_its_checkpoints_weights_and_name
     assert result.exit_code == 0, result.output
     bundle = load_bundle(out)
     assert bundle.manifest.training.averaged_iterations == [0, 1, 2]
-    obs = torch.randn(16, bundle.obs_size)
-    batch = TensorDict({"policy": obs}, batch_size=[16])
     mean = _mean_actor(cfg, [run.run_dir / f"model_{i}.pt" for i in range(3)], bundle.obs_size)
-    assert np.allclose(bundle.actions(obs.numpy()), mean(batch)[:, 0].detach().numpy(), atol=1e-5)
+    obs = _typical_obs(mean, 16)
+    batch = TensorDict({"policy": obs}, batch_size=[16])
+    exported, expected = bundle.actions(obs.numpy()), mean(batch)[:, 0].detach().numpy()
     last = _actor_from_checkpoint(cfg, run.run_dir / "model_2.pt", bundle.obs_size)(batch)[:, 0].detach().numpy()
-    assert not np.allclose(bundle.actions(obs.numpy()), last, atol=1e-5)  # the average is not the last checkpoint
+    assert np.allclose(exported, expected, atol=1e-5)
+    # the average is not the last checkpoint: far further from it than from the mean
+    assert np.abs(exported - last).max() > 100 * max(np.abs(exported - expected).max(), 1e-7)
     single = tmp_path / "single"
     train_module.export_checkpoint(run.run_dir, 2, single, command="pytest export")  # TINY averages 1 checkpoint
     assert load_bundle(single).manifest.training.averaged_iterations is None
@@ -575,8 +585,8 @@ def test_a_run_that_averages_exports_the_mean_and_resumes_from_its_last_checkpoi
     bundle = load_bundle(d / "bundle")
     assert bundle.manifest.training.averaged_iterations == [3, 4]
     cfg = TrainConfig.model_validate(TINY)
-    obs = torch.randn(16, bundle.obs_size)
     mean = _mean_actor(cfg, [d / "model_3.pt", d / "model_4.pt"], bundle.obs_size)
+    obs = _typical_obs(mean, 16)
     assert np.allclose(bundle.actions(obs.numpy()), mean(TensorDict({"policy": obs}, batch_size=[16]))[:, 0]
                        .detach().numpy(), atol=1e-5)
     # the checkpoint keeps the weights PPO left, not the average

@@ -1,12 +1,13 @@
-# The shipped policy's recipe (recipe N in docs/training.md, since 2026-12-25): recipe K trained on heartbeats. K's
-# ranges plus the heartbeat `wide` draws (its amplitude log-uniform, so that answering a heartbeat that is not there
-# costs reward), twice K's correction reach, a stronger pull back to the base, and 400 ms of force-error and Δz
-# history (a heartbeat's period is 0.5-1 s). The shipped bundle is seed 0 continued for 351 iterations (below).
-# Measured at 1051 iterations, seeds 0, 1, 2: every `servo` cell >= 99.3 / 99.9 / 96.3 % in both modes; `wide`
-# +5.0, +1.1, +6.4 points against the wide-tuned PI + FF, paired; seed 0 `paper` 99.9 %, `sensitivity` 95.8 %.
-# Seeds 3, 4 of these two commands: `servo` >= 98.3 / 97.8 %, `wide` +6.2 / +4.6, `paper` 97.6 / 81.8 %.
-# At 700 every seed holds `servo` within 1.5 points of PI + FF but `wide` scatters (-1.0 to +4.5); at 1400 seed 0
-# falls to 79.9 % in a `servo` cell.
+# The shipped policy's recipe (recipe N averaged in docs/training.md, since 2026-12-25): recipe K trained on
+# heartbeats. K's ranges plus the heartbeat `wide` draws (its amplitude log-uniform, so that answering a heartbeat
+# that is not there costs reward), twice K's correction reach, a stronger pull back to the base, 400 ms of
+# force-error and Δz history (a heartbeat's period is 0.5-1 s), and a bundle whose actor is the mean of the last five
+# checkpoints' weights (850-1050 after the continuation below). The shipped bundle is seed 0 continued for 351
+# iterations.
+# Measured at 1051 iterations, seeds 0-4: every `servo` cell >= 99.2 % in both modes and no cell more than 0.2
+# points below PI + FF; `paper` 96.9-100 %; `sensitivity` 95.7-96.3 %; `wide` +4.0 to +6.1 points against the
+# wide-tuned PI + FF, paired. The last checkpoint alone (recipe N, average_checkpoints 1) scattered: `servo` down to
+# 96.3 %, `paper` 81.8-100 %, `wide` +1.1 to +6.4.
 #   auscult train --config toolkit/training/configs/residual_heartbeat.yaml --run-dir runs/residual_heartbeat --seed 0
 #   auscult train --resume runs/residual_heartbeat --iterations 351
 # Every field not listed here is default.yaml's.
@@ -24,6 +25,7 @@ curriculum: []
 num_envs: 128
 num_steps_per_env: 16
 max_iterations: 700
+average_checkpoints: 5     # the bundle: the mean of the last five checkpoints' actor weights
 actor_frozen_iterations: 100   # the critic learns first
 actor:
   init_noise_std: 0.05     # in units of the Δz bound: exploration on top of a baseline that already tracks
