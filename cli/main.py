@@ -163,6 +163,8 @@ def train(
     state = "stopped early" if result.interrupted else "done"
     typer.echo(f"{state}: {result.iterations} iterations in {result.run_dir}; checkpoint {result.checkpoint.name}, "
                f"bundle {result.bundle_dir}")
+    if result.averaged_iterations:
+        typer.echo(f"bundle's actor: the mean of checkpoints {', '.join(map(str, result.averaged_iterations))}")
     if m:
         typer.echo(f"last iteration: reward {m['mean_step_reward']:.3f}/step, |force error| "
                    f"{m['force_abs_error_n']:.2f} N, {100 * m['force_within_band']:.0f}% of steps within the band")

@@ -469,14 +469,15 @@ def test_multi_process_runs_need_cuda():
 
 
 def test_train_cli_runs_a_tiny_config(tmp_path):
-    """--randomize other than the config's skips the config's curriculum, and says so."""
+    """--randomize other than the config's skips the config's curriculum, and says so; an averaged bundle is named."""
     config = tmp_path / "tiny.yaml"
-    config.write_text(yaml.safe_dump(TINY | {"max_iterations": 1,
+    config.write_text(yaml.safe_dump(TINY | {"max_iterations": 2, "average_checkpoints": 2,
                                              "curriculum": [{"randomize": "ideal", "iterations": 5}]}))
     result = CliRunner().invoke(app, ["train", "--config", str(config), "--randomize", "none", "--run-dir",
                                       str(tmp_path / "run"), "--seed", "3"])
     assert result.exit_code == 0, result.output
-    assert "done: 1 iterations" in result.stdout
+    assert "done: 2 iterations" in result.stdout
+    assert "bundle's actor: the mean of checkpoints 0, 1" in result.stdout
     assert "its curriculum (ideal) is skipped" in result.stderr
     assert not (tmp_path / "run" / "curriculum.yaml").exists()
     assert load_bundle(tmp_path / "run" / "bundle").manifest.randomization.preset == "none"

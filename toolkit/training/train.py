@@ -85,6 +85,8 @@ class TrainResult:
     """PPO iterations the run has completed in total."""
     interrupted: bool
     metrics: dict[str, float]
+    averaged_iterations: list[int] | None = None
+    """The checkpoints whose mean the bundle's actor is (`average_checkpoints`); None: the last alone."""
 
 
 @dataclass(frozen=True)
@@ -346,7 +348,7 @@ def _session(cfg: TrainConfig, stages: list[Stage], run_dir: Path, dist: Distrib
     _update_last_session(run_dir, {"end_time": _now(), "last_iteration": last_it, "interrupted": interrupted,
                                    "metrics": monitor.metrics})
     return TrainResult(run_dir, run_dir / f"model_{last_it}.pt", bundle_dir, last_it + 1, interrupted,
-                       monitor.metrics)
+                       monitor.metrics, averaged)
 
 
 def _segments(stages: list[Stage], first: int, end: int) -> list[tuple[Stage, int, int]]:
