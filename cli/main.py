@@ -68,14 +68,16 @@ def env_info(
 def export(
     run_dir: Annotated[Path, typer.Argument(help="A training run directory.")],
     out: Annotated[Path, typer.Option(help="Bundle directory to write (must not hold a bundle already).")],
-    iteration: Annotated[int | None, typer.Option(help="Checkpoint iteration (default: the latest).")] = None,
+    iteration: Annotated[int | None, typer.Option(help="Checkpoint iteration (default: the latest); a run that "
+                                                       "averages exports the mean up to it (--average).")] = None,
     score: Annotated[bool, typer.Option(help="Score it on the paper scenarios at 35 ms and record the figures in "
                                              "the manifest.")] = True,
-    average: Annotated[int | None, typer.Option(help="Average the actor's weights over this many latest "
-                                                     "checkpoints up to it (default: the run's "
+    average: Annotated[int | None, typer.Option(help="Average the actor's weights over this many checkpoints "
+                                                     "up to it, save_interval apart (default: the run's "
                                                      "average_checkpoints; 1: that checkpoint alone).")] = None,
 ) -> None:
-    """Export a chosen checkpoint as a policy bundle (e.g. the best one by evaluation, not the last)."""
+    """Export a chosen checkpoint as a policy bundle (e.g. the best one by evaluation, not the last), or the mean of
+    the checkpoints up to it when the run averages."""
     from auscult.config_io import write_atomic
     from auscult.controllers.bundle import MANIFEST_FILE, load_bundle
     from auscult.training.criterion import CRITERIA, paper_grid_metrics

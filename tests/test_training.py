@@ -14,7 +14,6 @@ import numpy as np
 import pytest
 import torch
 import yaml
-from pydantic import ValidationError
 from rsl_rl.runners import OnPolicyRunner
 from rsl_rl.utils import resolve_class
 from tensordict import TensorDict
@@ -27,6 +26,7 @@ from auscult.errors import ConfigError
 from auscult.randomization import RandomizationConfig, load_randomization
 from auscult.controllers.bundle import MANIFEST_FILE, POLICY_FILE, load_bundle
 from auscult.training.config import TrainConfig, load_train_config, runner_config
+from auscult.training.averaging import window
 from auscult.training.train import Distributed, resolve_device, resume, train
 from auscult.training import train as train_module
 
@@ -575,9 +575,34 @@ def test_an_averaged_export_acts_as_the_mean_of_its_checkpoints_weights_and_name
     assert np.allclose(load_bundle(single).actions(obs.numpy()), last, atol=1e-5)
     zero = CliRunner().invoke(app, ["export", str(run.run_dir), "--average", "0", "--out", str(tmp_path / "z")])
     assert zero.exit_code == 1 and "--average: expected at least 1 checkpoint, got 0" in zero.stderr
+    early = tmp_path / "early"  # up to the chosen iteration, and only as many as the run has there
+    train_module.export_checkpoint(run.run_dir, 1, early, command="pytest export", average=5)
+    assert load_bundle(early).manifest.training.averaged_iterations == [0, 1]
 
 
-def test_a_run_that_averages_exports_the_mean_and_resumes_from_its_last_checkpoint_as_trained(run, tmp_path):
+def test_the_window_keeps_to_the_save_grid_and_ends_at_the_chosen_checkpoint():
+    # a 700-iteration session (final checkpoint 699) resumed: 699 beside 700 would count one point twice
+    saved = [*range(0, 700, 50), 699, 700, 750, 800, 850, 873]  # 873: a Ctrl-C checkpoint
+    assert window(saved, 873, 5, 50) == [700, 750, 800, 850, 873]
+    assert window(saved, 750, 5, 50) == [550, 600, 650, 700, 750]
+    assert window(saved, 699, 5, 50) == [500, 550, 600, 650, 699]
+    assert window(saved, 50, 5, 50) == [0, 50] and window(saved, 850, 1, 50) == [850]
+
+
+def test_a_checkpoint_of_another_network_is_refused_in_one_line_and_nothing_is_written(run, tmp_path):
+    d = tmp_path / "mixed"
+    shutil.copytree(run.run_dir, d)
+    checkpoint = torch.load(d / "model_1.pt", weights_only=False)
+    checkpoint["actor_state_dict"]["mlp.0.weight"] = torch.zeros(3, 3)
+    torch.save(checkpoint, d / "model_1.pt")
+    result = CliRunner().invoke(app, ["export", str(d), "--iteration", "2", "--average", "3", "--out",
+                                      str(tmp_path / "b"), "--no-score"])
+    assert result.exit_code == 1 and result.stderr.count("\n") == 1, result.output
+    assert "model_1.pt: cannot average this checkpoint (its actor differs from the run's: mlp.0.weight)" in result.stderr
+    assert not (tmp_path / "b").exists()
+
+
+def test_a_run_that_averages_exports_the_mean_and_keeps_its_checkpoints_as_trained(run, tmp_path):
     d = tmp_path / "averaging"
     shutil.copytree(run.run_dir, d)
     config = yaml.safe_load((d / "config.yaml").read_text())
@@ -595,9 +620,26 @@ def test_a_run_that_averages_exports_the_mean_and_resumes_from_its_last_checkpoi
     assert any(not torch.equal(last[k], mean.state_dict()[k]) for k in last if k.startswith("mlp."))
 
 
-def test_average_checkpoints_below_one_is_refused():
-    with pytest.raises(ValidationError, match="average_checkpoints"):
-        TrainConfig.model_validate(TINY | {"average_checkpoints": 0})
+def test_a_checkpoint_that_cannot_be_averaged_leaves_the_run_its_last_checkpoint_and_its_record(run, tmp_path, capsys):
+    d = tmp_path / "corrupt_older"
+    shutil.copytree(run.run_dir, d)
+    config = yaml.safe_load((d / "config.yaml").read_text())
+    (d / "config.yaml").write_text(yaml.safe_dump(config | {"average_checkpoints": 3}))
+    (d / "model_1.pt").write_bytes(b"not a checkpoint")
+    result = resume(d, iterations=1, command="pytest resume", show_progress=False)
+    assert "model_1.pt: cannot average this checkpoint" in capsys.readouterr().err
+    assert result.averaged_iterations is None
+    bundle = load_bundle(d / "bundle")
+    assert bundle.manifest.training.averaged_iterations is None and bundle.manifest.training.iterations == 4
+    assert "end_time" in json.loads((d / "run.json").read_text())["sessions"][-1]  # the session's record is whole
+
+
+def test_average_checkpoints_below_one_is_refused_in_one_line(tmp_path):
+    path = tmp_path / "zero.yaml"
+    path.write_text(yaml.safe_dump(TINY | {"average_checkpoints": 0}))
+    with pytest.raises(ConfigError, match="average_checkpoints") as info:
+        load_train_config(path)
+    assert len(info.value.problems) == 1
 
 
 def test_a_policy_that_observes_the_latency_gets_the_robots_figure_and_refuses_one_it_never_trained_on(

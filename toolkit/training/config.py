@@ -114,8 +114,9 @@ class TrainConfig(_Strict):
     max_iterations: int = Field(1800, ge=1, description="PPO iterations of the run (a resume runs up to this) [-]")
     save_interval: int = Field(50, ge=1, description="iterations between checkpoints [-]")
     average_checkpoints: int = Field(1, ge=1, description="the bundle's actor network is the mean of the weights of "
-                                     "this many of the run's latest checkpoints, save_interval apart (stochastic "
-                                     "weight averaging, auscult.training.averaging); 1: the last alone [-]")
+                                     "the last checkpoint and the latest ones before it on the save_interval "
+                                     "grid, this many in all (stochastic weight averaging, "
+                                     "auscult.training.averaging); 1: the last alone [-]")
     seed: int = Field(0, ge=0, description="seed of the worlds and of the network initialisation [-]")
     device: str = Field("cpu", pattern=r"^(cpu|cuda(:\d+)?)$", description="torch device for the networks")
     torch_threads: int = Field(1, ge=1, description="CPU threads for torch; 1 leaves the cores to the MuJoCo worlds "

@@ -41,7 +41,7 @@ from auscult.envs.vec_env import AuscultationVecEnv
 from auscult.errors import ConfigError
 from auscult.randomization import RandomizationConfig
 from auscult.training.anchor import anchor_mean_head
-from auscult.training.averaging import average_actor, latest_iterations
+from auscult.training.averaging import average_actor, window
 from auscult.training.config import TrainConfig, runner_config
 from auscult.training.export import export_bundle
 from auscult.training.progress import GracefulStop, StopTraining, TrainingMonitor
@@ -147,7 +147,7 @@ def train(cfg: TrainConfig, run_dir: str | Path, *, command: str | None = None, 
     device = resolve_device(cfg.device, dist)
     if dist.is_main:
         if run_dir.exists() and (not run_dir.is_dir() or any(run_dir.iterdir())):
-            if run_dir.is_dir() and not any(CHECKPOINT_PATTERN.fullmatch(p.name) for p in run_dir.iterdir()):
+            if run_dir.is_dir() and not _checkpoint_iterations(run_dir):
                 raise ConfigError(f"{run_dir}: already exists and holds no checkpoint (a start that failed before "
                                   "its first one?), so there is nothing to --resume; look at it, remove it, or "
                                   "choose another --run-dir")
@@ -210,7 +210,8 @@ def export_checkpoint(run_dir: str | Path, iteration: int | None, out_dir: str |
         env = AuscultationVecEnv(1, stage.randomization, cfg.env, seed=0, device="cpu", num_threads=1)
         runner = OnPolicyRunner(env, runner_config(cfg), log_dir=None, device="cpu")
     _load(runner, checkpoint, "cpu")
-    averaged = _average(runner, run_dir, iteration, cfg.average_checkpoints if average is None else average)
+    averaged = _average(runner, run_dir, iteration, cfg.average_checkpoints if average is None else average,
+                        cfg.save_interval)
     # The code that trained the checkpoint: the last session that started at or before it (not today's tree).
     trained_by = [s for s in run["sessions"] if s["start_iteration"] <= iteration][-1]
     record = TrainingRecord(command=run["sessions"][0]["command"], seed=cfg.seed, iterations=iteration + 1,
@@ -220,23 +221,25 @@ def export_checkpoint(run_dir: str | Path, iteration: int | None, out_dir: str |
     return export_bundle(runner.alg.get_policy(), out_dir, cfg.env, stage.randomization, stage.name, record)
 
 
+def _checkpoint_iterations(run_dir: Path) -> list[int]:
+    return [int(m.group(1)) for p in run_dir.iterdir() if (m := CHECKPOINT_PATTERN.fullmatch(p.name))]
+
+
 def latest_checkpoint(run_dir: Path) -> tuple[Path, int]:
     """The newest `model_<iteration>.pt` in `run_dir` and its iteration; ConfigError when there is none."""
-    found = [(int(m.group(1)), p) for p in run_dir.iterdir() if (m := CHECKPOINT_PATTERN.fullmatch(p.name))]
+    found = _checkpoint_iterations(run_dir)
     if not found:
         raise ConfigError(f"{run_dir}: no checkpoints (model_<iteration>.pt) in this folder; is it a run directory?")
-    it, path = max(found)
-    return path, it
+    return run_dir / f"model_{max(found)}.pt", max(found)
 
 
-def _average(runner: OnPolicyRunner, run_dir: Path, last: int, count: int) -> list[int] | None:
-    """Make the runner's actor the mean of the `count` latest checkpoints up to `last`; the iterations averaged, or
-    None for one checkpoint alone (nothing changed)."""
-    if count == 1:
+def _average(runner: OnPolicyRunner, run_dir: Path, last: int, count: int, save_interval: int) -> list[int] | None:
+    """Make the runner's actor the mean of the checkpoints `window` picks up to `last`; the iterations averaged, or
+    None when that is `last` alone, so that a manifest never calls one checkpoint an average."""
+    iterations = window(_checkpoint_iterations(run_dir), last, count, save_interval)
+    if len(iterations) == 1:
         return None
-    found = [int(m.group(1)) for p in run_dir.iterdir() if (m := CHECKPOINT_PATTERN.fullmatch(p.name))]
-    iterations = latest_iterations(found, last, count)
-    average_actor(runner.alg.actor, [run_dir / f"model_{it}.pt" for it in iterations])
+    average_actor(runner.alg.get_policy(), [run_dir / f"model_{it}.pt" for it in iterations])
     return iterations
 
 
@@ -338,7 +341,11 @@ def _session(cfg: TrainConfig, stages: list[Stage], run_dir: Path, dist: Distrib
     stage = next(st for st in stages if last_it < st.end)
     if not dist.is_main:
         return TrainResult(run_dir, None, None, last_it + 1, interrupted, monitor.metrics)
-    averaged = _average(runner, run_dir, last_it, cfg.average_checkpoints)
+    try:
+        averaged = _average(runner, run_dir, last_it, cfg.average_checkpoints, cfg.save_interval)
+    except ConfigError as exc:  # the session's training stands: its bundle is its last checkpoint, said so
+        print(f"warning: {exc.problems[0]}; the bundle is the last checkpoint alone", file=sys.stderr)
+        averaged = None
     training = TrainingRecord(command=command, seed=cfg.seed, iterations=last_it + 1,
                               code_version=record["code_version"], metrics=monitor.metrics,
                               warm_started_from=_read_run(run_dir / RUN_FILE)["sessions"][0].get("init_from"),

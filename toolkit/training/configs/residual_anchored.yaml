@@ -1,4 +1,4 @@
-# Recipe K in docs/training.md, the shipped policy's recipe from 2026-12-24 to 12-25 (recipe N, residual_heartbeat.yaml, is now): a residual on the identifying `pi_feedforward`
+# Recipe K in docs/training.md, the shipped policy's recipe from 2026-12-24 to 12-25 (recipe N averaged, residual_heartbeat.yaml, is now): a residual on the identifying `pi_feedforward`
 # (latency identification, stiffness adaptation, prediction ramp, curvature share: the shipped `--baselines
 # identifying` file's parameters), its correction's last layer starting at exactly 0 and pulled back toward 0
 # after every update (`actor.output_decay`, auscult.training.anchor), and the displacement the correction puts into the arm leaking

@@ -5,7 +5,7 @@
 # checkpoints' weights (850-1050 after the continuation below). The shipped bundle is seed 0 continued for 351
 # iterations.
 # Measured at 1051 iterations, seeds 0-4: every `servo` cell >= 99.2 % in both modes and no cell more than 0.2
-# points below PI + FF; `paper` 96.9-100 %; `sensitivity` 95.7-96.3 %; `wide` +4.0 to +6.1 points against the
+# points below PI + FF; `paper` 96.9-100 %; `sensitivity` 95.7-96.3 %; `wide` +3.5 to +6.1 points against the
 # wide-tuned PI + FF, paired. The last checkpoint alone (recipe N, average_checkpoints 1) scattered: `servo` down to
 # 96.3 %, `paper` 81.8-100 %, `wide` +1.1 to +6.4.
 #   auscult train --config toolkit/training/configs/residual_heartbeat.yaml --run-dir runs/residual_heartbeat --seed 0
