@@ -20,6 +20,9 @@ import torch
 
 from auscult.errors import ConfigError
 
+UNREADABLE_CHECKPOINT = (OSError, RuntimeError, KeyError, EOFError, pickle.UnpicklingError)
+"""What torch.load and load_state_dict raise on a missing, truncated or foreign checkpoint file."""
+
 AVERAGED_PREFIX = "mlp."
 """The actor's state-dict entries that are averaged: its MLP's weights and biases (rsl-rl's MLPModel)."""
 
@@ -41,7 +44,7 @@ def average_actor(actor: torch.nn.Module, checkpoints: list[Path]) -> None:
     for path in checkpoints:
         try:
             state = torch.load(path, map_location="cpu", weights_only=False)["actor_state_dict"]
-        except (OSError, RuntimeError, KeyError, EOFError, pickle.UnpicklingError) as exc:
+        except UNREADABLE_CHECKPOINT as exc:
             raise ConfigError(f"{path}: cannot average this checkpoint ({str(exc).splitlines()[0]})") from None
         wrong = [n for n in names if n not in state or state[n].shape != own[n].shape]
         if wrong:

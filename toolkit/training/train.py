@@ -17,7 +17,6 @@ from __future__ import annotations
 import contextlib
 import json
 import os
-import pickle
 import re
 import shlex
 import subprocess
@@ -41,7 +40,7 @@ from auscult.envs.vec_env import AuscultationVecEnv
 from auscult.errors import ConfigError
 from auscult.randomization import RandomizationConfig
 from auscult.training.anchor import anchor_mean_head
-from auscult.training.averaging import average_actor, window
+from auscult.training.averaging import UNREADABLE_CHECKPOINT, average_actor, window
 from auscult.training.config import TrainConfig, runner_config
 from auscult.training.export import export_bundle
 from auscult.training.progress import GracefulStop, StopTraining, TrainingMonitor
@@ -189,8 +188,8 @@ def export_checkpoint(run_dir: str | Path, iteration: int | None, out_dir: str |
                       metrics: dict[str, float] | None = None, average: int | None = None) -> Path:
     """Export `model_<iteration>.pt` (default: the latest) of a run as a bundle in `out_dir`, recording the run's
     first command, the checkpoint and `command`; the randomisation recorded is the one that iteration trained on.
-    Its actor is the mean of the `average` latest checkpoints up to it (default: the run's `average_checkpoints`),
-    as the run's own bundle is."""
+    Its actor is the mean of the `average` checkpoints `auscult.training.averaging.window` picks up to it (default:
+    the run's `average_checkpoints`), as the run's own bundle is."""
     run_dir, out_dir = Path(run_dir), Path(out_dir)
     if not run_dir.is_dir():
         raise ConfigError(f"{run_dir}: not a run directory")
@@ -230,7 +229,8 @@ def latest_checkpoint(run_dir: Path) -> tuple[Path, int]:
     found = _checkpoint_iterations(run_dir)
     if not found:
         raise ConfigError(f"{run_dir}: no checkpoints (model_<iteration>.pt) in this folder; is it a run directory?")
-    return run_dir / f"model_{max(found)}.pt", max(found)
+    last = max(found)
+    return run_dir / f"model_{last}.pt", last
 
 
 def _average(runner: OnPolicyRunner, run_dir: Path, last: int, count: int, save_interval: int) -> list[int] | None:
@@ -435,7 +435,7 @@ def _torch_threads(n: int) -> Iterator[None]:
 def _load(runner: OnPolicyRunner, checkpoint: Path, device: str) -> None:
     try:
         runner.load(str(checkpoint), map_location=device)
-    except (OSError, RuntimeError, KeyError, EOFError, pickle.UnpicklingError) as exc:  # torch.load, load_state_dict
+    except UNREADABLE_CHECKPOINT as exc:
         raise ConfigError(f"{checkpoint}: cannot resume from this checkpoint ({str(exc).splitlines()[0]})") from None
 
 
