@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 import onnxruntime as ort
 from auscult.config_io import read_json, validation_problems
+from auscult.controllers.context import bounded_dz
 from auscult.env_config import EnvConfig, ResidualConfig
 from auscult.errors import ConfigError
 from auscult.observations import LATENCY_TERM
@@ -273,7 +274,7 @@ class PolicyBundle:
         """Δz [m] clipped to the trained bound, before the stateful action filter (`PolicyController` applies it):
         a float for (D,), (B,) for (B, D)."""
         a = self.manifest.action
-        dz = np.clip(np.clip(self.actions(obs), -1.0, 1.0) * a.scale_m_per_unit, -a.bound_m, a.bound_m)
+        dz = bounded_dz(np.minimum(np.maximum(self.actions(obs), -1.0), 1.0) * a.scale_m_per_unit, a.bound_m)
         return float(dz) if np.ndim(dz) == 0 else dz
 
 

@@ -89,8 +89,9 @@ class ForceReading:
 
 
 def bounded_dz(dz_m: np.ndarray, bound_m: float) -> np.ndarray:
-    """Clip a Δz to the action bound (the supervisor treats anything beyond its step limit as a fault); NaN stays."""
-    return np.clip(dz_m, -bound_m, bound_m)
+    """Clip a Δz to the action bound (the supervisor treats anything beyond its step limit as a fault); NaN stays.
+    Two ufuncs, not np.clip, whose Python dispatch costs ~8 µs a call on one arm's (1,) array."""
+    return np.minimum(np.maximum(dz_m, -bound_m), bound_m)
 
 
 def residual_dz(base, obs: np.ndarray, correction_m: np.ndarray, bound_m: float) -> np.ndarray:

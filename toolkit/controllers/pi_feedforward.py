@@ -37,11 +37,13 @@ where the extrapolator no longer sees its own motion.
 
 from __future__ import annotations
 
+import math
 from typing import Annotated
 
 import numpy as np
 from pydantic import Field
 
+from auscult.compiled import kernel
 from auscult.controllers.config import BaselineConfig, TuneRange
 from auscult.controllers.context import ControllerContext, ForceReading, bounded_dz
 from auscult.controllers.latency_fit import LatencyFit
@@ -137,32 +139,22 @@ ADAPTED_STIFFNESS_RATIO = (0.25, 2.5)
 
 
 class _BandPass:
-    """ADAPTATION_STAGES first-order high-passes, then as many low-passes, per world, over ADAPTATION_BAND_HZ."""
+    """ADAPTATION_STAGES first-order high-passes, then as many low-passes, per world, over ADAPTATION_BAND_HZ: the
+    state the fit's kernel (`_fit_step`) advances."""
 
     def __init__(self, n: int, dt_s: float):
         low_hz, high_hz = ADAPTATION_BAND_HZ
         tau_high_s, tau_low_s = 1.0 / (2 * np.pi * low_hz), 1.0 / (2 * np.pi * high_hz)
-        self._keep_high = tau_high_s / (tau_high_s + dt_s)
-        self._keep_low = float(np.exp(-dt_s / tau_low_s))
-        self._x = np.full((ADAPTATION_STAGES, n), np.nan)
-        self._high = np.zeros((ADAPTATION_STAGES, n))
-        self._low = np.zeros((ADAPTATION_STAGES, n))
+        self.keep_high = tau_high_s / (tau_high_s + dt_s)
+        self.keep_low = float(np.exp(-dt_s / tau_low_s))
+        self.x = np.full((ADAPTATION_STAGES, n), np.nan)
+        self.high = np.zeros((ADAPTATION_STAGES, n))
+        self.low = np.zeros((ADAPTATION_STAGES, n))
 
     def reset(self, mask: np.ndarray) -> None:
-        self._x[:, mask] = np.nan
-        self._high[:, mask] = 0.0
-        self._low[:, mask] = 0.0
-
-    def __call__(self, x: np.ndarray) -> np.ndarray:
-        for stage in range(ADAPTATION_STAGES):
-            prev = np.where(np.isnan(self._x[stage]), x, self._x[stage])  # a new episode starts at rest
-            self._high[stage] = self._keep_high * (self._high[stage] + x - prev)
-            self._x[stage] = x
-            x = self._high[stage]
-        for stage in range(ADAPTATION_STAGES):
-            self._low[stage] = x + self._keep_low * (self._low[stage] - x)
-            x = self._low[stage]
-        return x
+        self.x[:, mask] = np.nan
+        self.high[:, mask] = 0.0
+        self.low[:, mask] = 0.0
 
 
 ADAPTATION_ONSET_SHARE = 0.5
@@ -172,7 +164,10 @@ motion, with no force, would read as k = 0)."""
 
 class StiffnessFit:
     """k from F ≈ −k·P_z above the breath, from contact onset, exponentially forgotten; NaN until the motion there is
-    large enough."""
+    large enough.
+
+    One step is one compiled call (`_fit_step`): on numpy it was ~60 calls on (N,) arrays, ~0.15 ms of the robot's
+    2 ms cycle in dispatch alone for one arm, and the same arithmetic, elementwise, in the same order."""
 
     def __init__(self, n: int, dt_s: float, forget_s: float, motion_m: float):
         self._keep = float(np.exp(-dt_s / forget_s))
@@ -190,40 +185,64 @@ class StiffnessFit:
         self._force.reset(mask)
         self._sxx[mask] = self._sxy[mask] = 0.0
         self._touched[mask] = False
-        self._restart_turns(mask)
-
-    def _restart_turns(self, mask: np.ndarray) -> None:
         self._since_onset_s[mask] = 0.0
         self._side[mask] = 0.0
         self._turns_s[:, mask] = -np.inf
 
-    def _ringing(self, x: np.ndarray) -> np.ndarray:
-        """Whether the band's motion swung from one side to the other twice within one period of the band's lower
-        edge: a ring does, a fast deep breath leaking through the edge does not (a 2 s ±15 mm breath leaks 0.5–0.9 mm,
-        and a fit believed on it read a 3800 N/m chest as 600 N/m)."""
-        self._since_onset_s = self._since_onset_s + self._dt_s
-        side = np.where(x > self._hysteresis_m, 1.0, np.where(x < -self._hysteresis_m, -1.0, self._side))
-        turned = (side != self._side) & (self._side != 0)
-        self._turns_s[0] = np.where(turned, self._turns_s[1], self._turns_s[0])
-        self._turns_s[1] = np.where(turned, self._since_onset_s, self._turns_s[1])
-        self._side = side
-        return self._since_onset_s - self._turns_s[0] < 1.0 / ADAPTATION_BAND_HZ[0]
-
     def __call__(self, height_m: np.ndarray, force_n: np.ndarray, desired_n: np.ndarray) -> np.ndarray:
-        onset = ~self._touched & (force_n > ADAPTATION_ONSET_SHARE * desired_n)
-        if onset.any():
-            self._height.reset(onset)
-            self._force.reset(onset)
-            self._restart_turns(onset)
-            self._touched |= onset
-        x, y = self._height(height_m), self._force(force_n)
+        k = np.empty(self._sxx.shape)
+        h, f = self._height, self._force
+        _fit_step(np.ascontiguousarray(height_m, dtype=float), np.ascontiguousarray(force_n, dtype=float),
+                  np.ascontiguousarray(desired_n, dtype=float), h.keep_high, h.keep_low, h.x, h.high, h.low, f.x,
+                  f.high, f.low, self._keep, self._motion_sq, self._hysteresis_m, self._dt_s, self._touched,
+                  self._sxx, self._sxy, self._since_onset_s, self._side, self._turns_s, k)
+        return k
+
+
+@kernel
+def _band_pass(value, i, keep_high, keep_low, x, high, low):
+    """One step of world i's `_BandPass` on value: the output."""
+    for stage in range(x.shape[0]):
+        prev = value if math.isnan(x[stage, i]) else x[stage, i]  # a new episode starts at rest
+        high[stage, i] = keep_high * (high[stage, i] + value - prev)
+        x[stage, i] = value
+        value = high[stage, i]
+    for stage in range(low.shape[0]):
+        low[stage, i] = value + keep_low * (low[stage, i] - value)
+        value = low[stage, i]
+    return value
+
+
+@kernel
+def _fit_step(height, force, desired, keep_high, keep_low, hx, hhigh, hlow, fx, fhigh, flow, keep, motion_sq,
+              hysteresis, dt, touched, sxx, sxy, since_onset, side, turns, k):
+    """`StiffnessFit.__call__` for every world, k[i] its result. The ring test: whether the band's motion swung from
+    one side of ± hysteresis to the other twice within one period of the band's lower edge (a ring does, a fast deep
+    breath leaking through the edge does not: a 2 s ±15 mm breath leaks 0.5–0.9 mm, and a fit believed on it read a
+    3800 N/m chest as 600 N/m)."""
+    for i in range(height.size):
+        if not touched[i] and force[i] > ADAPTATION_ONSET_SHARE * desired[i]:  # the onset: the fit starts at rest
+            for stage in range(hx.shape[0]):
+                hx[stage, i] = fx[stage, i] = math.nan
+                hhigh[stage, i] = hlow[stage, i] = fhigh[stage, i] = flow[stage, i] = 0.0
+            since_onset[i], side[i] = 0.0, 0.0
+            turns[0, i] = turns[1, i] = -math.inf
+            touched[i] = True
+        x = _band_pass(height[i], i, keep_high, keep_low, hx, hhigh, hlow)
+        y = _band_pass(force[i], i, keep_high, keep_low, fx, fhigh, flow)
         # From the onset on, at once: the band-pass starts there at rest, and the ring a fixed k̂ starts on a soft
         # patient grows within 0.5 s (a fit that waited 0.5 s for the band-pass to settle came too late).
-        fitting = self._touched
-        self._sxx = np.where(fitting, self._keep * self._sxx + (1 - self._keep) * x * x, self._sxx)
-        self._sxy = np.where(fitting, self._keep * self._sxy + (1 - self._keep) * x * y, self._sxy)
-        excited = (self._sxx > self._motion_sq) & self._ringing(x)
-        return np.where(excited, -self._sxy / np.where(excited, self._sxx, 1.0), np.nan)
+        if touched[i]:
+            sxx[i] = keep * sxx[i] + (1 - keep) * x * x
+            sxy[i] = keep * sxy[i] + (1 - keep) * x * y
+        since_onset[i] = since_onset[i] + dt
+        now_side = 1.0 if x > hysteresis else (-1.0 if x < -hysteresis else side[i])
+        if now_side != side[i] and side[i] != 0:
+            turns[0, i] = turns[1, i]
+            turns[1, i] = since_onset[i]
+        side[i] = now_side
+        ringing = since_onset[i] - turns[0, i] < 1.0 / ADAPTATION_BAND_HZ[0]
+        k[i] = -sxy[i] / sxx[i] if (sxx[i] > motion_sq and ringing) else math.nan
 
 
 class PIFeedforwardController:
@@ -316,7 +335,7 @@ class PIFeedforwardController:
         self._since_handover_s = self._since_handover_s + self.context.control_dt_s
         target = self.config.feedforward_gain * predicted - reading.desired_n / self._k_surface + self._correction_m
         dz = bounded_dz(target - self._setpoint_m, self.context.action_bound_m)
-        self._last_dz_m = np.nan_to_num(dz)
+        self._last_dz_m = np.where(np.isnan(dz), 0.0, dz)  # dz is bounded: NaN is all there is to clean
         self._setpoint_m = self._setpoint_m + self._last_dz_m
         self._sent_m = self._sent_m + self._last_dz_m
         if self._latency_fit is not None:
@@ -327,8 +346,9 @@ class PIFeedforwardController:
         """The Δz the arm was actually sent this step, when something added to this controller's (a residual
         policy): the latency fit aligns the measured flange with what the arm was sent, not with what this
         controller alone would have sent. Its own control law keeps its own setpoint."""
-        self._sent_m = self._sent_m + np.nan_to_num(dz_m) - self._last_dz_m
-        self._last_dz_m = np.nan_to_num(dz_m)
+        sent = np.where(np.isnan(dz_m), 0.0, dz_m)
+        self._sent_m = self._sent_m + sent - self._last_dz_m
+        self._last_dz_m = sent
         if self._latency_fit is not None:
             self._latency_fit.amend_newest(self._sent_m)
 
