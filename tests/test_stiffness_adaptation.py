@@ -67,3 +67,37 @@ def test_a_fast_deep_breath_leaking_through_the_band_is_not_believed():
     height = breath(t - 0.06) - 5.0 / 3800.0
     force = 3800.0 * (breath(t) - height) + rng.normal(0.0, 0.3, t.size)
     assert np.isnan(_run_fit(height, force)).all()
+
+
+def test_each_world_of_a_batched_fit_is_the_fit_run_alone():
+    """The compiled step loops over worlds with its state indexed by world: three worlds (two soft patients ringing,
+    one quiet), one of them reset halfway, give bit for bit what each gives in a fit of its own."""
+    rng = np.random.default_rng(3)
+    t = np.arange(0.0, 3.0, DT_S)
+    k = np.array([1500.0, 2500.0, 3800.0])
+    ring = np.array([0.002, 0.0015, 0.0])
+    chest = BREATH_M * np.sin(2 * np.pi * t / PERIOD_S)[:, None]
+    height = chest - 5.0 / k + ring * np.sin(2 * np.pi * 2.0 * t)[:, None]
+    force = k * (chest - height) + rng.normal(0.0, 0.05, height.shape)
+    motion = PIFeedforwardConfig().adaptation_motion_m
+    batch = StiffnessFit(3, DT_S, forget_s=0.5, motion_m=motion)
+    alone = [StiffnessFit(1, DT_S, forget_s=0.5, motion_m=motion) for _ in range(3)]
+    reset_at = t.size // 2
+    together, apart = [], []
+    for step in range(t.size):
+        if step == reset_at:
+            batch.reset(np.array([False, True, False]))
+            alone[1].reset(np.array([True]))
+        together.append(batch(height[step], force[step], np.full(3, 5.0)))
+        apart.append([fit(height[step, i:i + 1], force[step, i:i + 1], np.array([5.0]))[0]
+                      for i, fit in enumerate(alone)])
+    together, apart = np.array(together), np.array(apart)
+    assert np.isfinite(together[-1, :2]).all()  # the soft, ringing worlds were fitted
+    np.testing.assert_array_equal(together, apart)
+
+
+def test_inputs_of_another_number_of_worlds_are_refused():
+    """The kernel writes the state of each input's world: more inputs than worlds must not reach it."""
+    fit = StiffnessFit(1, DT_S, forget_s=0.5, motion_m=PIFeedforwardConfig().adaptation_motion_m)
+    with pytest.raises(ValueError, match="worlds"):
+        fit(np.zeros(2), np.zeros(2), np.full(2, 5.0))

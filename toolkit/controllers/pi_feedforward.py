@@ -190,12 +190,15 @@ class StiffnessFit:
         self._turns_s[:, mask] = -np.inf
 
     def __call__(self, height_m: np.ndarray, force_n: np.ndarray, desired_n: np.ndarray) -> np.ndarray:
+        inputs = [np.ascontiguousarray(x, dtype=float) for x in (height_m, force_n, desired_n)]
+        if any(x.shape != self._sxx.shape for x in inputs):  # the kernel indexes the state by the inputs' worlds
+            raise ValueError(f"the fit holds {self._sxx.shape} worlds, got inputs of shapes "
+                             f"{[x.shape for x in inputs]}")
         k = np.empty(self._sxx.shape)
         h, f = self._height, self._force
-        _fit_step(np.ascontiguousarray(height_m, dtype=float), np.ascontiguousarray(force_n, dtype=float),
-                  np.ascontiguousarray(desired_n, dtype=float), h.keep_high, h.keep_low, h.x, h.high, h.low, f.x,
-                  f.high, f.low, self._keep, self._motion_sq, self._hysteresis_m, self._dt_s, self._touched,
-                  self._sxx, self._sxy, self._since_onset_s, self._side, self._turns_s, k)
+        _fit_step(*inputs, h.keep_high, h.keep_low, h.x, h.high, h.low, f.x, f.high, f.low, self._keep,
+                  self._motion_sq, self._hysteresis_m, self._dt_s, self._touched, self._sxx, self._sxy,
+                  self._since_onset_s, self._side, self._turns_s, k)
         return k
 
 
