@@ -45,7 +45,7 @@ from pydantic import Field
 
 from auscult.compiled import kernel
 from auscult.controllers.config import BaselineConfig, TuneRange
-from auscult.controllers.context import ControllerContext, ForceReading, bounded_dz
+from auscult.controllers.context import ControllerContext, ForceReading
 from auscult.controllers.latency_fit import LatencyFit
 
 
@@ -309,38 +309,27 @@ class PIFeedforwardController:
             self._fit.reset(mask)
 
     def act(self, obs: np.ndarray) -> np.ndarray:
+        """One step for every world; its arithmetic is two compiled calls around the extrapolation (`_estimate_step`,
+        `_command_step`): on numpy it was ~40 calls on (N,) arrays, ~0.1 ms of one arm's 2 ms cycle in dispatch."""
         reading = ForceReading(self._view, obs)
-        height = self._view(obs, "pz_m")
-        if self._fit is not None:
-            fitted = self._fit(height, reading.force_n, reading.desired_n)
-            low, high = ADAPTED_STIFFNESS_RATIO
-            self._k_surface = np.where(np.isfinite(fitted), np.clip(fitted, low * self._k_designed,
-                                                                    high * self._k_designed), self._k_surface)
-        surface = height + reading.force_n / self._k_surface
-        e = reading.excess_n
-        fresh = self._fresh
-        if fresh.any():  # a new episode: the history so far is this first estimate, held still
-            self._surface_m[fresh] = surface[fresh, None]
-            self._lowpassed_m[fresh] = surface[fresh]
-            self._last_error_n[fresh] = e[fresh]
-            self._fresh[:] = False
-        self._lowpassed_m = surface + self._lowpass_keep * (self._lowpassed_m - surface)
+        height = np.ascontiguousarray(self._view(obs, "pz_m"), dtype=float)
+        force, desired = (np.ascontiguousarray(x, dtype=float) for x in (reading.force_n, reading.desired_n))
+        if height.shape != self._setpoint_m.shape:  # the kernels index the state by the observation's worlds
+            raise ValueError(f"this controller holds {self._setpoint_m.shape[0]} worlds, got observations of "
+                             f"{height.shape[0]}")
+        fitted = _NOT_FITTED if self._fit is None else self._fit(height, force, desired)
         self._head = (self._head + 1) % self.window_steps
-        self._surface_m[:, self._head] = self._lowpassed_m
+        _estimate_step(height, force, desired, fitted, *ADAPTED_STIFFNESS_RATIO, self._k_designed, self._k_surface,
+                       self._fresh, self._surface_m, self._lowpassed_m, self._last_error_n, self._lowpass_keep,
+                       self._head)
         newest_first = (self._head - np.arange(self.window_steps)) % self.window_steps
         predicted = np.einsum("nw,nw->n", self._weights, self._surface_m[:, newest_first])
-        if self.config.prediction_ramp_s > 0:  # the extrapolation's lead over the newest estimate, ramped in
-            share = np.minimum(self._since_handover_s / self.config.prediction_ramp_s, 1.0)
-            predicted = self._lowpassed_m + share * (predicted - self._lowpassed_m)
-        self._correction_m += self.kp_m_per_n * (e - self._last_error_n) + (
-            self.ki_m_per_n_s * self.context.control_dt_s * e)
-        self._last_error_n = e
-        self._since_handover_s = self._since_handover_s + self.context.control_dt_s
-        target = self.config.feedforward_gain * predicted - reading.desired_n / self._k_surface + self._correction_m
-        dz = bounded_dz(target - self._setpoint_m, self.context.action_bound_m)
-        self._last_dz_m = np.where(np.isnan(dz), 0.0, dz)  # dz is bounded: NaN is all there is to clean
-        self._setpoint_m = self._setpoint_m + self._last_dz_m
-        self._sent_m = self._sent_m + self._last_dz_m
+        dz = np.empty(height.shape)
+        cfg = self.config
+        _command_step(predicted, force, desired, self._lowpassed_m, self._since_handover_s, cfg.prediction_ramp_s,
+                      self.kp_m_per_n, self.ki_m_per_n_s, self.context.control_dt_s, self._last_error_n,
+                      self._correction_m, cfg.feedforward_gain, self._k_surface, self._setpoint_m, self._sent_m,
+                      self._last_dz_m, self.context.action_bound_m, dz)
         if self._latency_fit is not None:
             self._identify(height)
         return dz
@@ -396,3 +385,45 @@ class PIFeedforwardController:
         wanted = np.clip(np.where(found, identified, self.latency_s), 0.0, IDENTIFICATION_MAX_LAG_S)
         self.latency_s = self.latency_s + np.clip(wanted - self.latency_s, -step, step)
         self._set_horizon(found)
+
+
+_NOT_FITTED = np.zeros(0)
+"""The fitted stiffness of a controller without the adaptation: none."""
+
+
+@kernel
+def _estimate_step(height, force, desired, fitted, low_ratio, high_ratio, k_designed, k_surface, fresh, surface,
+                   lowpassed, last_error, keep, head):
+    """The stiffness k̂_s (the fit's, within its ratio of the design, where it has one), the surface estimate ŝ
+    low-passed into the ring buffer at `head`; a new episode's history is its first estimate, held still."""
+    for i in range(height.size):
+        if fitted.size and math.isfinite(fitted[i]):
+            k_surface[i] = min(max(fitted[i], low_ratio * k_designed[i]), high_ratio * k_designed[i])
+        s = height[i] + force[i] / k_surface[i]
+        if fresh[i]:
+            surface[i, :] = s
+            lowpassed[i] = s
+            last_error[i] = force[i] - desired[i]
+            fresh[i] = False
+        lowpassed[i] = s + keep * (lowpassed[i] - s)
+        surface[i, head] = lowpassed[i]
+
+
+@kernel
+def _command_step(predicted, force, desired, lowpassed, since_handover, ramp_s, kp, ki, dt, last_error, correction,
+                  gain, k_surface, setpoint, sent, last_dz, bound, dz):
+    """The extrapolation ramped in over ramp_s from the hand-over, the PI correction, the setpoint and the bounded
+    Δz (NaN stays in dz; what the setpoint and the sum sent take of it is 0)."""
+    for i in range(predicted.size):
+        p = predicted[i]
+        if ramp_s > 0:  # the extrapolation's lead over the newest estimate, ramped in
+            p = lowpassed[i] + min(since_handover[i] / ramp_s, 1.0) * (p - lowpassed[i])
+        e = force[i] - desired[i]
+        correction[i] = correction[i] + (kp[i] * (e - last_error[i]) + ki[i] * dt * e)
+        last_error[i] = e
+        since_handover[i] = since_handover[i] + dt
+        step = gain * p - desired[i] / k_surface[i] + correction[i] - setpoint[i]
+        dz[i] = step if step != step else min(max(step, -bound), bound)
+        last_dz[i] = 0.0 if dz[i] != dz[i] else dz[i]
+        setpoint[i] = setpoint[i] + last_dz[i]
+        sent[i] = sent[i] + last_dz[i]
