@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from auscult.controllers.context import ControllerContext
-from auscult.controllers.pi_feedforward import extrapolation_weights
+from auscult.controllers.pi_feedforward import PIFeedforwardConfig, PIFeedforwardController, extrapolation_weights
 from auscult.controllers.registry import BASELINES
 from auscult.env_config import EnvConfig
 from auscult.errors import ConfigError
@@ -113,3 +113,12 @@ def test_random_draws_pin_their_period_and_latency_and_draw_the_rest_each_its_ow
         assert wide.command_latency_s.min <= d.latency_s <= wide.command_latency_s.max  # what the baselines are told
         assert set(d.randomization.randomized_fields()) == set(wide.randomized_fields()) - set(d.pinned)
     assert len({d.period_s for d in draws}) == 3
+
+
+def test_pi_feedforward_refuses_observations_of_another_number_of_worlds():
+    """Its compiled step indexes the controller's state by the observation's worlds: more rows than worlds must not
+    reach it (they would write past the state)."""
+    context = ControllerContext.uniform(1)
+    controller = PIFeedforwardController(PIFeedforwardConfig(), context)  # no fit: its own check is not in the way
+    with pytest.raises(ValueError, match="worlds"):
+        controller.act(np.zeros((2, context.view.size)))
