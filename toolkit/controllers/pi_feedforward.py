@@ -310,7 +310,7 @@ class PIFeedforwardController:
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         """One step for every world; its arithmetic is two compiled calls around the extrapolation (`_estimate_step`,
-        `_command_step`): on numpy it was ~40 calls on (N,) arrays, ~0.1 ms of one arm's 2 ms cycle in dispatch."""
+        `_command_step`): on numpy it was ~40 calls on (N,) arrays, ~0.05 ms of one arm's 2 ms cycle in dispatch."""
         reading = ForceReading(self._view, obs)
         height = np.ascontiguousarray(self._view(obs, "pz_m"), dtype=float)
         force, desired = (np.ascontiguousarray(x, dtype=float) for x in (reading.force_n, reading.desired_n))
