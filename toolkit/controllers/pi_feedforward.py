@@ -151,11 +151,6 @@ class _BandPass:
         self.high = np.zeros((ADAPTATION_STAGES, n))
         self.low = np.zeros((ADAPTATION_STAGES, n))
 
-    def reset(self, mask: np.ndarray) -> None:
-        self.x[:, mask] = np.nan
-        self.high[:, mask] = 0.0
-        self.low[:, mask] = 0.0
-
 
 ADAPTATION_ONSET_SHARE = 0.5
 """The fit starts at contact: the first reading above this share of the desired force [-] (before it the approach's
@@ -181,13 +176,13 @@ class StiffnessFit:
         self._turns_s = np.full((2, n), -np.inf)  # when it last changed side, and the time before
 
     def reset(self, mask: np.ndarray) -> None:
-        self._height.reset(mask)
-        self._force.reset(mask)
+        mask = np.ascontiguousarray(mask, dtype=bool)
+        if mask.shape != self._sxx.shape:  # the kernel indexes the state by the mask's worlds
+            raise ValueError(f"the fit holds {self._sxx.shape} worlds, got a mask of shape {mask.shape}")
+        h, f = self._height, self._force
+        _restart(mask, h.x, h.high, h.low, f.x, f.high, f.low, self._since_onset_s, self._side, self._turns_s)
         self._sxx[mask] = self._sxy[mask] = 0.0
         self._touched[mask] = False
-        self._since_onset_s[mask] = 0.0
-        self._side[mask] = 0.0
-        self._turns_s[:, mask] = -np.inf
 
     def __call__(self, height_m: np.ndarray, force_n: np.ndarray, desired_n: np.ndarray) -> np.ndarray:
         inputs = [np.ascontiguousarray(x, dtype=float) for x in (height_m, force_n, desired_n)]
@@ -200,6 +195,23 @@ class StiffnessFit:
                   self._motion_sq, self._hysteresis_m, self._dt_s, self._touched, self._sxx, self._sxy,
                   self._since_onset_s, self._side, self._turns_s, k)
         return k
+
+
+@kernel
+def _restart_world(i, hx, hhigh, hlow, fx, fhigh, flow, since_onset, side, turns):
+    """World i's band-passes at rest and its ring test's clock started afresh (a reset, and the contact onset)."""
+    for stage in range(hx.shape[0]):
+        hx[stage, i] = fx[stage, i] = math.nan
+        hhigh[stage, i] = hlow[stage, i] = fhigh[stage, i] = flow[stage, i] = 0.0
+    since_onset[i], side[i] = 0.0, 0.0
+    turns[0, i] = turns[1, i] = -math.inf
+
+
+@kernel
+def _restart(mask, hx, hhigh, hlow, fx, fhigh, flow, since_onset, side, turns):
+    for i in range(mask.size):
+        if mask[i]:
+            _restart_world(i, hx, hhigh, hlow, fx, fhigh, flow, since_onset, side, turns)
 
 
 @kernel
@@ -225,11 +237,7 @@ def _fit_step(height, force, desired, keep_high, keep_low, hx, hhigh, hlow, fx, 
     3800 N/m chest as 600 N/m)."""
     for i in range(height.size):
         if not touched[i] and force[i] > ADAPTATION_ONSET_SHARE * desired[i]:  # the onset: the fit starts at rest
-            for stage in range(hx.shape[0]):
-                hx[stage, i] = fx[stage, i] = math.nan
-                hhigh[stage, i] = hlow[stage, i] = fhigh[stage, i] = flow[stage, i] = 0.0
-            since_onset[i], side[i] = 0.0, 0.0
-            turns[0, i] = turns[1, i] = -math.inf
+            _restart_world(i, hx, hhigh, hlow, fx, fhigh, flow, since_onset, side, turns)
             touched[i] = True
         x = _band_pass(height[i], i, keep_high, keep_low, hx, hhigh, hlow)
         y = _band_pass(force[i], i, keep_high, keep_low, fx, fhigh, flow)
